@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+project(handsim VERSION 0.1.0 LANGUAGES CXX)
+
+# Release by default: users and CI get an optimised, portable build (no -march=native).
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(HANDSIM_BUILD_TESTS "Build the unit and end-to-end tests" ON)
+option(HANDSIM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# gfo: grasp-force math. Eigen only, so a real hand's controller can link it alone.
+add_library(handsim_gfo
+  src/gfo/contact.cpp
+  src/gfo/grasp_matrix.cpp
+  src/gfo/sigma_solver.cpp)
+target_include_directories(handsim_gfo PUBLIC include)
+target_link_libraries(handsim_gfo PUBLIC Eigen3::Eigen)
+
+# scenario: YAML schema and loading (grasp files now; scenes later).
+add_library(handsim_scenario
+  src/scenario/yaml_reader.cpp
+  src/scenario/grasp_file.cpp)
+target_include_directories(handsim_scenario PUBLIC include)
+target_link_libraries(handsim_scenario PUBLIC handsim_gfo yaml-cpp)
+
+# cli: the handsim executable.
+add_library(handsim_cli STATIC
+  src/cli/solve_command.cpp
+  src/cli/args.cpp)
+target_include_directories(handsim_cli PUBLIC include src)
+target_link_libraries(handsim_cli PUBLIC handsim_scenario nlohmann_json::nlohmann_json)
+
+add_executable(handsim src/cli/main.cpp)
+target_link_libraries(handsim PRIVATE handsim_cli)
+
+if(HANDSIM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(HANDSIM_BUILD_BENCHMARKS)
+  add_subdirectory(tests/bench)
+endif()

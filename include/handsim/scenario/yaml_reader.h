@@ -1,0 +1,74 @@
+// Strict reading of YAML configuration: every error names `file:line:col`, the key path
+// (e.g. `contacts[2].normal`) and what is wrong. Unknown and duplicate keys are errors,
+// not silently ignored; every number must be finite. Used for grasp files and scenes.
+#pragma once
+
+#include <initializer_list>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <yaml-cpp/yaml.h>
+
+namespace handsim::scenario {
+
+// A configuration error, already formatted as `file:line:col: key 'path': what`.
+class LoadError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// A node of a parsed document, with its file name and key path for error messages.
+class YamlNode {
+ public:
+  // Parses `text` (named `file` in messages). Throws LoadError on a syntax error or an
+  // empty document.
+  static YamlNode parse(const std::string& text, const std::string& file);
+  // Reads and parses a file. Throws LoadError if it cannot be read.
+  static YamlNode load_file(const std::string& path);
+
+  const std::string& path() const { return path_; }
+  const YAML::Node& raw() const { return node_; }
+
+  // Mappings.
+  void require_map() const;
+  // Every key must be one of `allowed`, and appear once.
+  void check_keys(std::initializer_list<const char*> allowed) const;
+  bool has(const char* key) const;
+  YamlNode at(const char* key) const;  // throws if missing
+  std::optional<YamlNode> find(const char* key) const;
+
+  // Scalars and lists.
+  double as_double() const;  // finite
+  int as_int() const;
+  bool as_bool() const;
+  std::string as_string() const;
+  std::string as_choice(std::initializer_list<const char*> choices) const;
+  std::vector<YamlNode> as_list() const;
+  Eigen::VectorXd as_vector(int size) const;  // a list of exactly `size` finite numbers
+
+  // Range checks that report at this node.
+  double as_positive() const;                            // > 0
+  double as_in(double lo, double hi, bool lo_open, bool hi_open) const;
+
+  // Convenience: an optional key with a default.
+  double get_double(const char* key, double fallback) const;
+  double get_positive(const char* key, double fallback) const;
+  int get_int(const char* key, int fallback) const;
+
+  [[noreturn]] void error(const std::string& what) const;
+
+ private:
+  YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  std::string where() const;  // file:line:col
+  std::string child_path(const std::string& key) const;
+
+  YAML::Node node_;
+  std::shared_ptr<const std::string> file_;
+  std::string path_;
+};
+
+}  // namespace handsim::scenario

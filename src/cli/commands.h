@@ -1,0 +1,18 @@
+// The subcommands of the handsim executable. Each returns the process exit code:
+// 0 success, 2 bad input or usage, others as documented per command.
+#pragma once
+
+#include <iosfwd>
+
+namespace handsim::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitCompareMismatch = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitNotConverged = 3;
+
+// `handsim solve FILE [...]`; argv holds the arguments after "solve".
+int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+void print_solve_help(std::ostream& out);
+
+}  // namespace handsim::cli

@@ -1,0 +1,40 @@
+// handsim: grasp forces for multi-fingered hands. Dispatches to the subcommands.
+#include <cstring>
+#include <iostream>
+
+#include "cli/commands.h"
+
+namespace {
+
+void print_help(std::ostream& out) {
+  out << "usage: handsim COMMAND [ARGS]\n"
+         "\n"
+         "commands:\n"
+         "  solve FILE    grasp forces of a grasp file with the paper's sigma method\n"
+         "\n"
+         "handsim COMMAND --help shows the options of a command.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace handsim::cli;
+  if (argc < 2) {
+    print_help(std::cerr);
+    return kExitBadInput;
+  }
+  const char* command = argv[1];
+  if (!std::strcmp(command, "--help") || !std::strcmp(command, "-h") ||
+      !std::strcmp(command, "help")) {
+    print_help(std::cout);
+    return kExitOk;
+  }
+  if (!std::strcmp(command, "--version")) {
+    std::cout << "handsim 0.1.0\n";
+    return kExitOk;
+  }
+  if (!std::strcmp(command, "solve")) return solve_command(argc - 2, argv + 2, std::cout, std::cerr);
+  std::cerr << "handsim: unknown command '" << command << "'\n";
+  print_help(std::cerr);
+  return kExitBadInput;
+}

@@ -1,0 +1,414 @@
+#include "handsim/gfo/sigma_solver.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+
+
+#include "handsim/gfo/grasp_matrix.h"
+#include "small_cholesky.h"
+
+namespace handsim::gfo {
+
+const char* to_string(SolveStatus status) {
+  switch (status) {
+    case SolveStatus::kConverged: return "converged";
+    case SolveStatus::kNotConverged: return "not_converged";
+    case SolveStatus::kDegenerateGrasp: return "degenerate_grasp";
+    case SolveStatus::kInvalidInput: return "invalid_input";
+  }
+  return "unknown";
+}
+
+namespace {
+
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+// friction_ratio() on raw storage: the solver's inner loop, no Eigen::Ref.
+inline double ratio_of(int d, const Contact& c, const double* f) {
+  const Eigen::Map<const Eigen::Vector3d> force(f);
+  const double fn = force.dot(c.n_W);
+  if (!(fn > 0)) return kRatioNotPushing;
+  double t2 = (force - fn * c.n_W).squaredNorm();
+  if (d == 4) {
+    const double m = f[3] * c.mu / c.mu_torsion;
+    t2 += m * m;
+  }
+  return std::sqrt(t2) / fn;
+}
+
+}  // namespace
+
+template <int MaxContacts>
+void SigmaSolverT<MaxContacts>::fail(SolveStatus status, const char* format, ...) {
+  result_.status = status;
+  std::va_list args;
+  va_start(args, format);
+  std::vsnprintf(result_.message.data(), result_.message.size(), format, args);
+  va_end(args);
+}
+
+template <int MaxContacts>
+const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::solve(
+    const GraspProblem& problem, const SigmaParams& params) {
+  return run(problem, params, nullptr);
+}
+
+template <int MaxContacts>
+const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::solve(
+    const GraspProblem& problem, const SigmaParams& params, std::span<const double> sigma0) {
+  if (sigma0.size() != problem.contacts.size()) {
+    result_.iterations = 0;
+    result_.forces.resize(0);
+    result_.sigma.resize(0);
+    result_.ratios.resize(0);
+    result_.norm = 0;
+    fail(SolveStatus::kInvalidInput, "warm start has %zu weights for %zu contacts",
+         sigma0.size(), problem.contacts.size());
+    return result_;
+  }
+  return run(problem, params, sigma0.data());
+}
+
+template <int MaxContacts>
+const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::solve_warm(
+    const GraspProblem& problem, const SigmaParams& params) {
+  const bool have = result_.sigma.size() > 0 &&
+                    result_.sigma.size() == static_cast<Eigen::Index>(problem.contacts.size());
+  return run(problem, params, have ? result_.sigma.data() : nullptr);
+}
+
+template <int MaxContacts>
+bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const SigmaParams& params,
+                                         const double* sigma0) {
+  const int m = static_cast<int>(problem.contacts.size());
+  if (!(params.alpha > 0 && params.alpha < 1)) {
+    fail(SolveStatus::kInvalidInput, "alpha must be in (0, 1), got %g", params.alpha);
+    return false;
+  }
+  if (!(params.dead_band > 0 && params.dead_band <= 1)) {
+    fail(SolveStatus::kInvalidInput, "dead_band must be in (0, 1], got %g", params.dead_band);
+    return false;
+  }
+  if (params.max_iterations < 1) {
+    fail(SolveStatus::kInvalidInput, "max_iterations must be >= 1, got %d",
+         params.max_iterations);
+    return false;
+  }
+  if (!(params.gravity > 0 && std::isfinite(params.gravity))) {
+    fail(SolveStatus::kInvalidInput, "gravity must be positive and finite, got %g",
+         params.gravity);
+    return false;
+  }
+  if (!(problem.mass > 0 && std::isfinite(problem.mass))) {
+    fail(SolveStatus::kInvalidInput, "mass must be positive and finite, got %g", problem.mass);
+    return false;
+  }
+  if (!problem.wrench_W.allFinite()) {
+    fail(SolveStatus::kInvalidInput, "wrench has a non-finite component");
+    return false;
+  }
+  if (m < min_contacts(problem.model)) {
+    fail(SolveStatus::kInvalidInput, "%d contact(s): the %s model needs at least %d", m,
+         to_string(problem.model), min_contacts(problem.model));
+    return false;
+  }
+  if (MaxContacts != Eigen::Dynamic && m > MaxContacts) {
+    fail(SolveStatus::kInvalidInput, "%d contacts exceed this solver's capacity of %d", m,
+         MaxContacts);
+    return false;
+  }
+  for (int i = 0; i < m; ++i) {
+    const Contact& c = problem.contacts[i];
+    const int k = i + 1;  // messages count contacts from 1, as the files and tables do
+    if (!finite3(c.p_OC_W)) {
+      fail(SolveStatus::kInvalidInput, "contact %d: position is not finite", k);
+      return false;
+    }
+    if (!finite3(c.n_W)) {
+      fail(SolveStatus::kInvalidInput, "contact %d: normal is not finite", k);
+      return false;
+    }
+    const double nn = c.n_W.norm();
+    // Below this a normal carries no direction that survives normalisation.
+    constexpr double kMinNormalNorm = 1e-9;
+    if (!(nn > kMinNormalNorm)) {
+      fail(SolveStatus::kInvalidInput, "contact %d: normal is zero", k);
+      return false;
+    }
+    if (!(c.mu > 0 && std::isfinite(c.mu))) {
+      fail(SolveStatus::kInvalidInput, "contact %d: friction must be positive and finite, got %g",
+           k, c.mu);
+      return false;
+    }
+    if (problem.model == ContactModel::kSoft &&
+        !(c.mu_torsion > 0 && std::isfinite(c.mu_torsion))) {
+      fail(SolveStatus::kInvalidInput,
+           "contact %d: torsional_friction must be positive and finite, got %g", k, c.mu_torsion);
+      return false;
+    }
+    if (sigma0 != nullptr && !(sigma0[i] > 0 && std::isfinite(sigma0[i]))) {
+      fail(SolveStatus::kInvalidInput, "contact %d: warm-start sigma must be positive and finite, got %g",
+           k, sigma0[i]);
+      return false;
+    }
+  }
+  return true;
+}
+
+// F(sigma) = W+ Q + 1/2 (I - W+ W) N sigma without forming W+: with A = W W^T and
+// Y = A^-1 [Q, W N], block i of W^T y is y_f + y_m x s_i (+ n_i . y_m / L for SFCE), where
+// s_i = r_i / L. A itself is a sum of per-contact 3x3 blocks. Everything is then expressed
+// in each contact's frame (n, t1, t2), where the cone test needs no projection.
+template <int MaxContacts>
+bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaParams& params) {
+  const int m = num_contacts_;
+  const bool soft = problem.model == ContactModel::kSoft;
+  const int d = vars_per_contact(problem.model);
+  const double l = grasp_length_scale(std::span<const Contact>(contacts_.data(), m));
+  const double inv_l = 1.0 / l;
+
+  // A = sum_i B_i B_i^T, B_i = [I 0; [s_i]x n_i/L] (the soft column only for SFCE).
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Vector3d sum_s = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d A_mm = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector3d s = contacts_[i].p_OC_W * inv_l;
+    sum_s += s;
+    A_mm.diagonal().array() += s.squaredNorm();
+    A_mm.noalias() -= s * s.transpose();
+    if (soft) A_mm.noalias() += (inv_l * inv_l) * contacts_[i].n_W * contacts_[i].n_W.transpose();
+  }
+  Eigen::Matrix3d S;  // [sum s]x
+  S << 0, -sum_s.z(), sum_s.y(), sum_s.z(), 0, -sum_s.x(), -sum_s.y(), sum_s.x(), 0;
+  A.topLeftCorner<3, 3>().diagonal().setConstant(m);
+  A.bottomLeftCorner<3, 3>() = S;
+  A.topRightCorner<3, 3>() = -S;
+  A.bottomRightCorner<3, 3>() = A_mm;
+
+  detail::PivotedCholesky<6> chol;
+  // The pivot ratio of W W^T estimates (sigma_min / sigma_max)^2 of W.
+  if (!(chol.factor(A) > kRankTolerance * kRankTolerance)) {
+    fail(SolveStatus::kDegenerateGrasp,
+         "grasp matrix is rank deficient (contacts collinear or coincident?)");
+    return false;
+  }
+
+  // Right-hand sides: Q (scaled moment), then W N column by column.
+  rhs_.resize(6, m + 1);
+  rhs_.col(0).template head<3>() = problem.wrench_W.template head<3>();
+  rhs_.col(0).template tail<3>() = problem.wrench_W.template tail<3>() * inv_l;
+  for (int i = 0; i < m; ++i) {
+    const Eigen::Vector3d& n = contacts_[i].n_W;
+    rhs_.col(i + 1).template head<3>() = n;
+    rhs_.col(i + 1).template tail<3>() = (contacts_[i].p_OC_W * inv_l).cross(n);
+  }
+  for (int j = 0; j <= m; ++j) chol.solve_in_place(rhs_.col(j).data());
+
+  Fc0_.resize(d * m);
+  Pc_.resize(d * m, m);
+  for (int i = 0; i < m; ++i) {
+    const Contact& c = contacts_[i];
+    Frame& fr = frames_[i];
+    fr.t1 = c.n_W.unitOrthogonal();
+    fr.t2 = c.n_W.cross(fr.t1);
+    fr.torsion_scale = soft ? c.mu / c.mu_torsion : 0.0;
+    fr.mu2 = c.mu * c.mu;
+    fr.band2 = fr.mu2 * params.dead_band * params.dead_band;
+    const Eigen::Vector3d s = c.p_OC_W * inv_l;
+    // Column 0 gives W+ Q; column j+1 gives W+ W N e_j.
+    for (int j = 0; j <= m; ++j) {
+      const Eigen::Vector3d y_f = rhs_.col(j).template head<3>();
+      const Eigen::Vector3d y_m = rhs_.col(j).template tail<3>();
+      const Eigen::Vector3d f = y_f + y_m.cross(s);
+      const double moment = soft ? c.n_W.dot(y_m) * inv_l : 0.0;
+      double* out = j == 0 ? &Fc0_(d * i) : &Pc_(d * i, j - 1);
+      const double sign = j == 0 ? 1.0 : -0.5;
+      out[0] = sign * c.n_W.dot(f);
+      out[1] = sign * fr.t1.dot(f);
+      out[2] = sign * fr.t2.dot(f);
+      if (soft) out[3] = sign * moment * fr.torsion_scale;
+    }
+    Pc_(d * i, i) += 0.5;  // + 1/2 N: the normal component of contact i's own column
+  }
+  if (!Fc0_.allFinite() || !Pc_.allFinite()) {
+    fail(SolveStatus::kDegenerateGrasp, "grasp matrix too ill-conditioned to invert");
+    return false;
+  }
+  return true;
+}
+
+// The hand's sizes get loops with compile-time trip counts (unrolled, vectorised);
+// anything else runs the same code with runtime sizes.
+template <int MaxContacts>
+void SigmaSolverT<MaxContacts>::iterate(const GraspProblem& problem, const SigmaParams& params) {
+  const int m = num_contacts_;
+  Fc_.resize(vars_per_contact(problem.model) * m);
+  if (problem.model == ContactModel::kPoint) {
+    switch (m) {
+      case 3: iterate_sized<3, 3>(params); break;
+      case 4: iterate_sized<3, 4>(params); break;
+      case 5: iterate_sized<3, 5>(params); break;
+      default: iterate_sized<3, Eigen::Dynamic>(params); break;
+    }
+  } else {
+    switch (m) {
+      case 2: iterate_sized<4, 2>(params); break;
+      case 3: iterate_sized<4, 3>(params); break;
+      case 4: iterate_sized<4, 4>(params); break;
+      case 5: iterate_sized<4, 5>(params); break;
+      default: iterate_sized<4, Eigen::Dynamic>(params); break;
+    }
+  }
+  finish(problem.model);
+}
+
+template <int MaxContacts>
+template <int D, int M>
+void SigmaSolverT<MaxContacts>::iterate_sized(const SigmaParams& params) {
+  const int m = M == Eigen::Dynamic ? num_contacts_ : M;
+  if constexpr (M == Eigen::Dynamic) {
+    // Runtime sizes: the workspace itself (no copy, no allocation).
+    const Eigen::Map<const Eigen::MatrixXd> Pc(Pc_.data(), D * m, m);
+    const Eigen::Map<const Eigen::VectorXd> Fc0(Fc0_.data(), D * m);
+    Eigen::Map<Eigen::VectorXd> Fc(Fc_.data(), D * m);
+    Eigen::Map<Eigen::VectorXd> S(result_.sigma.data(), m);
+    sigma_loop<D>(Pc, Fc0, Fc, S, params);
+  } else {
+    // The hand's sizes: fixed-size copies on the stack, for unrolled SIMD code.
+    const Eigen::Matrix<double, D * M, M> Pc = Pc_;
+    const Eigen::Matrix<double, D * M, 1> Fc0 = Fc0_;
+    Eigen::Matrix<double, D * M, 1> Fc;
+    Eigen::Matrix<double, M, 1> S = result_.sigma;
+    sigma_loop<D>(Pc, Fc0, Fc, S, params);
+    result_.sigma = S;
+    Fc_ = Fc;
+  }
+}
+
+// Steps 4-5 of the method: evaluate F(sigma), stop when every contact is inside its cone,
+// else update every weight from that same F (Jacobi).
+template <int MaxContacts>
+template <int D, class MatP, class VecF0, class VecF, class VecS>
+void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, VecS& S,
+                                           const SigmaParams& params) {
+  const int m = static_cast<int>(S.size());
+  const double alpha = params.alpha;
+  const double inv_alpha = 1.0 / alpha;
+  // Per contact: outside (+1), deep inside (-1) or in the dead band (0).
+  std::array<signed char, MaxContacts == Eigen::Dynamic ? 1 : MaxContacts> fixed_class;
+  signed char* cls = MaxContacts == Eigen::Dynamic ? class_.data() : fixed_class.data();
+
+  for (int k = 1;; ++k) {
+    Fc.noalias() = Pc * S;
+    Fc += Fc0;
+    // In the contact frame, ratio >= mu is t^2 >= mu^2 f_n^2 (for f_n > 0): no sqrt, no
+    // division, no projection.
+    int outside = 0;
+    for (int i = 0; i < m; ++i) {
+      const double fn = Fc(D * i);
+      double t2 = Fc(D * i + 1) * Fc(D * i + 1) + Fc(D * i + 2) * Fc(D * i + 2);
+      if constexpr (D == 4) t2 += Fc(D * i + 3) * Fc(D * i + 3);
+      const double fn2 = fn * fn;
+      if (!(fn > 0) || t2 >= frames_[i].mu2 * fn2) {
+        cls[i] = 1;
+        ++outside;
+      } else {
+        cls[i] = t2 < frames_[i].band2 * fn2 ? -1 : 0;
+      }
+    }
+    result_.iterations = k;
+    if (outside == 0) {
+      result_.status = SolveStatus::kConverged;
+      result_.message[0] = '\0';
+      return;
+    }
+    if (k >= params.max_iterations) {
+      fail(SolveStatus::kNotConverged, "not converged within %d evaluations", k);
+      return;
+    }
+    bool changed = false;
+    for (int i = 0; i < m; ++i) {
+      if (cls[i] == 0) continue;
+      const double next = cls[i] > 0 ? std::min(S(i) * inv_alpha, kSigmaCap * sigma_init_(i))
+                                     : std::max(S(i) * alpha, kSigmaFloor * sigma_init_(i));
+      changed = changed || next != S(i);
+      S(i) = next;
+    }
+    if (!changed) {
+      // F would not change any more: the same answer as running to the bound, sooner.
+      fail(SolveStatus::kNotConverged,
+           "weights stalled at their bounds after %d evaluations (grasp infeasible?)", k);
+      return;
+    }
+  }
+}
+
+template <int MaxContacts>
+void SigmaSolverT<MaxContacts>::finish(ContactModel model) {
+  const int m = num_contacts_;
+  const int d = vars_per_contact(model);
+  auto& F = result_.forces;
+  F.resize(d * m);
+  result_.ratios.resize(m);
+  for (int i = 0; i < m; ++i) {
+    const Contact& c = contacts_[i];
+    const Frame& fr = frames_[i];
+    const double* f = &Fc_(d * i);
+    F.template segment<3>(d * i) = f[0] * c.n_W + f[1] * fr.t1 + f[2] * fr.t2;
+    if (d == 4) F(d * i + 3) = f[3] / fr.torsion_scale;
+    result_.ratios(i) = ratio_of(d, c, F.data() + d * i);
+  }
+  result_.norm = F.norm();
+}
+
+template <int MaxContacts>
+const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::run(
+    const GraspProblem& problem, const SigmaParams& params, const double* sigma0) {
+  result_.iterations = 0;
+  result_.norm = 0;
+  result_.message[0] = '\0';
+  if (!validate(problem, params, sigma0)) {
+    result_.forces.resize(0);
+    result_.sigma.resize(0);
+    result_.ratios.resize(0);
+    return result_;
+  }
+  const int m = static_cast<int>(problem.contacts.size());
+  num_contacts_ = m;
+  // sigma0 may point into result_.sigma (solve_warm): copy it before anything is written.
+  sigma_start_.resize(m);
+  for (int i = 0; i < m; ++i) sigma_start_(i) = sigma0 == nullptr ? 0.0 : sigma0[i];
+  if constexpr (MaxContacts == Eigen::Dynamic) contacts_.resize(m);
+  sigma_init_.resize(m);
+  result_.sigma.resize(m);
+  for (int i = 0; i < m; ++i) {
+    Contact c = problem.contacts[i];
+    c.n_W.normalize();
+    contacts_[i] = c;
+    sigma_init_(i) = problem.mass * params.gravity / (c.mu * m);
+    result_.sigma(i) = sigma0 == nullptr
+                           ? sigma_init_(i)
+                           : std::clamp(sigma_start_(i), kSigmaFloor * sigma_init_(i),
+                                        kSigmaCap * sigma_init_(i));
+  }
+
+  if constexpr (MaxContacts == Eigen::Dynamic) {
+    frames_.resize(m);
+    class_.resize(m);
+  }
+  if (!build(problem, params)) {
+    result_.forces.resize(0);
+    result_.sigma.resize(0);
+    result_.ratios.resize(0);
+    return result_;
+  }
+  iterate(problem, params);
+  return result_;
+}
+
+template class SigmaSolverT<kHandMaxContacts>;
+template class SigmaSolverT<Eigen::Dynamic>;
+
+}  // namespace handsim::gfo

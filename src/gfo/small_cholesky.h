@@ -1,0 +1,72 @@
+// Pivoted Cholesky of a small symmetric positive semi-definite matrix, N fixed (6 for
+// W W^T), with plain loops that the compiler unrolls: for such sizes Eigen's general
+// triangular solves cost several times the arithmetic. Internal to gfo.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace handsim::gfo::detail {
+
+template <int N>
+class PivotedCholesky {
+ public:
+  // Factorises P A P^T = L L^T with the largest remaining diagonal as pivot. Returns the
+  // ratio of the last to the first pivot, an estimate of lambda_min / lambda_max (0 if
+  // the matrix is not positive definite).
+  template <class Matrix>
+  double factor(const Matrix& A) {
+    for (int i = 0; i < N; ++i) {
+      perm_[i] = i;
+      for (int j = 0; j < N; ++j) l_[i][j] = A(i, j);
+    }
+    double first = 0;
+    double last = 0;
+    for (int k = 0; k < N; ++k) {
+      int p = k;
+      for (int i = k + 1; i < N; ++i)
+        if (l_[i][i] > l_[p][p]) p = i;
+      if (p != k) {
+        std::swap(perm_[k], perm_[p]);
+        for (int j = 0; j < N; ++j) std::swap(l_[k][j], l_[p][j]);
+        for (int i = 0; i < N; ++i) std::swap(l_[i][k], l_[i][p]);
+      }
+      const double pivot = l_[k][k];
+      if (k == 0) first = pivot;
+      last = pivot;
+      if (!(pivot > 0)) return 0;
+      const double d = std::sqrt(pivot);
+      l_[k][k] = d;
+      inv_diag_[k] = 1.0 / d;  // divisions are slow: the solves multiply by this
+      for (int i = k + 1; i < N; ++i) l_[i][k] *= inv_diag_[k];
+      // The whole trailing block, both triangles: a later pivot swap reads either.
+      for (int j = k + 1; j < N; ++j)
+        for (int i = k + 1; i < N; ++i) l_[i][j] -= l_[i][k] * l_[j][k];
+    }
+    return first > 0 ? last / first : 0;
+  }
+
+  // Solves A x = b in place for one column of N values.
+  void solve_in_place(double* b) const {
+    double y[N];
+    for (int i = 0; i < N; ++i) {
+      double v = b[perm_[i]];
+      for (int j = 0; j < i; ++j) v -= l_[i][j] * y[j];
+      y[i] = v * inv_diag_[i];
+    }
+    for (int i = N - 1; i >= 0; --i) {
+      double v = y[i];
+      for (int j = i + 1; j < N; ++j) v -= l_[j][i] * y[j];
+      y[i] = v * inv_diag_[i];
+    }
+    for (int i = 0; i < N; ++i) b[perm_[i]] = y[i];
+  }
+
+ private:
+  double l_[N][N];  // lower triangle: L (upper part is scratch)
+  double inv_diag_[N];
+  int perm_[N];
+};
+
+}  // namespace handsim::gfo::detail

@@ -1,0 +1,187 @@
+#include "handsim/scenario/yaml_reader.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace handsim::scenario {
+
+YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
+    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+
+YamlNode YamlNode::parse(const std::string& text, const std::string& file) {
+  auto name = std::make_shared<const std::string>(file);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw LoadError(file + ":" + std::to_string(e.mark.line + 1) + ":" +
+                    std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
+  return YamlNode(root, name, "");
+}
+
+YamlNode YamlNode::load_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw LoadError(path + ": cannot open file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw LoadError(path + ": read error");
+  return parse(text.str(), path);
+}
+
+std::string YamlNode::where() const {
+  const YAML::Mark m = node_.Mark();
+  // Nodes built without a position (should not happen for parsed ones) report 1:1.
+  const int line = m.line >= 0 ? m.line + 1 : 1;
+  const int col = m.column >= 0 ? m.column + 1 : 1;
+  return *file_ + ":" + std::to_string(line) + ":" + std::to_string(col);
+}
+
+std::string YamlNode::child_path(const std::string& key) const {
+  return path_.empty() ? key : path_ + "." + key;
+}
+
+void YamlNode::error(const std::string& what) const {
+  if (path_.empty()) throw LoadError(where() + ": " + what);
+  throw LoadError(where() + ": key '" + path_ + "': " + what);
+}
+
+void YamlNode::require_map() const {
+  if (!node_.IsMap()) error("expected a mapping of keys to values");
+}
+
+void YamlNode::check_keys(std::initializer_list<const char*> allowed) const {
+  require_map();
+  std::set<std::string> seen;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const YamlNode key(it->first, file_, path_);
+    if (!it->first.IsScalar()) key.error("a key must be a plain name");
+    const std::string name = it->first.Scalar();
+    bool ok = false;
+    for (const char* a : allowed) ok = ok || name == a;
+    const YamlNode at_key(it->first, file_, child_path(name));
+    if (!ok) {
+      std::string list;
+      for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
+      at_key.error("unknown key (expected one of: " + list + ")");
+    }
+    if (!seen.insert(name).second) at_key.error("duplicate key");
+  }
+}
+
+bool YamlNode::has(const char* key) const {
+  require_map();
+  return static_cast<bool>(node_[key]);
+}
+
+std::optional<YamlNode> YamlNode::find(const char* key) const {
+  require_map();
+  const YAML::Node child = node_[key];
+  if (!child) return std::nullopt;
+  return YamlNode(child, file_, child_path(key));
+}
+
+YamlNode YamlNode::at(const char* key) const {
+  auto child = find(key);
+  if (!child) error(std::string("missing required key '") + key + "'");
+  return *child;
+}
+
+double YamlNode::as_double() const {
+  if (!node_.IsScalar()) error("expected a number");
+  double v = 0;
+  try {
+    v = node_.as<double>();
+  } catch (const YAML::Exception&) {
+    error("expected a number, got '" + node_.Scalar() + "'");
+  }
+  if (!std::isfinite(v)) error("expected a finite number, got '" + node_.Scalar() + "'");
+  return v;
+}
+
+int YamlNode::as_int() const {
+  if (!node_.IsScalar()) error("expected an integer");
+  try {
+    return node_.as<int>();
+  } catch (const YAML::Exception&) {
+    error("expected an integer, got '" + node_.Scalar() + "'");
+  }
+}
+
+bool YamlNode::as_bool() const {
+  if (!node_.IsScalar()) error("expected true or false");
+  try {
+    return node_.as<bool>();
+  } catch (const YAML::Exception&) {
+    error("expected true or false, got '" + node_.Scalar() + "'");
+  }
+}
+
+std::string YamlNode::as_string() const {
+  if (!node_.IsScalar()) error("expected a string");
+  return node_.Scalar();
+}
+
+std::string YamlNode::as_choice(std::initializer_list<const char*> choices) const {
+  const std::string v = as_string();
+  std::string list;
+  for (const char* c : choices) {
+    if (v == c) return v;
+    list += std::string(list.empty() ? "" : ", ") + c;
+  }
+  error("expected one of " + list + ", got '" + v + "'");
+}
+
+std::vector<YamlNode> YamlNode::as_list() const {
+  if (!node_.IsSequence()) error("expected a list");
+  std::vector<YamlNode> items;
+  for (std::size_t i = 0; i < node_.size(); ++i)
+    items.emplace_back(YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]"));
+  return items;
+}
+
+Eigen::VectorXd YamlNode::as_vector(int size) const {
+  if (!node_.IsSequence() || static_cast<int>(node_.size()) != size)
+    error("expected a list of " + std::to_string(size) + " numbers");
+  Eigen::VectorXd v(size);
+  const auto items = as_list();
+  for (int i = 0; i < size; ++i) v(i) = items[i].as_double();
+  return v;
+}
+
+double YamlNode::as_positive() const {
+  const double v = as_double();
+  if (!(v > 0)) error("must be positive, got " + node_.Scalar());
+  return v;
+}
+
+double YamlNode::as_in(double lo, double hi, bool lo_open, bool hi_open) const {
+  const double v = as_double();
+  const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
+  if (!ok) {
+    std::ostringstream range;
+    range << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
+    error("must be in " + range.str() + ", got " + node_.Scalar());
+  }
+  return v;
+}
+
+double YamlNode::get_double(const char* key, double fallback) const {
+  auto child = find(key);
+  return child ? child->as_double() : fallback;
+}
+
+double YamlNode::get_positive(const char* key, double fallback) const {
+  auto child = find(key);
+  return child ? child->as_positive() : fallback;
+}
+
+int YamlNode::get_int(const char* key, int fallback) const {
+  auto child = find(key);
+  return child ? child->as_int() : fallback;
+}
+
+}  // namespace handsim::scenario

@@ -1,0 +1,28 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One binary per layer; tests/<layer>/ mirrors src/<layer>/.
+add_executable(gfo_test
+  gfo/sigma_solver_test.cpp
+  gfo/grasp_matrix_test.cpp
+  gfo/small_cholesky_test.cpp)
+target_link_libraries(gfo_test PRIVATE handsim_gfo GTest::gtest_main)
+target_include_directories(gfo_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
+gtest_discover_tests(gfo_test)
+
+# Separate binary: it replaces global operator new to count allocations.
+add_executable(gfo_alloc_test gfo/sigma_solver_alloc_test.cpp)
+target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
+gtest_discover_tests(gfo_alloc_test)
+
+add_executable(scenario_test scenario/grasp_file_test.cpp)
+target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main)
+gtest_discover_tests(scenario_test)
+
+# End-to-end tests of the executable; they run it from the source tree.
+add_executable(cli_test cli/solve_cli_test.cpp)
+target_link_libraries(cli_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE
+  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_test handsim)
+gtest_discover_tests(cli_test)

@@ -1,0 +1,153 @@
+// End-to-end: the handsim executable on the shipped grasp files and on bad input.
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs handsim with `args` (already shell-quoted as needed) from the source tree.
+CliRun handsim(const std::string& args) {
+  // CTest runs test processes in parallel: one capture file per process and call.
+  static int calls = 0;
+  const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) +
+                          "_" + std::to_string(++calls);
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
+                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(tmp + ".out");
+  r.err = slurp(tmp + ".err");
+  std::remove((tmp + ".out").c_str());
+  std::remove((tmp + ".err").c_str());
+  return r;
+}
+
+std::string write_temp(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "_" + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+TEST(SolveCli, Example1JsonReproducesThePaper) {
+  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "converged");
+  EXPECT_EQ(j["iterations"], 32);
+  EXPECT_NEAR(j["norm"].get<double>(), 19.57, 0.005);
+  const double published[4][3] = {{-0.0189, -0.9005, 1.5392}, {0.7673, 3.4715, 1.2974},
+                                  {-12.0835, 3.9651, 5.5229}, {11.3351, -6.5361, 1.4505}};
+  ASSERT_EQ(j["forces"].size(), 4u);
+  for (int i = 0; i < 4; ++i)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["forces"][i][k].get<double>(), published[i][k], 1e-3);
+  EXPECT_EQ(j["ratios"].size(), 4u);
+  EXPECT_EQ(j["sigma"].size(), 4u);
+  EXPECT_LT(j["equilibrium_error"].get<double>(), 1e-12);
+  EXPECT_FALSE(j.contains("time_us"));
+}
+
+TEST(SolveCli, TableAndTimings) {
+  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --repeat 50");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("sqrt(F^T F) = 19.57"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("iterations = 32, status = converged"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("-12.0835"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("over 50 solves"), std::string::npos) << r.out;
+  const CliRun j = handsim("solve scenes/grasps/paper_example1.yaml --repeat 50 --json");
+  const auto json = nlohmann::json::parse(j.out);
+  EXPECT_EQ(json["time_us"]["repeat"], 50);
+  EXPECT_GT(json["time_us"]["median"].get<double>(), 0);
+  EXPECT_LE(json["time_us"]["min"].get<double>(), json["time_us"]["median"].get<double>());
+}
+
+TEST(SolveCli, Example2SoftConverges) {
+  const CliRun r = handsim("solve scenes/grasps/paper_example2.yaml --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["model"], "soft");
+  EXPECT_EQ(j["forces"][0].size(), 4u);  // force and torsional moment
+  EXPECT_LT(j["equilibrium_error"].get<double>(), 1e-12);
+}
+
+TEST(SolveCli, OptionsOverrideTheFile) {
+  // b = 1 is the literal rule of the paper's text: it never converges on Example 1.
+  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --dead-band 1 --max-iterations 300 --json");
+  EXPECT_EQ(r.exit_code, 3);
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "not_converged");
+  EXPECT_EQ(j["iterations"], 300);
+  const CliRun a = handsim("solve scenes/grasps/paper_example1.yaml --alpha 0.95 --friction 0.8 --json");
+  ASSERT_EQ(a.exit_code, 0);
+  const auto ja = nlohmann::json::parse(a.out);
+  EXPECT_EQ(ja["solver"]["alpha"], 0.95);
+  EXPECT_EQ(ja["friction"][2], 0.8);
+}
+
+TEST(SolveCli, DegenerateGraspExitsThree) {
+  const std::string f = write_temp("collinear.yaml", R"(model: point
+mass: 0.1
+wrench: [0, 0, 1, 0, 0, 0]
+friction: 1
+contacts:
+  - {position: [-0.01, 0, 0], normal: [1, 0, 0]}
+  - {position: [0, 0, 0], normal: [0, 1, 0]}
+  - {position: [0.01, 0, 0], normal: [-1, 0, 0]}
+)");
+  const CliRun r = handsim("solve '" + f + "' --json");
+  EXPECT_EQ(r.exit_code, 3);
+  EXPECT_EQ(nlohmann::json::parse(r.out)["status"], "degenerate_grasp");
+}
+
+TEST(SolveCli, BadInputExitsTwoWithAPosition) {
+  const std::string f = write_temp("bad.yaml", "model: point\nmass: 1\nwrench: [1, 2]\n");
+  CliRun r = handsim("solve '" + f + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("bad.yaml:3:9: key 'wrench': expected a list of 6 numbers"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  r = handsim("solve scenes/grasps/paper_example1.yaml --alpha 1.5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("alpha must be in (0, 1)"), std::string::npos) << r.err;
+  r = handsim("solve scenes/grasps/paper_example1.yaml --alpha fast");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--alpha: expected a finite number"), std::string::npos) << r.err;
+  r = handsim("solve scenes/grasps/paper_example1.yaml --frobnicate");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("unknown option --frobnicate"), std::string::npos) << r.err;
+  r = handsim("solve");
+  EXPECT_EQ(r.exit_code, 2);
+  r = handsim("solve /nonexistent.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent.yaml: cannot open file"), std::string::npos) << r.err;
+  r = handsim("transmogrify");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(SolveCli, HelpDescribesTheCommands) {
+  CliRun r = handsim("--help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("solve FILE"), std::string::npos);
+  r = handsim("solve --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--repeat N"), std::string::npos);
+}
+
+}  // namespace

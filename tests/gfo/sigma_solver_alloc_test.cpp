@@ -1,0 +1,63 @@
+// No heap allocation per solve: global operator new is replaced in this test binary and
+// counts calls while a solve runs.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "handsim/gfo/sigma_solver.h"
+#include "paper_examples.h"
+
+namespace {
+std::atomic<long> g_allocations{0};  // test instrumentation only
+}
+
+// GCC flags free() on memory from a replaced operator new; here both sides are ours.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace handsim::gfo {
+namespace {
+
+template <class Solver>
+long allocations_of_solves(Solver& solver, const GraspProblem& p, ContactModel) {
+  const long before = g_allocations.load();
+  for (int k = 0; k < 10; ++k) {
+    solver.solve(p, {.alpha = 0.9});
+    solver.solve_warm(p, {.alpha = 0.9});
+  }
+  return g_allocations.load() - before;
+}
+
+TEST(SigmaSolverAllocation, HandSolverNeverAllocates) {
+  const auto c1 = testing::example1_contacts();
+  const auto c2 = testing::example2_contacts();
+  HandSigmaSolver solver;
+  const GraspProblem p1{ContactModel::kPoint, c1, testing::example1_wrench(), 1.0};
+  const GraspProblem p2{ContactModel::kSoft, c2, testing::example2_wrench(), 1.0};
+  EXPECT_EQ(allocations_of_solves(solver, p1, ContactModel::kPoint), 0);
+  EXPECT_EQ(allocations_of_solves(solver, p2, ContactModel::kSoft), 0);
+  // A change of contact count (a finger breaks contact) stays inline too.
+  const std::vector<Contact> three(c1.begin(), c1.begin() + 3);
+  const GraspProblem p3{ContactModel::kPoint, three, testing::example1_wrench(), 1.0};
+  EXPECT_EQ(allocations_of_solves(solver, p3, ContactModel::kPoint), 0);
+}
+
+TEST(SigmaSolverAllocation, GeneralSolverAllocatesOnlyWhenTheSizeGrows) {
+  const auto c1 = testing::example1_contacts();
+  SigmaSolver solver;
+  const GraspProblem p1{ContactModel::kPoint, c1, testing::example1_wrench(), 1.0};
+  solver.solve(p1, {});  // sizes the workspace
+  EXPECT_EQ(allocations_of_solves(solver, p1, ContactModel::kPoint), 0);
+}
+
+}  // namespace
+}  // namespace handsim::gfo

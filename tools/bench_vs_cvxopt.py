@@ -1,0 +1,84 @@
+#!/usr/bin/python3
+"""Speed of handsim's grasp-force solve against CVXOPT solving the exact problem, measured
+in one run on the same grasp; and, from the Google Benchmark binary in the same run, the
+cost of a cold solve against building W+ alone.
+
+    tools/bench_vs_cvxopt.py [--build build] [GRASP.yaml ...]
+
+Prints per grasp: handsim median time per solve (`handsim solve --repeat`), CVXOPT median
+time per solve, their ratio, both norms (the sigma method is sub-optimal by design).
+Ratios are what to compare: absolute times on a shared machine are not stable.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import grasp_oracle  # noqa: E402
+import numpy as np  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def time_cvxopt(grasp, repeat):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        status, x = grasp_oracle.solve(grasp)
+        times.append((time.perf_counter() - t0) * 1e6)
+    return statistics.median(times), status, x
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--repeat", type=int, default=20000, help="handsim solves per grasp")
+    ap.add_argument("--cvxopt-repeat", type=int, default=200)
+    ap.add_argument("grasps", nargs="*", default=[
+        os.path.join(ROOT, "scenes/grasps/paper_example1.yaml"),
+        os.path.join(ROOT, "scenes/grasps/paper_example2.yaml")])
+    args = ap.parse_args()
+    handsim = os.path.join(args.build, "handsim")
+
+    for path in args.grasps:
+        out = subprocess.run([handsim, "solve", path, "--repeat", str(args.repeat), "--json"],
+                             capture_output=True, text=True)
+        if out.returncode not in (0, 3):
+            sys.exit(f"handsim solve failed: {out.stderr}")
+        r = json.loads(out.stdout)
+        grasp = grasp_oracle.load_grasp(path)
+        cvx_us, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
+        sigma_us = r["time_us"]["median"]
+        print(f"{os.path.basename(path)}:")
+        print(f"  handsim sigma  {sigma_us:10.3f} us/solve (median of {args.repeat}),"
+              f" {r['iterations']} iterations, {r['status']}")
+        print(f"  cvxopt coneqp  {cvx_us:10.1f} us/solve (median of {args.cvxopt_repeat}),"
+              f" {status}")
+        print(f"  speed ratio cvxopt/sigma = {cvx_us / sigma_us:,.0f}")
+        if x is not None:
+            exact = float(np.linalg.norm(x))
+            print(f"  norms: sigma {r['norm']:.4f}, exact {exact:.4f},"
+                  f" sub-optimality sigma/exact = {r['norm'] / exact:.4f}")
+
+    bench = os.path.join(args.build, "tests/bench/gfo_bench")
+    if os.path.exists(bench):
+        out = subprocess.run([bench, "--benchmark_format=json", "--benchmark_repetitions=10",
+                              "--benchmark_report_aggregates_only=true"],
+                             capture_output=True, text=True, check=True)
+        med = {b["run_name"]: b["real_time"] for b in json.loads(out.stdout)["benchmarks"]
+               if b.get("aggregate_name") == "median"}
+        cold, pinv = med["BM_Example1Cold"], med["BM_Example1PseudoInverse"]
+        print("gfo_bench (medians of 10 repetitions, same run):")
+        for name, t in med.items():
+            print(f"  {name:28s} {t:9.1f} ns")
+        print(f"  Example 1 cold solve / building W+ alone = {cold / pinv:.2f}")
+        print(f"  Example 1 cold / warm = {cold / med['BM_Example1Warm']:.2f}")
+
+
+if __name__ == "__main__":
+    main()
