@@ -5,7 +5,8 @@ include(GoogleTest)
 add_executable(gfo_test
   gfo/sigma_solver_test.cpp
   gfo/grasp_matrix_test.cpp
-  gfo/small_cholesky_test.cpp)
+  gfo/small_cholesky_test.cpp
+  gfo/readme_example_test.cpp)
 target_link_libraries(gfo_test PRIVATE handsim_gfo GTest::gtest_main)
 target_include_directories(gfo_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
 gtest_discover_tests(gfo_test)

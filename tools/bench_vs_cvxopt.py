@@ -21,17 +21,22 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import grasp_oracle  # noqa: E402
 import numpy as np  # noqa: E402
+from cvxopt import solvers  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def time_cvxopt(grasp, repeat):
+    """Median time of coneqp alone: its matrices are built once, outside the timing."""
+    P, q, G, h, dims, A, b = grasp_oracle.build(grasp)
+    opts = grasp_oracle.options()
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        status, x = grasp_oracle.solve(grasp)
+        sol = solvers.coneqp(P, q, G, h, dims, A, b, options=opts)
         times.append((time.perf_counter() - t0) * 1e6)
-    return statistics.median(times), status, x
+    x = None if sol["x"] is None else np.array(sol["x"]).ravel()
+    return statistics.median(times), sol["status"], x
 
 
 def main():

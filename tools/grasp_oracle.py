@@ -83,6 +83,11 @@ def build(grasp):
             matrix(grasp_matrix(grasp)), matrix(grasp["Q"]))
 
 
+def options(tol=1e-8):
+    return {"show_progress": False, "abstol": tol, "reltol": tol, "feastol": tol,
+            "maxiters": 200}
+
+
 def solve(grasp, tol=1e-8):
     """Returns (status, F or None). status is cvxopt's: 'optimal', 'unknown', ...
 
@@ -90,8 +95,6 @@ def solve(grasp, tol=1e-8):
     examples; the optimum norm then agrees with tighter runs to about 1e-9 relative.
     """
     P, q, G, h, dims, A, b = build(grasp)
-    options = {"show_progress": False, "abstol": tol, "reltol": tol, "feastol": tol,
-               "maxiters": 200}
-    sol = solvers.coneqp(P, q, G, h, dims, A, b, options=options)
+    sol = solvers.coneqp(P, q, G, h, dims, A, b, options=options(tol))
     x = None if sol["x"] is None else np.array(sol["x"]).ravel()
     return sol["status"], x

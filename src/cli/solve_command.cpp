@@ -18,7 +18,6 @@ namespace handsim::cli {
 namespace {
 
 using gfo::SolveStatus;
-using Result = gfo::SigmaSolver::Result;
 
 struct Timing {
   double median_us = 0;
@@ -27,17 +26,23 @@ struct Timing {
 };
 
 // Times `repeat` cold solves in one solver object (its workspace reused, as in a control
-// loop), each measured on its own.
-Timing time_solves(gfo::SigmaSolver& solver, const gfo::GraspProblem& p,
-                   const gfo::SigmaParams& params, long repeat) {
+// loop). A microsecond solve is close to the cost of reading the clock, so solves are
+// timed in blocks of kBlock and each block gives one sample of the time per solve.
+template <class Solver>
+Timing time_solves(Solver& solver, const gfo::GraspProblem& p, const gfo::SigmaParams& params,
+                   long repeat) {
   using Clock = std::chrono::steady_clock;
-  std::vector<double> us(static_cast<std::size_t>(repeat));
-  int sink = 0;  // keeps the solves observable
-  for (auto& t : us) {
+  constexpr long kBlock = 32;
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(repeat / kBlock + 1));
+  long sink = 0;  // keeps the solves observable
+  for (long done = 0; done < repeat;) {
+    const long n = std::min(kBlock, repeat - done);
     const auto t0 = Clock::now();
-    sink += solver.solve(p, params).iterations;
+    for (long k = 0; k < n; ++k) sink += solver.solve(p, params).iterations;
     const auto t1 = Clock::now();
-    t = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count() / n);
+    done += n;
   }
   Timing timing;
   timing.repeat = repeat + (sink < 0);  // sink is never negative
@@ -47,6 +52,7 @@ Timing time_solves(gfo::SigmaSolver& solver, const gfo::GraspProblem& p,
   return timing;
 }
 
+template <class Result>
 nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r,
                                const Timing* timing, const std::string& file) {
   nlohmann::ordered_json j;
@@ -83,6 +89,7 @@ nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r,
   return j;
 }
 
+template <class Result>
 void print_table(const scenario::GraspFile& g, const Result& r, const Timing* timing,
                  const std::string& file, std::ostream& out) {
   const bool soft = g.model == gfo::ContactModel::kSoft;
@@ -118,6 +125,29 @@ void print_table(const scenario::GraspFile& g, const Result& r, const Timing* ti
   }
 }
 
+struct SolveOptions {
+  bool json = false;
+  long repeat = 0;  // 0: no timing
+  std::string file;
+};
+
+template <class Solver>
+int solve_and_print(Solver& solver, const scenario::GraspFile& g, const SolveOptions& o,
+                    std::ostream& out, std::ostream& err) {
+  const gfo::GraspProblem problem = g.problem();
+  Timing timing;
+  if (o.repeat > 0) timing = time_solves(solver, problem, g.solver, o.repeat);
+  const auto& r = solver.solve(problem, g.solver);
+  if (r.status == SolveStatus::kInvalidInput) {
+    err << "handsim solve: " << o.file << ": " << r.message.data() << "\n";
+    return kExitBadInput;
+  }
+  const Timing* t = o.repeat > 0 ? &timing : nullptr;
+  if (o.json) out << to_json(g, r, t, o.file).dump(2) << "\n";
+  else print_table(g, r, t, o.file, out);
+  return r.status == SolveStatus::kConverged ? kExitOk : kExitNotConverged;
+}
+
 }  // namespace
 
 void print_solve_help(std::ostream& out) {
@@ -132,7 +162,8 @@ void print_solve_help(std::ostream& out) {
          "  --dead-band B       dead band b, in (0, 1]\n"
          "  --max-iterations N  bound on evaluations of F(sigma)\n"
          "  --friction MU       friction coefficient of every contact\n"
-         "  --repeat N          time N cold solves; prints median and minimum per solve\n"
+         "  --repeat N          time N cold solves (in blocks of 32); prints the median and\n"
+         "                      minimum time per solve over the blocks\n"
          "  --json              one JSON object instead of the table\n"
          "Options override the file.\n"
          "Exit: 0 converged, 3 not converged or degenerate grasp, 2 bad input or usage.\n";
@@ -160,18 +191,14 @@ int solve_command(int argc, const char* const* argv, std::ostream& out, std::ost
     if (friction)
       for (auto& c : g.contacts) c.mu = *friction;
 
-    gfo::SigmaSolver solver;
-    const gfo::GraspProblem problem = g.problem();
-    Timing timing;
-    if (repeat) timing = time_solves(solver, problem, g.solver, *repeat);
-    const Result& r = solver.solve(problem, g.solver);
-    if (r.status == SolveStatus::kInvalidInput) {
-      err << "handsim solve: " << file << ": " << r.message.data() << "\n";
-      return kExitBadInput;
+    const SolveOptions options{json, repeat ? *repeat : 0, file};
+    // The hand's fixed-capacity solver where the grasp fits, as a controller would use it.
+    if (g.contacts.size() <= static_cast<std::size_t>(gfo::kHandMaxContacts)) {
+      gfo::HandSigmaSolver solver;
+      return solve_and_print(solver, g, options, out, err);
     }
-    if (json) out << to_json(g, r, repeat ? &timing : nullptr, file).dump(2) << "\n";
-    else print_table(g, r, repeat ? &timing : nullptr, file, out);
-    return r.status == SolveStatus::kConverged ? kExitOk : kExitNotConverged;
+    gfo::SigmaSolver solver;
+    return solve_and_print(solver, g, options, out, err);
   } catch (const UsageError& e) {
     err << "handsim solve: " << e.what() << "\n(see handsim solve --help)\n";
     return kExitBadInput;

@@ -159,8 +159,10 @@ bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const Sigm
 
 // F(sigma) = W+ Q + 1/2 (I - W+ W) N sigma without forming W+: with A = W W^T and
 // Y = A^-1 [Q, W N], block i of W^T y is y_f + y_m x s_i (+ n_i . y_m / L for SFCE), where
-// s_i = r_i / L. A itself is a sum of per-contact 3x3 blocks. Everything is then expressed
-// in each contact's frame (n, t1, t2), where the cone test needs no projection.
+// s_i = r_i / L. A = [m I, -S; S, A_mm] with S = [sum s_i]x, so A y = b reduces to the 3x3
+// Schur complement C = A_mm + S S / m:  C y_m = b_m - S b_f / m,  y_f = (b_f + S y_m) / m.
+// W has full rank exactly when C is non-singular. Everything is then expressed in each
+// contact's frame (n, t1, t2), where the cone test needs no projection.
 template <int MaxContacts>
 bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaParams& params) {
   const int m = num_contacts_;
@@ -168,9 +170,9 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   const int d = vars_per_contact(problem.model);
   const double l = grasp_length_scale(std::span<const Contact>(contacts_.data(), m));
   const double inv_l = 1.0 / l;
+  const double inv_m = 1.0 / m;
 
-  // A = sum_i B_i B_i^T, B_i = [I 0; [s_i]x n_i/L] (the soft column only for SFCE).
-  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  // A_mm = sum_i [s_i]x [s_i]x^T (+ n_i n_i^T / L^2 for SFCE) = sum_i |s_i|^2 I - s_i s_i^T.
   Eigen::Vector3d sum_s = Eigen::Vector3d::Zero();
   Eigen::Matrix3d A_mm = Eigen::Matrix3d::Zero();
   for (int i = 0; i < m; ++i) {
@@ -182,18 +184,26 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   }
   Eigen::Matrix3d S;  // [sum s]x
   S << 0, -sum_s.z(), sum_s.y(), sum_s.z(), 0, -sum_s.x(), -sum_s.y(), sum_s.x(), 0;
-  A.topLeftCorner<3, 3>().diagonal().setConstant(m);
-  A.bottomLeftCorner<3, 3>() = S;
-  A.topRightCorner<3, 3>() = -S;
-  A.bottomRightCorner<3, 3>() = A_mm;
+  const Eigen::Matrix3d C = A_mm + (S * S) * inv_m;
 
-  detail::PivotedCholesky<6> chol;
-  // The pivot ratio of W W^T estimates (sigma_min / sigma_max)^2 of W.
-  if (!(chol.factor(A) > kRankTolerance * kRankTolerance)) {
+  detail::PivotedCholesky<3> chol;
+  chol.factor(C);
+  // The smallest pivot of C estimates lambda_min(W W^T); trace(W W^T) = 3 m + tr(A_mm)
+  // bounds lambda_max. Their ratio against kRankTolerance^2 is the (sigma_min/sigma_max)^2
+  // test of analyze_grasp(), up to a small factor.
+  const double trace_A = 3.0 * m + A_mm.trace();
+  if (!(chol.last_pivot() > kRankTolerance * kRankTolerance * trace_A)) {
     fail(SolveStatus::kDegenerateGrasp,
          "grasp matrix is rank deficient (contacts collinear or coincident?)");
     return false;
   }
+  auto solve_A = [&](Eigen::Ref<Eigen::Matrix<double, 6, 1>> y) {
+    const Eigen::Vector3d b_f = y.head<3>();
+    Eigen::Vector3d y_m = y.tail<3>() - (S * b_f) * inv_m;
+    chol.solve_in_place(y_m.data());
+    y.head<3>() = (b_f + S * y_m) * inv_m;
+    y.tail<3>() = y_m;
+  };
 
   // Right-hand sides: Q (scaled moment), then W N column by column.
   rhs_.resize(6, m + 1);
@@ -204,7 +214,7 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
     rhs_.col(i + 1).template head<3>() = n;
     rhs_.col(i + 1).template tail<3>() = (contacts_[i].p_OC_W * inv_l).cross(n);
   }
-  for (int j = 0; j <= m; ++j) chol.solve_in_place(rhs_.col(j).data());
+  for (int j = 0; j <= m; ++j) solve_A(rhs_.col(j));
 
   Fc0_.resize(d * m);
   Pc_.resize(d * m, m);

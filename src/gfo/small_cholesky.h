@@ -1,5 +1,5 @@
-// Pivoted Cholesky of a small symmetric positive semi-definite matrix, N fixed (6 for
-// W W^T), with plain loops that the compiler unrolls: for such sizes Eigen's general
+// Pivoted Cholesky of a small symmetric positive semi-definite matrix, N fixed (3 for the
+// Schur complement of W W^T), with plain loops that the compiler unrolls: for such sizes Eigen's general
 // triangular solves cost several times the arithmetic. Internal to gfo.
 #pragma once
 
@@ -23,6 +23,7 @@ class PivotedCholesky {
     }
     double first = 0;
     double last = 0;
+    last_pivot_ = 0;
     for (int k = 0; k < N; ++k) {
       int p = k;
       for (int i = k + 1; i < N; ++i)
@@ -35,6 +36,7 @@ class PivotedCholesky {
       const double pivot = l_[k][k];
       if (k == 0) first = pivot;
       last = pivot;
+      last_pivot_ = pivot;
       if (!(pivot > 0)) return 0;
       const double d = std::sqrt(pivot);
       l_[k][k] = d;
@@ -46,6 +48,9 @@ class PivotedCholesky {
     }
     return first > 0 ? last / first : 0;
   }
+
+  // The smallest pivot (the last one): an estimate of lambda_min.
+  double last_pivot() const { return last_pivot_; }
 
   // Solves A x = b in place for one column of N values.
   void solve_in_place(double* b) const {
@@ -66,6 +71,7 @@ class PivotedCholesky {
  private:
   double l_[N][N];  // lower triangle: L (upper part is scratch)
   double inv_diag_[N];
+  double last_pivot_ = 0;
   int perm_[N];
 };
 
