@@ -319,3 +319,44 @@ TEST(SigmaSolver, WarmStartValidatesItsWeights) {
 
 }  // namespace
 }  // namespace handsim::gfo
+
+namespace handsim::gfo {
+namespace {
+
+// Three contacts whose middle one leaves the line of the others by `offset` (m).
+std::vector<Contact> nearly_collinear(double offset) {
+  return {{{-0.015, 0, 0}, {1, 0, 0}, 1, 1},
+          {{0, 0.015, offset}, {0, -1, 0}, 1, 1},
+          {{0.015, 0, 0}, {-1, 0, 0}, 1, 1}};
+}
+
+// The solver's rank test (pivots of a Schur complement) and analyze_grasp's (singular
+// values) may differ near the threshold only: far from it they must agree.
+TEST(SigmaSolver, RankTestAgreesWithTheSingularValues) {
+  Vector6d Q = Vector6d::Zero();
+  Q(2) = 0.98;
+  for (double offset : {1e-2, 1e-3, 1e-4, 1e-9, 1e-11, 0.0}) {
+    const auto c = nearly_collinear(offset);
+    const GraspAnalysis a = analyze_grasp(ContactModel::kPoint, c);
+    const double ratio = a.singular_values(5) / a.singular_values(0);
+    SigmaSolver solver;
+    const auto& r = solver.solve({ContactModel::kPoint, c, Q, 0.1}, {});
+    if (ratio > 10 * kRankTolerance) {
+      EXPECT_EQ(a.rank, 6) << offset;
+      EXPECT_NE(r.status, SolveStatus::kDegenerateGrasp) << offset;
+    } else if (ratio < 0.1 * kRankTolerance) {
+      EXPECT_LT(a.rank, 6) << offset;
+      EXPECT_EQ(r.status, SolveStatus::kDegenerateGrasp) << offset;
+    }
+    // Scaling lengths must not move the decision.
+    auto mm = c;
+    for (auto& k : mm) k.p_OC_W *= 1000;
+    SigmaSolver solver_mm;
+    Vector6d Q_mm = Q;
+    EXPECT_EQ(solver_mm.solve({ContactModel::kPoint, mm, Q_mm, 0.1}, {}).status == SolveStatus::kDegenerateGrasp,
+              r.status == SolveStatus::kDegenerateGrasp) << offset;
+  }
+}
+
+}  // namespace
+}  // namespace handsim::gfo
