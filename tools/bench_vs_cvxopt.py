@@ -27,16 +27,24 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def time_cvxopt(grasp, repeat):
-    """Median time of coneqp alone: its matrices are built once, outside the timing."""
-    P, q, G, h, dims, A, b = grasp_oracle.build(grasp)
+    """Median times per solve: (from contacts to forces, coneqp alone), status, forces.
+
+    From contacts: W, G, h built with numpy and solved, as a controller using cvxopt would
+    do for each new grasp; handsim's cold solve also starts from the contacts. coneqp
+    alone: its matrices prebuilt, the conservative figure.
+    """
     opts = grasp_oracle.options()
-    times = []
+    full, alone = [], []
     for _ in range(repeat):
         t0 = time.perf_counter()
+        P, q, G, h, dims, A, b = grasp_oracle.build(grasp)
+        t1 = time.perf_counter()
         sol = solvers.coneqp(P, q, G, h, dims, A, b, options=opts)
-        times.append((time.perf_counter() - t0) * 1e6)
+        t2 = time.perf_counter()
+        full.append((t2 - t0) * 1e6)
+        alone.append((t2 - t1) * 1e6)
     x = None if sol["x"] is None else np.array(sol["x"]).ravel()
-    return statistics.median(times), sol["status"], x
+    return statistics.median(full), statistics.median(alone), sol["status"], x
 
 
 def main():
@@ -57,14 +65,16 @@ def main():
             sys.exit(f"handsim solve failed: {out.stderr}")
         r = json.loads(out.stdout)
         grasp = grasp_oracle.load_grasp(path)
-        cvx_us, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
+        full_us, alone_us, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
         sigma_us = r["time_us"]["median"]
         print(f"{os.path.basename(path)}:")
-        print(f"  handsim sigma  {sigma_us:10.3f} us/solve (median of {args.repeat}),"
-              f" {r['iterations']} iterations, {r['status']}")
-        print(f"  cvxopt coneqp  {cvx_us:10.1f} us/solve (median of {args.cvxopt_repeat}),"
-              f" {status}")
-        print(f"  speed ratio cvxopt/sigma = {cvx_us / sigma_us:,.0f}")
+        print(f"  handsim sigma, cold       {sigma_us:10.3f} us/solve (median, {args.repeat}"
+              f" solves), {r['iterations']} iterations, {r['status']}")
+        print(f"  cvxopt from contacts      {full_us:10.1f} us/solve (median of"
+              f" {args.cvxopt_repeat}), {status}")
+        print(f"  cvxopt coneqp alone       {alone_us:10.1f} us/solve")
+        print(f"  speed ratio cvxopt/sigma: {full_us / sigma_us:,.0f} from contacts,"
+              f" {alone_us / sigma_us:,.0f} coneqp alone")
         if x is not None:
             exact = float(np.linalg.norm(x))
             print(f"  norms: sigma {r['norm']:.4f}, exact {exact:.4f},"

@@ -218,14 +218,20 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
 
   Fc0_.resize(d * m);
   Pc_.resize(d * m, m);
+  mu2_.resize(m);
+  band2_.resize(m);
+  sigma_lo_.resize(m);
+  sigma_hi_.resize(m);
   for (int i = 0; i < m; ++i) {
     const Contact& c = contacts_[i];
     Frame& fr = frames_[i];
     fr.t1 = c.n_W.unitOrthogonal();
     fr.t2 = c.n_W.cross(fr.t1);
     fr.torsion_scale = soft ? c.mu / c.mu_torsion : 0.0;
-    fr.mu2 = c.mu * c.mu;
-    fr.band2 = fr.mu2 * params.dead_band * params.dead_band;
+    mu2_(i) = c.mu * c.mu;
+    band2_(i) = mu2_(i) * params.dead_band * params.dead_band;
+    sigma_lo_(i) = kSigmaFloor * sigma_init_(i);
+    sigma_hi_(i) = kSigmaCap * sigma_init_(i);
     const Eigen::Vector3d s = c.p_OC_W * inv_l;
     // Column 0 gives W+ Q; column j+1 gives W+ W N e_j.
     for (int j = 0; j <= m; ++j) {
@@ -233,14 +239,16 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
       const Eigen::Vector3d y_m = rhs_.col(j).template tail<3>();
       const Eigen::Vector3d f = y_f + y_m.cross(s);
       const double moment = soft ? c.n_W.dot(y_m) * inv_l : 0.0;
-      double* out = j == 0 ? &Fc0_(d * i) : &Pc_(d * i, j - 1);
+      // Rows grouped by component (all f_n, all t1, all t2, all moments): the cone test
+      // then works on whole arrays.
+      double* out = j == 0 ? Fc0_.data() : &Pc_(0, j - 1);
       const double sign = j == 0 ? 1.0 : -0.5;
-      out[0] = sign * c.n_W.dot(f);
-      out[1] = sign * fr.t1.dot(f);
-      out[2] = sign * fr.t2.dot(f);
-      if (soft) out[3] = sign * moment * fr.torsion_scale;
+      out[i] = sign * c.n_W.dot(f);
+      out[m + i] = sign * fr.t1.dot(f);
+      out[2 * m + i] = sign * fr.t2.dot(f);
+      if (soft) out[3 * m + i] = sign * moment * fr.torsion_scale;
     }
-    Pc_(d * i, i) += 0.5;  // + 1/2 N: the normal component of contact i's own column
+    Pc_(i, i) += 0.5;  // + 1/2 N: the normal component of contact i's own column
   }
   if (!Fc0_.allFinite() || !Pc_.allFinite()) {
     fail(SolveStatus::kDegenerateGrasp, "grasp matrix too ill-conditioned to invert");
@@ -280,56 +288,52 @@ void SigmaSolverT<MaxContacts>::iterate_sized(const SigmaParams& params) {
   const int m = M == Eigen::Dynamic ? num_contacts_ : M;
   if constexpr (M == Eigen::Dynamic) {
     // Runtime sizes: the workspace itself (no copy, no allocation).
-    const Eigen::Map<const Eigen::MatrixXd> Pc(Pc_.data(), D * m, m);
-    const Eigen::Map<const Eigen::VectorXd> Fc0(Fc0_.data(), D * m);
+    using Map = Eigen::Map<Eigen::ArrayXd>;
+    using CMap = Eigen::Map<const Eigen::ArrayXd>;
     Eigen::Map<Eigen::VectorXd> Fc(Fc_.data(), D * m);
-    Eigen::Map<Eigen::VectorXd> S(result_.sigma.data(), m);
-    sigma_loop<D>(Pc, Fc0, Fc, S, params);
+    Map S(result_.sigma.data(), m);
+    sigma_loop<D, M>(Eigen::Map<const Eigen::MatrixXd>(Pc_.data(), D * m, m),
+                     Eigen::Map<const Eigen::VectorXd>(Fc0_.data(), D * m), Fc, S,
+                     CMap(mu2_.data(), m), CMap(band2_.data(), m), CMap(sigma_lo_.data(), m),
+                     CMap(sigma_hi_.data(), m), params);
   } else {
     // The hand's sizes: fixed-size copies on the stack, for unrolled SIMD code.
-    const Eigen::Matrix<double, D * M, M> Pc = Pc_;
-    const Eigen::Matrix<double, D * M, 1> Fc0 = Fc0_;
+    using Arr = Eigen::Array<double, M, 1>;
     Eigen::Matrix<double, D * M, 1> Fc;
-    Eigen::Matrix<double, M, 1> S = result_.sigma;
-    sigma_loop<D>(Pc, Fc0, Fc, S, params);
-    result_.sigma = S;
+    Arr S = result_.sigma.array();
+    sigma_loop<D, M>(Eigen::Matrix<double, D * M, M>(Pc_), Eigen::Matrix<double, D * M, 1>(Fc0_),
+                     Fc, S, Arr(mu2_.array()), Arr(band2_.array()), Arr(sigma_lo_.array()),
+                     Arr(sigma_hi_.array()), params);
+    result_.sigma = S.matrix();
     Fc_ = Fc;
   }
 }
 
 // Steps 4-5 of the method: evaluate F(sigma), stop when every contact is inside its cone,
-// else update every weight from that same F (Jacobi).
+// else update every weight from that same F (Jacobi). Branch-free over the contacts: Fc
+// holds all f_n, then all t1, all t2 (and all scaled moments), so each test is one array
+// operation. In the contact frame, ratio < mu is t^2 < mu^2 f_n^2 with f_n > 0: no sqrt,
+// no division, no projection.
 template <int MaxContacts>
-template <int D, class MatP, class VecF0, class VecF, class VecS>
-void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, VecS& S,
-                                           const SigmaParams& params) {
+template <int D, int M, class MatP, class VecF0, class VecF, class ArrS, class ArrC>
+void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, ArrS& S,
+                                           const ArrC& mu2, const ArrC& band2, const ArrC& lo,
+                                           const ArrC& hi, const SigmaParams& params) {
   const int m = static_cast<int>(S.size());
   const double alpha = params.alpha;
   const double inv_alpha = 1.0 / alpha;
-  // Per contact: outside (+1), deep inside (-1) or in the dead band (0).
-  std::array<signed char, MaxContacts == Eigen::Dynamic ? 1 : MaxContacts> fixed_class;
-  signed char* cls = MaxContacts == Eigen::Dynamic ? class_.data() : fixed_class.data();
-
+  using Arr = Eigen::Array<double, M, 1, 0, M == Eigen::Dynamic ? MaxContacts : M, 1>;
   for (int k = 1;; ++k) {
-    Fc.noalias() = Pc * S;
-    Fc += Fc0;
-    // In the contact frame, ratio >= mu is t^2 >= mu^2 f_n^2 (for f_n > 0): no sqrt, no
-    // division, no projection.
-    int outside = 0;
-    for (int i = 0; i < m; ++i) {
-      const double fn = Fc(D * i);
-      double t2 = Fc(D * i + 1) * Fc(D * i + 1) + Fc(D * i + 2) * Fc(D * i + 2);
-      if constexpr (D == 4) t2 += Fc(D * i + 3) * Fc(D * i + 3);
-      const double fn2 = fn * fn;
-      if (!(fn > 0) || t2 >= frames_[i].mu2 * fn2) {
-        cls[i] = 1;
-        ++outside;
-      } else {
-        cls[i] = t2 < frames_[i].band2 * fn2 ? -1 : 0;
-      }
-    }
+    Fc = Fc0;
+    for (int j = 0; j < m; ++j) Fc += S(j) * Pc.col(j);
+    const auto fn = Fc.template segment<M>(0, m).array();
+    Arr t2 = Fc.template segment<M>(m, m).array().square() +
+             Fc.template segment<M>(2 * m, m).array().square();
+    if constexpr (D == 4) t2 += Fc.template segment<M>(3 * m, m).array().square();
+    const Arr fn2 = fn.square();
+    const auto inside = (fn > 0.0) && (t2 < mu2 * fn2);  // false for NaN too
     result_.iterations = k;
-    if (outside == 0) {
+    if (inside.all()) {
       result_.status = SolveStatus::kConverged;
       result_.message[0] = '\0';
       return;
@@ -338,20 +342,16 @@ void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, Vec
       fail(SolveStatus::kNotConverged, "not converged within %d evaluations", k);
       return;
     }
-    bool changed = false;
-    for (int i = 0; i < m; ++i) {
-      if (cls[i] == 0) continue;
-      const double next = cls[i] > 0 ? std::min(S(i) * inv_alpha, kSigmaCap * sigma_init_(i))
-                                     : std::max(S(i) * alpha, kSigmaFloor * sigma_init_(i));
-      changed = changed || next != S(i);
-      S(i) = next;
-    }
-    if (!changed) {
+    const Arr up = (S * inv_alpha).min(hi);
+    const Arr down = (S * alpha).max(lo);
+    const Arr next = inside.select((t2 < band2 * fn2).select(down, S), up);
+    if ((next == S).all()) {
       // F would not change any more: the same answer as running to the bound, sooner.
       fail(SolveStatus::kNotConverged,
            "weights stalled at their bounds after %d evaluations (grasp infeasible?)", k);
       return;
     }
+    S = next;
   }
 }
 
@@ -365,9 +365,9 @@ void SigmaSolverT<MaxContacts>::finish(ContactModel model) {
   for (int i = 0; i < m; ++i) {
     const Contact& c = contacts_[i];
     const Frame& fr = frames_[i];
-    const double* f = &Fc_(d * i);
-    F.template segment<3>(d * i) = f[0] * c.n_W + f[1] * fr.t1 + f[2] * fr.t2;
-    if (d == 4) F(d * i + 3) = f[3] / fr.torsion_scale;
+    const double* f = Fc_.data() + i;  // component k of contact i at k m + i
+    F.template segment<3>(d * i) = f[0] * c.n_W + f[m] * fr.t1 + f[2 * m] * fr.t2;
+    if (d == 4) F(d * i + 3) = f[3 * m] / fr.torsion_scale;
     result_.ratios(i) = ratio_of(d, c, F.data() + d * i);
   }
   result_.norm = F.norm();
@@ -404,10 +404,7 @@ const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::run
                                         kSigmaCap * sigma_init_(i));
   }
 
-  if constexpr (MaxContacts == Eigen::Dynamic) {
-    frames_.resize(m);
-    class_.resize(m);
-  }
+  if constexpr (MaxContacts == Eigen::Dynamic) frames_.resize(m);
   if (!build(problem, params)) {
     result_.forces.resize(0);
     result_.sigma.resize(0);

@@ -104,8 +104,6 @@ class SigmaSolverT {
   struct Frame {
     Eigen::Vector3d t1, t2;  // tangent directions, (n, t1, t2) right-handed
     double torsion_scale;    // mu / mut: SFCE moment in the units of tangential force
-    double mu2;              // mu^2
-    double band2;            // (b mu)^2
   };
 
   const Result& run(const GraspProblem& problem, const SigmaParams& params,
@@ -115,22 +113,26 @@ class SigmaSolverT {
   void iterate(const GraspProblem& problem, const SigmaParams& params);
   template <int D, int M>
   void iterate_sized(const SigmaParams& params);  // D vars per contact, M contacts
-  template <int D, class MatP, class VecF0, class VecF, class VecS>
-  void sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, VecS& S, const SigmaParams& params);
+  template <int D, int M, class MatP, class VecF0, class VecF, class ArrS, class ArrC>
+  void sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, ArrS& S, const ArrC& mu2,
+                  const ArrC& band2, const ArrC& lo, const ArrC& hi, const SigmaParams& params);
   void finish(ContactModel model);  // world forces, ratios, norm from the final Fc_
   void fail(SolveStatus status, const char* format, ...);
 
   // Workspace, sized on each solve (no allocation when the size is unchanged).
   PerContact<Contact> contacts_;  // the problem's contacts, unit normals
   PerContact<Frame> frames_;
-  std::vector<signed char> class_;  // per-contact class, general path only
   int num_contacts_ = 0;
   ContactVector sigma_init_;   // M g / (mu_i m)
   ContactVector sigma_start_;  // copy of the warm start
+  ContactVector mu2_, band2_;  // mu^2 and (b mu)^2 per contact
+  ContactVector sigma_lo_, sigma_hi_;  // bounds of sigma per contact
   Matrix6C1 rhs_;              // [Q, W N] (scaled), then A^-1 [Q, W N]
-  VarVector Fc0_;              // W+ Q in contact frames
-  MatrixXC Pc_;                // 1/2 (I - W+ W) N in contact frames
-  VarVector Fc_;               // F(sigma) in contact frames
+  VarVector Fc0_;              // W+ Q
+  // Contact-frame quantities, rows grouped by component: f_n of every contact, then t1,
+  // then t2 (then the SFCE moment scaled by mu/mut).
+  MatrixXC Pc_;                // 1/2 (I - W+ W) N
+  VarVector Fc_;               // F(sigma)
   Result result_;
 };
 
