@@ -82,17 +82,23 @@ def main():
 
     bench = os.path.join(args.build, "tests/bench/gfo_bench")
     if os.path.exists(bench):
-        out = subprocess.run([bench, "--benchmark_format=json", "--benchmark_repetitions=10",
-                              "--benchmark_report_aggregates_only=true"],
+        out = subprocess.run([bench, "--benchmark_format=json", "--benchmark_repetitions=10"],
                              capture_output=True, text=True, check=True)
-        med = {b["run_name"]: b["real_time"] for b in json.loads(out.stdout)["benchmarks"]
-               if b.get("aggregate_name") == "median"}
-        cold, pinv = med["BM_Example1Cold"], med["BM_Example1PseudoInverse"]
-        print("gfo_bench (medians of 10 repetitions, same run):")
-        for name, t in med.items():
-            print(f"  {name:28s} {t:9.1f} ns")
-        print(f"  Example 1 cold solve / building W+ alone = {cold / pinv:.2f}")
-        print(f"  Example 1 cold / warm = {cold / med['BM_Example1Warm']:.2f}")
+        runs = {}
+        for b in json.loads(out.stdout)["benchmarks"]:
+            if b.get("run_type") == "iteration":
+                runs.setdefault(b["run_name"], []).append(b["real_time"])
+        med = {k: statistics.median(v) for k, v in runs.items()}
+        low = {k: min(v) for k, v in runs.items()}
+        print("gfo_bench, 10 repetitions in one run (noise only adds time: the minimum is"
+              " the steadier estimate):")
+        for name in runs:
+            print(f"  {name:28s} median {med[name]:8.1f} ns   min {low[name]:8.1f} ns")
+        for label, t in (("median", med), ("min", low)):
+            print(f"  Example 1 cold solve / building W+ alone = "
+                  f"{t['BM_Example1Cold'] / t['BM_Example1PseudoInverse']:.2f} ({label})")
+        print(f"  Example 1 cold / warm = {low['BM_Example1Cold'] / low['BM_Example1Warm']:.2f}"
+              " (min)")
 
 
 if __name__ == "__main__":
