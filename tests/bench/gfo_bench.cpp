@@ -11,41 +11,45 @@
 namespace handsim::gfo {
 namespace {
 
-const SigmaParams kExample1Params{.alpha = 0.9, .dead_band = 0.7};
+const SigmaParams kParams{.alpha = 0.9, .dead_band = 0.7};
+
+enum class Start { kCold, kWarm };
+
+// Solves one grasp repeatedly in one solver object, as a control loop would.
+template <class Solver>
+void solve_loop(benchmark::State& state, ContactModel model, const std::vector<Contact>& c,
+                const Vector6d& Q, Start start) {
+  const GraspProblem p{model, c, Q, 1.0};
+  Solver solver;
+  solver.solve(p, kParams);  // the warm start's converged sigma
+  for (auto _ : state) {
+    const auto& r = start == Start::kCold ? solver.solve(p, kParams) : solver.solve_warm(p, kParams);
+    benchmark::DoNotOptimize(r.norm);
+  }
+  state.counters["iterations"] = solver.last().iterations;
+}
 
 void BM_Example1Cold(benchmark::State& state) {
-  const auto c = testing::example1_contacts();
-  const GraspProblem p{ContactModel::kPoint, c, testing::example1_wrench(), 1.0};
-  HandSigmaSolver solver;
-  for (auto _ : state) benchmark::DoNotOptimize(solver.solve(p, kExample1Params).norm);
-  state.counters["iterations"] = solver.last().iterations;
+  solve_loop<HandSigmaSolver>(state, ContactModel::kPoint, testing::example1_contacts(),
+                              testing::example1_wrench(), Start::kCold);
 }
 BENCHMARK(BM_Example1Cold);
 
 void BM_Example1ColdGeneral(benchmark::State& state) {
-  const auto c = testing::example1_contacts();
-  const GraspProblem p{ContactModel::kPoint, c, testing::example1_wrench(), 1.0};
-  SigmaSolver solver;
-  for (auto _ : state) benchmark::DoNotOptimize(solver.solve(p, kExample1Params).norm);
+  solve_loop<SigmaSolver>(state, ContactModel::kPoint, testing::example1_contacts(),
+                          testing::example1_wrench(), Start::kCold);
 }
 BENCHMARK(BM_Example1ColdGeneral);
 
 void BM_Example1Warm(benchmark::State& state) {
-  const auto c = testing::example1_contacts();
-  const GraspProblem p{ContactModel::kPoint, c, testing::example1_wrench(), 1.0};
-  HandSigmaSolver solver;
-  solver.solve(p, kExample1Params);
-  for (auto _ : state) benchmark::DoNotOptimize(solver.solve_warm(p, kExample1Params).norm);
-  state.counters["iterations"] = solver.last().iterations;
+  solve_loop<HandSigmaSolver>(state, ContactModel::kPoint, testing::example1_contacts(),
+                              testing::example1_wrench(), Start::kWarm);
 }
 BENCHMARK(BM_Example1Warm);
 
 void BM_Example2Cold(benchmark::State& state) {
-  const auto c = testing::example2_contacts();
-  const GraspProblem p{ContactModel::kSoft, c, testing::example2_wrench(), 1.0};
-  HandSigmaSolver solver;
-  for (auto _ : state) benchmark::DoNotOptimize(solver.solve(p, kExample1Params).norm);
-  state.counters["iterations"] = solver.last().iterations;
+  solve_loop<HandSigmaSolver>(state, ContactModel::kSoft, testing::example2_contacts(),
+                              testing::example2_wrench(), Start::kCold);
 }
 BENCHMARK(BM_Example2Cold);
 
