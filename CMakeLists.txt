@@ -29,12 +29,22 @@ add_library(handsim_gfo
 target_include_directories(handsim_gfo PUBLIC include)
 target_link_libraries(handsim_gfo PUBLIC Eigen3::Eigen)
 
+# sim: the ODE world (bodies, joints, contacts, sensors) and finger kinematics.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+add_library(handsim_sim
+  src/sim/finger_kinematics.cpp
+  src/sim/world.cpp)
+target_include_directories(handsim_sim PUBLIC include)
+target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)
+
 # scenario: YAML schema and loading (grasp files now; scenes later).
 add_library(handsim_scenario
   src/scenario/yaml_reader.cpp
-  src/scenario/grasp_file.cpp)
+  src/scenario/grasp_file.cpp
+  src/scenario/scene_file.cpp)
 target_include_directories(handsim_scenario PUBLIC include)
-target_link_libraries(handsim_scenario PUBLIC handsim_gfo yaml-cpp)
+target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim yaml-cpp)
 
 # cli: the handsim executable.
 add_library(handsim_cli STATIC

@@ -7,8 +7,12 @@
 
 namespace handsim::scenario {
 
-YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path)
-    : node_(std::move(node)), file_(std::move(file)), path_(std::move(path)) {}
+YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
+                   std::shared_ptr<std::vector<std::string>> overridden)
+    : node_(std::move(node)),
+      file_(std::move(file)),
+      path_(std::move(path)),
+      overridden_(std::move(overridden)) {}
 
 YamlNode YamlNode::parse(const std::string& text, const std::string& file) {
   auto name = std::make_shared<const std::string>(file);
@@ -20,7 +24,7 @@ YamlNode YamlNode::parse(const std::string& text, const std::string& file) {
                     std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
   }
   if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
-  return YamlNode(root, name, "");
+  return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>());
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {
@@ -33,11 +37,70 @@ YamlNode YamlNode::load_file(const std::string& path) {
 }
 
 std::string YamlNode::where() const {
+  // A value from --set has no place in the file: name the override instead.
+  for (const std::string& o : *overridden_)
+    if (path_ == o || path_.rfind(o + ".", 0) == 0 || path_.rfind(o + "[", 0) == 0)
+      return "--set " + o;
   const YAML::Mark m = node_.Mark();
   // Nodes built without a position (should not happen for parsed ones) report 1:1.
   const int line = m.line >= 0 ? m.line + 1 : 1;
   const int col = m.column >= 0 ? m.column + 1 : 1;
   return *file_ + ":" + std::to_string(line) + ":" + std::to_string(col);
+}
+
+void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
+  for (const std::string& o : overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw LoadError("--set " + o + ": expected KEY=VALUE, e.g. physics.time_step=0.002");
+    const std::string path = o.substr(0, eq);
+    YAML::Node value;
+    try {
+      value = YAML::Load(o.substr(eq + 1));
+    } catch (const YAML::Exception& e) {
+      throw LoadError("--set " + path + ": value is not YAML: " + e.msg);
+    }
+    // Walk `a.b[2].c`, creating mapping keys (the strict reader rejects unknown ones).
+    std::vector<YAML::Node> chain{node_};
+    std::string canonical;
+    std::size_t pos = 0;
+    while (pos <= path.size()) {
+      const std::size_t dot = path.find('.', pos);
+      std::string part = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
+      int index = 0;
+      if (const auto br = part.find('['); br != std::string::npos) {
+        if (part.back() != ']') throw LoadError("--set " + path + ": malformed index");
+        try {
+          index = std::stoi(part.substr(br + 1, part.size() - br - 2));
+        } catch (const std::exception&) {
+          throw LoadError("--set " + path + ": malformed index");
+        }
+        part = part.substr(0, br);
+      }
+      if (part.empty()) throw LoadError("--set " + path + ": empty key");
+      YAML::Node parent = chain.back();
+      if (!parent.IsMap()) throw LoadError("--set " + path + ": '" + canonical + "' is not a mapping");
+      canonical += (canonical.empty() ? "" : ".") + part;
+      YAML::Node next = parent[part];
+      if (index > 0) {
+        if (!next.IsSequence() || index > static_cast<int>(next.size()))
+          throw LoadError("--set " + path + ": '" + canonical + "' has no item " + std::to_string(index));
+        canonical += "[" + std::to_string(index) + "]";
+        next = next[index - 1];
+      }
+      chain.push_back(next);
+      if (dot == std::string::npos) break;
+      pos = dot + 1;
+    }
+    chain.back() = value;
+    overridden_->push_back(canonical);
+  }
+}
+
+std::string YamlNode::dump() const {
+  YAML::Emitter out;
+  out << node_;
+  return std::string(out.c_str()) + "\n";
 }
 
 std::string YamlNode::child_path(const std::string& key) const {
@@ -57,12 +120,12 @@ void YamlNode::check_keys(std::initializer_list<const char*> allowed) const {
   require_map();
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const YamlNode key(it->first, file_, path_);
+    const YamlNode key(it->first, file_, path_, overridden_);
     if (!it->first.IsScalar()) key.error("a key must be a plain name");
     const std::string name = it->first.Scalar();
     bool ok = false;
     for (const char* a : allowed) ok = ok || name == a;
-    const YamlNode at_key(it->first, file_, child_path(name));
+    const YamlNode at_key(it->first, file_, child_path(name), overridden_);
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
@@ -81,7 +144,7 @@ std::optional<YamlNode> YamlNode::find(const char* key) const {
   require_map();
   const YAML::Node child = node_[key];
   if (!child) return std::nullopt;
-  return YamlNode(child, file_, child_path(key));
+  return YamlNode(child, file_, child_path(key), overridden_);
 }
 
 YamlNode YamlNode::at(const char* key) const {
@@ -139,7 +202,7 @@ std::vector<YamlNode> YamlNode::as_list() const {
   if (!node_.IsSequence()) error("expected a list");
   std::vector<YamlNode> items;
   for (std::size_t i = 0; i < node_.size(); ++i)
-    items.emplace_back(YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]"));
+    items.emplace_back(YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]", overridden_));
   return items;
 }
 

@@ -29,6 +29,12 @@ class YamlNode {
   static YamlNode parse(const std::string& text, const std::string& file);
   // Reads and parses a file. Throws LoadError if it cannot be read.
   static YamlNode load_file(const std::string& path);
+  // Applies `--set` overrides (`a.b[2].c=VALUE`, VALUE in YAML, lists 1-based) to the
+  // document before it is read; errors at an overridden key then name the override.
+  // Throws LoadError on a malformed override or a path through a non-mapping.
+  void apply_overrides(const std::vector<std::string>& overrides);
+  // The document as YAML text (after overrides).
+  std::string dump() const;
 
   const std::string& path() const { return path_; }
   const YAML::Node& raw() const { return node_; }
@@ -62,13 +68,15 @@ class YamlNode {
   [[noreturn]] void error(const std::string& what) const;
 
  private:
-  YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path);
+  YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
+           std::shared_ptr<std::vector<std::string>> overridden);
   std::string where() const;  // file:line:col
   std::string child_path(const std::string& key) const;
 
   YAML::Node node_;
   std::shared_ptr<const std::string> file_;
   std::string path_;
+  std::shared_ptr<std::vector<std::string>> overridden_;  // paths set by --set
 };
 
 }  // namespace handsim::scenario

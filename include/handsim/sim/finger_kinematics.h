@@ -1,0 +1,43 @@
+// Kinematics of one 3-DOF finger from its FingerModel, in world axes: forward
+// kinematics of every joint and of the fingertip, the 3x3 fingertip Jacobian, the joint
+// torques that hold the finger against gravity, and inverse kinematics of the tip.
+// Eigen only; the same model builds the ODE bodies (world.h), and a test checks one
+// against the other.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "handsim/sim/hand_model.h"
+
+namespace handsim::sim {
+
+using Vector3 = Eigen::Vector3d;
+using Matrix3 = Eigen::Matrix3d;
+
+class FingerKinematics {
+ public:
+  explicit FingerKinematics(const FingerModel& model);
+
+  // Pose of link k (0-based) at joint angles q: rotation and the translation that maps
+  // points of the finger frame at zero angles to world.
+  Eigen::Isometry3d link_pose(const Vector3& q, int k) const;
+  Vector3 tip_W(const Vector3& q) const;  // fingertip centre, world
+  // d tip_W / d q (world axes), columns per joint.
+  Matrix3 tip_jacobian(const Vector3& q) const;
+  // Torques that balance gravity on the finger's own links (gravity g along -z).
+  Vector3 gravity_torques(const Vector3& q, double g) const;
+  // Joint angles that put the tip centre at `target_W`, by damped least squares from
+  // `q_start` (which also selects the elbow branch). Returns false if the residual stays
+  // above `tolerance` (m); q is the best found, within the joint limits.
+  bool inverse(const Vector3& target_W, const Vector3& q_start, Vector3& q,
+               double tolerance = 1e-7) const;
+
+  const FingerModel& model() const { return model_; }
+
+ private:
+  FingerModel model_;
+  Eigen::Isometry3d base_;  // finger frame to world
+};
+
+}  // namespace handsim::sim

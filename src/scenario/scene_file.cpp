@@ -1,0 +1,191 @@
+#include "handsim/scenario/scene_file.h"
+
+#include <cmath>
+
+#include "handsim/scenario/yaml_reader.h"
+#include "handsim/sim/finger_kinematics.h"
+
+namespace handsim::scenario {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+Eigen::Vector3d vec3(const YamlNode& n) { return n.as_vector(3); }
+Eigen::Vector3d positive3(const YamlNode& n) {
+  const Eigen::Vector3d v = n.as_vector(3);
+  if (!(v.minCoeff() > 0)) n.error("every component must be positive");
+  return v;
+}
+
+void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
+  n.check_keys({"time_step", "gravity", "contact_stiffness", "contact_damping", "surface_layer",
+                "max_correcting_velocity", "stepper", "quickstep_iterations",
+                "max_contacts_per_pair", "max_speed"});
+  p.time_step = n.get_positive("time_step", p.time_step);
+  p.gravity = n.get_double("gravity", p.gravity);
+  p.contact_stiffness = n.get_positive("contact_stiffness", p.contact_stiffness);
+  if (auto d = n.find("contact_damping")) p.contact_damping = d->as_in(0, 1e9, false, false);
+  if (auto d = n.find("surface_layer")) p.surface_layer = d->as_in(0, 0.01, false, false);
+  p.max_correcting_velocity = n.get_positive("max_correcting_velocity", p.max_correcting_velocity);
+  if (auto s = n.find("stepper"))
+    p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? sim::Stepper::kStep
+                                                              : sim::Stepper::kQuickStep;
+  if (auto q = n.find("quickstep_iterations")) {
+    p.quickstep_iterations = q->as_int();
+    if (p.quickstep_iterations < 1) q->error("must be at least 1");
+  }
+  if (auto c = n.find("max_contacts_per_pair")) {
+    p.max_contacts_per_pair = c->as_int();
+    if (p.max_contacts_per_pair < 1 || p.max_contacts_per_pair > 8) c->error("must be in [1, 8]");
+  }
+  p.max_speed = n.get_positive("max_speed", p.max_speed);
+}
+
+void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
+  n.check_keys({"joints", "links", "tip"});
+  const auto joints = n.at("joints").as_list();
+  if (joints.size() != sim::kJointsPerFinger) n.at("joints").error("expected 3 joints");
+  for (int k = 0; k < sim::kJointsPerFinger; ++k) {
+    const YamlNode& j = joints[k];
+    j.check_keys({"anchor", "axis", "limits_deg", "torque_limit"});
+    sim::JointModel& jm = f.joints[k];
+    jm.anchor = vec3(j.at("anchor"));
+    const YamlNode axis = j.at("axis");
+    jm.axis = vec3(axis);
+    if (!(jm.axis.norm() > 1e-9)) axis.error("axis must not be zero");
+    jm.axis.normalize();
+    const YamlNode lim = j.at("limits_deg");
+    const Eigen::VectorXd l = lim.as_vector(2);
+    if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180) lim.error("expected [lower, upper] within [-180, 180]");
+    jm.lower = l(0) * kDeg;
+    jm.upper = l(1) * kDeg;
+    jm.torque_limit = j.at("torque_limit").as_positive();
+  }
+  const auto links = n.at("links").as_list();
+  if (links.size() != sim::kJointsPerFinger) n.at("links").error("expected 3 links");
+  for (int k = 0; k < sim::kJointsPerFinger; ++k) {
+    const YamlNode& l = links[k];
+    l.check_keys({"from", "to", "radius", "mass"});
+    f.links[k].from = vec3(l.at("from"));
+    f.links[k].to = vec3(l.at("to"));
+    f.links[k].radius = l.at("radius").as_positive();
+    f.links[k].mass = l.at("mass").as_positive();
+  }
+  const YamlNode tip = n.at("tip");
+  tip.check_keys({"position", "radius", "mass"});
+  f.tip_F = vec3(tip.at("position"));
+  f.tip_radius = tip.at("radius").as_positive();
+  f.tip_mass = tip.at("mass").as_positive();
+}
+
+void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
+  n.check_keys({"finger", "fingers"});
+  sim::FingerModel design;
+  read_finger_design(n.at("finger"), design);
+  const auto list = n.at("fingers").as_list();
+  if (list.empty() || list.size() > 8) n.at("fingers").error("expected 1 to 8 fingers");
+  for (const YamlNode& item : list) {
+    item.check_keys({"name", "base", "yaw_deg", "initial_joints_deg", "initial_tip"});
+    sim::FingerModel f = design;
+    f.name = item.at("name").as_string();
+    f.base_W = vec3(item.at("base"));
+    f.yaw = item.at("yaw_deg").as_double() * kDeg;
+    const bool joints = item.has("initial_joints_deg"), tip = item.has("initial_tip");
+    if (joints == tip) item.error("give exactly one of initial_joints_deg and initial_tip");
+    if (joints) {
+      const YamlNode q = item.at("initial_joints_deg");
+      f.initial_joints = q.as_vector(3) * kDeg;
+      for (int k = 0; k < sim::kJointsPerFinger; ++k)
+        if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
+          q.error("joint " + std::to_string(k + 1) + " is outside its limits");
+    } else {
+      const YamlNode t = item.at("initial_tip");
+      // Elbow up and out, away from the object: the branch the IK starts on.
+      const Eigen::Vector3d q_start(0.0, -0.3, 1.8);
+      Eigen::Vector3d q;
+      if (!sim::FingerKinematics(f).inverse(vec3(t), q_start, q, 1e-6))
+        t.error("the fingertip cannot reach this point within the joint limits");
+      f.initial_joints = q;
+    }
+    fingers.push_back(f);
+  }
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  YamlNode root = YamlNode::load_file(path);
+  root.require_map();
+  root.apply_overrides(overrides);
+  root.check_keys({"name", "duration", "physics", "support", "object", "hand", "control",
+                   "timeline", "output"});
+  Scenario s;
+  s.file = path;
+  s.resolved_yaml = root.dump();
+  s.name = root.at("name").as_string();
+  if (s.name.empty() || s.name.find('/') != std::string::npos) root.at("name").error("must be a plain name");
+  s.duration = root.at("duration").as_positive();
+  sim::WorldModel& w = s.world;
+  if (auto p = root.find("physics")) read_physics(*p, w.physics);
+
+  if (auto n = root.find("support")) {
+    n->check_keys({"size", "position", "friction"});
+    if (auto v = n->find("size")) w.support.size = positive3(*v);
+    if (auto v = n->find("position")) w.support.position_W = vec3(*v);
+    w.support.friction = n->get_positive("friction", w.support.friction);
+  }
+  const YamlNode obj = root.at("object");
+  obj.check_keys({"size", "mass", "position", "yaw_deg", "friction"});
+  w.box.size = positive3(obj.at("size"));
+  w.box.mass = obj.at("mass").as_positive();
+  w.box.position_W = vec3(obj.at("position"));
+  w.box.yaw = obj.get_double("yaw_deg", 0) * kDeg;
+  w.box.friction = obj.get_positive("friction", w.box.friction);
+
+  read_hand(root.at("hand"), w.fingers);
+  const int num_fingers = static_cast<int>(w.fingers.size());
+
+  if (auto c = root.find("control")) {
+    c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp"});
+    ControlConfig& cc = s.control;
+    if (auto p = c->find("period")) {
+      cc.period = p->as_positive();
+      const double steps = cc.period / w.physics.time_step;
+      if (std::abs(steps - std::round(steps)) > 1e-9 * steps || std::round(steps) < 1)
+        p->error("must be a whole number of physics steps (time_step " +
+                 std::to_string(w.physics.time_step) + " s)");
+    }
+    if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press"});
+    cc.joint_kp = c->get_positive("joint_kp", cc.joint_kp);
+    if (auto k = c->find("joint_kd")) cc.joint_kd = k->as_in(0, 1e6, false, false);
+    if (auto f = c->find("press_force")) cc.press_force_W = vec3(*f);
+    cc.force_ramp = c->get_positive("force_ramp", cc.force_ramp);
+  }
+
+  if (auto t = root.find("timeline")) {
+    double last = 0;
+    for (const YamlNode& e : t->as_list()) {
+      e.check_keys({"time", "event", "finger"});
+      TimelineEvent ev;
+      const YamlNode time = e.at("time");
+      ev.time = time.as_in(0, s.duration, false, false);
+      if (ev.time < last) time.error("events must be in time order");
+      last = ev.time;
+      ev.name = e.at("event").as_choice({"press", "release"});
+      const YamlNode finger = e.at("finger");
+      ev.finger = finger.as_int() - 1;
+      if (ev.finger < 0 || ev.finger >= num_fingers)
+        finger.error("no finger " + std::to_string(ev.finger + 1) + " (the hand has " +
+                     std::to_string(num_fingers) + ")");
+      s.timeline.push_back(ev);
+    }
+  }
+  s.output_dir = "runs/" + s.name;
+  if (auto o = root.find("output")) {
+    o->check_keys({"dir"});
+    if (auto d = o->find("dir")) s.output_dir = d->as_string();
+  }
+  return s;
+}
+
+}  // namespace handsim::scenario

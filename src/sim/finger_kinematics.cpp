@@ -1,0 +1,82 @@
+#include "handsim/sim/finger_kinematics.h"
+
+#include <algorithm>
+
+#include <Eigen/LU>
+
+namespace handsim::sim {
+
+FingerKinematics::FingerKinematics(const FingerModel& model) : model_(model) {
+  for (auto& j : model_.joints) j.axis.normalize();
+  base_ = Eigen::Translation3d(model_.base_W) * Eigen::AngleAxisd(model_.yaw, Vector3::UnitZ());
+}
+
+// Product of exponentials: joint j rotates everything after it about its axis through its
+// anchor (both given at zero angles), so link k's pose is the product of the first k+1.
+Eigen::Isometry3d FingerKinematics::link_pose(const Vector3& q, int k) const {
+  Eigen::Isometry3d T = base_;
+  for (int j = 0; j <= k; ++j) {
+    const JointModel& jm = model_.joints[j];
+    T = T * Eigen::Translation3d(jm.anchor) * Eigen::AngleAxisd(q(j), jm.axis) *
+        Eigen::Translation3d(-jm.anchor);
+  }
+  return T;
+}
+
+Vector3 FingerKinematics::tip_W(const Vector3& q) const {
+  return link_pose(q, kJointsPerFinger - 1) * model_.tip_F;
+}
+
+namespace {
+// Jacobian of a point fixed to link k: column j <= k is w_j x (p - a_j).
+Matrix3 point_jacobian(const FingerKinematics& kin, const Vector3& q, int k,
+                       const Vector3& p_W) {
+  Matrix3 J = Matrix3::Zero();
+  for (int j = 0; j <= k; ++j) {
+    // Joint j's axis and anchor move with the links before it.
+    const Eigen::Isometry3d before = kin.link_pose(q, j - 1);  // j = 0: the base
+    const JointModel& jm = kin.model().joints[j];
+    const Vector3 w = before.linear() * jm.axis;
+    const Vector3 a = before * jm.anchor;
+    J.col(j) = w.cross(p_W - a);
+  }
+  return J;
+}
+}  // namespace
+
+Matrix3 FingerKinematics::tip_jacobian(const Vector3& q) const {
+  return point_jacobian(*this, q, kJointsPerFinger - 1, tip_W(q));
+}
+
+Vector3 FingerKinematics::gravity_torques(const Vector3& q, double g) const {
+  Vector3 tau = Vector3::Zero();
+  for (int k = 0; k < kJointsPerFinger; ++k) {
+    const LinkModel& l = model_.links[k];
+    const Eigen::Isometry3d T = link_pose(q, k);
+    const Vector3 up_force(0, 0, l.mass * g);  // what must hold link k up
+    tau += point_jacobian(*this, q, k, T * (0.5 * (l.from + l.to))).transpose() * up_force;
+  }
+  const Vector3 tip_force(0, 0, model_.tip_mass * g);
+  tau += tip_jacobian(q).transpose() * tip_force;
+  return tau;
+}
+
+bool FingerKinematics::inverse(const Vector3& target_W, const Vector3& q_start, Vector3& q,
+                               double tolerance) const {
+  // Damping keeps steps bounded near singular poses (stretched finger).
+  constexpr double kDamping2 = 1e-6;  // m^2
+  constexpr int kMaxSteps = 200;
+  q = q_start;
+  for (int step = 0; step < kMaxSteps; ++step) {
+    const Vector3 e = target_W - tip_W(q);
+    if (e.norm() < tolerance) return true;
+    const Matrix3 J = tip_jacobian(q);
+    const Vector3 dq = J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
+    q += dq;
+    for (int j = 0; j < kJointsPerFinger; ++j)
+      q(j) = std::clamp(q(j), model_.joints[j].lower, model_.joints[j].upper);
+  }
+  return (target_W - tip_W(q)).norm() < tolerance;
+}
+
+}  // namespace handsim::sim

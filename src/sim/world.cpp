@@ -1,0 +1,381 @@
+#include "handsim/sim/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <stdexcept>
+
+#include <ode/ode.h>
+
+namespace handsim::sim {
+namespace {
+
+// ODE's library state is per process: initialise it once, close it at exit.
+void ensure_ode() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dInitODE2(0);
+    std::atexit([] { dCloseODE(); });
+  });
+  if (!dCheckConfiguration("ODE_double_precision"))
+    throw std::runtime_error("ODE is not built in double precision (libode-dev is required)");
+}
+
+// Feedback storage: contact joints point into it during a step, so it never reallocates.
+constexpr int kMaxContacts = 128;
+
+enum class GeomKind { kSupport, kObject, kTip, kLink };
+struct GeomTag {
+  GeomKind kind;
+  int finger;  // -1 for support and object
+};
+
+// ODE's rotation matrices are 3x4, row-major.
+void fill(dMatrix3 m, const Eigen::Matrix3d& R) {
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) m[4 * i + j] = R(i, j);
+    m[4 * i + 3] = 0;
+  }
+}
+void set_rotation(dBodyID b, const Eigen::Matrix3d& R) {
+  dMatrix3 m;
+  fill(m, R);
+  dBodySetRotation(b, m);
+}
+void set_offset_rotation(dGeomID g, const Eigen::Matrix3d& R) {
+  dMatrix3 m;
+  fill(m, R);
+  dGeomSetOffsetRotation(g, m);
+}
+
+Eigen::Vector3d vec(const dReal* v) { return {v[0], v[1], v[2]}; }
+
+// Rotation taking z to the unit vector d (ODE capsules lie along their local z).
+Eigen::Matrix3d z_to(const Eigen::Vector3d& d) {
+  return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
+}
+
+}  // namespace
+
+struct World::Impl {
+  dWorldID world = nullptr;
+  dSpaceID space = nullptr;
+  dJointGroupID contacts = nullptr;
+  dGeomID support = nullptr;
+  dBodyID object = nullptr;
+  dGeomID object_geom = nullptr;
+  struct Finger {
+    std::array<dBodyID, kJointsPerFinger> bodies{};
+    std::array<dJointID, kJointsPerFinger> joints{};
+    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    // Body origin (the centre of mass) in the link's frame at zero angles.
+    std::array<Eigen::Vector3d, kJointsPerFinger> com_F;
+  };
+  std::vector<Finger> fingers;
+  std::vector<GeomTag> tags;  // sized before any geom points into it
+
+  // One physics step's contacts.
+  struct ContactRecord {
+    GeomKind kind;  // kTip, kLink or kSupport: what touches the object
+    int finger;
+    bool object_is_body1;
+    Eigen::Vector3d point_W, normal_W;  // normal into the object
+  };
+  std::array<dJointFeedback, kMaxContacts> feedback{};
+  std::array<ContactRecord, kMaxContacts> records{};
+  int num_contacts = 0;
+  int dropped = 0;
+  // Sums over the physics steps of the current control period.
+  Eigen::Vector3d support_sum = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> finger_sum;  // sized once
+
+  dReal soft_erp = 0.2, soft_cfm = 1e-5;
+  const WorldModel* model = nullptr;
+
+  static void near_callback(void* data, dGeomID a, dGeomID b) {
+    static_cast<Impl*>(data)->collide(a, b);
+  }
+
+  void collide(dGeomID a, dGeomID b) {
+    const GeomTag* ta = static_cast<const GeomTag*>(dGeomGetData(a));
+    const GeomTag* tb = static_cast<const GeomTag*>(dGeomGetData(b));
+    // Only the object meets anything: fingers pass through each other and the support.
+    if (ta->kind != GeomKind::kObject && tb->kind != GeomKind::kObject) return;
+    const GeomTag* other = ta->kind == GeomKind::kObject ? tb : ta;
+    const double mu = other->kind == GeomKind::kSupport ? model->support.friction
+                                                        : model->box.friction;
+    std::array<dContactGeom, 8> geoms{};
+    const int wanted = std::min<int>(model->physics.max_contacts_per_pair, geoms.size());
+    const int n = dCollide(a, b, wanted, geoms.data(), sizeof(dContactGeom));
+    for (int i = 0; i < n; ++i) {
+      if (num_contacts >= kMaxContacts) {
+        ++dropped;
+        continue;
+      }
+      dContact c{};
+      c.geom = geoms[i];
+      c.surface.mode = dContactApprox1 | dContactFDir1 | dContactSoftERP | dContactSoftCFM;
+      c.surface.mu = mu;  // with Approx1: a coefficient, Coulomb pyramid per axis
+      c.surface.soft_erp = soft_erp;
+      c.surface.soft_cfm = soft_cfm;
+      const Eigen::Vector3d normal = vec(c.geom.normal);
+      const Eigen::Vector3d t1 = normal.unitOrthogonal();  // explicit, deterministic
+      c.fdir1[0] = t1.x();
+      c.fdir1[1] = t1.y();
+      c.fdir1[2] = t1.z();
+      const dBodyID b1 = dGeomGetBody(c.geom.g1);
+      const dBodyID b2 = dGeomGetBody(c.geom.g2);
+      const dJointID j = dJointCreateContact(world, contacts, &c);
+      dJointAttach(j, b1, b2);
+      dJointSetFeedback(j, &feedback[num_contacts]);
+      ContactRecord& r = records[num_contacts];
+      r.kind = other->kind;
+      r.finger = other->finger;
+      r.object_is_body1 = b1 == object;
+      r.point_W = vec(c.geom.pos);
+      // Orient the normal into the object, whatever ODE's convention for this pair.
+      const Eigen::Vector3d p_O = vec(dBodyGetPosition(object));
+      r.normal_W = normal.dot(p_O - r.point_W) >= 0 ? normal : -normal;
+      ++num_contacts;
+    }
+  }
+};
+
+World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
+  ensure_ode();
+  Impl& w = *impl_;
+  w.model = &model_;
+  const PhysicsModel& ph = model_.physics;
+  w.world = dWorldCreate();
+  dWorldSetGravity(w.world, 0, 0, -ph.gravity);
+  dWorldSetContactSurfaceLayer(w.world, ph.surface_layer);
+  dWorldSetContactMaxCorrectingVel(w.world, ph.max_correcting_velocity);
+  dWorldSetQuickStepNumIterations(w.world, ph.quickstep_iterations);
+  // Contact spring-damper at step h: ERP = h kp / (h kp + kd), CFM = 1 / (h kp + kd).
+  const double hk = ph.time_step * ph.contact_stiffness;
+  w.soft_erp = hk / (hk + ph.contact_damping);
+  w.soft_cfm = 1.0 / (hk + ph.contact_damping);
+  w.space = dSimpleSpaceCreate(nullptr);  // insertion order: deterministic pair order
+  w.contacts = dJointGroupCreate(0);
+  // Tags: support, object, then per finger tip and links. Reserved: geoms point in.
+  w.tags.reserve(2 + 4 * model_.fingers.size());
+
+  w.tags.push_back({GeomKind::kSupport, -1});
+  const SupportModel& s = model_.support;
+  w.support = dCreateBox(w.space, s.size.x(), s.size.y(), s.size.z());
+  dGeomSetPosition(w.support, s.position_W.x(), s.position_W.y(), s.position_W.z());
+  dGeomSetData(w.support, &w.tags.back());
+
+  const BoxModel& bx = model_.box;
+  w.object = dBodyCreate(w.world);
+  dMass mass;
+  dMassSetBoxTotal(&mass, bx.mass, bx.size.x(), bx.size.y(), bx.size.z());
+  dBodySetMass(w.object, &mass);
+  dBodySetPosition(w.object, bx.position_W.x(), bx.position_W.y(), bx.position_W.z());
+  set_rotation(w.object, Eigen::AngleAxisd(bx.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  w.tags.push_back({GeomKind::kObject, -1});
+  w.object_geom = dCreateBox(w.space, bx.size.x(), bx.size.y(), bx.size.z());
+  dGeomSetBody(w.object_geom, w.object);
+  dGeomSetData(w.object_geom, &w.tags.back());
+
+  sensors_.fingers.resize(model_.fingers.size());
+  w.finger_sum.assign(model_.fingers.size(), Eigen::Vector3d::Zero());
+  for (int f = 0; f < static_cast<int>(model_.fingers.size()); ++f) {
+    const FingerModel& fm = model_.fingers[f];
+    kinematics_.emplace_back(fm);
+    const FingerKinematics& kin = kinematics_.back();
+    Impl::Finger fg;
+    const Eigen::Vector3d q0 = fm.initial_joints;
+    for (int k = 0; k < kJointsPerFinger; ++k) {
+      const LinkModel& l = fm.links[k];
+      dBodyID b = dBodyCreate(w.world);
+      // Mass: capsule (or sphere) of the link, plus the fingertip on link 3; the body's
+      // origin must be its centre of mass.
+      dMass m;
+      const Eigen::Vector3d d = l.to - l.from;
+      const double len = d.norm();
+      const Eigen::Vector3d mid = 0.5 * (l.from + l.to);
+      if (len > 1e-9) {
+        dMassSetCapsuleTotal(&m, l.mass, 3, l.radius, len);
+        dMatrix3 R;
+        fill(R, z_to(d / len));
+        dMassRotate(&m, R);
+      } else {
+        dMassSetSphereTotal(&m, l.mass, l.radius);
+      }
+      dMassTranslate(&m, mid.x(), mid.y(), mid.z());
+      if (k == kJointsPerFinger - 1) {
+        dMass tip;
+        dMassSetSphereTotal(&tip, fm.tip_mass, fm.tip_radius);
+        dMassTranslate(&tip, fm.tip_F.x(), fm.tip_F.y(), fm.tip_F.z());
+        dMassAdd(&m, &tip);
+      }
+      const Eigen::Vector3d com(m.c[0], m.c[1], m.c[2]);
+      dMassTranslate(&m, -com.x(), -com.y(), -com.z());
+      dBodySetMass(b, &m);
+      fg.com_F[k] = com;
+      const Eigen::Isometry3d T = kin.link_pose(q0, k);
+      const Eigen::Vector3d p = T * com;
+      dBodySetPosition(b, p.x(), p.y(), p.z());
+      set_rotation(b, T.linear());
+      // Geoms, offset from the centre of mass, in the link's frame.
+      if (len > 1e-9) {
+        w.tags.push_back({GeomKind::kLink, f});
+        dGeomID g = dCreateCapsule(w.space, l.radius, len);
+        dGeomSetBody(g, b);
+        dGeomSetOffsetPosition(g, mid.x() - com.x(), mid.y() - com.y(), mid.z() - com.z());
+        set_offset_rotation(g, z_to(d / len));
+        dGeomSetData(g, &w.tags.back());
+      }
+      if (k == kJointsPerFinger - 1) {
+        w.tags.push_back({GeomKind::kTip, f});
+        dGeomID g = dCreateSphere(w.space, fm.tip_radius);
+        dGeomSetBody(g, b);
+        const Eigen::Vector3d o = fm.tip_F - com;
+        dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
+        dGeomSetData(g, &w.tags.back());
+      }
+      fg.bodies[k] = b;
+    }
+    // Hinges: joint k between link k (body 1) and its parent (body 2; the world for k = 0).
+    // ODE measures the angle from the pose at creation: q = q0 + hinge angle.
+    for (int k = 0; k < kJointsPerFinger; ++k) {
+      const JointModel& jm = fm.joints[k];
+      dJointID j = dJointCreateHinge(w.world, nullptr);
+      dJointAttach(j, fg.bodies[k], k == 0 ? nullptr : fg.bodies[k - 1]);
+      const Eigen::Isometry3d parent = kin.link_pose(q0, k - 1);
+      const Eigen::Vector3d a = parent * jm.anchor;
+      const Eigen::Vector3d axis = parent.linear() * jm.axis.normalized();
+      dJointSetHingeAnchor(j, a.x(), a.y(), a.z());
+      dJointSetHingeAxis(j, axis.x(), axis.y(), axis.z());
+      dJointSetHingeParam(j, dParamLoStop, jm.lower - q0(k));
+      dJointSetHingeParam(j, dParamHiStop, jm.upper - q0(k));
+      fg.joints[k] = j;
+    }
+    w.fingers.push_back(fg);
+  }
+  begin_period();
+}
+
+World::~World() {
+  if (!impl_) return;
+  dJointGroupDestroy(impl_->contacts);
+  dSpaceDestroy(impl_->space);  // destroys its geoms
+  dWorldDestroy(impl_->world);  // destroys bodies and joints
+}
+
+void World::set_torques(int finger, const Eigen::Vector3d& tau) {
+  const FingerModel& fm = model_.fingers[finger];
+  Eigen::Vector3d t;
+  for (int k = 0; k < kJointsPerFinger; ++k) {
+    const double lim = fm.joints[k].torque_limit;
+    t(k) = std::clamp(tau(k), -lim, lim);
+  }
+  impl_->fingers[finger].torque = t;
+}
+
+Eigen::Isometry3d World::link_pose(int finger, int link) const {
+  const dBodyID b = impl_->fingers[finger].bodies[link];
+  const dReal* R = dBodyGetRotation(b);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) T.linear()(i, j) = R[4 * i + j];
+  // Body origin is the centre of mass; the link frame's origin is where the finger frame's
+  // origin goes, so subtract the rotated offset.
+  T.translation() = vec(dBodyGetPosition(b)) - T.linear() * impl_->fingers[finger].com_F[link];
+  return T;
+}
+
+StepStatus World::step() {
+  Impl& w = *impl_;
+  for (auto& f : w.fingers)
+    for (int k = 0; k < kJointsPerFinger; ++k) dJointAddHingeTorque(f.joints[k], f.torque(k));
+  w.num_contacts = 0;
+  dSpaceCollide(w.space, &w, &Impl::near_callback);
+  if (model_.physics.stepper == Stepper::kStep) dWorldStep(w.world, model_.physics.time_step);
+  else dWorldQuickStep(w.world, model_.physics.time_step);
+  time_ += model_.physics.time_step;
+  ++steps_;
+  ++period_steps_;
+
+  // Feedback is valid now, until the contact group is emptied.
+  sensors_.link_contacts = 0;
+  std::vector<FingerSensors>& fs = sensors_.fingers;
+  for (auto& f : fs) f.in_contact = false;
+  for (int i = 0; i < w.num_contacts; ++i) {
+    const Impl::ContactRecord& r = w.records[i];
+    const dJointFeedback& fb = w.feedback[i];
+    const Eigen::Vector3d on_object = r.object_is_body1 ? vec(fb.f1) : vec(fb.f2);
+    if (r.kind == GeomKind::kSupport) {
+      w.support_sum += on_object;
+    } else if (r.kind == GeomKind::kTip) {
+      FingerSensors& s = fs[r.finger];
+      w.finger_sum[r.finger] += on_object;
+      if (!s.in_contact) ++s.contact_steps;
+      s.in_contact = true;
+      s.contact_point_W = r.point_W;
+      s.normal_W = r.normal_W;
+    } else {
+      ++sensors_.link_contacts;
+      // A link pushing the object is still that finger's force on it.
+      w.finger_sum[r.finger] += on_object;
+    }
+  }
+  sensors_.dropped_contacts = w.dropped;
+  dJointGroupEmpty(w.contacts);
+
+  // Divergence: every body's state finite and slower than max_speed.
+  const double vmax = model_.physics.max_speed;
+  auto check = [&](dBodyID b, const char* what, int finger, int link) {
+    const Eigen::Vector3d p = vec(dBodyGetPosition(b));
+    const Eigen::Vector3d v = vec(dBodyGetLinearVel(b));
+    const Eigen::Vector3d om = vec(dBodyGetAngularVel(b));
+    if (p.allFinite() && v.allFinite() && om.allFinite() && v.norm() < vmax && om.norm() < vmax)
+      return true;
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  "diverged at t = %.4f s: %s%s%d speed %.3g m/s, %.3g rad/s (limit %g)",
+                  time_, what, finger >= 0 ? " of finger " : "", finger >= 0 ? finger + 1 : 0,
+                  v.norm(), om.norm(), vmax);
+    (void)link;
+    divergence_ = buf;
+    return false;
+  };
+  if (!check(w.object, "the object", -1, -1)) return StepStatus::kDiverged;
+  for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f)
+    for (int k = 0; k < kJointsPerFinger; ++k)
+      if (!check(w.fingers[f].bodies[k], "a link", f, k)) return StepStatus::kDiverged;
+  return StepStatus::kOk;
+}
+
+void World::begin_period() {
+  period_steps_ = 0;
+  impl_->support_sum.setZero();
+  for (auto& f : impl_->finger_sum) f.setZero();
+  for (auto& f : sensors_.fingers) f.contact_steps = 0;
+}
+
+const Sensors& World::sensors() {
+  Impl& w = *impl_;
+  sensors_.time = time_;
+  sensors_.p_WO = vec(dBodyGetPosition(w.object));
+  const dReal* q = dBodyGetQuaternion(w.object);
+  sensors_.q_WO = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+  sensors_.v_WO = vec(dBodyGetLinearVel(w.object));
+  sensors_.w_WO = vec(dBodyGetAngularVel(w.object));
+  for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f) {
+    FingerSensors& s = sensors_.fingers[f];
+    for (int k = 0; k < kJointsPerFinger; ++k) {
+      s.q(k) = model_.fingers[f].initial_joints(k) + dJointGetHingeAngle(w.fingers[f].joints[k]);
+      s.qd(k) = dJointGetHingeAngleRate(w.fingers[f].joints[k]);
+    }
+  }
+  // Averages over the steps of the period so far.
+  const double inv = period_steps_ > 0 ? 1.0 / period_steps_ : 0.0;
+  sensors_.support_force_W = w.support_sum * inv;
+  for (std::size_t f = 0; f < sensors_.fingers.size(); ++f)
+    sensors_.fingers[f].force_W = w.finger_sum[f] * inv;
+  return sensors_;
+}
+
+}  // namespace handsim::sim
