@@ -38,17 +38,25 @@ add_library(handsim_sim
 target_include_directories(handsim_sim PUBLIC include)
 target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)
 
+# control: controllers called once per control period.
+add_library(handsim_control src/control/hold_press.cpp)
+target_include_directories(handsim_control PUBLIC include)
+target_link_libraries(handsim_control PUBLIC handsim_sim handsim_gfo)
+
 # scenario: YAML schema and loading (grasp files now; scenes later).
 add_library(handsim_scenario
   src/scenario/yaml_reader.cpp
   src/scenario/grasp_file.cpp
-  src/scenario/scene_file.cpp)
+  src/scenario/scene_file.cpp
+  src/scenario/runner.cpp)
 target_include_directories(handsim_scenario PUBLIC include)
-target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim yaml-cpp)
+target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control yaml-cpp)
 
 # cli: the handsim executable.
 add_library(handsim_cli STATIC
   src/cli/solve_command.cpp
+  src/cli/run_command.cpp
+  src/cli/compare_command.cpp
   src/cli/args.cpp)
 target_include_directories(handsim_cli PUBLIC include src)
 target_link_libraries(handsim_cli PUBLIC handsim_scenario nlohmann_json::nlohmann_json)

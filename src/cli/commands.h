@@ -10,9 +10,18 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitCompareMismatch = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNotConverged = 3;
+inline constexpr int kExitDiverged = 4;
 
 // `handsim solve FILE [...]`; argv holds the arguments after "solve".
 int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 void print_solve_help(std::ostream& out);
+
+// `handsim run FILE [...]`: a scenario; 4 if the simulation diverged.
+int run_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+void print_run_help(std::ostream& out);
+
+// `handsim compare RUN GOLDEN [...]`: 1 if outside tolerance.
+int compare_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+void print_compare_help(std::ostream& out);
 
 }  // namespace handsim::cli

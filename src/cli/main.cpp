@@ -10,7 +10,9 @@ void print_help(std::ostream& out) {
   out << "usage: handsim COMMAND [ARGS]\n"
          "\n"
          "commands:\n"
-         "  solve FILE    grasp forces of a grasp file with the paper's sigma method\n"
+         "  solve FILE              grasp forces of a grasp file (the paper's sigma method)\n"
+         "  run FILE                run a scenario: log.csv, summary.json, scenario.yaml\n"
+         "  compare RUN GOLDEN      compare two logs within tolerances\n"
          "\n"
          "handsim COMMAND --help shows the options of a command.\n";
 }
@@ -34,6 +36,9 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   if (!std::strcmp(command, "solve")) return solve_command(argc - 2, argv + 2, std::cout, std::cerr);
+  if (!std::strcmp(command, "run")) return run_command(argc - 2, argv + 2, std::cout, std::cerr);
+  if (!std::strcmp(command, "compare"))
+    return compare_command(argc - 2, argv + 2, std::cout, std::cerr);
   std::cerr << "handsim: unknown command '" << command << "'\n";
   print_help(std::cerr);
   return kExitBadInput;

@@ -147,7 +147,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 
   if (auto c = root.find("control")) {
     c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp"});
-    ControlConfig& cc = s.control;
+    control::ControlConfig& cc = s.control;
     if (auto p = c->find("period")) {
       cc.period = p->as_positive();
       const double steps = cc.period / w.physics.time_step;
@@ -166,7 +166,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     double last = 0;
     for (const YamlNode& e : t->as_list()) {
       e.check_keys({"time", "event", "finger"});
-      TimelineEvent ev;
+      control::TimelineEvent ev;
       const YamlNode time = e.at("time");
       ev.time = time.as_in(0, s.duration, false, false);
       if (ev.time < last) time.error("events must be in time order");

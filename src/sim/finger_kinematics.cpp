@@ -48,6 +48,10 @@ Matrix3 FingerKinematics::tip_jacobian(const Vector3& q) const {
   return point_jacobian(*this, q, kJointsPerFinger - 1, tip_W(q));
 }
 
+Matrix3 FingerKinematics::jacobian_at(const Vector3& q, const Vector3& p_W) const {
+  return point_jacobian(*this, q, kJointsPerFinger - 1, p_W);
+}
+
 Vector3 FingerKinematics::gravity_torques(const Vector3& q, double g) const {
   Vector3 tau = Vector3::Zero();
   for (int k = 0; k < kJointsPerFinger; ++k) {

@@ -286,6 +286,15 @@ Eigen::Isometry3d World::link_pose(int finger, int link) const {
   return T;
 }
 
+void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const {
+  const Impl::Finger& f = impl_->fingers[finger];
+  for (int k = 0; k < kJointsPerFinger; ++k) {
+    // ODE measures the hinge angle from the pose at creation.
+    q(k) = model_.fingers[finger].initial_joints(k) + dJointGetHingeAngle(f.joints[k]);
+    qd(k) = dJointGetHingeAngleRate(f.joints[k]);
+  }
+}
+
 StepStatus World::step() {
   Impl& w = *impl_;
   for (auto& f : w.fingers)
@@ -363,13 +372,8 @@ const Sensors& World::sensors() {
   sensors_.q_WO = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
   sensors_.v_WO = vec(dBodyGetLinearVel(w.object));
   sensors_.w_WO = vec(dBodyGetAngularVel(w.object));
-  for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f) {
-    FingerSensors& s = sensors_.fingers[f];
-    for (int k = 0; k < kJointsPerFinger; ++k) {
-      s.q(k) = model_.fingers[f].initial_joints(k) + dJointGetHingeAngle(w.fingers[f].joints[k]);
-      s.qd(k) = dJointGetHingeAngleRate(w.fingers[f].joints[k]);
-    }
-  }
+  for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f)
+    joint_state(f, sensors_.fingers[f].q, sensors_.fingers[f].qd);
   // Averages over the steps of the period so far.
   const double inv = period_steps_ > 0 ? 1.0 / period_steps_ : 0.0;
   sensors_.support_force_W = w.support_sum * inv;

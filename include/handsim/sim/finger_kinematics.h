@@ -25,6 +25,10 @@ class FingerKinematics {
   Vector3 tip_W(const Vector3& q) const;  // fingertip centre, world
   // d tip_W / d q (world axes), columns per joint.
   Matrix3 tip_jacobian(const Vector3& q) const;
+  // Jacobian of the point of the distal link (link 3) that is at p_W now: a contact force
+  // F applied there needs joint torques J^T F (the tip centre's Jacobian would miss the
+  // moment of F about the centre, radius x F).
+  Matrix3 jacobian_at(const Vector3& q, const Vector3& p_W) const;
   // Torques that balance gravity on the finger's own links (gravity g along -z).
   Vector3 gravity_torques(const Vector3& q, double g) const;
   // Joint angles that put the tip centre at `target_W`, by damped least squares from

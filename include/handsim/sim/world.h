@@ -53,6 +53,8 @@ class World {
   // Joint torques of finger k, clamped to its torque limits, applied at every step until
   // set again.
   void set_torques(int finger, const Eigen::Vector3d& tau);
+  // Joint angles and rates of finger k now (cheap: for a servo at the physics rate).
+  void joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const;
   // One physics step. kDiverged: non-finite state or a body faster than max_speed;
   // divergence_message() says which. The world must not be stepped again after that.
   StepStatus step();

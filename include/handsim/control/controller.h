@@ -1,0 +1,81 @@
+// The controller interface the scenario runner calls once per control period, the
+// settings and scripted events it receives, and the controllers that exist so far:
+// `hold` (every finger holds its pose) and `press` (a finger pushes the object with a
+// commanded force through J^T F, the others hold).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "handsim/sim/finger_kinematics.h"
+#include "handsim/sim/hand_model.h"
+#include "handsim/sim/world.h"
+
+namespace handsim::control {
+
+// A scripted event: at `time`, `name` happens to `finger` (0-based).
+struct TimelineEvent {
+  double time = 0;
+  std::string name;  // press | release
+  int finger = -1;
+};
+
+struct ControlConfig {
+  double period = 0.01;             // s, a whole number of physics steps
+  std::string controller = "hold";  // hold | press
+  double joint_kp = 0.5;            // N m/rad, joint position servo
+  double joint_kd = 0.005;          // N m s/rad, joint damping (also while pressing)
+  // press: from its `press` event, a finger pushes the object with this force (world, N),
+  // ramped in over `force_ramp` s; `release` ramps it out and the finger holds again.
+  Eigen::Vector3d press_force_W = Eigen::Vector3d::Zero();
+  double force_ramp = 0.1;  // s
+};
+
+// What a controller returns for one period, per finger: held over the period, while the
+// finger servo (servo_torque) closes the joint loop at every physics step.
+struct FingerCommand {
+  Eigen::Vector3d tau_ff = Eigen::Vector3d::Zero();  // feed-forward torques, N m
+  Eigen::Vector3d q_ref = Eigen::Vector3d::Zero();   // joint reference, rad
+  double kp = 0;  // N m/rad on q_ref - q (0 while force-controlled)
+  double kd = 0;  // N m s/rad on -qd
+  bool has_desired_force = false;
+  Eigen::Vector3d desired_force_W = Eigen::Vector3d::Zero();  // on the object, N
+  double sigma = 0;  // the grasp-force weight, 0 if none
+};
+
+struct ControlOutput {
+  const char* phase = "";  // a word for the log
+  bool has_desired_pose = false;
+  Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
+  int iterations = 0;   // grasp-force evaluations this period
+  double solve_us = 0;  // time of the grasp-force solve (timing: not deterministic)
+  std::vector<FingerCommand> fingers;
+};
+
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  // A timeline event, delivered before update() of the period in which it falls.
+  virtual void on_event(const TimelineEvent& event) = 0;
+  // Once per control period at time t, with the sensors averaged over the period that
+  // just ended; fills `out` (already sized). Must not allocate.
+  virtual void update(double t, const sim::Sensors& sensors, ControlOutput& out) = 0;
+};
+
+// The joint torques of the finger servo at the physics rate: feed-forward plus a PD on
+// the joint reference. Inline and allocation-free: it runs at every physics step.
+inline Eigen::Vector3d servo_torque(const FingerCommand& c, const Eigen::Vector3d& q,
+                                    const Eigen::Vector3d& qd) {
+  return c.tau_ff + c.kp * (c.q_ref - q) - c.kd * qd;
+}
+
+// The controller named by config.controller. Throws std::invalid_argument if unknown.
+std::unique_ptr<Controller> make_controller(const ControlConfig& config,
+                                            const sim::WorldModel& world);
+
+}  // namespace handsim::control

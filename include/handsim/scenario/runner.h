@@ -1,0 +1,42 @@
+// Runs a scenario: steps the world, calls the controller once per control period, fires
+// timeline events, and writes the run's outputs to a directory:
+//   log.csv        one row per control period (columns: see log_columns())
+//   summary.json   status, durations, real-time factor, what the controller reported
+//   scenario.yaml  the scenario as run (file plus --set overrides)
+// Files are written so that a crash or kill never leaves one that looks complete: the log
+// grows as log.csv.partial and is renamed when the run ends (completed or diverged), and
+// the summary is written last, through a temporary file and a rename.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "handsim/scenario/scene_file.h"
+
+namespace handsim::scenario {
+
+struct RunOptions {
+  std::string out_dir;    // empty: the scenario's output.dir
+  bool force = false;     // replace a previous run in out_dir
+  bool progress = false;  // progress bar on stderr
+};
+
+struct RunSummary {
+  std::string status;  // completed | diverged
+  std::string message;
+  double simulated_s = 0;
+  long physics_steps = 0;
+  long control_periods = 0;
+  double wall_s = 0;
+  double controller_s = 0;  // wall time inside Controller::update
+  std::string out_dir;
+};
+
+// The header of log.csv for `num_fingers` fingers.
+std::vector<std::string> log_columns(int num_fingers);
+
+// Throws LoadError-like std::runtime_error for output problems (unwritable directory, a
+// previous run without `force`); a divergence is a status, not an exception.
+RunSummary run_scenario(const Scenario& scenario, const RunOptions& options);
+
+}  // namespace handsim::scenario

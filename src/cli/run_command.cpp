@@ -1,0 +1,71 @@
+#include <cstdio>
+#include <ostream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "cli/args.h"
+#include "cli/commands.h"
+#include "handsim/scenario/runner.h"
+#include "handsim/scenario/scene_file.h"
+#include "handsim/scenario/yaml_reader.h"
+
+namespace handsim::cli {
+
+void print_run_help(std::ostream& out) {
+  out << "usage: handsim run FILE [--out DIR] [--set KEY=VALUE]... [--force] [--quiet]\n"
+         "\n"
+         "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json and scenario.yaml\n"
+         "to DIR (default: the scenario's output.dir, else runs/<name>/).\n"
+         "\n"
+         "  --out DIR         output directory\n"
+         "  --set KEY=VALUE   override a value of the file, e.g. --set object.mass=0.2,\n"
+         "                    --set hand.fingers[2].yaw_deg=90 (repeatable; VALUE is YAML)\n"
+         "  --force           replace a previous run in DIR\n"
+         "  --quiet           no progress bar\n"
+         "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage.\n";
+}
+
+int run_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  try {
+    Args args(argc, argv);
+    if (args.flag("--help") || args.flag("-h")) {
+      print_run_help(out);
+      return kExitOk;
+    }
+    scenario::RunOptions options;
+    if (auto d = args.value("--out")) options.out_dir = *d;
+    const auto overrides = args.values("--set");
+    options.force = args.flag("--force");
+    const bool quiet = args.flag("--quiet");
+    const std::string file = args.positional(1, 1)[0];
+    options.progress = !quiet && isatty(STDERR_FILENO);
+
+    const scenario::Scenario sc = scenario::load_scenario(file, overrides);
+    const scenario::RunSummary r = scenario::run_scenario(sc, options);
+    if (!quiet) {
+      char line[512];
+      std::snprintf(line, sizeof line,
+                    "%s: %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> %s\n",
+                    sc.name.c_str(), r.status.c_str(), r.simulated_s, r.wall_s,
+                    r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0, r.physics_steps,
+                    r.out_dir.c_str());
+      out << line;
+    }
+    if (r.status != "completed") {
+      err << "handsim run: " << file << ": " << r.message << "\n";
+      return kExitDiverged;
+    }
+    return kExitOk;
+  } catch (const UsageError& e) {
+    err << "handsim run: " << e.what() << "\n(see handsim run --help)\n";
+    return kExitBadInput;
+  } catch (const scenario::LoadError& e) {
+    err << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    err << "handsim run: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+}
+
+}  // namespace handsim::cli

@@ -1,0 +1,228 @@
+#include "handsim/scenario/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "handsim/control/controller.h"
+#include "handsim/sim/world.h"
+
+namespace handsim::scenario {
+namespace fs = std::filesystem;
+namespace {
+
+// Writes `text` to `path` through a temporary file and a rename: readers never see half.
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      out += buf;
+      continue;
+    }
+    out += c;
+  }
+  return out + "\"";
+}
+
+// A CSV row built in a fixed buffer: no allocation per period.
+class Row {
+ public:
+  void number(double v) {
+    sep();
+    n_ += std::snprintf(buf_ + n_, sizeof buf_ - n_, "%.10g", v);
+  }
+  void blank() { sep(); }
+  void text(const char* s) {
+    sep();
+    n_ += std::snprintf(buf_ + n_, sizeof buf_ - n_, "%s", s);
+  }
+  void write(std::FILE* f) {
+    buf_[n_++] = '\n';
+    std::fwrite(buf_, 1, n_, f);
+    n_ = 0;
+    first_ = true;
+  }
+
+ private:
+  void sep() {
+    if (!first_) buf_[n_++] = ',';
+    first_ = false;
+  }
+  char buf_[8192];
+  int n_ = 0;
+  bool first_ = true;
+};
+
+void progress_bar(double fraction) {
+  const int width = 40;
+  const int filled = static_cast<int>(fraction * width);
+  std::fprintf(stderr, "\r[%.*s%*s] %3.0f%%", filled, "########################################",
+               width - filled, "", 100 * fraction);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+std::vector<std::string> log_columns(int num_fingers) {
+  std::vector<std::string> c = {"t",      "phase",  "obj_x",  "obj_y",  "obj_z",  "obj_qw",
+                                "obj_qx", "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",
+                                "des_qw", "des_qx", "des_qy", "des_qz", "iterations", "solve_us",
+                                "support_fz", "link_contacts"};
+  for (int k = 1; k <= num_fingers; ++k) {
+    const std::string f = "f" + std::to_string(k) + "_";
+    for (const char* s : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
+                          "sigma", "q1", "q2", "q3"})
+      c.push_back(f + s);
+  }
+  return c;
+}
+
+RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
+  RunSummary summary;
+  const fs::path dir = options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
+  summary.out_dir = dir.string();
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create directory: " + ec.message());
+  const fs::path log_path = dir / "log.csv", partial = dir / "log.csv.partial",
+                 summary_path = dir / "summary.json";
+  if (!options.force && (fs::exists(log_path) || fs::exists(summary_path) || fs::exists(partial)))
+    throw std::runtime_error(dir.string() +
+                             ": holds a previous run (use --force to replace it)");
+  for (const fs::path& p : {log_path, summary_path, partial}) fs::remove(p, ec);
+  write_atomically(dir / "scenario.yaml", "# " + sc.file + " as run\n" + sc.resolved_yaml);
+
+  std::FILE* log = std::fopen(partial.c_str(), "wb");
+  if (log == nullptr) throw std::runtime_error(partial.string() + ": cannot write");
+  const int num_fingers = static_cast<int>(sc.world.fingers.size());
+  {
+    std::string header;
+    for (const auto& c : log_columns(num_fingers)) header += (header.empty() ? "" : ",") + c;
+    header += "\n";
+    std::fputs(header.c_str(), log);
+  }
+
+  sim::World world(sc.world);
+  auto controller = control::make_controller(sc.control, sc.world);
+  control::ControlOutput out;
+  out.fingers.resize(num_fingers);
+  const int steps_per_period =
+      static_cast<int>(std::lround(sc.control.period / sc.world.physics.time_step));
+  const long periods = std::lround(sc.duration / sc.control.period);
+  std::size_t next_event = 0;
+  Row row;
+  using Clock = std::chrono::steady_clock;
+  const auto wall0 = Clock::now();
+  double controller_s = 0;
+  summary.status = "completed";
+
+  const sim::Sensors* s = &world.sensors();
+  for (long p = 0; p < periods; ++p) {
+    const double t = p * sc.control.period;
+    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-12)
+      controller->on_event(sc.timeline[next_event++]);
+    const auto c0 = Clock::now();
+    controller->update(t, *s, out);
+    controller_s += std::chrono::duration<double>(Clock::now() - c0).count();
+    world.begin_period();
+    bool diverged = false;
+    for (int k = 0; k < steps_per_period && !diverged; ++k) {
+      // The finger servo closes the joint loop at the physics rate.
+      for (int f = 0; f < num_fingers; ++f) {
+        Eigen::Vector3d q, qd;
+        world.joint_state(f, q, qd);
+        world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
+      }
+      diverged = world.step() == sim::StepStatus::kDiverged;
+    }
+    if (diverged) {
+      summary.status = "diverged";
+      summary.message = world.divergence_message();
+      break;  // the rows so far are complete; this period's is not written
+    }
+    s = &world.sensors();
+    ++summary.control_periods;
+
+    // One row: the command held over the period, what was measured over it, the pose at
+    // its end.
+    row.number(world.time());
+    row.text(out.phase);
+    row.number(s->p_WO.x());
+    row.number(s->p_WO.y());
+    row.number(s->p_WO.z());
+    row.number(s->q_WO.w());
+    row.number(s->q_WO.x());
+    row.number(s->q_WO.y());
+    row.number(s->q_WO.z());
+    if (out.has_desired_pose) {
+      for (int i = 0; i < 3; ++i) row.number(out.p_des_W(i));
+      row.number(out.q_des_W.w());
+      row.number(out.q_des_W.x());
+      row.number(out.q_des_W.y());
+      row.number(out.q_des_W.z());
+    } else {
+      for (int i = 0; i < 7; ++i) row.blank();
+    }
+    row.number(out.iterations);
+    row.number(out.solve_us);
+    row.number(s->support_force_W.z());
+    row.number(s->link_contacts);
+    for (int f = 0; f < num_fingers; ++f) {
+      const sim::FingerSensors& fsn = s->fingers[f];
+      const control::FingerCommand& cmd = out.fingers[f];
+      row.number(fsn.in_contact ? 1 : 0);
+      for (int i = 0; i < 3; ++i) {
+        if (cmd.has_desired_force) row.number(cmd.desired_force_W(i));
+        else row.blank();
+      }
+      for (int i = 0; i < 3; ++i) row.number(fsn.force_W(i));
+      row.number(cmd.sigma);
+      for (int i = 0; i < 3; ++i) row.number(fsn.q(i));
+    }
+    row.write(log);
+    if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
+  }
+  if (options.progress) std::fputc('\n', stderr);
+  const bool write_ok = std::fflush(log) == 0 && !std::ferror(log);
+  std::fclose(log);
+  if (!write_ok) throw std::runtime_error(partial.string() + ": write error");
+  fs::rename(partial, log_path);
+
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
+  summary.simulated_s = world.time();
+  summary.physics_steps = world.steps();
+  summary.controller_s = controller_s;
+
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "{\n  \"status\": %s,\n  \"message\": %s,\n  \"scenario\": %s,\n"
+                "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
+                "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
+                "  \"dropped_contacts\": %d\n}\n",
+                json_string(summary.status).c_str(), json_string(summary.message).c_str(),
+                json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
+                summary.control_periods, summary.wall_s,
+                summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
+                summary.controller_s, world.sensors().dropped_contacts);
+  write_atomically(summary_path, buf);
+  return summary;
+}
+
+}  // namespace handsim::scenario
