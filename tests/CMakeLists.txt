@@ -27,3 +27,22 @@ target_compile_definitions(cli_test PRIVATE
   HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test handsim)
 gtest_discover_tests(cli_test)
+
+add_executable(sim_test sim/world_test.cpp)
+target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
+target_include_directories(sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(sim_test)
+
+add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/runner_test.cpp)
+target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main)
+target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(scenario_run_test)
+
+add_executable(run_cli_test cli/run_cli_test.cpp)
+target_link_libraries(run_cli_test PRIVATE GTest::gtest_main)
+target_compile_definitions(run_cli_test PRIVATE
+  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(run_cli_test handsim)
+gtest_discover_tests(run_cli_test)

@@ -81,18 +81,21 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
       YAML::Node parent = chain.back();
       if (!parent.IsMap()) throw LoadError("--set " + path + ": '" + canonical + "' is not a mapping");
       canonical += (canonical.empty() ? "" : ".") + part;
-      YAML::Node next = parent[part];
+      // Copy-construct only: assigning to a YAML::Node that refers into the tree would
+      // overwrite that part of the tree.
+      const YAML::Node child = parent[part];
       if (index > 0) {
-        if (!next.IsSequence() || index > static_cast<int>(next.size()))
+        if (!child.IsSequence() || index > static_cast<int>(child.size()))
           throw LoadError("--set " + path + ": '" + canonical + "' has no item " + std::to_string(index));
         canonical += "[" + std::to_string(index) + "]";
-        next = next[index - 1];
+        chain.push_back(child[index - 1]);
+      } else {
+        chain.push_back(child);
       }
-      chain.push_back(next);
       if (dot == std::string::npos) break;
       pos = dot + 1;
     }
-    chain.back() = value;
+    chain.back() = value;  // the one assignment: it writes the value into the tree
     overridden_->push_back(canonical);
   }
 }

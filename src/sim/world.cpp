@@ -265,6 +265,11 @@ World::~World() {
 }
 
 void World::set_torques(int finger, const Eigen::Vector3d& tau) {
+  // ODE aborts on NaN in its own assertions: a non-finite command never reaches it.
+  if (!tau.allFinite()) {
+    if (bad_command_ < 0) bad_command_ = finger;
+    return;
+  }
   const FingerModel& fm = model_.fingers[finger];
   Eigen::Vector3d t;
   for (int k = 0; k < kJointsPerFinger; ++k) {
@@ -297,6 +302,13 @@ void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) con
 
 StepStatus World::step() {
   Impl& w = *impl_;
+  if (bad_command_ >= 0) {
+    char buf[160];
+    std::snprintf(buf, sizeof buf, "diverged at t = %.4f s: non-finite torque command for finger %d",
+                  time_, bad_command_ + 1);
+    divergence_ = buf;
+    return StepStatus::kDiverged;
+  }
   for (auto& f : w.fingers)
     for (int k = 0; k < kJointsPerFinger; ++k) dJointAddHingeTorque(f.joints[k], f.torque(k));
   w.num_contacts = 0;

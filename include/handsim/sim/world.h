@@ -51,7 +51,7 @@ class World {
   World& operator=(const World&) = delete;
 
   // Joint torques of finger k, clamped to its torque limits, applied at every step until
-  // set again.
+  // set again. A non-finite torque makes the next step() report a divergence.
   void set_torques(int finger, const Eigen::Vector3d& tau);
   // Joint angles and rates of finger k now (cheap: for a servo at the physics rate).
   void joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const;
@@ -81,6 +81,7 @@ class World {
   double time_ = 0;
   long steps_ = 0;
   int period_steps_ = 0;
+  int bad_command_ = -1;  // finger whose torque command was not finite
   std::string divergence_;
 };
 

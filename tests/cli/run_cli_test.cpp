@@ -1,0 +1,111 @@
+// End-to-end: handsim run and handsim compare through the executable.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+CliRun handsim(const std::string& args) {
+  static int calls = 0;
+  const std::string tmp = ::testing::TempDir() + "handsim_run_" + std::to_string(getpid()) + "_" +
+                          std::to_string(++calls);
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
+                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(tmp + ".out");
+  r.err = slurp(tmp + ".err");
+  fs::remove(tmp + ".out");
+  fs::remove(tmp + ".err");
+  return r;
+}
+
+fs::path fresh(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / (std::to_string(getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
+  const fs::path dir = fresh("cli_run");
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const char* f : {"log.csv", "summary.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  EXPECT_NE(slurp(dir / "summary.json").find("\"status\": \"completed\""), std::string::npos);
+  r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
+  r = handsim("run scenes/box_on_table.yaml --quiet --force --set object.mass=0.2 --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "scenario.yaml").find("mass: 0.2"), std::string::npos);
+}
+
+TEST(RunCli, BadScenarioAndDivergenceExitCodes) {
+  CliRun r = handsim("run scenes/box_on_table.yaml --set object.mass=heavy --out /tmp/never");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--set object.mass: key 'object.mass': expected a number"), std::string::npos) << r.err;
+  const fs::path dir = fresh("cli_diverge");
+  r = handsim("run scenes/finger_press.yaml --quiet --set physics.max_speed=0.001 --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 4);
+  EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::exists(dir / "log.csv"));
+  r = handsim("run /nonexistent.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  r = handsim("run scenes/box_on_table.yaml --quiet --out /proc/forbidden");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/proc/forbidden"), std::string::npos) << r.err;
+}
+
+TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
+  const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
+  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --out '" + a.string() + "'").exit_code, 0);
+  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --set object.mass=0.12 --out '" + b.string() + "'").exit_code, 0);
+  const std::string la = (a / "log.csv").string(), lb = (b / "log.csv").string();
+  CliRun r = handsim("compare '" + la + "' '" + la + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find("0 outside tolerance"), std::string::npos) << r.out;
+  // A heavier box weighs more on the support: outside, and named.
+  r = handsim("compare '" + lb + "' '" + la + "' --columns 'support_fz' --atol 1e-3");
+  EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
+  EXPECT_NE(r.out.find("support_fz"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("OUTSIDE"), std::string::npos) << r.out;
+  // The same columns within a loose enough tolerance.
+  r = handsim("compare '" + lb + "' '" + la + "' --columns 'support_fz' --atol 0.5");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  // Bad input: a missing column, another time base.
+  const fs::path cut = fresh("cmp_cut.csv");
+  {
+    std::ifstream in(la);
+    std::ofstream out(cut);
+    std::string line;
+    for (int i = 0; i < 50 && std::getline(in, line); ++i) out << line << "\n";
+  }
+  r = handsim("compare '" + cut.string() + "' '" + la + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("different time bases"), std::string::npos) << r.err;
+  r = handsim("compare '" + la + "' '" + la + "' --columns 'nothing_like_this'");
+  EXPECT_EQ(r.exit_code, 2);
+  r = handsim("compare '" + la + "' /nonexistent.csv");
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+}  // namespace

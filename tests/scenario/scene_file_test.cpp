@@ -1,0 +1,110 @@
+#include "handsim/scenario/scene_file.h"
+
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include "handsim/scenario/yaml_reader.h"
+#include "scene_fixture.h"
+
+namespace handsim::scenario {
+namespace {
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string write_scene(const std::string& s) {
+  const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "_scene.yaml";
+  std::ofstream(path) << s;
+  return path;
+}
+
+// The shipped box_on_table scene with its first `from` replaced by `to`, as a file.
+std::string edited(const std::string& from, const std::string& to) {
+  std::string s = slurp(testing::scene_path("box_on_table.yaml"));
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  s.replace(at, from.size(), to);
+  return write_scene(s);
+}
+
+// The scene with `text` appended at its end (a new top-level key).
+std::string appended(const std::string& text) {
+  return write_scene(slurp(testing::scene_path("box_on_table.yaml")) + text);
+}
+
+void expect_error(const std::string& path, const std::vector<std::string>& overrides,
+                  const std::string& expected) {
+  try {
+    load_scenario(path, overrides);
+    ADD_FAILURE() << "no error, expected: " << expected;
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos)
+        << "got: " << e.what() << "\nexpected: " << expected;
+  }
+}
+
+TEST(SceneFile, ShippedScenesLoadWithTheTaskGeometry) {
+  const Scenario s = testing::load_scene("box_on_table.yaml");
+  EXPECT_EQ(s.name, "box_on_table");
+  EXPECT_EQ(s.world.box.size, Eigen::Vector3d(0.03, 0.03, 0.06));
+  EXPECT_DOUBLE_EQ(s.world.box.mass, 0.1);
+  EXPECT_DOUBLE_EQ(s.world.box.position_W.z(), 0.047);
+  // Bottom of the box on top of the support.
+  EXPECT_NEAR(s.world.support.position_W.z() + 0.5 * s.world.support.size.z(),
+              s.world.box.position_W.z() - 0.5 * s.world.box.size.z(), 1e-12);
+  ASSERT_EQ(s.world.fingers.size(), 4u);
+  EXPECT_DOUBLE_EQ(s.control.period, 0.01);
+  EXPECT_EQ(s.output_dir, "runs/box_on_table");
+  const Scenario p = testing::load_scene("finger_press.yaml");
+  ASSERT_EQ(p.timeline.size(), 1u);
+  EXPECT_EQ(p.timeline[0].finger, 0);
+}
+
+TEST(SceneFile, InitialTipIsReachedByInverseKinematics) {
+  const Scenario s = testing::load_scene("finger_press.yaml");
+  const auto& f = s.world.fingers[0];
+  EXPECT_LT((sim::FingerKinematics(f).tip_W(f.initial_joints) - Eigen::Vector3d(0.024, 0, 0.035)).norm(), 1e-6);
+}
+
+TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
+  const Scenario s = testing::load_scene(
+      "box_on_table.yaml", {"object.mass=0.2", "hand.fingers[2].base=[0, 0.066, 0.115]", "physics.stepper=quickstep"});
+  EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
+  EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.066);
+  EXPECT_EQ(s.world.physics.stepper, sim::Stepper::kQuickStep);
+  EXPECT_NE(s.resolved_yaml.find("0.2"), std::string::npos);
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be positive");
+  expect_error(path, {"object.colour=red"}, "--set object.colour: key 'object.colour': unknown key");
+  expect_error(path, {"hand.fingers[9].yaw_deg=1"}, "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
+  expect_error(path, {"object.mass"}, "expected KEY=VALUE");
+  expect_error(path, {"duration.x=1"}, "'duration' is not a mapping");
+}
+
+TEST(SceneFile, BadValuesNameFileLineAndKey) {
+  expect_error(edited("mass: 0.1", "mass: -0.1"), {}, "_scene.yaml:14:9: key 'object.mass': must be positive");
+  expect_error(edited("time_step: 0.001", "time_step: fast"), {}, "key 'physics.time_step': expected a number, got 'fast'");
+  expect_error(edited("time_step: 0.001", "time_step: -0.001"), {}, "key 'physics.time_step': must be positive");
+  expect_error(edited("  period: 0.01", "  period: 0.0105"), {}, "key 'control.period': must be a whole number of physics steps");
+  expect_error(edited("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), {}, "key 'object.size': every component must be positive");
+  expect_error(edited("duration: 1.0", "duration: 1.0\nwind: 3"), {}, "key 'wind': unknown key");
+  expect_error(edited("name: box_on_table\n", ""), {}, "missing required key 'name'");
+  expect_error(edited("stepper: step", "stepper: euler"), {}, "key 'physics.stepper': expected one of step, quickstep");
+  expect_error(edited("initial_tip: [0.045, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), {},
+               "key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point");
+  expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 5}\n"), {},
+               "key 'timeline[1].finger': no finger 5 (the hand has 4)");
+  expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 1}\n  - {time: 0.2, event: release, finger: 1}\n"), {},
+               "key 'timeline[2].time': events must be in time order");
+  expect_error(appended("timeline:\n  - {time: 5, event: press, finger: 1}\n"), {},
+               "key 'timeline[1].time': must be in [0, 1]");
+  expect_error("/nonexistent/scene.yaml", {}, "/nonexistent/scene.yaml: cannot open file");
+}
+
+}  // namespace
+}  // namespace handsim::scenario
