@@ -1,0 +1,47 @@
+// Physics cost per step and the real-time factor of the shipped scenes, headless.
+// Compare ratios within one run: absolute times on a shared machine are not stable.
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+
+#include "handsim/scenario/runner.h"
+#include "handsim/scenario/scene_file.h"
+#include "handsim/sim/world.h"
+
+namespace handsim {
+namespace {
+
+scenario::Scenario scene(const char* name) {
+  return scenario::load_scenario(std::string(HANDSIM_SOURCE_DIR) + "/scenes/" + name);
+}
+
+// One physics step of the box_on_table world, fingers holding by gravity compensation.
+void BM_PhysicsStepBoxOnTable(benchmark::State& state) {
+  const auto sc = scene("box_on_table.yaml");
+  sim::World w(sc.world);
+  for (auto _ : state) {
+    for (int f = 0; f < 4; ++f) {
+      Eigen::Vector3d q, qd;
+      w.joint_state(f, q, qd);
+      w.set_torques(f, w.kinematics(f).gravity_torques(q, 9.81));
+    }
+    benchmark::DoNotOptimize(w.step());
+  }
+}
+BENCHMARK(BM_PhysicsStepBoxOnTable);
+
+// A whole headless run (1.5 s simulated): real-time factor = 1.5 s / time per run.
+void BM_FingerPressRun(benchmark::State& state) {
+  const auto sc = scene("finger_press.yaml");
+  const std::string dir = (std::filesystem::temp_directory_path() / "handsim_bench_press").string();
+  for (auto _ : state) {
+    const auto s = scenario::run_scenario(sc, {dir, true, false});
+    benchmark::DoNotOptimize(s.physics_steps);
+  }
+  state.counters["real_time_factor"] = benchmark::Counter(
+      sc.duration * state.iterations(), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_FingerPressRun)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace handsim
