@@ -107,7 +107,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     throw std::runtime_error(dir.string() +
                              ": holds a previous run (use --force to replace it)");
   for (const fs::path& p : {log_path, summary_path, partial}) fs::remove(p, ec);
-  write_atomically(dir / "scenario.yaml", "# " + sc.file + " as run\n" + sc.resolved_yaml);
+  write_atomically(dir / "scenario.yaml",
+                   "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
+                       resolved_yaml(sc));
 
   std::FILE* log = std::fopen(partial.c_str(), "wb");
   if (log == nullptr) throw std::runtime_error(partial.string() + ": cannot write");

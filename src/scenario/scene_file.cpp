@@ -1,9 +1,12 @@
 #include "handsim/scenario/scene_file.h"
 
+#include <charconv>
 #include <cmath>
 
 #include "handsim/scenario/yaml_reader.h"
 #include "handsim/sim/finger_kinematics.h"
+
+#include <yaml-cpp/yaml.h>
 
 namespace handsim::scenario {
 namespace {
@@ -121,7 +124,6 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
                    "timeline", "output"});
   Scenario s;
   s.file = path;
-  s.resolved_yaml = root.dump();
   s.name = root.at("name").as_string();
   if (s.name.empty() || s.name.find('/') != std::string::npos) root.at("name").error("must be a plain name");
   s.duration = root.at("duration").as_positive();
@@ -186,6 +188,117 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (auto d = o->find("dir")) s.output_dir = d->as_string();
   }
   return s;
+}
+
+namespace {
+
+// The shortest text that reads back as the same double.
+std::string num(double v) {
+  char buf[32];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
+}
+
+void emit_vec(YAML::Emitter& out, const Eigen::Vector3d& v) {
+  out << YAML::Flow << YAML::BeginSeq << num(v.x()) << num(v.y()) << num(v.z()) << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string resolved_yaml(const Scenario& s) {
+  YAML::Emitter out;
+  const sim::WorldModel& w = s.world;
+  const sim::PhysicsModel& p = w.physics;
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << s.name;
+  out << YAML::Key << "duration" << YAML::Value << num(s.duration);
+  out << YAML::Key << "physics" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "time_step" << YAML::Value << num(p.time_step);
+  out << YAML::Key << "gravity" << YAML::Value << num(p.gravity);
+  out << YAML::Key << "contact_stiffness" << YAML::Value << num(p.contact_stiffness);
+  out << YAML::Key << "contact_damping" << YAML::Value << num(p.contact_damping);
+  out << YAML::Key << "surface_layer" << YAML::Value << num(p.surface_layer);
+  out << YAML::Key << "max_correcting_velocity" << YAML::Value << num(p.max_correcting_velocity);
+  out << YAML::Key << "stepper" << YAML::Value
+      << (p.stepper == sim::Stepper::kStep ? "step" : "quickstep");
+  out << YAML::Key << "quickstep_iterations" << YAML::Value << p.quickstep_iterations;
+  out << YAML::Key << "max_contacts_per_pair" << YAML::Value << p.max_contacts_per_pair;
+  out << YAML::Key << "max_speed" << YAML::Value << num(p.max_speed);
+  out << YAML::EndMap;
+  out << YAML::Key << "support" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "size" << YAML::Value;
+  emit_vec(out, w.support.size);
+  out << YAML::Key << "position" << YAML::Value;
+  emit_vec(out, w.support.position_W);
+  out << YAML::Key << "friction" << YAML::Value << num(w.support.friction) << YAML::EndMap;
+  out << YAML::Key << "object" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "size" << YAML::Value;
+  emit_vec(out, w.box.size);
+  out << YAML::Key << "mass" << YAML::Value << num(w.box.mass);
+  out << YAML::Key << "position" << YAML::Value;
+  emit_vec(out, w.box.position_W);
+  out << YAML::Key << "yaw_deg" << YAML::Value << num(w.box.yaw / kDeg);
+  out << YAML::Key << "friction" << YAML::Value << num(w.box.friction) << YAML::EndMap;
+
+  out << YAML::Key << "hand" << YAML::Value << YAML::BeginMap;
+  const sim::FingerModel& d = w.fingers.front();
+  out << YAML::Key << "finger" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
+  for (const auto& j : d.joints) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "anchor" << YAML::Value;
+    emit_vec(out, j.anchor);
+    out << YAML::Key << "axis" << YAML::Value;
+    emit_vec(out, j.axis);
+    out << YAML::Key << "limits_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
+        << num(j.lower / kDeg) << num(j.upper / kDeg) << YAML::EndSeq;
+    out << YAML::Key << "torque_limit" << YAML::Value << num(j.torque_limit) << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::Key << "links" << YAML::Value << YAML::BeginSeq;
+  for (const auto& l : d.links) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "from" << YAML::Value;
+    emit_vec(out, l.from);
+    out << YAML::Key << "to" << YAML::Value;
+    emit_vec(out, l.to);
+    out << YAML::Key << "radius" << YAML::Value << num(l.radius);
+    out << YAML::Key << "mass" << YAML::Value << num(l.mass) << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::Key << "tip" << YAML::Value << YAML::Flow << YAML::BeginMap
+      << YAML::Key << "position" << YAML::Value;
+  emit_vec(out, d.tip_F);
+  out << YAML::Key << "radius" << YAML::Value << num(d.tip_radius);
+  out << YAML::Key << "mass" << YAML::Value << num(d.tip_mass) << YAML::EndMap;
+  out << YAML::EndMap;  // finger
+  out << YAML::Key << "fingers" << YAML::Value << YAML::BeginSeq;
+  for (const auto& f : w.fingers) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << f.name;
+    out << YAML::Key << "base" << YAML::Value;
+    emit_vec(out, f.base_W);
+    out << YAML::Key << "yaw_deg" << YAML::Value << num(f.yaw / kDeg);
+    out << YAML::Key << "initial_joints_deg" << YAML::Value;
+    emit_vec(out, f.initial_joints / kDeg);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;  // hand
+
+  const control::ControlConfig& c = s.control;
+  out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "period" << YAML::Value << num(c.period);
+  out << YAML::Key << "controller" << YAML::Value << c.controller;
+  out << YAML::Key << "joint_kp" << YAML::Value << num(c.joint_kp);
+  out << YAML::Key << "joint_kd" << YAML::Value << num(c.joint_kd);
+  out << YAML::Key << "press_force" << YAML::Value;
+  emit_vec(out, c.press_force_W);
+  out << YAML::Key << "force_ramp" << YAML::Value << num(c.force_ramp) << YAML::EndMap;
+  out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
+  for (const auto& e : s.timeline)
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "time" << YAML::Value << num(e.time)
+        << YAML::Key << "event" << YAML::Value << e.name << YAML::Key << "finger"
+        << YAML::Value << e.finger + 1 << YAML::EndMap;
+  out << YAML::EndSeq;
+  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
+      << YAML::Value << s.output_dir << YAML::EndMap;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
 }
 
 }  // namespace handsim::scenario

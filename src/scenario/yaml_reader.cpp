@@ -100,12 +100,6 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
   }
 }
 
-std::string YamlNode::dump() const {
-  YAML::Emitter out;
-  out << node_;
-  return std::string(out.c_str()) + "\n";
-}
-
 std::string YamlNode::child_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }

@@ -57,6 +57,12 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   r = handsim("run scenes/box_on_table.yaml --quiet --force --set object.mass=0.2 --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(slurp(dir / "scenario.yaml").find("mass: 0.2"), std::string::npos);
+  // Replaying the resolved scenario reproduces the log.
+  const fs::path again = fresh("cli_replay");
+  r = handsim("run '" + (dir / "scenario.yaml").string() + "' --quiet --out '" + again.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = handsim("compare '" + (again / "log.csv").string() + "' '" + (dir / "log.csv").string() + "' --atol 1e-12 --rtol 1e-9");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
 TEST(RunCli, BadScenarioAndDivergenceExitCodes) {

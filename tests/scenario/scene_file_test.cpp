@@ -77,13 +77,28 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
   EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.066);
   EXPECT_EQ(s.world.physics.stepper, sim::Stepper::kQuickStep);
-  EXPECT_NE(s.resolved_yaml.find("0.2"), std::string::npos);
   const std::string path = testing::scene_path("box_on_table.yaml");
   expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be positive");
   expect_error(path, {"object.colour=red"}, "--set object.colour: key 'object.colour': unknown key");
   expect_error(path, {"hand.fingers[9].yaw_deg=1"}, "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
   expect_error(path, {"object.mass"}, "expected KEY=VALUE");
   expect_error(path, {"duration.x=1"}, "'duration' is not a mapping");
+}
+
+// The resolved scenario holds every value: loading it gives the same scenario.
+TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
+  for (const char* name : {"box_on_table.yaml", "finger_press.yaml"}) {
+    const Scenario a = testing::load_scene(name, {"physics.max_speed=40"});
+    const std::string path = write_scene(resolved_yaml(a));
+    const Scenario b = load_scenario(path);
+    EXPECT_EQ(resolved_yaml(b), resolved_yaml(a)) << name;
+    EXPECT_DOUBLE_EQ(b.world.physics.max_speed, 40);
+    EXPECT_DOUBLE_EQ(b.world.physics.surface_layer, a.world.physics.surface_layer);  // a default
+    ASSERT_EQ(b.world.fingers.size(), a.world.fingers.size());
+    for (std::size_t f = 0; f < a.world.fingers.size(); ++f)
+      EXPECT_LT((b.world.fingers[f].initial_joints - a.world.fingers[f].initial_joints).norm(), 1e-14);
+    EXPECT_EQ(b.timeline.size(), a.timeline.size());
+  }
 }
 
 TEST(SceneFile, BadValuesNameFileLineAndKey) {

@@ -21,10 +21,14 @@ struct Scenario {
   control::ControlConfig control;
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;               // default runs/<name>
-  std::string resolved_yaml;            // the file with the overrides applied
 };
 
 // Loads, applies `--set` overrides and validates. Throws LoadError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The scenario with every value resolved (defaults included, initial poses as joint
+// angles), in the same format: load_scenario() reads it back. Assumes, as the format does,
+// that all fingers share finger 1's design.
+std::string resolved_yaml(const Scenario& scenario);
 
 }  // namespace handsim::scenario

@@ -33,8 +33,6 @@ class YamlNode {
   // document before it is read; errors at an overridden key then name the override.
   // Throws LoadError on a malformed override or a path through a non-mapping.
   void apply_overrides(const std::vector<std::string>& overrides);
-  // The document as YAML text (after overrides).
-  std::string dump() const;
 
   const std::string& path() const { return path_; }
   const YAML::Node& raw() const { return node_; }
