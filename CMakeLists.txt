@@ -48,7 +48,8 @@ add_library(handsim_scenario
   src/scenario/yaml_reader.cpp
   src/scenario/grasp_file.cpp
   src/scenario/scene_file.cpp
-  src/scenario/runner.cpp)
+  src/scenario/runner.cpp
+  src/scenario/csv.cpp)
 target_include_directories(handsim_scenario PUBLIC include)
 target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control yaml-cpp)
 

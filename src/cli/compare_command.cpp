@@ -10,41 +10,19 @@
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "handsim/scenario/csv.h"
 
 namespace handsim::cli {
 namespace {
 
-struct Csv {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-};
+using scenario::CsvTable;
 
-std::vector<std::string> split(const std::string& line) {
-  std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();
-  return cells;
-}
-
-Csv read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw UsageError(path + ": cannot open file");
-  Csv csv;
-  std::string line;
-  if (!std::getline(in, line)) throw UsageError(path + ": empty file");
-  csv.columns = split(line);
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    auto cells = split(line);
-    if (cells.size() != csv.columns.size())
-      throw UsageError(path + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) +
-                       " cells, the header has " + std::to_string(csv.columns.size()));
-    csv.rows.push_back(std::move(cells));
+CsvTable read_table(const std::string& path) {
+  try {
+    return scenario::read_csv(path);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
   }
-  return csv;
 }
 
 bool parse(const std::string& s, double& v) {
@@ -54,10 +32,7 @@ bool parse(const std::string& s, double& v) {
   return end == s.c_str() + s.size();
 }
 
-int index_of(const Csv& c, const std::string& name) {
-  const auto it = std::find(c.columns.begin(), c.columns.end(), name);
-  return it == c.columns.end() ? -1 : static_cast<int>(it - c.columns.begin());
-}
+int index_of(const CsvTable& c, const std::string& name) { return c.column(name); }
 
 struct Difference {
   double excess;  // |a - b| - (atol + rtol |b|), > 0 outside tolerance
@@ -87,7 +62,7 @@ int compare_command(int argc, const char* const* argv, std::ostream& out, std::o
     const double rtol = args.number("--rtol").value_or(1e-9);
     if (atol < 0 || rtol < 0) throw UsageError("tolerances must not be negative");
     const auto files = args.positional(2, 2);
-    const Csv run = read_csv(files[0]), golden = read_csv(files[1]);
+    const CsvTable run = read_table(files[0]), golden = read_table(files[1]);
 
     std::regex re;
     try {

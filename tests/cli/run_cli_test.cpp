@@ -5,39 +5,17 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "cli_runner.h"
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-CliRun handsim(const std::string& args) {
-  static int calls = 0;
-  const std::string tmp = ::testing::TempDir() + "handsim_run_" + std::to_string(getpid()) + "_" +
-                          std::to_string(++calls);
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
-                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(tmp + ".out");
-  r.err = slurp(tmp + ".err");
-  fs::remove(tmp + ".out");
-  fs::remove(tmp + ".err");
-  return r;
-}
+using handsim::testing::CliRun;
+using handsim::testing::handsim;
+using handsim::testing::slurp;
 
 fs::path fresh(const std::string& name) {
   const fs::path d = fs::path(::testing::TempDir()) / (std::to_string(getpid()) + "_" + name);

@@ -5,41 +5,17 @@
 #include <string>
 
 #include <gtest/gtest.h>
+
+#include "cli_runner.h"
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
 
 namespace {
 
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs handsim with `args` (already shell-quoted as needed) from the source tree.
-CliRun handsim(const std::string& args) {
-  // CTest runs test processes in parallel: one capture file per process and call.
-  static int calls = 0;
-  const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) +
-                          "_" + std::to_string(++calls);
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
-                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
-  const int status = std::system(cmd.c_str());
-  CliRun r;
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  r.out = slurp(tmp + ".out");
-  r.err = slurp(tmp + ".err");
-  std::remove((tmp + ".out").c_str());
-  std::remove((tmp + ".err").c_str());
-  return r;
-}
+using handsim::testing::CliRun;
+using handsim::testing::handsim;
+using handsim::testing::slurp;
 
 std::string write_temp(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "_" + name;

@@ -10,39 +10,22 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "handsim/scenario/csv.h"
 #include "scene_fixture.h"
 
 namespace handsim::scenario {
 namespace {
 namespace fs = std::filesystem;
 
-struct Log {
-  std::vector<std::string> columns;
-  std::vector<std::vector<std::string>> rows;
-  double at(std::size_t row, const std::string& column) const {
-    const auto it = std::find(columns.begin(), columns.end(), column);
-    EXPECT_NE(it, columns.end()) << column;
-    return std::stod(rows[row][it - columns.begin()]);
+struct Log : CsvTable {
+  double at(std::size_t row, const std::string& name) const {
+    const int c = column(name);
+    EXPECT_GE(c, 0) << name;
+    return std::stod(rows[row][c]);
   }
 };
 
-Log read_log(const fs::path& path) {
-  std::ifstream in(path);
-  Log log;
-  std::string line;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> cells;
-    std::stringstream ss(l);
-    std::string c;
-    while (std::getline(ss, c, ',')) cells.push_back(c);
-    if (!l.empty() && l.back() == ',') cells.emplace_back();
-    return cells;
-  };
-  std::getline(in, line);
-  log.columns = split(line);
-  while (std::getline(in, line)) log.rows.push_back(split(line));
-  return log;
-}
+Log read_log(const fs::path& path) { return {read_csv(path.string())}; }
 
 std::string slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

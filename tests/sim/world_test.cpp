@@ -59,16 +59,19 @@ TEST(World, JointAnglesReadBackMatchTheBodiesAfterMotion) {
   EXPECT_LT((w.kinematics(0).tip_W(q) - ode_tip(w, 0)).norm(), 1e-9);
 }
 
+// One step with every finger's torques from gravity compensation alone (no feedback).
+StepStatus step_compensated(World& w) {
+  for (int f = 0; f < 4; ++f) {
+    Eigen::Vector3d q, qd;
+    w.joint_state(f, q, qd);
+    w.set_torques(f, w.kinematics(f).gravity_torques(q, w.model().physics.gravity));
+  }
+  return w.step();
+}
+
 TEST(World, GravityCompensationHoldsAFingerStill) {
   World w(hand());
-  for (int step = 0; step < 500; ++step) {
-    for (int f = 0; f < 4; ++f) {
-      Eigen::Vector3d q, qd;
-      w.joint_state(f, q, qd);
-      w.set_torques(f, w.kinematics(f).gravity_torques(q, 9.81));
-    }
-    ASSERT_EQ(w.step(), StepStatus::kOk);
-  }
+  for (int step = 0; step < 500; ++step) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
   Eigen::Vector3d q, qd;
   w.joint_state(1, q, qd);
   // Pure feed-forward, no feedback: only the exactness of g(q) keeps it there.
@@ -95,14 +98,7 @@ TEST(World, SensorsAverageTheSupportForceOverThePeriod) {
   World w(hand());
   for (int p = 0; p < 50; ++p) {
     w.begin_period();
-    for (int k = 0; k < 10; ++k) {
-      for (int f = 0; f < 4; ++f) {
-        Eigen::Vector3d q, qd;
-        w.joint_state(f, q, qd);
-        w.set_torques(f, w.kinematics(f).gravity_torques(q, 9.81));
-      }
-      ASSERT_EQ(w.step(), StepStatus::kOk);
-    }
+    for (int k = 0; k < 10; ++k) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
   }
   const Sensors& s = w.sensors();
   // The box has settled after 0.5 s: the support carries its weight (0.1 kg).

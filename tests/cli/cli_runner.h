@@ -1,0 +1,46 @@
+// Runs the handsim executable from the source tree and captures its exit code and output.
+#pragma once
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace handsim::testing {
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+inline std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// `args` is shell-quoted by the caller as needed.
+inline CliRun handsim(const std::string& args) {
+  // CTest runs test processes in parallel: one capture file per process and call.
+  static int calls = 0;
+  const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) +
+                          "_" + std::to_string(++calls);
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
+                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
+  const int status = std::system(cmd.c_str());
+  CliRun r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = slurp(tmp + ".out");
+  r.err = slurp(tmp + ".err");
+  std::filesystem::remove(tmp + ".out");
+  std::filesystem::remove(tmp + ".err");
+  return r;
+}
+
+}  // namespace handsim::testing
