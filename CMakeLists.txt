@@ -39,7 +39,7 @@ target_include_directories(handsim_sim PUBLIC include)
 target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)
 
 # control: controllers called once per control period.
-add_library(handsim_control src/control/hold_press.cpp)
+add_library(handsim_control src/control/hold_press.cpp src/control/grasp_controller.cpp)
 target_include_directories(handsim_control PUBLIC include)
 target_link_libraries(handsim_control PUBLIC handsim_sim handsim_gfo)
 

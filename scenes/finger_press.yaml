@@ -27,10 +27,10 @@ hand:
       - {from: [0.05, 0, 0], to: [0.092, 0, 0], radius: 0.006, mass: 0.015}
     tip: {position: [0.1, 0, 0], radius: 0.008, mass: 0.005}
   fingers:                    # one per vertical face, bases around and above the box
-    - {name: f1, base: [0.065, 0, 0.115], yaw_deg: 180, initial_tip: [0.024, 0, 0.035]}  # 1 mm off the face
-    - {name: f2, base: [0, 0.065, 0.115], yaw_deg: 270, initial_tip: [0, 0.045, 0.06]}
-    - {name: f3, base: [-0.065, 0, 0.115], yaw_deg: 0, initial_tip: [-0.045, 0, 0.06]}
-    - {name: f4, base: [0, -0.065, 0.115], yaw_deg: 90, initial_tip: [0, -0.045, 0.06]}
+    - {name: f1, base: [0.09, 0, 0.1], yaw_deg: 180, initial_tip: [0.024, 0, 0.035]}  # 1 mm off the face
+    - {name: f2, base: [0, 0.09, 0.1], yaw_deg: 270, initial_tip: [0, 0.05, 0.06]}
+    - {name: f3, base: [-0.09, 0, 0.1], yaw_deg: 0, initial_tip: [-0.05, 0, 0.06]}
+    - {name: f4, base: [0, -0.09, 0.1], yaw_deg: 90, initial_tip: [0, -0.05, 0.06]}
 control:
   period: 0.01
   controller: press

@@ -82,10 +82,14 @@ class HoldPressController final : public Controller {
 
 }  // namespace
 
+std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
+                                                  const sim::WorldModel& world);  // grasp_controller.cpp
+
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
                                             const sim::WorldModel& world) {
   if (config.controller == "hold" || config.controller == "press")
     return std::make_unique<HoldPressController>(config, world);
+  if (config.controller == "grasp") return make_grasp_controller(config, world);
   throw std::invalid_argument("unknown controller '" + config.controller + "'");
 }
 

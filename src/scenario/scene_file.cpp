@@ -81,6 +81,32 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
   f.tip_mass = tip.at("mass").as_positive();
 }
 
+void read_grasp(const YamlNode& n, control::GraspConfig& g) {
+  n.check_keys({"clearance", "close_force", "squeeze_ramp", "target_position", "target_yaw_deg",
+                "lift_duration", "kp", "kv", "kr", "kw", "force_gain", "break_ramp", "withdraw",
+                "alpha", "dead_band", "max_iterations", "warm_start"});
+  g.clearance = n.get_positive("clearance", g.clearance);
+  g.close_force = n.get_positive("close_force", g.close_force);
+  g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
+  if (auto v = n.find("target_position")) g.target_position_W = vec3(*v);
+  if (auto v = n.find("target_yaw_deg")) g.target_yaw = v->as_double() * kDeg;
+  g.lift_duration = n.get_positive("lift_duration", g.lift_duration);
+  g.kp = n.get_positive("kp", g.kp);
+  g.kv = n.get_positive("kv", g.kv);
+  g.kr = n.get_positive("kr", g.kr);
+  g.kw = n.get_positive("kw", g.kw);
+  if (auto v = n.find("force_gain")) g.force_gain = v->as_in(0, 10, false, false);
+  g.break_ramp = n.get_positive("break_ramp", g.break_ramp);
+  g.withdraw = n.get_positive("withdraw", g.withdraw);
+  if (auto v = n.find("alpha")) g.alpha = v->as_in(0, 1, true, true);
+  if (auto v = n.find("dead_band")) g.dead_band = v->as_in(0, 1, true, false);
+  if (auto v = n.find("max_iterations")) {
+    g.max_iterations = v->as_int();
+    if (g.max_iterations < 1) v->error("must be at least 1");
+  }
+  if (auto v = n.find("warm_start")) g.warm_start = v->as_bool();
+}
+
 void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
   n.check_keys({"finger", "fingers"});
   sim::FingerModel design;
@@ -148,7 +174,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   const int num_fingers = static_cast<int>(w.fingers.size());
 
   if (auto c = root.find("control")) {
-    c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp"});
+    c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
     control::ControlConfig& cc = s.control;
     if (auto p = c->find("period")) {
       cc.period = p->as_positive();
@@ -157,11 +183,12 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
         p->error("must be a whole number of physics steps (time_step " +
                  std::to_string(w.physics.time_step) + " s)");
     }
-    if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press"});
+    if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press", "grasp"});
     cc.joint_kp = c->get_positive("joint_kp", cc.joint_kp);
     if (auto k = c->find("joint_kd")) cc.joint_kd = k->as_in(0, 1e6, false, false);
     if (auto f = c->find("press_force")) cc.press_force_W = vec3(*f);
     cc.force_ramp = c->get_positive("force_ramp", cc.force_ramp);
+    if (auto g = c->find("grasp")) read_grasp(*g, cc.grasp);
   }
 
   if (auto t = root.find("timeline")) {
@@ -173,12 +200,17 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       ev.time = time.as_in(0, s.duration, false, false);
       if (ev.time < last) time.error("events must be in time order");
       last = ev.time;
-      ev.name = e.at("event").as_choice({"press", "release"});
-      const YamlNode finger = e.at("finger");
-      ev.finger = finger.as_int() - 1;
-      if (ev.finger < 0 || ev.finger >= num_fingers)
-        finger.error("no finger " + std::to_string(ev.finger + 1) + " (the hand has " +
-                     std::to_string(num_fingers) + ")");
+      ev.name = e.at("event").as_choice({"press", "release", "grasp", "lift", "break"});
+      const bool per_finger = ev.name == "press" || ev.name == "release" || ev.name == "break";
+      if (per_finger) {
+        const YamlNode finger = e.at("finger");
+        ev.finger = finger.as_int() - 1;
+        if (ev.finger < 0 || ev.finger >= num_fingers)
+          finger.error("no finger " + std::to_string(ev.finger + 1) + " (the hand has " +
+                       std::to_string(num_fingers) + ")");
+      } else if (e.has("finger")) {
+        e.at("finger").error("'" + ev.name + "' concerns the whole hand, not a finger");
+      }
       s.timeline.push_back(ev);
     }
   }
@@ -288,12 +320,35 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "joint_kd" << YAML::Value << num(c.joint_kd);
   out << YAML::Key << "press_force" << YAML::Value;
   emit_vec(out, c.press_force_W);
-  out << YAML::Key << "force_ramp" << YAML::Value << num(c.force_ramp) << YAML::EndMap;
+  out << YAML::Key << "force_ramp" << YAML::Value << num(c.force_ramp);
+  const control::GraspConfig& g = c.grasp;
+  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "clearance" << YAML::Value << num(g.clearance);
+  out << YAML::Key << "close_force" << YAML::Value << num(g.close_force);
+  out << YAML::Key << "squeeze_ramp" << YAML::Value << num(g.squeeze_ramp);
+  out << YAML::Key << "target_position" << YAML::Value;
+  emit_vec(out, g.target_position_W);
+  out << YAML::Key << "target_yaw_deg" << YAML::Value << num(g.target_yaw / kDeg);
+  out << YAML::Key << "lift_duration" << YAML::Value << num(g.lift_duration);
+  out << YAML::Key << "kp" << YAML::Value << num(g.kp);
+  out << YAML::Key << "kv" << YAML::Value << num(g.kv);
+  out << YAML::Key << "kr" << YAML::Value << num(g.kr);
+  out << YAML::Key << "kw" << YAML::Value << num(g.kw);
+  out << YAML::Key << "force_gain" << YAML::Value << num(g.force_gain);
+  out << YAML::Key << "break_ramp" << YAML::Value << num(g.break_ramp);
+  out << YAML::Key << "withdraw" << YAML::Value << num(g.withdraw);
+  out << YAML::Key << "alpha" << YAML::Value << num(g.alpha);
+  out << YAML::Key << "dead_band" << YAML::Value << num(g.dead_band);
+  out << YAML::Key << "max_iterations" << YAML::Value << g.max_iterations;
+  out << YAML::Key << "warm_start" << YAML::Value << g.warm_start;
+  out << YAML::EndMap << YAML::EndMap;
   out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
-  for (const auto& e : s.timeline)
+  for (const auto& e : s.timeline) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "time" << YAML::Value << num(e.time)
-        << YAML::Key << "event" << YAML::Value << e.name << YAML::Key << "finger"
-        << YAML::Value << e.finger + 1 << YAML::EndMap;
+        << YAML::Key << "event" << YAML::Value << e.name;
+    if (e.finger >= 0) out << YAML::Key << "finger" << YAML::Value << e.finger + 1;
+    out << YAML::EndMap;
+  }
   out << YAML::EndSeq;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << s.output_dir << YAML::EndMap;

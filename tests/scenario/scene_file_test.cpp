@@ -73,9 +73,9 @@ TEST(SceneFile, InitialTipIsReachedByInverseKinematics) {
 
 TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   const Scenario s = testing::load_scene(
-      "box_on_table.yaml", {"object.mass=0.2", "hand.fingers[2].base=[0, 0.066, 0.115]", "physics.stepper=quickstep"});
+      "box_on_table.yaml", {"object.mass=0.2", "hand.fingers[2].base=[0, 0.091, 0.1]", "physics.stepper=quickstep"});
   EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
-  EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.066);
+  EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.091);
   EXPECT_EQ(s.world.physics.stepper, sim::Stepper::kQuickStep);
   const std::string path = testing::scene_path("box_on_table.yaml");
   expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be positive");
@@ -87,7 +87,7 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
 
 // The resolved scenario holds every value: loading it gives the same scenario.
 TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
-  for (const char* name : {"box_on_table.yaml", "finger_press.yaml"}) {
+  for (const char* name : {"box_on_table.yaml", "finger_press.yaml", "screwing.yaml"}) {
     const Scenario a = testing::load_scene(name, {"physics.max_speed=40"});
     const std::string path = write_scene(resolved_yaml(a));
     const Scenario b = load_scenario(path);
@@ -110,7 +110,7 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
   expect_error(edited("duration: 1.0", "duration: 1.0\nwind: 3"), {}, "key 'wind': unknown key");
   expect_error(edited("name: box_on_table\n", ""), {}, "missing required key 'name'");
   expect_error(edited("stepper: step", "stepper: euler"), {}, "key 'physics.stepper': expected one of step, quickstep");
-  expect_error(edited("initial_tip: [0.045, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), {},
+  expect_error(edited("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), {},
                "key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point");
   expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 5}\n"), {},
                "key 'timeline[1].finger': no finger 5 (the hand has 4)");

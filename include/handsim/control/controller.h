@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "handsim/sim/finger_kinematics.h"
 #include "handsim/sim/hand_model.h"
@@ -17,11 +18,30 @@
 
 namespace handsim::control {
 
-// A scripted event: at `time`, `name` happens to `finger` (0-based).
+// A scripted event: at `time`, `name` happens (to `finger`, 0-based, where it applies).
 struct TimelineEvent {
   double time = 0;
-  std::string name;  // press | release
+  std::string name;  // press | release (press); grasp | lift | break (grasp)
   int finger = -1;
+};
+
+// The grasp controller of the screwing task (controller: grasp).
+struct GraspConfig {
+  double clearance = 0.01;       // m: fingertip surface off its face before the grasp
+  double close_force = 0.1;      // N: along the face normal while closing in
+  double squeeze_ramp = 0.1;     // s: from first contact to the solver's forces
+  Eigen::Vector3d target_position_W = Eigen::Vector3d(0, 0, 0.08);
+  double target_yaw = M_PI / 8;  // rad, about z
+  double lift_duration = 1.5;    // s: minimum-jerk path from the pose at `lift`
+  double kp = 400, kv = 40;      // 1/s^2, 1/s: object position loop
+  double kr = 400, kw = 40;      // 1/s^2, 1/s: object orientation loop
+  double force_gain = 0.3;       // Kf: F_cmd = F_d + Kf (F_d - F_meas)
+  double break_ramp = 0.05;      // s: the broken finger's force ramps out
+  double withdraw = 0.02;        // m: then it backs off this far along the face normal
+  double alpha = 0.95;           // sigma method
+  double dead_band = 0.7;
+  int max_iterations = 2000;
+  bool warm_start = true;        // false: weights re-initialised every period
 };
 
 struct ControlConfig {
@@ -33,6 +53,7 @@ struct ControlConfig {
   // ramped in over `force_ramp` s; `release` ramps it out and the finger holds again.
   Eigen::Vector3d press_force_W = Eigen::Vector3d::Zero();
   double force_ramp = 0.1;  // s
+  GraspConfig grasp;
 };
 
 // What a controller returns for one period, per finger: held over the period, while the

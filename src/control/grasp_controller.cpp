@@ -1,0 +1,285 @@
+// The screwing task's hybrid position/force controller: an object-level pose loop gives
+// the wrench Q, the paper's sigma method (warm-started per finger) distributes it over
+// the contacts, and each finger in contact applies its force through J^T with feedback on
+// the measured force; fingers out of contact are position-controlled.
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "handsim/control/controller.h"
+#include "handsim/gfo/sigma_solver.h"
+
+namespace handsim::control {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Quaterniond;
+using Eigen::Vector3d;
+
+// Minimum-jerk blend s(tau), tau in [0, 1], with its first two time derivatives.
+struct Blend {
+  double s, ds, dds;
+};
+Blend min_jerk(double t, double duration) {
+  if (t <= 0) return {0, 0, 0};
+  if (t >= duration) return {1, 0, 0};
+  const double x = t / duration;
+  const double x3 = x * x * x;
+  return {x3 * (10 - 15 * x + 6 * x * x), x * x * (30 - 60 * x + 30 * x * x) / duration,
+          x * (60 - 180 * x + 120 * x * x) / (duration * duration)};
+}
+
+enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn };
+
+class GraspController final : public Controller {
+ public:
+  GraspController(const ControlConfig& config, const sim::WorldModel& world)
+      : config_(config), g_(config.grasp), world_(world) {
+    for (const auto& f : world.fingers) kinematics_.emplace_back(f);
+    const int n = static_cast<int>(world.fingers.size());
+    state_.assign(n, FingerState::kApproach);
+    q_ref_.resize(n);
+    sigma_.assign(n, 0.0);
+    contact_time_.assign(n, -1.0);
+    break_time_.assign(n, -1.0);
+    last_force_.assign(n, Vector3d::Zero());
+    for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
+    const sim::BoxModel& b = world.box;
+    mass_ = b.mass;
+    // Box inertia about its centre, body axes.
+    inertia_B_ = Vector3d(b.size.y() * b.size.y() + b.size.z() * b.size.z(),
+                          b.size.x() * b.size.x() + b.size.z() * b.size.z(),
+                          b.size.x() * b.size.x() + b.size.y() * b.size.y())
+                     .asDiagonal() *
+                 (b.mass / 12.0);
+    p_start_ = b.position_W;
+    yaw_start_ = b.yaw;
+    approach_targets();
+  }
+
+  void on_event(const TimelineEvent& e) override {
+    if (e.name == "grasp") {
+      grasping_ = true;
+      for (auto& s : state_)
+        if (s == FingerState::kApproach) s = FingerState::kClosing;
+    } else if (e.name == "lift") {
+      lift_time_ = e.time;
+    } else if (e.name == "break" && e.finger >= 0) {
+      state_[e.finger] = FingerState::kReleasing;
+      break_time_[e.finger] = e.time;
+    }
+  }
+
+  void update(double t, const sim::Sensors& s, ControlOutput& out) override {
+    const int n = static_cast<int>(kinematics_.size());
+    // Object level: desired pose and the wrench Q the fingers must apply.
+    const Blend b = lift_time_ >= 0 ? min_jerk(t - lift_time_, g_.lift_duration) : Blend{0, 0, 0};
+    const Vector3d dp = g_.target_position_W - p_start_;
+    const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
+    const double dyaw = g_.target_yaw - yaw_start_;
+    const double yaw_d = yaw_start_ + b.s * dyaw;
+    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw), dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
+    const Quaterniond q_d(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
+    const Matrix3d R = s.q_WO.toRotationMatrix();
+    const Eigen::AngleAxisd err(q_d.toRotationMatrix() * R.transpose());
+    const Vector3d e_R = err.angle() * err.axis();
+    const Matrix3d I_W = R * inertia_B_ * R.transpose();
+    gfo::Vector6d Q;
+    Q.head<3>() = mass_ * (a_d + g_.kv * (v_d - s.v_WO) + g_.kp * (p_d - s.p_WO)) +
+                  mass_ * world_.physics.gravity * Vector3d::UnitZ();
+    Q.tail<3>() = I_W * (dw_d + g_.kw * (w_d - s.w_WO) + g_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
+
+    // Contact events and the fingers that take part in the solve.
+    int m = 0;
+    std::array<int, gfo::kHandMaxContacts> ids{};
+    std::array<gfo::Contact, gfo::kHandMaxContacts> contacts{};
+    std::array<double, gfo::kHandMaxContacts> sigma0{};
+    gfo::Vector6d Q_rest = Q;  // minus what releasing fingers still apply
+    for (int f = 0; f < n; ++f) {
+      const sim::FingerSensors& fs = s.fingers[f];
+      if (state_[f] == FingerState::kClosing && fs.in_contact) {
+        state_[f] = FingerState::kGrasping;
+        contact_time_[f] = t;
+      }
+      if (state_[f] == FingerState::kReleasing) {
+        const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / g_.break_ramp);
+        const Vector3d F = k * last_force_[f];
+        Q_rest.head<3>() -= F;
+        Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
+      }
+      if (state_[f] == FingerState::kGrasping && fs.in_contact && m < gfo::kHandMaxContacts) {
+        ids[m] = f;
+        contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, world_.box.friction, 1.0};
+        const double cold = mass_ * world_.physics.gravity / (world_.box.friction * 4);
+        sigma0[m] = g_.warm_start && sigma_[f] > 0 ? sigma_[f] : cold;
+        ++m;
+      }
+    }
+
+    // The solve, once three fingers hold the box.
+    out.iterations = 0;
+    out.solve_us = 0;
+    bool solved = false;
+    if (m >= gfo::min_contacts(gfo::ContactModel::kPoint)) {
+      const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
+                                      std::span<const gfo::Contact>(contacts.data(), m), Q_rest,
+                                      mass_};
+      const gfo::SigmaParams params{g_.alpha, g_.dead_band, g_.max_iterations,
+                                    world_.physics.gravity};
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto& r = solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
+      out.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      out.iterations = r.iterations;
+      last_status_ = r.status;
+      solved = r.status == gfo::SolveStatus::kConverged ||
+               r.status == gfo::SolveStatus::kNotConverged;
+      if (solved)
+        for (int i = 0; i < m; ++i) {
+          sigma_[ids[i]] = r.sigma(i);
+          solved_force_[i] = r.force(i);
+        }
+    }
+
+    // Finger level.
+    for (int f = 0; f < n; ++f) {
+      const sim::FingerSensors& fs = s.fingers[f];
+      FingerCommand& cmd = out.fingers[f];
+      const Vector3d gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
+      cmd.sigma = sigma_[f];
+      cmd.kd = config_.joint_kd;
+      cmd.has_desired_force = false;
+      cmd.desired_force_W.setZero();
+      Vector3d F_d = Vector3d::Zero();
+      bool force_control = false;
+      switch (state_[f]) {
+        case FingerState::kApproach:
+        case FingerState::kWithdrawn:
+          break;
+        case FingerState::kClosing:
+          // Close in along the face's inward normal until the simulator reports contact.
+          F_d = g_.close_force * face_normal_in(f, R);
+          force_control = true;
+          break;
+        case FingerState::kGrasping: {
+          F_d = g_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
+          if (solved) {
+            for (int i = 0; i < m; ++i)
+              if (ids[i] == f) {
+                // Ramp from the closing force to the solver's over squeeze_ramp.
+                const double k = std::min(1.0, (t - contact_time_[f]) / g_.squeeze_ramp);
+                F_d = (1 - k) * F_d + k * solved_force_[i];
+              }
+          }
+          force_control = true;
+          last_force_[f] = F_d;
+          break;
+        }
+        case FingerState::kReleasing: {
+          const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / g_.break_ramp);
+          F_d = k * last_force_[f];
+          force_control = k > 0;
+          if (!force_control) withdraw(f, fs, R, s.p_WO);
+          break;
+        }
+      }
+      if (force_control) {
+        const Vector3d F_cmd = F_d + g_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
+        const Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
+                                         : kinematics_[f].tip_jacobian(fs.q);
+        cmd.tau_ff = J.transpose() * F_cmd + gq;
+        cmd.kp = 0;
+        cmd.q_ref = fs.q;
+        cmd.has_desired_force = true;
+        cmd.desired_force_W = F_d;
+      } else {
+        cmd.tau_ff = gq;
+        cmd.kp = config_.joint_kp;
+        cmd.q_ref = q_ref_[f];
+      }
+    }
+    out.phase = phase_name(t);
+    out.has_desired_pose = true;
+    out.p_des_W = p_d;
+    out.q_des_W = q_d;
+  }
+
+ private:
+  // Finger f's face: the box face whose outward normal is closest to the direction from
+  // the box to the finger's base, in the box's current orientation.
+  Vector3d face_normal_in(int f, const Matrix3d& R) const {
+    const Vector3d to_base = world_.fingers[f].base_W - p_start_;
+    Vector3d best = Vector3d::Zero();
+    double best_dot = -1e9;
+    for (int axis = 0; axis < 2; ++axis)
+      for (double side : {-1.0, 1.0}) {
+        const Vector3d n_out = side * R.col(axis);
+        if (n_out.dot(to_base) > best_dot) {
+          best_dot = n_out.dot(to_base);
+          best = n_out;
+        }
+      }
+    return -best;
+  }
+
+  // Pre-grasp: the tip `clearance` off the centre of its face, at the box's mid-height.
+  void approach_targets() {
+    const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
+    for (std::size_t f = 0; f < kinematics_.size(); ++f) {
+      const Vector3d n_in = face_normal_in(static_cast<int>(f), R);
+      const double half = 0.5 * std::abs(world_.box.size.dot(R.transpose() * n_in));
+      const Vector3d target =
+          p_start_ - n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
+      Vector3d q;
+      kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6);
+      q_ref_[f] = q;
+    }
+  }
+
+  void withdraw(int f, const sim::FingerSensors& fs, const Matrix3d& R, const Vector3d& p_O) {
+    if (state_[f] == FingerState::kWithdrawn) return;
+    (void)p_O;
+    const Vector3d tip = kinematics_[f].tip_W(fs.q);
+    const Vector3d target = tip - face_normal_in(f, R) * g_.withdraw;
+    Vector3d q;
+    kinematics_[f].inverse(target, fs.q, q, 1e-6);
+    q_ref_[f] = q;
+    state_[f] = FingerState::kWithdrawn;
+  }
+
+  const char* phase_name(double t) const {
+    for (auto s : state_)
+      if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return "broken";
+    if (lift_time_ >= 0) return t - lift_time_ < g_.lift_duration ? "lift" : "hold";
+    if (grasping_) return "grasp";
+    return "approach";
+  }
+
+  ControlConfig config_;
+  GraspConfig g_;
+  sim::WorldModel world_;
+  std::vector<sim::FingerKinematics> kinematics_;
+  std::vector<FingerState> state_;
+  std::vector<Vector3d> q_ref_;
+  std::vector<double> sigma_;  // per finger: kept when it leaves the solve
+  std::vector<double> contact_time_, break_time_;
+  std::vector<Vector3d> last_force_;
+  std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
+  gfo::HandSigmaSolver solver_;
+  gfo::SolveStatus last_status_ = gfo::SolveStatus::kConverged;
+  double mass_;
+  Matrix3d inertia_B_;
+  Vector3d p_start_;
+  double yaw_start_;
+  double lift_time_ = -1;
+  bool grasping_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
+                                                  const sim::WorldModel& world) {
+  return std::make_unique<GraspController>(config, world);
+}
+
+}  // namespace handsim::control
