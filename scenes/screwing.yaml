@@ -40,6 +40,11 @@ control:
     target_position: [0, 0, 0.08]   # m
     target_yaw_deg: 22.5            # pi/8
     lift_duration: 1.5              # s, minimum jerk
+    kp: 900                         # 1/s^2: object position loop, 30 rad/s
+    kv: 60                          # 1/s: critically damped
+    kr: 900                         # 1/s^2: orientation loop
+    kw: 60                          # 1/s
+    force_gain: 0.3                 # Kf; 1.0 destabilises the grasp
     alpha: 0.95                     # the paper's
     dead_band: 0.7
     warm_start: true

@@ -10,6 +10,8 @@
 #include "handsim/control/controller.h"
 #include "handsim/gfo/sigma_solver.h"
 
+#include <Eigen/LU>
+
 namespace handsim::control {
 namespace {
 
@@ -190,12 +192,22 @@ class GraspController final : public Controller {
         cmd.tau_ff = J.transpose() * F_cmd + gq;
         cmd.kp = 0;
         cmd.q_ref = fs.q;
+        // Damp relative to the object: a finger in contact moves with its contact point,
+        // and plain joint damping would eat part of the force it must apply.
+        if (fs.in_contact) {
+          const Vector3d v_point = s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO);
+          const Eigen::FullPivLU<Matrix3d> lu(J);
+          cmd.qd_ref = lu.isInvertible() ? Vector3d(lu.solve(v_point)) : Vector3d::Zero();
+        } else {
+          cmd.qd_ref.setZero();
+        }
         cmd.has_desired_force = true;
         cmd.desired_force_W = F_d;
       } else {
         cmd.tau_ff = gq;
         cmd.kp = config_.joint_kp;
         cmd.q_ref = q_ref_[f];
+        cmd.qd_ref.setZero();
       }
     }
     out.phase = phase_name(t);

@@ -61,8 +61,9 @@ struct ControlConfig {
 struct FingerCommand {
   Eigen::Vector3d tau_ff = Eigen::Vector3d::Zero();  // feed-forward torques, N m
   Eigen::Vector3d q_ref = Eigen::Vector3d::Zero();   // joint reference, rad
+  Eigen::Vector3d qd_ref = Eigen::Vector3d::Zero();  // rad/s: damping acts on qd - qd_ref
   double kp = 0;  // N m/rad on q_ref - q (0 while force-controlled)
-  double kd = 0;  // N m s/rad on -qd
+  double kd = 0;  // N m s/rad on qd_ref - qd
   bool has_desired_force = false;
   Eigen::Vector3d desired_force_W = Eigen::Vector3d::Zero();  // on the object, N
   double sigma = 0;  // the grasp-force weight, 0 if none
@@ -92,7 +93,7 @@ class Controller {
 // the joint reference. Inline and allocation-free: it runs at every physics step.
 inline Eigen::Vector3d servo_torque(const FingerCommand& c, const Eigen::Vector3d& q,
                                     const Eigen::Vector3d& qd) {
-  return c.tau_ff + c.kp * (c.q_ref - q) - c.kd * qd;
+  return c.tau_ff + c.kp * (c.q_ref - q) + c.kd * (c.qd_ref - qd);
 }
 
 // The controller named by config.controller. Throws std::invalid_argument if unknown.
