@@ -122,6 +122,7 @@ class GraspController final : public Controller {
     // The solve, once three fingers hold the box.
     out.iterations = 0;
     out.solve_us = 0;
+    out.solve_status = "";
     bool solved = false;
     if (m >= gfo::min_contacts(gfo::ContactModel::kPoint)) {
       const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
@@ -133,7 +134,7 @@ class GraspController final : public Controller {
       const auto& r = solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
       out.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       out.iterations = r.iterations;
-      last_status_ = r.status;
+      out.solve_status = gfo::to_string(r.status);
       solved = r.status == gfo::SolveStatus::kConverged ||
                r.status == gfo::SolveStatus::kNotConverged;
       if (solved)
@@ -278,7 +279,6 @@ class GraspController final : public Controller {
   std::vector<Vector3d> last_force_;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
   gfo::HandSigmaSolver solver_;
-  gfo::SolveStatus last_status_ = gfo::SolveStatus::kConverged;
   double mass_;
   Matrix3d inertia_B_;
   Vector3d p_start_;

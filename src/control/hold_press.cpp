@@ -62,6 +62,7 @@ class HoldPressController final : public Controller {
     out.has_desired_pose = false;
     out.iterations = 0;
     out.solve_us = 0;
+    out.solve_status = "";
   }
 
  private:

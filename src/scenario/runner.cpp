@@ -83,12 +83,12 @@ void progress_bar(double fraction) {
 std::vector<std::string> log_columns(int num_fingers) {
   std::vector<std::string> c = {"t",      "phase",  "obj_x",  "obj_y",  "obj_z",  "obj_qw",
                                 "obj_qx", "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",
-                                "des_qw", "des_qx", "des_qy", "des_qz", "iterations", "solve_us",
+                                "des_qw", "des_qx", "des_qy", "des_qz", "iterations", "solve_us", "solve_status",
                                 "support_fz", "link_contacts"};
   for (int k = 1; k <= num_fingers; ++k) {
     const std::string f = "f" + std::to_string(k) + "_";
     for (const char* s : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
-                          "sigma", "q1", "q2", "q3"})
+                          "sigma", "n_x", "n_y", "n_z", "q1", "q2", "q3"})
       c.push_back(f + s);
   }
   return c;
@@ -184,6 +184,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     row.number(out.iterations);
     row.number(out.solve_us);
+    row.text(out.solve_status);
     row.number(s->support_force_W.z());
     row.number(s->link_contacts);
     for (int f = 0; f < num_fingers; ++f) {
@@ -196,6 +197,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       }
       for (int i = 0; i < 3; ++i) row.number(fsn.force_W(i));
       row.number(cmd.sigma);
+      for (int i = 0; i < 3; ++i) row.number(fsn.normal_W(i));  // inward, last contact
       for (int i = 0; i < 3; ++i) row.number(fsn.q(i));
     }
     row.write(log);
@@ -217,12 +219,12 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                 "{\n  \"status\": %s,\n  \"message\": %s,\n  \"scenario\": %s,\n"
                 "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
                 "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
-                "  \"dropped_contacts\": %d\n}\n",
+                "  \"dropped_contacts\": %d,\n  \"ode_messages\": %ld\n}\n",
                 json_string(summary.status).c_str(), json_string(summary.message).c_str(),
                 json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
                 summary.control_periods, summary.wall_s,
                 summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
-                summary.controller_s, world.sensors().dropped_contacts);
+                summary.controller_s, world.sensors().dropped_contacts, world.ode_messages());
   write_atomically(summary_path, buf);
   return summary;
 }

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <atomic>
+#include <cstdarg>
 #include <mutex>
 #include <stdexcept>
 
@@ -10,11 +12,18 @@
 namespace handsim::sim {
 namespace {
 
+// ODE's messages (warnings such as "LCP internal error, s <= 0", which its Dantzig solver
+// prints for degenerate contact sets) are counted, not printed: the run's summary reports
+// them. ODE's handler is process-wide, so the count is too.
+std::atomic<long> g_ode_messages{0};
+void count_message(int, const char*, va_list) { g_ode_messages.fetch_add(1); }
+
 // ODE's library state is per process: initialise it once, close it at exit.
 void ensure_ode() {
   static std::once_flag once;
   std::call_once(once, [] {
     dInitODE2(0);
+    dSetMessageHandler(&count_message);
     std::atexit([] { dCloseODE(); });
   });
   if (!dCheckConfiguration("ODE_double_precision"))
@@ -143,6 +152,7 @@ struct World::Impl {
 
 World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
   ensure_ode();
+  ode_messages_at_start_ = g_ode_messages.load();
   Impl& w = *impl_;
   w.model = &model_;
   const PhysicsModel& ph = model_.physics;
@@ -256,6 +266,8 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   }
   begin_period();
 }
+
+long World::ode_messages() const { return g_ode_messages.load() - ode_messages_at_start_; }
 
 World::~World() {
   if (!impl_) return;

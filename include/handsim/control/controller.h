@@ -75,6 +75,7 @@ struct ControlOutput {
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
   int iterations = 0;   // grasp-force evaluations this period
+  const char* solve_status = "";  // the solver's status this period, "" if none ran
   double solve_us = 0;  // time of the grasp-force solve (timing: not deterministic)
   std::vector<FingerCommand> fingers;
 };

@@ -66,6 +66,8 @@ class World {
   double time() const { return time_; }
   long steps() const { return steps_; }
   const std::string& divergence_message() const { return divergence_; }
+  // Messages ODE printed (e.g. "LCP internal error") while this world stepped.
+  long ode_messages() const;
   const WorldModel& model() const { return model_; }
   const FingerKinematics& kinematics(int finger) const { return kinematics_[finger]; }
   // World pose of finger k's link j (body frame), for tests and rendering.
@@ -82,6 +84,7 @@ class World {
   long steps_ = 0;
   int period_steps_ = 0;
   int bad_command_ = -1;  // finger whose torque command was not finite
+  long ode_messages_at_start_ = 0;
   std::string divergence_;
 };
 
