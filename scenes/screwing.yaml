@@ -45,6 +45,7 @@ control:
     kr: 900                         # 1/s^2: orientation loop
     kw: 60                          # 1/s
     force_gain: 0.3                 # Kf; 1.0 destabilises the grasp
+    friction_margin: 0.8            # the solver plans with 0.8 mu
     alpha: 0.95                     # the paper's
     dead_band: 0.7
     warm_start: true

@@ -112,36 +112,56 @@ class GraspController final : public Controller {
       }
       if (state_[f] == FingerState::kGrasping && fs.in_contact && m < gfo::kHandMaxContacts) {
         ids[m] = f;
-        contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, world_.box.friction, 1.0};
-        const double cold = mass_ * world_.physics.gravity / (world_.box.friction * 4);
+        const double mu = g_.friction_margin * world_.box.friction;  // see use_margin_
+        contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
+        // The method's initial weight for the full hand, M g / (mu m) with m = 4 fingers.
+        const double cold = mass_ * world_.physics.gravity / (mu * n);
         sigma0[m] = g_.warm_start && sigma_[f] > 0 ? sigma_[f] : cold;
         ++m;
       }
     }
 
-    // The solve, once three fingers hold the box.
+    // The solve, once three fingers hold the box. The friction margin is a preference: if
+    // the grasp cannot be solved with it, the full coefficient is tried, warm-started. A
+    // result that did not converge is never applied: the fingers keep their last forces.
     out.iterations = 0;
     out.solve_us = 0;
     out.solve_status = "";
     bool solved = false;
     if (m >= gfo::min_contacts(gfo::ContactModel::kPoint)) {
-      const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
-                                      std::span<const gfo::Contact>(contacts.data(), m), Q_rest,
-                                      mass_};
       const gfo::SigmaParams params{g_.alpha, g_.dead_band, g_.max_iterations,
                                     world_.physics.gravity};
       const auto t0 = std::chrono::steady_clock::now();
-      const auto& r = solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
+      const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
+                                      std::span<const gfo::Contact>(contacts.data(), m), Q_rest,
+                                      mass_};
+      // A new contact set gets the margin again; one that failed with it keeps the full mu.
+      unsigned set = 0;
+      for (int i = 0; i < m; ++i) set |= 1u << ids[i];
+      if (set != contact_set_) {
+        contact_set_ = set;
+        use_margin_ = g_.friction_margin < 1;
+      }
+      if (!use_margin_)
+        for (int i = 0; i < m; ++i) contacts[i].mu = world_.box.friction;
+      const auto* r = &solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
+      out.iterations = r->iterations;
+      if (r->status != gfo::SolveStatus::kConverged && use_margin_) {
+        use_margin_ = false;
+        for (int i = 0; i < m; ++i) contacts[i].mu = world_.box.friction;
+        r = &solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
+        out.iterations += r->iterations;
+      }
       out.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      out.iterations = r.iterations;
-      out.solve_status = gfo::to_string(r.status);
-      solved = r.status == gfo::SolveStatus::kConverged ||
-               r.status == gfo::SolveStatus::kNotConverged;
-      if (solved)
+      out.solve_status = gfo::to_string(r->status);
+      solved = r->status == gfo::SolveStatus::kConverged;
+      if (solved) {
+        had_solution_ = true;
         for (int i = 0; i < m; ++i) {
-          sigma_[ids[i]] = r.sigma(i);
-          solved_force_[i] = r.force(i);
+          sigma_[ids[i]] = r->sigma(i);
+          solved_force_[i] = r->force(i);
         }
+      }
     }
 
     // Finger level.
@@ -166,6 +186,8 @@ class GraspController final : public Controller {
           break;
         case FingerState::kGrasping: {
           F_d = g_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
+          if (!solved && m >= gfo::min_contacts(gfo::ContactModel::kPoint) && had_solution_)
+            F_d = last_force_[f];  // the solver failed this period: hold the last forces
           if (solved) {
             for (int i = 0; i < m; ++i)
               if (ids[i] == f) {
@@ -285,6 +307,9 @@ class GraspController final : public Controller {
   double yaw_start_;
   double lift_time_ = -1;
   bool grasping_ = false;
+  bool had_solution_ = false;
+  unsigned contact_set_ = 0;  // bit f: finger f in the solve
+  bool use_margin_ = true;    // plan with friction_margin x mu for this contact set
 };
 
 }  // namespace

@@ -84,7 +84,7 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
 void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   n.check_keys({"clearance", "close_force", "squeeze_ramp", "target_position", "target_yaw_deg",
                 "lift_duration", "kp", "kv", "kr", "kw", "force_gain", "break_ramp", "withdraw",
-                "alpha", "dead_band", "max_iterations", "warm_start"});
+                "friction_margin", "alpha", "dead_band", "max_iterations", "warm_start"});
   g.clearance = n.get_positive("clearance", g.clearance);
   g.close_force = n.get_positive("close_force", g.close_force);
   g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
@@ -98,6 +98,7 @@ void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   if (auto v = n.find("force_gain")) g.force_gain = v->as_in(0, 10, false, false);
   g.break_ramp = n.get_positive("break_ramp", g.break_ramp);
   g.withdraw = n.get_positive("withdraw", g.withdraw);
+  if (auto v = n.find("friction_margin")) g.friction_margin = v->as_in(0, 1, true, false);
   if (auto v = n.find("alpha")) g.alpha = v->as_in(0, 1, true, true);
   if (auto v = n.find("dead_band")) g.dead_band = v->as_in(0, 1, true, false);
   if (auto v = n.find("max_iterations")) {
@@ -337,6 +338,7 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "force_gain" << YAML::Value << num(g.force_gain);
   out << YAML::Key << "break_ramp" << YAML::Value << num(g.break_ramp);
   out << YAML::Key << "withdraw" << YAML::Value << num(g.withdraw);
+  out << YAML::Key << "friction_margin" << YAML::Value << num(g.friction_margin);
   out << YAML::Key << "alpha" << YAML::Value << num(g.alpha);
   out << YAML::Key << "dead_band" << YAML::Value << num(g.dead_band);
   out << YAML::Key << "max_iterations" << YAML::Value << g.max_iterations;

@@ -38,6 +38,9 @@ struct GraspConfig {
   double force_gain = 0.3;       // Kf: F_cmd = F_d + Kf (F_d - F_meas)
   double break_ramp = 0.05;      // s: the broken finger's force ramps out
   double withdraw = 0.02;        // m: then it backs off this far along the face normal
+  // The solver plans with friction_margin x mu: forces it accepts right at the cone's edge
+  // would leave the contacts no room for force-tracking error.
+  double friction_margin = 0.8;
   double alpha = 0.95;           // sigma method
   double dead_band = 0.7;
   int max_iterations = 2000;
