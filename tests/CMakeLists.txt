@@ -46,3 +46,13 @@ target_compile_definitions(run_cli_test PRIVATE
   HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(run_cli_test handsim)
 gtest_discover_tests(run_cli_test)
+
+# The screwing task's criteria on the scene and its variants. Debian's interpreter: it has
+# python3-yaml whatever python3 comes first on PATH.
+add_test(NAME screwing_task
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/screwing_test.py
+          $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+
+# The screwing run against its golden log (tests/golden/README.md: tolerance, regeneration).
+add_test(NAME screwing_golden
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})

@@ -1,0 +1,78 @@
+#!/usr/bin/python3
+"""The screwing task end to end: the shipped scenario and variants of it (--set) must meet
+the task's criteria as tools/screwing_report.py computes them; two runs must give identical
+logs apart from solve_us.
+
+    screwing_test.py HANDSIM_EXE SOURCE_DIR
+"""
+
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+HANDSIM, SOURCE = sys.argv[1], sys.argv[2]
+sys.path.insert(0, os.path.join(SOURCE, "tools"))
+import screwing_report  # noqa: E402
+
+SCENE = os.path.join(SOURCE, "scenes", "screwing.yaml")
+
+
+def run(out, *overrides):
+    args = [HANDSIM, "run", SCENE, "--quiet", "--force", "--out", out]
+    for o in overrides:
+        args += ["--set", o]
+    p = subprocess.run(args, capture_output=True, text=True)
+    if p.returncode != 0:
+        raise AssertionError(f"handsim run {' '.join(overrides)}: exit {p.returncode}: {p.stderr}")
+
+
+class Screwing(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def check(self, *overrides):
+        out = os.path.join(self.tmp.name, "run")
+        run(out, *overrides)
+        c = screwing_report.analyze(out)
+        for part in ("tracking", "no_slip", "force_tracking", "solver"):
+            self.assertTrue(c[part]["ok"], f"{part} with {overrides or 'the scene as shipped'}: {c[part]}")
+
+    def test_as_shipped(self):
+        self.check()
+
+    # Criterion 7: any finger broken, a break at any time during the motion, masses from
+    # 0.05 to 0.2 kg, friction from 0.6 to 1.0 (one at a time).
+    def test_other_fingers_break(self):
+        for k in (2, 3, 4):
+            with self.subTest(finger=k):
+                self.check(f"timeline[3].finger={k}")
+
+    def test_break_early_and_late_in_the_motion(self):
+        for t in (1.0, 2.0):
+            with self.subTest(time=t):
+                self.check(f"timeline[3].time={t}")
+
+    def test_masses(self):
+        for m in (0.05, 0.2):
+            with self.subTest(mass=m):
+                self.check(f"object.mass={m}")
+
+    def test_friction(self):
+        for mu in (0.6, 0.8):
+            with self.subTest(friction=mu):
+                self.check(f"object.friction={mu}")
+
+    def test_two_runs_identical_apart_from_timing(self):
+        a, b = os.path.join(self.tmp.name, "a"), os.path.join(self.tmp.name, "b")
+        run(a)
+        run(b)
+        self.assertTrue(screwing_report.identical_apart_from_timing(a, b))
+
+
+if __name__ == "__main__":
+    unittest.main(argv=sys.argv[:1], verbosity=2)

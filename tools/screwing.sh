@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# The main job: the paper's screwing task, its warm-start comparison and a repeat run for
+# determinism, the criteria written into runs/screwing/summary.json, and the plots.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+handsim=${HANDSIM:-build/handsim}
+"$handsim" run scenes/screwing.yaml --force --out runs/screwing
+"$handsim" run scenes/screwing.yaml --force --quiet --out runs/screwing_cold \
+  --set control.grasp.warm_start=false
+"$handsim" run scenes/screwing.yaml --force --quiet --out runs/screwing_repeat
+tools/plot_run.py runs/screwing
+tools/screwing_report.py runs/screwing --cold runs/screwing_cold --repeat runs/screwing_repeat
