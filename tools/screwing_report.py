@@ -4,7 +4,7 @@ written into its summary.json (key "criteria", atomically).
 
     tools/screwing_report.py RUN_DIR [--cold COLD_RUN_DIR] [--repeat REPEAT_RUN_DIR]
 
-1 tracking, 2 no slip / no drop, 3 force tracking, 4 solver, 5 warm against cold start
+1 tracking, 2 no slip / no drop (and no finger link touching the box), 3 force tracking, 4 solver, 5 warm against cold start
 (with --cold: the same scenario run with control.grasp.warm_start=false), 6 determinism
 (with --repeat: a second run of the same scenario). Exit 0 if criteria 1-4 (and 6 when
 given) hold, 1 if not, 2 on bad input.
@@ -130,10 +130,12 @@ def analyze(run_dir):
                 worst_ratio, worst_at = ratio, (t[i], k)
     z0 = num(rows[0]["obj_z"])
     lowest = min(num(rows[i]["obj_z"]) for i in after)
+    # A finger link (not a fingertip) touching the box is a grasp the solver does not model.
+    link_periods = sum(1 for r in rows if int(r["link_contacts"]) > 0)
     slip = {"max_friction_ratio": worst_ratio, "friction": mu,
             "worst_at": {"t": worst_at[0], "finger": worst_at[1]} if worst_at else None,
-            "lowest_z_after_grasp_m": lowest,
-            "ok": worst_ratio < mu and lowest > z0 - FALL_M}
+            "lowest_z_after_grasp_m": lowest, "periods_with_link_contacts": link_periods,
+            "ok": worst_ratio < mu and lowest > z0 - FALL_M and link_periods == 0}
 
     # 3 Force tracking per finger.
     force = {}
