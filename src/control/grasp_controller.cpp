@@ -6,6 +6,8 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "handsim/control/controller.h"
 #include "handsim/gfo/sigma_solver.h"
@@ -204,7 +206,7 @@ class GraspController final : public Controller {
           const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / g_.break_ramp);
           F_d = k * last_force_[f];
           force_control = k > 0;
-          if (!force_control) withdraw(f, fs, R, s.p_WO);
+          if (!force_control) withdraw(f, fs, R);
           break;
         }
       }
@@ -266,14 +268,16 @@ class GraspController final : public Controller {
       const Vector3d target =
           p_start_ - n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
       Vector3d q;
-      kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6);
+      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6))
+        throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
+                                    " cannot reach its pre-grasp point (clearance " +
+                                    std::to_string(g_.clearance) + " m off its face)");
       q_ref_[f] = q;
     }
   }
 
-  void withdraw(int f, const sim::FingerSensors& fs, const Matrix3d& R, const Vector3d& p_O) {
+  void withdraw(int f, const sim::FingerSensors& fs, const Matrix3d& R) {
     if (state_[f] == FingerState::kWithdrawn) return;
-    (void)p_O;
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
     const Vector3d target = tip - face_normal_in(f, R) * g_.withdraw;
     Vector3d q;

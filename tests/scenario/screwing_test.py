@@ -53,7 +53,7 @@ class Screwing(unittest.TestCase):
                 self.check(f"timeline[3].finger={k}")
 
     def test_break_early_and_late_in_the_motion(self):
-        for t in (1.0, 2.0):
+        for t in (0.85, 1.0, 2.0, 2.25):  # the motion runs from 0.8 s to 2.3 s
             with self.subTest(time=t):
                 self.check(f"timeline[3].time={t}")
 
