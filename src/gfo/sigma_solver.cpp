@@ -5,7 +5,6 @@
 #include <cstdarg>
 #include <cstdio>
 
-
 #include "handsim/gfo/grasp_matrix.h"
 #include "small_cholesky.h"
 
@@ -21,24 +20,6 @@ const char* to_string(SolveStatus status) {
   return "unknown";
 }
 
-namespace {
-
-bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
-
-// friction_ratio() on raw storage: the solver's inner loop, no Eigen::Ref.
-inline double ratio_of(int d, const Contact& c, const double* f) {
-  const Eigen::Map<const Eigen::Vector3d> force(f);
-  const double fn = force.dot(c.n_W);
-  if (!(fn > 0)) return kRatioNotPushing;
-  double t2 = (force - fn * c.n_W).squaredNorm();
-  if (d == 4) {
-    const double m = f[3] * c.mu / c.mu_torsion;
-    t2 += m * m;
-  }
-  return std::sqrt(t2) / fn;
-}
-
-}  // namespace
 
 template <int MaxContacts>
 void SigmaSolverT<MaxContacts>::fail(SolveStatus status, const char* format, ...) {
@@ -122,11 +103,11 @@ bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const Sigm
   for (int i = 0; i < m; ++i) {
     const Contact& c = problem.contacts[i];
     const int k = i + 1;  // messages count contacts from 1, as the files and tables do
-    if (!finite3(c.p_OC_W)) {
+    if (!c.p_OC_W.allFinite()) {
       fail(SolveStatus::kInvalidInput, "contact %d: position is not finite", k);
       return false;
     }
-    if (!finite3(c.n_W)) {
+    if (!c.n_W.allFinite()) {
       fail(SolveStatus::kInvalidInput, "contact %d: normal is not finite", k);
       return false;
     }
@@ -368,7 +349,7 @@ void SigmaSolverT<MaxContacts>::finish(ContactModel model) {
     const double* f = Fc_.data() + i;  // component k of contact i at k m + i
     F.template segment<3>(d * i) = f[0] * c.n_W + f[m] * fr.t1 + f[2 * m] * fr.t2;
     if (d == 4) F(d * i + 3) = f[3 * m] / fr.torsion_scale;
-    result_.ratios(i) = ratio_of(d, c, F.data() + d * i);
+    result_.ratios(i) = friction_ratio(model, c, F.segment(d * i, d));
   }
   result_.norm = F.norm();
 }
