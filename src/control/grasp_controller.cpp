@@ -116,12 +116,13 @@ class GraspController final : public Controller {
         ids[m] = f;
         const double mu = g_.friction_margin * world_.box.friction;  // see use_margin_
         contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
-        // The method's initial weight for the full hand, M g / (mu m) with m = 4 fingers.
-        const double cold = mass_ * world_.physics.gravity / (mu * n);
-        sigma0[m] = g_.warm_start && sigma_[f] > 0 ? sigma_[f] : cold;
+        sigma0[m] = g_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
         ++m;
       }
     }
+    // Cold weights by the method's rule, M g / (mu_i m), m the contacts in this solve.
+    for (int i = 0; i < m; ++i)
+      if (sigma0[i] == 0.0) sigma0[i] = mass_ * world_.physics.gravity / (contacts[i].mu * m);
 
     // The solve, once three fingers hold the box. The friction margin is a preference: if
     // the grasp cannot be solved with it, the full coefficient is tried, warm-started. A
