@@ -8,6 +8,8 @@
 #include "handsim/gfo/grasp_matrix.h"
 #include "small_cholesky.h"
 
+#include <Eigen/LU>
+
 namespace handsim::gfo {
 
 const char* to_string(SolveStatus status) {
@@ -178,10 +180,12 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
          "grasp matrix is rank deficient (contacts collinear or coincident?)");
     return false;
   }
+  // Positive definite and well conditioned now: an explicit inverse (cofactors) makes each
+  // right-hand side a 3x3 product.
+  const Eigen::Matrix3d C_inv = C.inverse();
   auto solve_A = [&](Eigen::Ref<Eigen::Matrix<double, 6, 1>> y) {
     const Eigen::Vector3d b_f = y.head<3>();
-    Eigen::Vector3d y_m = y.tail<3>() - (S * b_f) * inv_m;
-    chol.solve_in_place(y_m.data());
+    const Eigen::Vector3d y_m = C_inv * (y.tail<3>() - (S * b_f) * inv_m);
     y.head<3>() = (b_f + S * y_m) * inv_m;
     y.tail<3>() = y_m;
   };
