@@ -38,6 +38,13 @@ add_library(handsim_sim
 target_include_directories(handsim_sim PUBLIC include)
 target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)
 
+# render: scene description to pixels, off screen (OSMesa), and PNG.
+find_package(PNG REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+add_library(handsim_render src/render/renderer.cpp src/render/gl_context.cpp)
+target_include_directories(handsim_render PUBLIC include)
+target_link_libraries(handsim_render PUBLIC Eigen3::Eigen PRIVATE PkgConfig::OSMESA PNG::PNG)
+
 # control: controllers called once per control period.
 add_library(handsim_control src/control/hold_press.cpp src/control/grasp_controller.cpp)
 target_include_directories(handsim_control PUBLIC include)

@@ -56,3 +56,7 @@ add_test(NAME screwing_task
 # The screwing run against its golden log (tests/golden/README.md: tolerance, regeneration).
 add_test(NAME screwing_golden
   COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+
+add_executable(render_test render/renderer_test.cpp)
+target_link_libraries(render_test PRIVATE handsim_render GTest::gtest_main)
+gtest_discover_tests(render_test)

@@ -1,0 +1,39 @@
+// Draws a Scene (scene.h) off screen, without display, X server or GPU, and reads it back
+// as an Image with rows from the top. The GL context lives in gl_context.cpp alone, so
+// that a move from OSMesa to EGL surfaceless touches one file.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "handsim/render/scene.h"
+
+namespace handsim::render {
+
+class GlContext;  // gl_context.cpp
+
+class Renderer {
+ public:
+  // Throws std::runtime_error if no off-screen context of this size can be made.
+  Renderer(int width, int height);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  // Renders `scene` seen by `camera` (whose size must be the renderer's) into `out`.
+  void render(const Scene& scene, const Camera& camera, Image& out);
+
+ private:
+  int width_, height_;
+  std::unique_ptr<GlContext> context_;
+};
+
+// Checks a camera: positive size, finite numbers, target distinct from position, field of
+// view in (0, 180). Returns "" if good, else what is wrong (for a load error).
+std::string camera_problem(const Camera& camera);
+
+// Writes `image` as PNG (libpng, fastest compression) through a temporary file and a
+// rename. Throws std::runtime_error on failure.
+void write_png(const std::string& path, const Image& image);
+
+}  // namespace handsim::render

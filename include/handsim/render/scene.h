@@ -1,0 +1,56 @@
+// What a frame shows, described without GL: shapes with poses and colours, force arrows,
+// a camera, and a marker for time and phase. Filled from the simulation by the scenario
+// layer; drawn by render/renderer.h. Nothing here knows ODE or OpenGL.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace handsim::render {
+
+struct Color {
+  float r = 0.8f, g = 0.8f, b = 0.8f;
+};
+
+struct Shape {
+  enum class Kind { kBox, kSphere, kCapsule };
+  Kind kind = Kind::kBox;
+  Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  // box/sphere centre; capsule:
+                                                             // centre, axis along local z
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: edges; sphere: (radius);
+                                                   // capsule: (radius, length between caps)
+  Color color;
+};
+
+struct Arrow {
+  Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d vector_W = Eigen::Vector3d::Zero();  // m (a force times a scale)
+  Color color;
+};
+
+struct Camera {
+  Eigen::Vector3d position_W = Eigen::Vector3d(0.25, -0.3, 0.2);
+  Eigen::Vector3d target_W = Eigen::Vector3d(0, 0, 0.06);
+  double fov_deg = 35;  // vertical field of view
+  int width = 640;
+  int height = 480;
+};
+
+struct Scene {
+  std::vector<Shape> shapes;
+  std::vector<Arrow> arrows;
+  double progress = 0;  // 0..1: drawn as a bar along the image's top edge (the time)
+  Color progress_color{0.2f, 0.6f, 0.9f};  // the phase's colour
+};
+
+// An 8-bit RGB image, rows from the top.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;  // width * height * 3
+  const unsigned char* pixel(int x, int y) const { return &rgb[3 * (y * width + x)]; }
+};
+
+}  // namespace handsim::render

@@ -1,0 +1,21 @@
+// The off-screen GL context: OSMesa today. The only file that knows how the context is made.
+#pragma once
+
+#include <vector>
+
+namespace handsim::render {
+
+class GlContext {
+ public:
+  GlContext(int width, int height);  // throws std::runtime_error
+  ~GlContext();
+  void make_current();
+  const unsigned char* pixels() const { return buffer_.data(); }  // RGBA, rows bottom-up
+
+ private:
+  void* context_ = nullptr;
+  int width_, height_;
+  std::vector<unsigned char> buffer_;
+};
+
+}  // namespace handsim::render
