@@ -56,9 +56,10 @@ add_library(handsim_scenario
   src/scenario/grasp_file.cpp
   src/scenario/scene_file.cpp
   src/scenario/runner.cpp
-  src/scenario/csv.cpp)
+  src/scenario/csv.cpp
+  src/scenario/scene_view.cpp)
 target_include_directories(handsim_scenario PUBLIC include)
-target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control yaml-cpp)
+target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control handsim_render yaml-cpp)
 
 # cli: the handsim executable.
 add_library(handsim_cli STATIC

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # The main job: the paper's screwing task, its warm-start comparison and a repeat run for
-# determinism, the criteria written into runs/screwing/summary.json, and the plots.
+# determinism, the criteria written into runs/screwing/summary.json, the plots, and the
+# frames of the main run (runs/screwing/frames/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 handsim=${HANDSIM:-build/handsim}
 "$handsim" run scenes/screwing.yaml --force --out runs/screwing
-"$handsim" run scenes/screwing.yaml --force --quiet --out runs/screwing_cold \
+"$handsim" run scenes/screwing.yaml --force --quiet --no-render --out runs/screwing_cold \
   --set control.grasp.warm_start=false
-"$handsim" run scenes/screwing.yaml --force --quiet --out runs/screwing_repeat
+"$handsim" run scenes/screwing.yaml --force --quiet --no-render --out runs/screwing_repeat
 tools/plot_run.py runs/screwing
 tools/screwing_report.py runs/screwing --cold runs/screwing_cold --repeat runs/screwing_repeat

@@ -13,6 +13,7 @@ namespace handsim::cli {
 
 void print_run_help(std::ostream& out) {
   out << "usage: handsim run FILE [--out DIR] [--set KEY=VALUE]... [--force] [--quiet]\n"
+         "                   [--no-render]\n"
          "\n"
          "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json and scenario.yaml\n"
          "to DIR (default: the scenario's output.dir, else runs/<name>/).\n"
@@ -22,6 +23,7 @@ void print_run_help(std::ostream& out) {
          "                    --set hand.fingers[2].yaw_deg=90 (repeatable; VALUE is YAML)\n"
          "  --force           replace a previous run in DIR\n"
          "  --quiet           no progress bar\n"
+         "  --no-render       no frames (DIR/frames/ at the scenario's render.fps otherwise)\n"
          "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage.\n";
 }
 
@@ -36,6 +38,7 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     if (auto d = args.value("--out")) options.out_dir = *d;
     const auto overrides = args.values("--set");
     options.force = args.flag("--force");
+    options.render = !args.flag("--no-render");
     const bool quiet = args.flag("--quiet");
     const std::string file = args.positional(1, 1)[0];
     options.progress = !quiet && isatty(STDERR_FILENO);

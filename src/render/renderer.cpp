@@ -81,7 +81,8 @@ void draw_arrow(const Arrow& a) {
   glPushMatrix();
   const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);
   multiply(Eigen::Translation3d(a.origin_W) * q);
-  const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0015, head_r = 0.004;
+  const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0012 * a.thickness,
+               head_r = 0.0035 * a.thickness;
   color(a.color);
   draw_cylinder(shaft_r, shaft_r, 0, len - head);
   draw_cylinder(head_r, 0.0, len - head, len);

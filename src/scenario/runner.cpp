@@ -8,6 +8,8 @@
 #include <stdexcept>
 
 #include "handsim/control/controller.h"
+#include "handsim/render/renderer.h"
+#include "handsim/scenario/scene_view.h"
 #include "handsim/sim/world.h"
 
 namespace handsim::scenario {
@@ -107,6 +109,18 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     throw std::runtime_error(dir.string() +
                              ": holds a previous run (use --force to replace it)");
   for (const fs::path& p : {log_path, summary_path, partial}) fs::remove(p, ec);
+  const fs::path frames_dir = dir / "frames";
+  fs::remove_all(frames_dir, ec);  // never mix the frames of two runs
+  const bool rendering = options.render && sc.render.enabled;
+  std::unique_ptr<render::Renderer> renderer;
+  if (rendering) {
+    fs::create_directories(frames_dir, ec);
+    if (ec) throw std::runtime_error(frames_dir.string() + ": cannot create directory: " + ec.message());
+    renderer = std::make_unique<render::Renderer>(sc.render.camera.width, sc.render.camera.height);
+  }
+  render::Scene view;
+  render::Image image;
+  double next_frame_t = 0;
   write_atomically(dir / "scenario.yaml",
                    "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
                        resolved_yaml(sc));
@@ -201,6 +215,21 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       for (int i = 0; i < 3; ++i) row.number(fsn.q(i));
     }
     row.write(log);
+    if (rendering && world.time() + 1e-9 >= next_frame_t) {
+      const auto r0 = Clock::now();
+      describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
+      const auto r1 = Clock::now();
+      renderer->render(view, sc.render.camera, image);
+      const auto r2 = Clock::now();
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
+      render::write_png((frames_dir / name).string(), image);
+      summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
+      summary.draw_s += std::chrono::duration<double>(r2 - r1).count();
+      summary.png_s += std::chrono::duration<double>(Clock::now() - r2).count();
+      ++summary.frames;
+      next_frame_t += 1.0 / sc.render.fps;
+    }
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
   if (options.progress) std::fputc('\n', stderr);
@@ -214,17 +243,19 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.physics_steps = world.steps();
   summary.controller_s = controller_s;
 
-  char buf[1024];
+  char buf[2048];
   std::snprintf(buf, sizeof buf,
                 "{\n  \"status\": %s,\n  \"message\": %s,\n  \"scenario\": %s,\n"
                 "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
                 "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
-                "  \"dropped_contacts\": %d,\n  \"ode_messages\": %ld\n}\n",
+                "  \"dropped_contacts\": %d,\n  \"ode_messages\": %ld,\n"
+                "  \"frames\": %ld,\n  \"render_s\": {\"scene\": %.6f, \"draw\": %.6f, \"png\": %.6f}\n}\n",
                 json_string(summary.status).c_str(), json_string(summary.message).c_str(),
                 json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
                 summary.control_periods, summary.wall_s,
                 summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
-                summary.controller_s, world.sensors().dropped_contacts, world.ode_messages());
+                summary.controller_s, world.sensors().dropped_contacts, world.ode_messages(),
+                summary.frames, summary.scene_s, summary.draw_s, summary.png_s);
   write_atomically(summary_path, buf);
   return summary;
 }

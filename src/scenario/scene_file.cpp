@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "handsim/scenario/yaml_reader.h"
+#include "handsim/render/renderer.h"
 #include "handsim/sim/finger_kinematics.h"
 
 #include <yaml-cpp/yaml.h>
@@ -148,7 +149,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   root.require_map();
   root.apply_overrides(overrides);
   root.check_keys({"name", "duration", "physics", "support", "object", "hand", "control",
-                   "timeline", "output"});
+                   "timeline", "output", "render"});
   Scenario s;
   s.file = path;
   s.name = root.at("name").as_string();
@@ -213,6 +214,22 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
         e.at("finger").error("'" + ev.name + "' concerns the whole hand, not a finger");
       }
       s.timeline.push_back(ev);
+    }
+  }
+  if (auto r = root.find("render")) {
+    r->check_keys({"enabled", "fps", "arrow_scale", "camera"});
+    if (auto e = r->find("enabled")) s.render.enabled = e->as_bool();
+    s.render.fps = r->get_positive("fps", s.render.fps);
+    s.render.arrow_scale = r->get_positive("arrow_scale", s.render.arrow_scale);
+    if (auto c = r->find("camera")) {
+      c->check_keys({"position", "target", "fov_deg", "width", "height"});
+      render::Camera& cam = s.render.camera;
+      if (auto v = c->find("position")) cam.position_W = vec3(*v);
+      if (auto v = c->find("target")) cam.target_W = vec3(*v);
+      if (auto v = c->find("fov_deg")) cam.fov_deg = v->as_double();
+      if (auto v = c->find("width")) cam.width = v->as_int();
+      if (auto v = c->find("height")) cam.height = v->as_int();
+      if (const std::string why = render::camera_problem(cam); !why.empty()) c->error(why);
     }
   }
   s.output_dir = "runs/" + s.name;
@@ -354,6 +371,18 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::EndSeq;
   out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
       << YAML::Value << s.output_dir << YAML::EndMap;
+  const RenderConfig& rc = s.render;
+  out << YAML::Key << "render" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "enabled" << YAML::Value << rc.enabled;
+  out << YAML::Key << "fps" << YAML::Value << num(rc.fps);
+  out << YAML::Key << "arrow_scale" << YAML::Value << num(rc.arrow_scale);
+  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
+  emit_vec(out, rc.camera.position_W);
+  out << YAML::Key << "target" << YAML::Value;
+  emit_vec(out, rc.camera.target_W);
+  out << YAML::Key << "fov_deg" << YAML::Value << num(rc.camera.fov_deg);
+  out << YAML::Key << "width" << YAML::Value << rc.camera.width;
+  out << YAML::Key << "height" << YAML::Value << rc.camera.height << YAML::EndMap << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

@@ -41,11 +41,16 @@ std::string YamlNode::where() const {
   for (const std::string& o : *overridden_)
     if (path_ == o || path_.rfind(o + ".", 0) == 0 || path_.rfind(o + "[", 0) == 0)
       return "--set " + o;
+  // An override below this node: name it too (alone if --set created this node).
+  std::string below;
+  for (const std::string& o : *overridden_)
+    if (path_.empty() || o.rfind(path_ + ".", 0) == 0 || o.rfind(path_ + "[", 0) == 0) below = o;
   const YAML::Mark m = node_.Mark();
-  // Nodes built without a position (should not happen for parsed ones) report 1:1.
+  if (m.line < 0 && !below.empty()) return "--set " + below;
   const int line = m.line >= 0 ? m.line + 1 : 1;
   const int col = m.column >= 0 ? m.column + 1 : 1;
-  return *file_ + ":" + std::to_string(line) + ":" + std::to_string(col);
+  return *file_ + ":" + std::to_string(line) + ":" + std::to_string(col) +
+         (below.empty() || path_.empty() ? "" : " (after --set " + below + ")");
 }
 
 void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
@@ -81,6 +86,11 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
       YAML::Node parent = chain.back();
       if (!parent.IsMap()) throw LoadError("--set " + path + ": '" + canonical + "' is not a mapping");
       canonical += (canonical.empty() ? "" : ".") + part;
+      // A key the file lacks, with more of the path to come, becomes a mapping (the strict
+      // reader still rejects it if it is not a known key).
+      const bool last = dot == std::string::npos;
+      if (!last && index == 0 && (!parent[part] || parent[part].IsNull()))
+        parent[part] = YAML::Node(YAML::NodeType::Map);
       // Copy-construct only: assigning to a YAML::Node that refers into the tree would
       // overwrite that part of the tree.
       const YAML::Node child = parent[part];

@@ -35,7 +35,7 @@ void BM_FingerPressRun(benchmark::State& state) {
   const auto sc = scene("finger_press.yaml");
   const std::string dir = (std::filesystem::temp_directory_path() / "handsim_bench_press").string();
   for (auto _ : state) {
-    const auto s = scenario::run_scenario(sc, {dir, true, false});
+    const auto s = scenario::run_scenario(sc, {dir, true, false, false});
     benchmark::DoNotOptimize(s.physics_steps);
   }
   state.counters["real_time_factor"] = benchmark::Counter(

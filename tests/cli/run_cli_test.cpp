@@ -28,12 +28,18 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"log.csv", "summary.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  // 1 s at 30 frames per simulated second.
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir / "frames")) frames += e.path().extension() == ".png";
+  EXPECT_GE(frames, 29);
+  EXPECT_LE(frames, 31);
   EXPECT_NE(slurp(dir / "summary.json").find("\"status\": \"completed\""), std::string::npos);
   r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
-  r = handsim("run scenes/box_on_table.yaml --quiet --force --set object.mass=0.2 --out '" + dir.string() + "'");
+  r = handsim("run scenes/box_on_table.yaml --quiet --force --no-render --set object.mass=0.2 --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "frames"));  // the previous run's frames are gone too
   EXPECT_NE(slurp(dir / "scenario.yaml").find("mass: 0.2"), std::string::npos);
   // Replaying the resolved scenario reproduces the log.
   const fs::path again = fresh("cli_replay");
@@ -61,8 +67,8 @@ TEST(RunCli, BadScenarioAndDivergenceExitCodes) {
 
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
-  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --out '" + a.string() + "'").exit_code, 0);
-  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --set object.mass=0.12 --out '" + b.string() + "'").exit_code, 0);
+  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);
+  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --set object.mass=0.12 --out '" + b.string() + "'").exit_code, 0);
   const std::string la = (a / "log.csv").string(), lb = (b / "log.csv").string();
   CliRun r = handsim("compare '" + la + "' '" + la + "'");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;

@@ -40,7 +40,7 @@ fs::path fresh_dir(const std::string& name) {
 
 RunSummary run(const std::string& scene, const fs::path& dir,
                const std::vector<std::string>& overrides = {}) {
-  return run_scenario(testing::load_scene(scene, overrides), {dir.string(), false, false});
+  return run_scenario(testing::load_scene(scene, overrides), {dir.string(), false, false, false});
 }
 
 TEST(Runner, BoxOnTableCarriesItsWeightAndDoesNotDrift) {
@@ -109,7 +109,7 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
   const fs::path dir = fresh_dir("twice");
   run("box_on_table.yaml", dir);
   EXPECT_THROW(run("box_on_table.yaml", dir), std::runtime_error);
-  EXPECT_EQ(run_scenario(testing::load_scene("box_on_table.yaml"), {dir.string(), true, false}).status,
+  EXPECT_EQ(run_scenario(testing::load_scene("box_on_table.yaml"), {dir.string(), true, false, false}).status,
             "completed");
 }
 

@@ -20,7 +20,7 @@ SCENE = os.path.join(SOURCE, "scenes", "screwing.yaml")
 
 
 def run(out, *overrides):
-    args = [HANDSIM, "run", SCENE, "--quiet", "--force", "--out", out]
+    args = [HANDSIM, "run", SCENE, "--quiet", "--force", "--no-render", "--out", out]
     for o in overrides:
         args += ["--set", o]
     p = subprocess.run(args, capture_output=True, text=True)

@@ -29,6 +29,7 @@ struct Arrow {
   Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();  // m
   Eigen::Vector3d vector_W = Eigen::Vector3d::Zero();  // m (a force times a scale)
   Color color;
+  double thickness = 1.0;  // relative: a thicker arrow stays visible under a thinner one
 };
 
 struct Camera {

@@ -2,7 +2,8 @@
 // timeline events, and writes the run's outputs to a directory:
 //   log.csv        one row per control period (columns: see log_columns())
 //   summary.json   status, durations, real-time factor, what the controller reported
-//   scenario.yaml  the scenario as run (file plus --set overrides)
+//   scenario.yaml  the scenario as run, every value resolved
+//   frames/        frame_00000.png ... at render.fps of simulated time (unless --no-render)
 // Files are written so that a crash or kill never leaves one that looks complete: the log
 // grows as log.csv.partial and is renamed when the run ends (completed or diverged), and
 // the summary is written last, through a temporary file and a rename.
@@ -19,6 +20,7 @@ struct RunOptions {
   std::string out_dir;    // empty: the scenario's output.dir
   bool force = false;     // replace a previous run in out_dir
   bool progress = false;  // progress bar on stderr
+  bool render = true;     // frames when the scenario's render.enabled; false: --no-render
 };
 
 struct RunSummary {
@@ -29,6 +31,8 @@ struct RunSummary {
   long control_periods = 0;
   double wall_s = 0;
   double controller_s = 0;  // wall time inside Controller::update
+  long frames = 0;
+  double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
   std::string out_dir;
 };
 

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 
 #include "handsim/control/controller.h"
+#include "handsim/scenario/scene_view.h"
 #include "handsim/sim/hand_model.h"
 
 namespace handsim::scenario {
@@ -21,6 +22,7 @@ struct Scenario {
   control::ControlConfig control;
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;               // default runs/<name>
+  RenderConfig render;
 };
 
 // Loads, applies `--set` overrides and validates. Throws LoadError.
