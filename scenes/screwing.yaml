@@ -53,3 +53,8 @@ timeline:
   - {time: 0.5, event: grasp}
   - {time: 0.8, event: lift}
   - {time: 1.5, event: break, finger: 1}
+render:
+  fps: 30                       # frames per simulated second
+  arrow_scale: 0.05             # m per N: desired force blue (thick), measured red (thin)
+  snapshots: [0.4, 1.2, 2.0, 2.9]   # before the grasp, lifted, turned, after the break
+  camera: {position: [0.25, -0.3, 0.2], target: [0, 0, 0.06], fov_deg: 35, width: 640, height: 480}

@@ -72,6 +72,25 @@ class Row {
   bool first_ = true;
 };
 
+// run.mp4 from the frames, where ffmpeg is installed; written under a temporary name and
+// renamed, like every output.
+void encode_video(const fs::path& dir, double fps, RunSummary& summary) {
+  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) return;
+  const std::string tmp = (dir / "run.tmp.mp4").string();
+  char cmd[2048];
+  std::snprintf(cmd, sizeof cmd,
+                "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -pix_fmt yuv420p "
+                "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s' </dev/null",
+                fps, (dir / "frames").c_str(), tmp.c_str());
+  if (std::system(cmd) == 0) {
+    fs::rename(tmp, dir / "run.mp4");
+    summary.video = true;
+  } else {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  }
+}
+
 void progress_bar(double fraction) {
   const int width = 40;
   const int filled = static_cast<int>(fraction * width);
@@ -108,7 +127,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   if (!options.force && (fs::exists(log_path) || fs::exists(summary_path) || fs::exists(partial)))
     throw std::runtime_error(dir.string() +
                              ": holds a previous run (use --force to replace it)");
-  for (const fs::path& p : {log_path, summary_path, partial}) fs::remove(p, ec);
+  for (const fs::path& p : {log_path, summary_path, partial, dir / "snapshots.png", dir / "run.mp4"})
+    fs::remove(p, ec);
   const fs::path frames_dir = dir / "frames";
   fs::remove_all(frames_dir, ec);  // never mix the frames of two runs
   const bool rendering = options.render && sc.render.enabled;
@@ -119,8 +139,14 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     renderer = std::make_unique<render::Renderer>(sc.render.camera.width, sc.render.camera.height);
   }
   render::Scene view;
-  render::Image image;
+  render::Image image, sheet;
   double next_frame_t = 0;
+  std::size_t next_snapshot = 0;
+  if (rendering) {
+    sheet.width = sc.render.camera.width;
+    sheet.height = sc.render.camera.height;
+    sheet.rgb.assign(static_cast<std::size_t>(sheet.width) * sheet.height * 3, 255);
+  }
   write_atomically(dir / "scenario.yaml",
                    "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
                        resolved_yaml(sc));
@@ -215,7 +241,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       for (int i = 0; i < 3; ++i) row.number(fsn.q(i));
     }
     row.write(log);
-    if (rendering && world.time() + 1e-9 >= next_frame_t) {
+    const bool snapshot = rendering && next_snapshot < sc.render.snapshots.size() &&
+                          next_snapshot < 4 && world.time() + 1e-9 >= sc.render.snapshots[next_snapshot];
+    if (rendering && (world.time() + 1e-9 >= next_frame_t || snapshot)) {
       const auto r0 = Clock::now();
       describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
       const auto r1 = Clock::now();
@@ -223,12 +251,15 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       const auto r2 = Clock::now();
       char name[32];
       std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
-      render::write_png((frames_dir / name).string(), image);
+      if (snapshot) put_panel(image, static_cast<int>(next_snapshot++), sheet);
+      if (world.time() + 1e-9 >= next_frame_t) {
+        render::write_png((frames_dir / name).string(), image);
+        ++summary.frames;
+        next_frame_t += 1.0 / sc.render.fps;
+      }
       summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
       summary.draw_s += std::chrono::duration<double>(r2 - r1).count();
       summary.png_s += std::chrono::duration<double>(Clock::now() - r2).count();
-      ++summary.frames;
-      next_frame_t += 1.0 / sc.render.fps;
     }
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
@@ -237,6 +268,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   std::fclose(log);
   if (!write_ok) throw std::runtime_error(partial.string() + ": write error");
   fs::rename(partial, log_path);
+  if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);
+  if (rendering && summary.frames > 0) encode_video(dir, sc.render.fps, summary);
 
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary.simulated_s = world.time();
@@ -249,13 +282,15 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                 "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
                 "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
                 "  \"dropped_contacts\": %d,\n  \"ode_messages\": %ld,\n"
-                "  \"frames\": %ld,\n  \"render_s\": {\"scene\": %.6f, \"draw\": %.6f, \"png\": %.6f}\n}\n",
+                "  \"frames\": %ld,\n  \"render_s\": {\"scene\": %.6f, \"draw\": %.6f, \"png\": %.6f},\n"
+                "  \"video\": %s\n}\n",
                 json_string(summary.status).c_str(), json_string(summary.message).c_str(),
                 json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
                 summary.control_periods, summary.wall_s,
                 summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
                 summary.controller_s, world.sensors().dropped_contacts, world.ode_messages(),
-                summary.frames, summary.scene_s, summary.draw_s, summary.png_s);
+                summary.frames, summary.scene_s, summary.draw_s, summary.png_s,
+                summary.video ? "true" : "false");
   write_atomically(summary_path, buf);
   return summary;
 }

@@ -216,8 +216,18 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
       s.timeline.push_back(ev);
     }
   }
+  for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
   if (auto r = root.find("render")) {
-    r->check_keys({"enabled", "fps", "arrow_scale", "camera"});
+    r->check_keys({"enabled", "fps", "arrow_scale", "camera", "snapshots"});
+    if (auto sn = r->find("snapshots")) {
+      s.render.snapshots.clear();
+      for (const YamlNode& t : sn->as_list()) {
+        s.render.snapshots.push_back(t.as_in(0, s.duration, false, false));
+        if (s.render.snapshots.size() > 1 && s.render.snapshots.back() < s.render.snapshots[s.render.snapshots.size() - 2])
+          t.error("snapshot times must be in order");
+      }
+      if (s.render.snapshots.size() > 4) sn->error("at most 4 snapshots (one per panel)");
+    }
     if (auto e = r->find("enabled")) s.render.enabled = e->as_bool();
     s.render.fps = r->get_positive("fps", s.render.fps);
     s.render.arrow_scale = r->get_positive("arrow_scale", s.render.arrow_scale);
@@ -382,7 +392,10 @@ std::string resolved_yaml(const Scenario& s) {
   emit_vec(out, rc.camera.target_W);
   out << YAML::Key << "fov_deg" << YAML::Value << num(rc.camera.fov_deg);
   out << YAML::Key << "width" << YAML::Value << rc.camera.width;
-  out << YAML::Key << "height" << YAML::Value << rc.camera.height << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "height" << YAML::Value << rc.camera.height << YAML::EndMap;
+  out << YAML::Key << "snapshots" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (double t : rc.snapshots) out << num(t);
+  out << YAML::EndSeq << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

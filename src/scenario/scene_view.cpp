@@ -76,4 +76,21 @@ void describe(const sim::World& world, const sim::Sensors& s, const control::Con
   scene.progress_color = phase_color(out.phase);
 }
 
+void put_panel(const render::Image& frame, int panel, render::Image& sheet) {
+  const int w = frame.width / 2, h = frame.height / 2;
+  const int x0 = (panel % 2) * w, y0 = (panel / 2) * h;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int sum = frame.pixel(2 * x, 2 * y)[c] + frame.pixel(2 * x + 1, 2 * y)[c] +
+                        frame.pixel(2 * x, 2 * y + 1)[c] + frame.pixel(2 * x + 1, 2 * y + 1)[c];
+        sheet.rgb[3 * ((y0 + y) * sheet.width + x0 + x) + c] = static_cast<unsigned char>((sum + 2) / 4);
+      }
+  // A thin white frame line between the panels.
+  for (int x = 0; x < sheet.width; ++x)
+    for (int c = 0; c < 3; ++c) sheet.rgb[3 * (h * sheet.width + x) + c] = 255;
+  for (int y = 0; y < sheet.height; ++y)
+    for (int c = 0; c < 3; ++c) sheet.rgb[3 * (y * sheet.width + w) + c] = 255;
+}
+
 }  // namespace handsim::scenario

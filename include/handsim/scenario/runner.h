@@ -4,6 +4,7 @@
 //   summary.json   status, durations, real-time factor, what the controller reported
 //   scenario.yaml  the scenario as run, every value resolved
 //   frames/        frame_00000.png ... at render.fps of simulated time (unless --no-render)
+//   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed
 // Files are written so that a crash or kill never leaves one that looks complete: the log
 // grows as log.csv.partial and is renamed when the run ends (completed or diverged), and
 // the summary is written last, through a temporary file and a rename.
@@ -33,6 +34,7 @@ struct RunSummary {
   double controller_s = 0;  // wall time inside Controller::update
   long frames = 0;
   double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
+  bool video = false;                          // run.mp4 written (ffmpeg found)
   std::string out_dir;
 };
 

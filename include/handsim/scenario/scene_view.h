@@ -3,6 +3,8 @@
 // run's progress coloured by phase. Keeps ODE out of render/ and GL out of sim/.
 #pragma once
 
+#include <vector>
+
 #include "handsim/control/controller.h"
 #include "handsim/render/scene.h"
 #include "handsim/sim/world.h"
@@ -14,7 +16,15 @@ struct RenderConfig {
   double fps = 30;             // frames per simulated second
   double arrow_scale = 0.05;   // m of arrow per N of force
   render::Camera camera;
+  // Simulated times of the (up to four) panels of snapshots.png, e.g. the paper's Fig. 5:
+  // before the grasp, lifted, turned, after the break. The loader's default is 10%, 40%,
+  // 70% and 97% of the duration.
+  std::vector<double> snapshots;
 };
+
+// Copies `frame` halved (2 x 2 averages) into quadrant `panel` (0..3, row-major) of
+// `sheet`, which has the frame's size.
+void put_panel(const render::Image& frame, int panel, render::Image& sheet);
 
 // Fills `scene` (reused: no allocation once it has grown) from the world and the last
 // period's sensors and controller output. Desired forces in blue, measured in red.
