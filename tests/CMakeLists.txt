@@ -60,3 +60,8 @@ add_test(NAME screwing_golden
 add_executable(render_test render/renderer_test.cpp)
 target_link_libraries(render_test PRIVATE handsim_render GTest::gtest_main)
 gtest_discover_tests(render_test)
+
+add_executable(render_golden_test render/golden_image_test.cpp)
+target_link_libraries(render_golden_test PRIVATE handsim_render PNG::PNG GTest::gtest_main)
+target_compile_definitions(render_golden_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(render_golden_test)

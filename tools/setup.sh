@@ -9,6 +9,7 @@ packages=(
   libeigen3-dev libode-dev libyaml-cpp-dev libosmesa6-dev libpng-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-yaml python3-matplotlib python3-cvxopt
+  ffmpeg
 )
 
 sudo=()
