@@ -57,4 +57,6 @@ render:
   fps: 30                       # frames per simulated second
   arrow_scale: 0.05             # m per N: desired force blue (thick), measured red (thin)
   snapshots: [0.4, 1.2, 2.0, 2.9]   # before the grasp, lifted, turned, after the break
-  camera: {position: [0.25, -0.3, 0.2], target: [0, 0, 0.06], fov_deg: 35, width: 640, height: 480}
+  cameras:                      # the first also gives snapshots.png and run.mp4
+    - {name: main, position: [0.25, -0.3, 0.2], target: [0, 0, 0.06], fov_deg: 35, width: 640, height: 480}
+    - {name: top, position: [0.001, 0, 0.35], target: [0, 0, 0.06], fov_deg: 30, width: 320, height: 240}

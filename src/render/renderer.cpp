@@ -213,6 +213,7 @@ void write_png(const std::string& path, const Image& image) {
   }
   png_init_io(png, f);
   png_set_compression_level(png, 1);  // fast: frames are many, disks are large
+  png_set_filter(png, 0, PNG_FILTER_NONE);  // adaptive filtering costs more than it saves here
   png_set_IHDR(png, info, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(png, info);

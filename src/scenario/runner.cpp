@@ -74,14 +74,14 @@ class Row {
 
 // run.mp4 from the frames, where ffmpeg is installed; written under a temporary name and
 // renamed, like every output.
-void encode_video(const fs::path& dir, double fps, RunSummary& summary) {
+void encode_video(const fs::path& dir, const fs::path& frames, double fps, RunSummary& summary) {
   if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) return;
   const std::string tmp = (dir / "run.tmp.mp4").string();
   char cmd[2048];
   std::snprintf(cmd, sizeof cmd,
                 "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -pix_fmt yuv420p "
                 "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s' </dev/null",
-                fps, (dir / "frames").c_str(), tmp.c_str());
+                fps, frames.c_str(), tmp.c_str());
   if (std::system(cmd) == 0) {
     fs::rename(tmp, dir / "run.mp4");
     summary.video = true;
@@ -132,19 +132,22 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   const fs::path frames_dir = dir / "frames";
   fs::remove_all(frames_dir, ec);  // never mix the frames of two runs
   const bool rendering = options.render && sc.render.enabled;
-  std::unique_ptr<render::Renderer> renderer;
+  // One renderer per camera (each has its image size), frames in frames/<camera>/.
+  std::vector<std::unique_ptr<render::Renderer>> renderers;
   if (rendering) {
-    fs::create_directories(frames_dir, ec);
-    if (ec) throw std::runtime_error(frames_dir.string() + ": cannot create directory: " + ec.message());
-    renderer = std::make_unique<render::Renderer>(sc.render.camera.width, sc.render.camera.height);
+    for (const render::Camera& cam : sc.render.cameras) {
+      fs::create_directories(frames_dir / cam.name, ec);
+      if (ec) throw std::runtime_error((frames_dir / cam.name).string() + ": cannot create directory: " + ec.message());
+      renderers.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
+    }
   }
   render::Scene view;
   render::Image image, sheet;
   double next_frame_t = 0;
   std::size_t next_snapshot = 0;
   if (rendering) {
-    sheet.width = sc.render.camera.width;
-    sheet.height = sc.render.camera.height;
+    sheet.width = sc.render.cameras.front().width;
+    sheet.height = sc.render.cameras.front().height;
     sheet.rgb.assign(static_cast<std::size_t>(sheet.width) * sheet.height * 3, 255);
   }
   write_atomically(dir / "scenario.yaml",
@@ -247,19 +250,28 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       const auto r0 = Clock::now();
       describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
       const auto r1 = Clock::now();
-      renderer->render(view, sc.render.camera, image);
+      const bool frame = world.time() + 1e-9 >= next_frame_t;
+      double png_s = 0;
+      for (std::size_t c = 0; c < renderers.size(); ++c) {
+        if (c > 0 && !frame) break;  // snapshots come from the first camera only
+        renderers[c]->render(view, sc.render.cameras[c], image);
+        if (c == 0 && snapshot) put_panel(image, static_cast<int>(next_snapshot++), sheet);
+        if (frame) {
+          const auto p0 = Clock::now();
+          char name[32];
+          std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
+          render::write_png((frames_dir / sc.render.cameras[c].name / name).string(), image);
+          png_s += std::chrono::duration<double>(Clock::now() - p0).count();
+        }
+      }
       const auto r2 = Clock::now();
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
-      if (snapshot) put_panel(image, static_cast<int>(next_snapshot++), sheet);
-      if (world.time() + 1e-9 >= next_frame_t) {
-        render::write_png((frames_dir / name).string(), image);
+      if (frame) {
         ++summary.frames;
         next_frame_t += 1.0 / sc.render.fps;
       }
       summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
-      summary.draw_s += std::chrono::duration<double>(r2 - r1).count();
-      summary.png_s += std::chrono::duration<double>(Clock::now() - r2).count();
+      summary.draw_s += std::chrono::duration<double>(r2 - r1).count() - png_s;
+      summary.png_s += png_s;
     }
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
@@ -269,7 +281,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   if (!write_ok) throw std::runtime_error(partial.string() + ": write error");
   fs::rename(partial, log_path);
   if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);
-  if (rendering && summary.frames > 0) encode_video(dir, sc.render.fps, summary);
+  if (rendering && summary.frames > 0)
+    encode_video(dir, frames_dir / sc.render.cameras.front().name, sc.render.fps, summary);
 
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary.simulated_s = world.time();

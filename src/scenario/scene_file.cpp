@@ -218,7 +218,7 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
   }
   for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
   if (auto r = root.find("render")) {
-    r->check_keys({"enabled", "fps", "arrow_scale", "camera", "snapshots"});
+    r->check_keys({"enabled", "fps", "arrow_scale", "cameras", "snapshots"});
     if (auto sn = r->find("snapshots")) {
       s.render.snapshots.clear();
       for (const YamlNode& t : sn->as_list()) {
@@ -231,15 +231,25 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (auto e = r->find("enabled")) s.render.enabled = e->as_bool();
     s.render.fps = r->get_positive("fps", s.render.fps);
     s.render.arrow_scale = r->get_positive("arrow_scale", s.render.arrow_scale);
-    if (auto c = r->find("camera")) {
-      c->check_keys({"position", "target", "fov_deg", "width", "height"});
-      render::Camera& cam = s.render.camera;
-      if (auto v = c->find("position")) cam.position_W = vec3(*v);
-      if (auto v = c->find("target")) cam.target_W = vec3(*v);
-      if (auto v = c->find("fov_deg")) cam.fov_deg = v->as_double();
-      if (auto v = c->find("width")) cam.width = v->as_int();
-      if (auto v = c->find("height")) cam.height = v->as_int();
-      if (const std::string why = render::camera_problem(cam); !why.empty()) c->error(why);
+    if (auto list = r->find("cameras")) {
+      s.render.cameras.clear();
+      for (const YamlNode& c : list->as_list()) {
+        c.check_keys({"name", "position", "target", "fov_deg", "width", "height"});
+        render::Camera cam;
+        cam.name = c.at("name").as_string();
+        if (cam.name.empty() || cam.name.find('/') != std::string::npos || cam.name[0] == '.')
+          c.at("name").error("must be a plain name (it names a folder of frames)");
+        for (const auto& other : s.render.cameras)
+          if (other.name == cam.name) c.at("name").error("two cameras named '" + cam.name + "'");
+        if (auto v = c.find("position")) cam.position_W = vec3(*v);
+        if (auto v = c.find("target")) cam.target_W = vec3(*v);
+        if (auto v = c.find("fov_deg")) cam.fov_deg = v->as_double();
+        if (auto v = c.find("width")) cam.width = v->as_int();
+        if (auto v = c.find("height")) cam.height = v->as_int();
+        if (const std::string why = render::camera_problem(cam); !why.empty()) c.error(why);
+        s.render.cameras.push_back(cam);
+      }
+      if (s.render.cameras.empty()) list->error("at least one camera");
     }
   }
   s.output_dir = "runs/" + s.name;
@@ -386,13 +396,18 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "enabled" << YAML::Value << rc.enabled;
   out << YAML::Key << "fps" << YAML::Value << num(rc.fps);
   out << YAML::Key << "arrow_scale" << YAML::Value << num(rc.arrow_scale);
-  out << YAML::Key << "camera" << YAML::Value << YAML::BeginMap << YAML::Key << "position" << YAML::Value;
-  emit_vec(out, rc.camera.position_W);
-  out << YAML::Key << "target" << YAML::Value;
-  emit_vec(out, rc.camera.target_W);
-  out << YAML::Key << "fov_deg" << YAML::Value << num(rc.camera.fov_deg);
-  out << YAML::Key << "width" << YAML::Value << rc.camera.width;
-  out << YAML::Key << "height" << YAML::Value << rc.camera.height << YAML::EndMap;
+  out << YAML::Key << "cameras" << YAML::Value << YAML::BeginSeq;
+  for (const render::Camera& cam : rc.cameras) {
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << cam.name;
+    out << YAML::Key << "position" << YAML::Value;
+    emit_vec(out, cam.position_W);
+    out << YAML::Key << "target" << YAML::Value;
+    emit_vec(out, cam.target_W);
+    out << YAML::Key << "fov_deg" << YAML::Value << num(cam.fov_deg);
+    out << YAML::Key << "width" << YAML::Value << cam.width;
+    out << YAML::Key << "height" << YAML::Value << cam.height << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
   out << YAML::Key << "snapshots" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (double t : rc.snapshots) out << num(t);
   out << YAML::EndSeq << YAML::EndMap;

@@ -37,10 +37,10 @@ void BM_DrawAndReadBack(benchmark::State& state) {
   Fixture fx;
   render::Scene scene;
   scenario::describe(fx.world, fx.world.sensors(), fx.out, 0.5, 0.05, scene);
-  render::Renderer r(fx.sc.render.camera.width, fx.sc.render.camera.height);
+  render::Renderer r(fx.sc.render.cameras[0].width, fx.sc.render.cameras[0].height);
   render::Image img;
   for (auto _ : state) {
-    r.render(scene, fx.sc.render.camera, img);
+    r.render(scene, fx.sc.render.cameras[0], img);
     benchmark::DoNotOptimize(img.rgb.data());
   }
 }
@@ -50,9 +50,9 @@ void BM_PngEncode(benchmark::State& state) {
   Fixture fx;
   render::Scene scene;
   scenario::describe(fx.world, fx.world.sensors(), fx.out, 0.5, 0.05, scene);
-  render::Renderer r(fx.sc.render.camera.width, fx.sc.render.camera.height);
+  render::Renderer r(fx.sc.render.cameras[0].width, fx.sc.render.cameras[0].height);
   render::Image img;
-  r.render(scene, fx.sc.render.camera, img);
+  r.render(scene, fx.sc.render.cameras[0], img);
   const std::string path = (std::filesystem::temp_directory_path() / "handsim_bench_frame.png").string();
   for (auto _ : state) render::write_png(path, img);
 }

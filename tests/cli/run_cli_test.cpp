@@ -30,7 +30,7 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   for (const char* f : {"log.csv", "summary.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
   // 1 s at 30 frames per simulated second.
   int frames = 0;
-  for (const auto& e : fs::directory_iterator(dir / "frames")) frames += e.path().extension() == ".png";
+  for (const auto& e : fs::directory_iterator(dir / "frames" / "main")) frames += e.path().extension() == ".png";
   EXPECT_GE(frames, 29);
   EXPECT_LE(frames, 31);
   EXPECT_NE(slurp(dir / "summary.json").find("\"status\": \"completed\""), std::string::npos);

@@ -83,9 +83,11 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   expect_error(path, {"hand.fingers[9].yaw_deg=1"}, "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
   expect_error(path, {"object.mass"}, "expected KEY=VALUE");
   expect_error(path, {"duration.x=1"}, "'duration' is not a mapping");
-  expect_error(path, {"render.camera.width=0"}, "--set render.camera.width: key 'render.camera': image size");
-  expect_error(path, {"render.camera.target=[0.25, -0.3, 0.2]"}, "key 'render.camera': target must differ from position");
-  expect_error(path, {"render.camera.fov_deg=.nan"}, "key 'render.camera.fov_deg': expected a finite number");
+  expect_error(path, {"render.cameras=[{name: a, width: 0}]"}, "--set render.cameras: key 'render.cameras[1]': image size");
+  expect_error(path, {"render.cameras=[{name: a, target: [0.25, -0.3, 0.2]}]"}, "key 'render.cameras[1]': target must differ from position");
+  expect_error(path, {"render.cameras=[{name: a, fov_deg: .nan}]"}, "key 'render.cameras[1].fov_deg': expected a finite number");
+  expect_error(path, {"render.cameras=[{name: a}, {name: a}]"}, "two cameras named 'a'");
+  expect_error(path, {"render.cameras=[]"}, "at least one camera");
 }
 
 // The resolved scenario holds every value: loading it gives the same scenario.

@@ -33,6 +33,7 @@ struct Arrow {
 };
 
 struct Camera {
+  std::string name = "main";  // frames go to frames/<name>/
   Eigen::Vector3d position_W = Eigen::Vector3d(0.25, -0.3, 0.2);
   Eigen::Vector3d target_W = Eigen::Vector3d(0, 0, 0.06);
   double fov_deg = 35;  // vertical field of view

@@ -15,7 +15,8 @@ struct RenderConfig {
   bool enabled = true;
   double fps = 30;             // frames per simulated second
   double arrow_scale = 0.05;   // m of arrow per N of force
-  render::Camera camera;
+  // One or more; the first one also gives snapshots.png and run.mp4.
+  std::vector<render::Camera> cameras = {render::Camera{}};
   // Simulated times of the (up to four) panels of snapshots.png, e.g. the paper's Fig. 5:
   // before the grasp, lifted, turned, after the break. The loader's default is 10%, 40%,
   // 70% and 97% of the duration.
