@@ -12,13 +12,19 @@
 namespace handsim {
 namespace {
 
+// The screwing scene at its start, described once, with a renderer for its main camera.
 struct Fixture {
   scenario::Scenario sc = scenario::load_scenario(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml");
   sim::World world{sc.world};
   control::ControlOutput out;
+  render::Scene scene;
+  const render::Camera& camera = sc.render.cameras[0];
+  render::Renderer renderer{camera.width, camera.height};
+  render::Image img;
   Fixture() {
     out.fingers.resize(sc.world.fingers.size());
     out.phase = "lift";
+    scenario::describe(world, world.sensors(), out, 0.5, 0.05, scene);
   }
 };
 
@@ -35,26 +41,18 @@ BENCHMARK(BM_SceneUpdate);
 
 void BM_DrawAndReadBack(benchmark::State& state) {
   Fixture fx;
-  render::Scene scene;
-  scenario::describe(fx.world, fx.world.sensors(), fx.out, 0.5, 0.05, scene);
-  render::Renderer r(fx.sc.render.cameras[0].width, fx.sc.render.cameras[0].height);
-  render::Image img;
   for (auto _ : state) {
-    r.render(scene, fx.sc.render.cameras[0], img);
-    benchmark::DoNotOptimize(img.rgb.data());
+    fx.renderer.render(fx.scene, fx.camera, fx.img);
+    benchmark::DoNotOptimize(fx.img.rgb.data());
   }
 }
 BENCHMARK(BM_DrawAndReadBack)->Unit(benchmark::kMillisecond);
 
 void BM_PngEncode(benchmark::State& state) {
   Fixture fx;
-  render::Scene scene;
-  scenario::describe(fx.world, fx.world.sensors(), fx.out, 0.5, 0.05, scene);
-  render::Renderer r(fx.sc.render.cameras[0].width, fx.sc.render.cameras[0].height);
-  render::Image img;
-  r.render(scene, fx.sc.render.cameras[0], img);
+  fx.renderer.render(fx.scene, fx.camera, fx.img);
   const std::string path = (std::filesystem::temp_directory_path() / "handsim_bench_frame.png").string();
-  for (auto _ : state) render::write_png(path, img);
+  for (auto _ : state) render::write_png(path, fx.img);
 }
 BENCHMARK(BM_PngEncode)->Unit(benchmark::kMillisecond);
 
