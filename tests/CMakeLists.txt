@@ -65,3 +65,10 @@ add_executable(render_golden_test render/golden_image_test.cpp)
 target_link_libraries(render_golden_test PRIVATE handsim_render PNG::PNG GTest::gtest_main)
 target_compile_definitions(render_golden_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(render_golden_test)
+
+# Separate binary: it replaces global operator new to count allocations.
+add_executable(step_alloc_test sim/world_alloc_test.cpp)
+target_link_libraries(step_alloc_test PRIVATE handsim_scenario GTest::gtest_main)
+target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(step_alloc_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(step_alloc_test)

@@ -1,0 +1,67 @@
+// No heap allocation in our code on the physics step's path, nor in a controller's
+// update: global operator new is replaced in this binary and counts calls. (ODE's own
+// memory arena comes from malloc, not operator new, and is not what this checks.)
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+
+#include "handsim/control/controller.h"
+#include "handsim/sim/world.h"
+#include "scene_fixture.h"
+
+namespace {
+std::atomic<long> g_allocations{0};  // test instrumentation only
+}
+
+// GCC flags free() on memory from a replaced operator new; here both sides are ours.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace handsim {
+namespace {
+
+// The runner's inner loop: servo torques, a physics step, sensors; and once per 10 steps
+// the controller. After the grasp is established, nothing of ours allocates.
+TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
+  const auto sc = testing::load_scene("screwing.yaml");
+  sim::World world(sc.world);
+  auto controller = control::make_controller(sc.control, sc.world);
+  control::ControlOutput out;
+  out.fingers.resize(sc.world.fingers.size());
+  std::size_t next_event = 0;
+  auto period = [&](int p) {
+    const double t = p * sc.control.period;
+    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-12)
+      controller->on_event(sc.timeline[next_event++]);
+    controller->update(t, world.sensors(), out);
+    world.begin_period();
+    for (int k = 0; k < 10; ++k) {
+      for (int f = 0; f < 4; ++f) {
+        Eigen::Vector3d q, qd;
+        world.joint_state(f, q, qd);
+        world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
+      }
+      ASSERT_EQ(world.step(), sim::StepStatus::kOk);
+    }
+  };
+  int p = 0;
+  for (; p < 100; ++p) period(p);  // to 1.0 s: grasped, lifting
+  const long before = g_allocations.load();
+  for (; p < 200; ++p) period(p);  // 1.0 s to 2.0 s: the break at 1.5 s included
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  // The counter sees this binary's allocations: the check above can fail.
+  const long probe = g_allocations.load();
+  delete new int(1);
+  EXPECT_EQ(g_allocations.load() - probe, 1);
+}
+
+}  // namespace
+}  // namespace handsim
