@@ -59,7 +59,7 @@ TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
   EXPECT_EQ(g_allocations.load() - before, 0);
   // The counter sees this binary's allocations: the check above can fail.
   const long probe = g_allocations.load();
-  delete new int(1);
+  ::operator delete(::operator new(16));  // a direct call: unlike new-expressions, not elided
   EXPECT_EQ(g_allocations.load() - probe, 1);
 }
 
