@@ -153,6 +153,9 @@ struct World::Impl {
 World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
   ensure_ode();
   ode_messages_at_start_ = g_ode_messages.load();
+  // QuickStep reorders constraints with ODE's process-wide dRandInt: seed it per world so
+  // that a run's log does not depend on what ran before it in the process.
+  dRandSetSeed(0);
   Impl& w = *impl_;
   w.model = &model_;
   const PhysicsModel& ph = model_.physics;

@@ -92,6 +92,14 @@ TEST(Runner, TwoRunsGiveIdenticalLogs) {
   EXPECT_EQ(slurp(a / "log.csv"), slurp(b / "log.csv"));
 }
 
+// QuickStep draws random numbers: the same in every run, whatever ran before.
+TEST(Runner, QuickStepRunsAreIdenticalToo) {
+  const fs::path a = fresh_dir("qs_a"), b = fresh_dir("qs_b");
+  run("finger_press.yaml", a, {"physics.stepper=quickstep"});
+  run("finger_press.yaml", b, {"physics.stepper=quickstep"});
+  EXPECT_EQ(slurp(a / "log.csv"), slurp(b / "log.csv"));
+}
+
 TEST(Runner, DivergenceStopsWithACompleteLogAndItsStatus) {
   const fs::path dir = fresh_dir("diverge");
   // An absurdly low speed limit: the first motion of the fingers counts as divergence.
