@@ -14,6 +14,13 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HANDSIM_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(HANDSIM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer (use with clang: CXX=clang++-14).
+option(HANDSIM_SANITIZE "Build with ASan and UBSan" OFF)
+if(HANDSIM_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
