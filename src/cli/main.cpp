@@ -11,7 +11,7 @@ void print_help(std::ostream& out) {
          "\n"
          "commands:\n"
          "  solve FILE              grasp forces of a grasp file (the paper's sigma method)\n"
-         "  run FILE                run a scenario: log.csv, summary.json, scenario.yaml\n"
+         "  run FILE                run a scenario: log, summary, resolved scenario, frames\n"
          "  compare RUN GOLDEN      compare two logs within tolerances\n"
          "\n"
          "handsim COMMAND --help shows the options of a command.\n";
