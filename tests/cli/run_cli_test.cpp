@@ -65,6 +65,28 @@ TEST(RunCli, BadScenarioAndDivergenceExitCodes) {
   EXPECT_NE(r.err.find("/proc/forbidden"), std::string::npos) << r.err;
 }
 
+// A run killed midway leaves no file that looks complete: the log is still .partial and
+// there is no summary.
+TEST(RunCli, AKilledRunLeavesNothingThatLooksComplete) {
+  const fs::path dir = fresh("cli_killed");
+  // The rendered screwing run takes about a second and a half: kill it after 0.5 s.
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
+                          "' run scenes/screwing.yaml --quiet --out '" + dir.string() +
+                          "' >/dev/null 2>&1 & pid=$!; sleep 0.5; kill -9 $pid; wait $pid ) 2>/dev/null";
+  std::system(cmd.c_str());
+  ASSERT_TRUE(fs::exists(dir / "log.csv.partial")) << "the run ended before it was killed?";
+  EXPECT_FALSE(fs::exists(dir / "log.csv"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "snapshots.png"));
+  // A new run there needs --force, and then it replaces the remains.
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
+  EXPECT_TRUE(fs::exists(dir / "log.csv"));
+}
+
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
   ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);
