@@ -1,0 +1,33 @@
+// libFuzzer target: any bytes as a grasp file, then the solver on what loads. Must end
+// in a LoadError or a result with a status: never a crash or a hang, and never a converged
+// result with a non-finite number in it.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <string>
+
+#include "handsim/gfo/grasp_matrix.h"
+#include "handsim/gfo/sigma_solver.h"
+#include "handsim/scenario/grasp_file.h"
+#include "handsim/scenario/yaml_reader.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  using namespace handsim;
+  scenario::GraspFile g;
+  try {
+    g = scenario::parse_grasp_file(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml");
+  } catch (const scenario::LoadError&) {
+    return 0;
+  }
+  g.solver.max_iterations = std::min(g.solver.max_iterations, 5000);  // bound the work per input
+  gfo::SigmaSolver solver;
+  const auto& r = solver.solve(g.problem(), g.solver);
+  if (r.status == gfo::SolveStatus::kConverged) {
+    if (!r.forces.allFinite() || !r.sigma.allFinite() || !r.ratios.allFinite() || !std::isfinite(r.norm))
+      std::abort();
+    for (int i = 0; i < r.num_contacts(); ++i)
+      if (!(r.ratios(i) < g.contacts[i].mu)) std::abort();  // converged means inside every cone
+  }
+  if (r.iterations > g.solver.max_iterations) std::abort();
+  return 0;
+}
