@@ -14,6 +14,7 @@ gtest_discover_tests(gfo_test)
 # Separate binary: it replaces global operator new to count allocations.
 add_executable(gfo_alloc_test gfo/sigma_solver_alloc_test.cpp)
 target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
+target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(gfo_alloc_test)
 
 add_executable(scenario_test scenario/grasp_file_test.cpp)
@@ -69,6 +70,6 @@ gtest_discover_tests(render_golden_test)
 # Separate binary: it replaces global operator new to count allocations.
 add_executable(step_alloc_test sim/world_alloc_test.cpp)
 target_link_libraries(step_alloc_test PRIVATE handsim_scenario GTest::gtest_main)
-target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(step_alloc_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(step_alloc_test)

@@ -1,40 +1,26 @@
 // No heap allocation per solve: global operator new is replaced in this test binary and
 // counts calls while a solve runs.
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include <gtest/gtest.h>
 
 #include "handsim/gfo/sigma_solver.h"
 #include "paper_examples.h"
 
-namespace {
-std::atomic<long> g_allocations{0};  // test instrumentation only
-}
+#include "alloc_counter.h"
 
-// GCC flags free() on memory from a replaced operator new; here both sides are ours.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using handsim::testing::allocations;
 
 namespace handsim::gfo {
 namespace {
 
 template <class Solver>
 long allocations_of_solves(Solver& solver, const GraspProblem& p, ContactModel) {
-  const long before = g_allocations.load();
+  const long before = allocations();
   for (int k = 0; k < 10; ++k) {
     solver.solve(p, {.alpha = 0.9});
     solver.solve_warm(p, {.alpha = 0.9});
   }
-  return g_allocations.load() - before;
+  return allocations() - before;
 }
 
 TEST(SigmaSolverAllocation, HandSolverNeverAllocates) {

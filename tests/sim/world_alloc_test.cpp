@@ -1,9 +1,6 @@
 // No heap allocation in our code on the physics step's path, nor in a controller's
 // update: global operator new is replaced in this binary and counts calls. (ODE's own
 // memory arena comes from malloc, not operator new, and is not what this checks.)
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include <gtest/gtest.h>
 
@@ -11,19 +8,9 @@
 #include "handsim/sim/world.h"
 #include "scene_fixture.h"
 
-namespace {
-std::atomic<long> g_allocations{0};  // test instrumentation only
-}
+#include "alloc_counter.h"
 
-// GCC flags free() on memory from a replaced operator new; here both sides are ours.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+using handsim::testing::allocations;
 
 namespace handsim {
 namespace {
@@ -54,13 +41,13 @@ TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
   };
   int p = 0;
   for (; p < 100; ++p) period(p);  // to 1.0 s: grasped, lifting
-  const long before = g_allocations.load();
+  const long before = allocations();
   for (; p < 200; ++p) period(p);  // 1.0 s to 2.0 s: the break at 1.5 s included
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(allocations() - before, 0);
   // The counter sees this binary's allocations: the check above can fail.
-  const long probe = g_allocations.load();
+  const long probe = allocations();
   ::operator delete(::operator new(16));  // a direct call: unlike new-expressions, not elided
-  EXPECT_EQ(g_allocations.load() - probe, 1);
+  EXPECT_EQ(allocations() - probe, 1);
 }
 
 }  // namespace
