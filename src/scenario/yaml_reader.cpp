@@ -249,9 +249,4 @@ double YamlNode::get_positive(const char* key, double fallback) const {
   return child ? child->as_positive() : fallback;
 }
 
-int YamlNode::get_int(const char* key, int fallback) const {
-  auto child = find(key);
-  return child ? child->as_int() : fallback;
-}
-
 }  // namespace handsim::scenario

@@ -61,7 +61,6 @@ class YamlNode {
   // Convenience: an optional key with a default.
   double get_double(const char* key, double fallback) const;
   double get_positive(const char* key, double fallback) const;
-  int get_int(const char* key, int fallback) const;
 
   [[noreturn]] void error(const std::string& what) const;
 
