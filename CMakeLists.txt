@@ -37,6 +37,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 add_library(handsim_gfo
   src/gfo/contact.cpp
   src/gfo/grasp_matrix.cpp
+  src/gfo/problem_check.cpp
   src/gfo/sigma_solver.cpp)
 target_include_directories(handsim_gfo PUBLIC include)
 target_link_libraries(handsim_gfo PUBLIC Eigen3::Eigen)

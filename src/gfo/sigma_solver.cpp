@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "handsim/gfo/grasp_matrix.h"
-#include "small_cholesky.h"
+#include "problem_check.h"
 
 #include <Eigen/LU>
 
@@ -88,55 +88,18 @@ bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const Sigm
     fail(SolveStatus::kInvalidInput, "mass must be positive and finite, got %g", problem.mass);
     return false;
   }
-  if (!problem.wrench_W.allFinite()) {
-    fail(SolveStatus::kInvalidInput, "wrench has a non-finite component");
+  if (!detail::check_problem(problem, MaxContacts == Eigen::Dynamic ? -1 : MaxContacts,
+                             result_.message.data(), result_.message.size())) {
+    result_.status = SolveStatus::kInvalidInput;
     return false;
   }
-  if (m < min_contacts(problem.model)) {
-    fail(SolveStatus::kInvalidInput, "%d contact(s): the %s model needs at least %d", m,
-         to_string(problem.model), min_contacts(problem.model));
-    return false;
-  }
-  if (MaxContacts != Eigen::Dynamic && m > MaxContacts) {
-    fail(SolveStatus::kInvalidInput, "%d contacts exceed this solver's capacity of %d", m,
-         MaxContacts);
-    return false;
-  }
-  for (int i = 0; i < m; ++i) {
-    const Contact& c = problem.contacts[i];
-    const int k = i + 1;  // messages count contacts from 1, as the files and tables do
-    if (!c.p_OC_W.allFinite()) {
-      fail(SolveStatus::kInvalidInput, "contact %d: position is not finite", k);
-      return false;
-    }
-    if (!c.n_W.allFinite()) {
-      fail(SolveStatus::kInvalidInput, "contact %d: normal is not finite", k);
-      return false;
-    }
-    const double nn = c.n_W.norm();
-    // Below this a normal carries no direction that survives normalisation.
-    constexpr double kMinNormalNorm = 1e-9;
-    if (!(nn > kMinNormalNorm)) {
-      fail(SolveStatus::kInvalidInput, "contact %d: normal is zero", k);
-      return false;
-    }
-    if (!(c.mu > 0 && std::isfinite(c.mu))) {
-      fail(SolveStatus::kInvalidInput, "contact %d: friction must be positive and finite, got %g",
-           k, c.mu);
-      return false;
-    }
-    if (problem.model == ContactModel::kSoft &&
-        !(c.mu_torsion > 0 && std::isfinite(c.mu_torsion))) {
-      fail(SolveStatus::kInvalidInput,
-           "contact %d: torsional_friction must be positive and finite, got %g", k, c.mu_torsion);
-      return false;
-    }
-    if (sigma0 != nullptr && !(sigma0[i] > 0 && std::isfinite(sigma0[i]))) {
-      fail(SolveStatus::kInvalidInput, "contact %d: warm-start sigma must be positive and finite, got %g",
-           k, sigma0[i]);
-      return false;
-    }
-  }
+  if (sigma0 != nullptr)
+    for (int i = 0; i < m; ++i)
+      if (!(sigma0[i] > 0 && std::isfinite(sigma0[i]))) {
+        fail(SolveStatus::kInvalidInput,
+             "contact %d: warm-start sigma must be positive and finite, got %g", i + 1, sigma0[i]);
+        return false;
+      }
   return true;
 }
 
@@ -155,34 +118,16 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   const double inv_l = 1.0 / l;
   const double inv_m = 1.0 / m;
 
-  // A_mm = sum_i [s_i]x [s_i]x^T (+ n_i n_i^T / L^2 for SFCE) = sum_i |s_i|^2 I - s_i s_i^T.
-  Eigen::Vector3d sum_s = Eigen::Vector3d::Zero();
-  Eigen::Matrix3d A_mm = Eigen::Matrix3d::Zero();
-  for (int i = 0; i < m; ++i) {
-    const Eigen::Vector3d s = contacts_[i].p_OC_W * inv_l;
-    sum_s += s;
-    A_mm.diagonal().array() += s.squaredNorm();
-    A_mm.noalias() -= s * s.transpose();
-    if (soft) A_mm.noalias() += (inv_l * inv_l) * contacts_[i].n_W * contacts_[i].n_W.transpose();
-  }
-  Eigen::Matrix3d S;  // [sum s]x
-  S << 0, -sum_s.z(), sum_s.y(), sum_s.z(), 0, -sum_s.x(), -sum_s.y(), sum_s.x(), 0;
-  const Eigen::Matrix3d C = A_mm + (S * S) * inv_m;
-
-  detail::PivotedCholesky<3> chol;
-  chol.factor(C);
-  // The smallest pivot of C estimates lambda_min(W W^T); trace(W W^T) = 3 m + tr(A_mm)
-  // bounds lambda_max. Their ratio against kRankTolerance^2 is the (sigma_min/sigma_max)^2
-  // test of analyze_grasp(), up to a small factor.
-  const double trace_A = 3.0 * m + A_mm.trace();
-  if (!(chol.last_pivot() > kRankTolerance * kRankTolerance * trace_A)) {
+  const detail::GramSchur gram = detail::gram_schur(problem.model, contacts_.data(), m, inv_l);
+  if (!gram.full_rank) {
     fail(SolveStatus::kDegenerateGrasp,
          "grasp matrix is rank deficient (contacts collinear or coincident?)");
     return false;
   }
+  const Eigen::Matrix3d& S = gram.S;
   // Positive definite and well conditioned now: an explicit inverse (cofactors) makes each
   // right-hand side a 3x3 product.
-  const Eigen::Matrix3d C_inv = C.inverse();
+  const Eigen::Matrix3d C_inv = gram.C.inverse();
   auto solve_A = [&](Eigen::Ref<Eigen::Matrix<double, 6, 1>> y) {
     const Eigen::Vector3d b_f = y.head<3>();
     const Eigen::Vector3d y_m = C_inv * (y.tail<3>() - (S * b_f) * inv_m);

@@ -3,6 +3,9 @@
 // elliptic approximation of its friction cone (SFCE).
 #pragma once
 
+#include <limits>
+#include <span>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -36,6 +39,18 @@ struct Contact {
   Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();
   double mu = 1.0;          // Coulomb friction coefficient, > 0
   double mu_torsion = 1.0;  // torsional coefficient of SFCE (m), > 0; unused for PCWF
+  // Upper bound on the normal force (N), > 0. Only the exact solver honours it: the
+  // sigma method has no way to cap a force.
+  double max_normal_force = std::numeric_limits<double>::infinity();
+};
+
+// What the fingers must balance. `contacts` is not copied; it must stay alive for the
+// duration of the call.
+struct GraspProblem {
+  ContactModel model = ContactModel::kPoint;
+  std::span<const Contact> contacts;
+  Vector6d wrench_W = Vector6d::Zero();  // Q: force (N) then moment about CoM (N m)
+  double mass = 0;  // kg: the sigma method's initial weights; unused by the exact solver
 };
 
 }  // namespace handsim::gfo

@@ -38,15 +38,6 @@ enum class SolveStatus {
 
 const char* to_string(SolveStatus status);
 
-// What the fingers must balance. `contacts` is not copied; it must stay alive for the
-// duration of the call.
-struct GraspProblem {
-  ContactModel model = ContactModel::kPoint;
-  std::span<const Contact> contacts;
-  Vector6d wrench_W = Vector6d::Zero();  // Q: force (N) then moment about CoM (N m)
-  double mass = 0;                       // kg, > 0: scales the initial weights
-};
-
 // Weights are kept within [kSigmaFloor, kSigmaCap] times their initial value M g/(mu m):
 // a contact that cannot be brought into its cone makes sigma grow geometrically, and this
 // keeps it (and so every force) finite. At the cap, forces exceed the object's weight by
