@@ -36,10 +36,14 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # gfo: grasp-force math. Eigen only, so a real hand's controller can link it alone.
 add_library(handsim_gfo
   src/gfo/contact.cpp
+  src/gfo/exact_solver.cpp
   src/gfo/grasp_matrix.cpp
   src/gfo/problem_check.cpp
   src/gfo/sigma_solver.cpp)
 target_include_directories(handsim_gfo PUBLIC include)
+# The interior-point kernel is many tiny fixed-size products and solves: -O3 unrolls them
+# (about 25% fewer instructions per solve than -O2, measured with callgrind).
+set_source_files_properties(src/gfo/exact_solver.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
 target_link_libraries(handsim_gfo PUBLIC Eigen3::Eigen)
 
 # sim: the ODE world (bodies, joints, contacts, sensors) and finger kinematics.

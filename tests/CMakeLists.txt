@@ -4,6 +4,7 @@ include(GoogleTest)
 # One binary per layer; tests/<layer>/ mirrors src/<layer>/.
 add_executable(gfo_test
   gfo/sigma_solver_test.cpp
+  gfo/exact_solver_test.cpp
   gfo/grasp_matrix_test.cpp
   gfo/small_cholesky_test.cpp
   gfo/readme_example_test.cpp)

@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 
 #include "handsim/gfo/contact.h"
-#include "small_cholesky.h"
+#include "handsim/gfo/detail/small_cholesky.h"
 
 namespace handsim::gfo::detail {
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 #include "paper_examples.h"
 
@@ -43,6 +44,20 @@ TEST(SigmaSolverAllocation, GeneralSolverAllocatesOnlyWhenTheSizeGrows) {
   const GraspProblem p1{ContactModel::kPoint, c1, testing::example1_wrench(), 1.0};
   solver.solve(p1, {});  // sizes the workspace
   EXPECT_EQ(allocations_of_solves(solver, p1, ContactModel::kPoint), 0);
+}
+
+TEST(ExactSolverAllocation, HandSolverNeverAllocates) {
+  const auto c1 = testing::example1_contacts();
+  const auto c2 = testing::example2_contacts();
+  HandExactSolver solver;
+  const GraspProblem p1{ContactModel::kPoint, c1, testing::example1_wrench(), 1.0};
+  const GraspProblem p2{ContactModel::kSoft, c2, testing::example2_wrench(), 1.0};
+  const long before = allocations();
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_TRUE(solver.solve(p1).optimal());
+    EXPECT_TRUE(solver.solve(p2).optimal());
+  }
+  EXPECT_EQ(allocations() - before, 0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "gfo/small_cholesky.h"
+#include "handsim/gfo/detail/small_cholesky.h"
 
 #include <random>
 

@@ -32,6 +32,10 @@ constexpr int min_contacts(ContactModel model) {
 
 const char* to_string(ContactModel model);
 
+// Contacts of the simulated hand (four fingers, one spare): the capacity of the solvers
+// with inline storage.
+inline constexpr int kHandMaxContacts = 5;
+
 // One contact. Position relative to the object's centre of mass, in world axes (m);
 // inward normal (into the object: the direction the finger pushes), world axes.
 struct Contact {

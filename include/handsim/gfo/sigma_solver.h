@@ -19,9 +19,6 @@
 
 namespace handsim::gfo {
 
-// Contacts of the simulated hand (four fingers, one spare).
-inline constexpr int kHandMaxContacts = 5;
-
 struct SigmaParams {
   double alpha = 0.9;          // (0, 1): weight factor per iteration
   double dead_band = 0.7;      // (0, 1]: b; 0.7 reproduces the paper's Example 1

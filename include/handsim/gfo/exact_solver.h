@@ -1,0 +1,138 @@
+// The exact grasp-force problem, to measure the sigma method against and for users who
+// need the optimum:
+//
+//   minimise F^T F  subject to  W F = Q,  every contact in its cone,  f_n <= f_max
+//
+// (PCWF: ||F_t|| <= mu f_n; SFCE: sqrt(||F_t||^2/mu^2 + m^2/mut^2) <= f_n), a second-order
+// cone program with a quadratic objective. ExactSolverT solves it with a primal-dual
+// interior-point method on the homogeneous self-dual embedding (Nesterov-Todd scaling,
+// Mehrotra predictor-corrector), so an infeasible grasp ends with a certificate rather
+// than a numerical failure. Each iteration solves the KKT system by elimination: one
+// D x D Cholesky per contact and one 6 x 6 for the wrench.
+//
+// Like SigmaSolverT, the solver keeps its workspace: with a fixed MaxContacts a solve
+// never allocates; with Eigen::Dynamic, only when the size grows.
+#pragma once
+
+#include <array>
+#include <type_traits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "handsim/gfo/contact.h"
+#include "handsim/gfo/detail/small_cholesky.h"
+
+namespace handsim::gfo {
+
+struct ExactParams {
+  double gap_tolerance = 1e-10;          // relative duality gap of F^T F, in (0, 1)
+  double feasibility_tolerance = 1e-10;  // relative residuals of W F = Q and of the cones
+  int max_iterations = 60;               // interior-point iterations, >= 1
+};
+
+enum class ExactStatus {
+  kOptimal,         // gap and residuals within the tolerances
+  kInfeasible,      // no admissible forces apply Q; `certificate` proves it
+  kNotConverged,    // iteration bound or numerical trouble; the last point is returned
+  kDegenerateGrasp, // W has no full row rank (the same test as the sigma method's)
+  kInvalidInput,    // see message
+};
+
+const char* to_string(ExactStatus status);
+
+namespace detail {
+
+// Per-contact state of the interior-point method, in the contact's cone coordinates u
+// (PCWF: (mu f_n, f_t1, f_t2); SFCE: (f_n, f_t1/mu, f_t2/mu, m/mut)), where the cone is
+// the standard second-order cone. Internal: public only so that the solver object holds
+// it inline.
+template <int D>
+struct ExactContact {
+  using Vec = Eigen::Matrix<double, D, 1>;
+  using Mat = Eigen::Matrix<double, D, D>;
+  Eigen::Matrix<double, 6, D> E;  // columns: scaled wrench of each coordinate
+  Eigen::Matrix3d R;              // world <- contact frame (n, t1, t2)
+  Vec scale;                      // physical component = scale * u
+  Vec p;                          // diagonal of P (objective 1/2 u^T P u = F^T F)
+  bool bounded = false;
+  double ub = 0;  // bound on u0 (scaled units)
+  // Iterate: u (primal), s = u (slack), z (dual of the cone); sb, zb for the bound.
+  Vec x, s, z;
+  double sb = 1, zb = 1;
+  // Scaling, KKT factors, directions.
+  Mat w_mat, winv_mat;  // Nesterov-Todd scaling W and W^-1
+  Vec lambda;           // W z
+  double lambda_b = 1, h_b = 1;  // bound: sqrt(sb zb), sb / zb
+  Mat winv2;                     // W^-2
+  PivotedCholesky<D> chol;       // of M = P + W^-2 (+ e0 e0^T / h_b)
+  Eigen::Matrix<double, D, 6> minv_et;
+  Vec rx, rc;  // residuals
+  double rb = 0;
+  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and M^-1 of its reduced x part
+  double rhs_b = 0;
+  Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
+  double orig_b = 0, fix_zb = 0;
+  Vec x1, zs1, x2, zs2,  // zs: scaled duals W z
+      dx, dzc, dsc, ds_scaled, dz_scaled;
+  Vec kkt_v_saved;        // lambda \ r_s of the current pass
+  double vb_saved = 0;
+  double zb1 = 0, zb2 = 0, dzb = 0, dsb = 0, dsb_scaled = 0, dzb_scaled = 0;
+};
+
+}  // namespace detail
+
+template <int MaxContacts>
+class ExactSolverT {
+ public:
+  static constexpr int kMaxVars = MaxContacts == Eigen::Dynamic ? Eigen::Dynamic : 4 * MaxContacts;
+  using VarVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxVars, 1>;
+  using ContactVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxContacts, 1>;
+
+  struct Result {
+    ExactStatus status = ExactStatus::kInvalidInput;
+    int iterations = 0;    // interior-point iterations
+    VarVector forces;      // stacked per contact, world axes, as SigmaSolverT's
+    ContactVector ratios;  // friction ratio per contact
+    double norm = 0;       // sqrt(F^T F)
+    double gap = 0;        // relative duality gap of F^T F at the returned point
+    double primal_residual = 0;  // relative, of W F = Q and the cones
+    double dual_residual = 0;
+    // kInfeasible: a unit vector y (force part, then moment part) with y . Q < -bound
+    // while y . (W F) >= -bound for every admissible F: no admissible forces apply Q.
+    // `certificate_bound` (N) is 0 without normal-force bounds.
+    Vector6d certificate = Vector6d::Zero();
+    double certificate_bound = 0;
+    std::array<char, 160> message{};
+
+    int num_contacts() const { return static_cast<int>(ratios.size()); }
+    auto force(int i) const {
+      const int d = static_cast<int>(forces.size()) / num_contacts();
+      return forces.segment(d * i, d);
+    }
+    bool optimal() const { return status == ExactStatus::kOptimal; }
+  };
+
+  const Result& solve(const GraspProblem& problem, const ExactParams& params = {});
+  const Result& last() const { return result_; }
+
+ private:
+  template <class T>
+  using PerContact = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
+                                        std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
+
+  template <int D>
+  void run(const GraspProblem& problem, const ExactParams& params,
+           PerContact<detail::ExactContact<D>>& cs);
+  void fail(ExactStatus status, const char* format, ...);
+
+  PerContact<Contact> contacts_;  // the problem's contacts, unit normals
+  PerContact<detail::ExactContact<3>> point_;
+  PerContact<detail::ExactContact<4>> soft_;
+  Result result_;
+};
+
+using HandExactSolver = ExactSolverT<kHandMaxContacts>;
+using ExactSolver = ExactSolverT<Eigen::Dynamic>;
+
+}  // namespace handsim::gfo

@@ -1,0 +1,137 @@
+// The algebra of the second-order cone Q = {(u0, u1): u0 >= ||u1||} that a primal-dual
+// interior-point method needs: Jordan product and its inverse, the Nesterov-Todd scaling
+// and the step to the boundary. Fixed dimension D (3 for PCWF, 4 for SFCE). Internal to gfo.
+// Formulas as in L. Vandenberghe, "The CVXOPT linear and quadratic cone program solvers"
+// (2010), section 4.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Core>
+
+namespace handsim::gfo::detail {
+
+template <int D>
+using SocVector = Eigen::Matrix<double, D, 1>;
+
+// u^T J u with J = diag(1, -1, ..., -1), as (u0 - |u1|)(u0 + |u1|): no cancellation near
+// the boundary.
+template <int D>
+double soc_det(const SocVector<D>& u) {
+  const double r = u.template tail<D - 1>().norm();
+  return (u(0) - r) * (u(0) + r);
+}
+
+// u0 - |u1|: the smallest eigenvalue; > 0 in the interior.
+template <int D>
+double soc_min_eig(const SocVector<D>& u) {
+  return u(0) - u.template tail<D - 1>().norm();
+}
+
+// u o v = (u^T v, u0 v1 + v0 u1).
+template <int D>
+SocVector<D> jordan_product(const SocVector<D>& u, const SocVector<D>& v) {
+  SocVector<D> w;
+  w(0) = u.dot(v);
+  w.template tail<D - 1>() = u(0) * v.template tail<D - 1>() + v(0) * u.template tail<D - 1>();
+  return w;
+}
+
+// The v with lambda o v = r, lambda in the interior.
+template <int D>
+SocVector<D> jordan_divide(const SocVector<D>& lambda, const SocVector<D>& r) {
+  const auto l1 = lambda.template tail<D - 1>();
+  SocVector<D> v;
+  v(0) = (lambda(0) * r(0) - l1.dot(r.template tail<D - 1>())) / soc_det<D>(lambda);
+  v.template tail<D - 1>() = (r.template tail<D - 1>() - v(0) * l1) / lambda(0);
+  return v;
+}
+
+// Nesterov-Todd scaling of a pair (s, z) in the interior: the symmetric positive definite
+// W = eta (2 w w^T - J), w^T J w = 1, with W z = W^-1 s (= lambda, the scaled point).
+template <int D>
+struct NtScaling {
+  double eta = 1;
+  SocVector<D> w = SocVector<D>::UnitX();
+
+  // False when s or z is not in the interior (then nothing is changed).
+  bool compute(const SocVector<D>& s, const SocVector<D>& z) {
+    const double ds = soc_det<D>(s);
+    const double dz = soc_det<D>(z);
+    if (!(ds > 0 && dz > 0 && s(0) > 0 && z(0) > 0)) return false;
+    const double ns = std::sqrt(ds);
+    const double nz = std::sqrt(dz);
+    const SocVector<D> sb = s / ns;
+    const SocVector<D> zb = z / nz;
+    const double gamma = std::sqrt(0.5 * (1.0 + sb.dot(zb)));
+    // wb = (sb + J zb) / (2 gamma) is the NT point (Q_wb zb = sb); W is the quadratic
+    // representation of its square root w = (wb + e) / sqrt(2 (wb0 + 1)).
+    SocVector<D> wb;
+    wb(0) = (sb(0) + zb(0)) / (2.0 * gamma);
+    wb.template tail<D - 1>() = (sb.template tail<D - 1>() - zb.template tail<D - 1>()) / (2.0 * gamma);
+    w = wb;
+    w(0) += 1.0;
+    w /= std::sqrt(2.0 * (wb(0) + 1.0));
+    eta = std::sqrt(ns / nz);
+    return true;
+  }
+
+  // W v and W^-1 v, each O(D).
+  SocVector<D> apply(const SocVector<D>& v) const {
+    SocVector<D> r = (2.0 * w.dot(v)) * w;
+    r(0) -= v(0);
+    r.template tail<D - 1>() += v.template tail<D - 1>();
+    return eta * r;
+  }
+  SocVector<D> apply_inverse(const SocVector<D>& v) const {
+    SocVector<D> jw = w;
+    jw.template tail<D - 1>() = -jw.template tail<D - 1>();
+    SocVector<D> r = (2.0 * jw.dot(v)) * jw;
+    r(0) -= v(0);
+    r.template tail<D - 1>() += v.template tail<D - 1>();
+    return r / eta;
+  }
+  // W and W^-1 as dense matrices.
+  Eigen::Matrix<double, D, D> matrix() const {
+    Eigen::Matrix<double, D, D> m = (2.0 * eta) * w * w.transpose();
+    m(0, 0) -= eta;
+    m.diagonal().template tail<D - 1>().array() += eta;
+    return m;
+  }
+  Eigen::Matrix<double, D, D> inverse_matrix() const {
+    SocVector<D> jw = w;
+    jw.template tail<D - 1>() = -jw.template tail<D - 1>();
+    Eigen::Matrix<double, D, D> m = (2.0 / eta) * jw * jw.transpose();
+    m(0, 0) -= 1.0 / eta;
+    m.diagonal().template tail<D - 1>().array() += 1.0 / eta;
+    return m;
+  }
+};
+
+// The largest step a <= a_max with u + a du in the cone, u in the interior: the first
+// positive root of det(u + a du) = c + 2 b a + a' a^2.
+template <int D>
+double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max) {
+  const auto u1 = u.template tail<D - 1>();
+  const auto d1 = du.template tail<D - 1>();
+  const double a = du(0) * du(0) - d1.squaredNorm();
+  const double b = u(0) * du(0) - u1.dot(d1);
+  const double c = soc_det<D>(u);
+  double root = std::numeric_limits<double>::infinity();
+  if (a == 0) {
+    if (b < 0) root = -c / (2.0 * b);
+  } else {
+    const double disc = b * b - a * c;
+    if (disc >= 0) {
+      // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation.
+      const double q = -(b + std::copysign(std::sqrt(disc), b));
+      for (const double r : {q / a, q != 0 ? c / q : std::numeric_limits<double>::infinity()})
+        if (r > 0) root = std::min(root, r);
+    }
+  }
+  return std::min(root, a_max);
+}
+
+}  // namespace handsim::gfo::detail

@@ -1,0 +1,282 @@
+#include "handsim/gfo/exact_solver.h"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "gfo/soc.h"
+#include "handsim/gfo/grasp_matrix.h"
+#include "handsim/gfo/sigma_solver.h"
+#include "paper_examples.h"
+#include "random_grasps.h"
+
+namespace handsim::gfo {
+namespace {
+
+using testing::random_grasp;
+using testing::RandomGrasp;
+
+GraspProblem problem_of(ContactModel model, const std::vector<Contact>& c, const Vector6d& Q) {
+  return {model, c, Q, 1.0};
+}
+
+// Every contact's force is in its cone (to `tol` of f_n) and within its bound.
+void expect_admissible(ContactModel model, const std::vector<Contact>& contacts,
+                       const Eigen::VectorXd& F, double tol) {
+  const int d = vars_per_contact(model);
+  for (int i = 0; i < static_cast<int>(contacts.size()); ++i) {
+    const Contact& c = contacts[i];
+    const Eigen::Vector3d n = c.n_W.normalized();
+    const double fn = F.segment<3>(d * i).dot(n);
+    double t2 = (F.segment<3>(d * i) - fn * n).squaredNorm();
+    if (d == 4) t2 += std::pow(F(d * i + 3) * c.mu / c.mu_torsion, 2);
+    EXPECT_LE(std::sqrt(t2), c.mu * fn + tol * std::max(1.0, std::abs(fn))) << "contact " << i;
+    EXPECT_LE(fn, c.max_normal_force * (1 + tol)) << "contact " << i;
+  }
+}
+
+// The certificate proves infeasibility: y . Q < -bound, and y . (W F) >= -bound for every
+// admissible F. Without bounds the second part is that g_i = W_i^T y lies in the dual cone
+// of every contact: for PCWF ||g_t|| <= g_n / mu; for SFCE sqrt(mu^2 ||g_t||^2 + mut^2 g_m^2)
+// <= g_n.
+void expect_certificate(ContactModel model, const std::vector<Contact>& contacts,
+                        const Vector6d& Q, const Vector6d& y, double bound) {
+  EXPECT_NEAR(y.norm(), 1.0, 1e-12);
+  EXPECT_LT(y.dot(Q), -bound);
+  const Eigen::MatrixXd W = grasp_matrix(model, contacts);
+  const Eigen::VectorXd g = W.transpose() * y;
+  const int d = vars_per_contact(model);
+  if (bound == 0) {
+    for (int i = 0; i < static_cast<int>(contacts.size()); ++i) {
+      const Contact& c = contacts[i];
+      const Eigen::Vector3d n = c.n_W.normalized();
+      const double gn = g.segment<3>(d * i).dot(n);
+      double dual = c.mu * (g.segment<3>(d * i) - gn * n).norm();
+      if (d == 4) dual = std::hypot(dual, c.mu_torsion * g(d * i + 3));
+      EXPECT_LE(dual, gn + 1e-8) << "contact " << i;
+    }
+  }
+  // And directly: random admissible forces never beat the bound.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::VectorXd F(W.cols());
+    for (int i = 0; i < static_cast<int>(contacts.size()); ++i) {
+      const Contact& c = contacts[i];
+      const Eigen::Vector3d n = c.n_W.normalized();
+      const Eigen::Vector3d t1 = n.unitOrthogonal(), t2 = n.cross(t1);
+      const double fn = std::min(c.max_normal_force, 10.0) * u(rng);
+      const double a = 2 * M_PI * u(rng), k = u(rng);
+      F.segment<3>(d * i) = fn * n + k * c.mu * fn * (std::cos(a) * t1 + std::sin(a) * t2) *
+                                         (d == 4 ? std::sqrt(0.5) : 1.0);
+      if (d == 4) F(d * i + 3) = std::sqrt(0.5) * k * c.mu_torsion * fn;
+    }
+    EXPECT_GE(y.dot(W * F), -bound - 1e-9);
+  }
+}
+
+TEST(ExactSolver, PaperExamplesReachTheOptimumOfTheOracle) {
+  // Optima from CVXOPT (tools/grasp_oracle.py at 1e-8): 14.6539 and 13.4991, printed to
+  // four decimals, hence the tolerance.
+  HandExactSolver solver;
+  const auto c1 = testing::example1_contacts();
+  const auto& r1 = solver.solve(problem_of(ContactModel::kPoint, c1, testing::example1_wrench()));
+  ASSERT_EQ(r1.status, ExactStatus::kOptimal) << r1.message.data();
+  EXPECT_NEAR(r1.norm, 14.6539, 5e-5);
+  EXPECT_LE(r1.gap, 1e-9);
+  EXPECT_LT(equilibrium_error(ContactModel::kPoint, c1, r1.forces, testing::example1_wrench()), 1e-9);
+  expect_admissible(ContactModel::kPoint, c1, r1.forces, 1e-7);
+
+  const auto c2 = testing::example2_contacts();
+  const auto& r2 = solver.solve(problem_of(ContactModel::kSoft, c2, testing::example2_wrench()));
+  ASSERT_EQ(r2.status, ExactStatus::kOptimal) << r2.message.data();
+  EXPECT_NEAR(r2.norm, 13.4991, 5e-5);
+  expect_admissible(ContactModel::kSoft, c2, r2.forces, 1e-7);
+}
+
+// Optimality without an oracle: no admissible step along the null space of W lowers F^T F.
+TEST(ExactSolver, NoAdmissibleNullSpaceStepLowersTheNorm) {
+  const auto c = testing::example1_contacts();
+  const Vector6d Q = testing::example1_wrench();
+  ExactSolver solver;
+  const auto& r = solver.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_TRUE(r.optimal());
+  const Eigen::VectorXd F = r.forces;
+  const Eigen::MatrixXd W = grasp_matrix(ContactModel::kPoint, c);
+  const Eigen::MatrixXd N = W.fullPivLu().kernel();
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g;
+  int admissible = 0;
+  for (int k = 0; k < 20000; ++k) {
+    Eigen::VectorXd dir(N.cols());
+    for (int j = 0; j < dir.size(); ++j) dir(j) = g(rng);
+    const Eigen::VectorXd G = F + 1e-3 * N * dir;
+    bool inside = true;
+    for (int i = 0; i < 4; ++i) inside &= friction_ratio(ContactModel::kPoint, c[i], G.segment<3>(3 * i)) <= c[i].mu;
+    if (!inside) continue;
+    ++admissible;
+    EXPECT_GE(G.norm(), F.norm() - 1e-9);
+  }
+  EXPECT_GT(admissible, 10);  // the check did test something
+}
+
+TEST(ExactSolver, ExactNeverWorseThanSigmaOnRandomGrasps) {
+  std::mt19937_64 rng(11);
+  for (ContactModel model : {ContactModel::kPoint, ContactModel::kSoft}) {
+    int optimal = 0, compared = 0;
+    for (int k = 0; k < 300; ++k) {
+      const RandomGrasp g = random_grasp(rng, model);
+      ExactSolver exact;
+      SigmaSolver sigma;
+      const auto p = problem_of(model, g.contacts, g.Q);
+      const auto& e = exact.solve(p);
+      ASSERT_EQ(e.status, ExactStatus::kOptimal) << k << ": " << e.message.data();
+      ++optimal;
+      EXPECT_LE(e.gap, 1e-9);
+      EXPECT_LT(equilibrium_error(model, g.contacts, e.forces, g.Q), 1e-8) << k;
+      expect_admissible(model, g.contacts, e.forces, 1e-6);
+      const auto& s = sigma.solve(p, {.alpha = 0.9});
+      if (s.converged()) {
+        ++compared;
+        EXPECT_GE(s.norm, e.norm * (1 - 1e-9)) << k;
+      }
+    }
+    EXPECT_EQ(optimal, 300);
+    EXPECT_GT(compared, 50);
+  }
+}
+
+TEST(ExactSolver, TooLittleFrictionIsInfeasibleWithACertificate) {
+  auto c = testing::example1_contacts();
+  for (auto& contact : c) contact.mu = 0.2;
+  const Vector6d Q = testing::example1_wrench();
+  HandExactSolver solver;
+  const auto& r = solver.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_EQ(r.status, ExactStatus::kInfeasible) << r.message.data();
+  EXPECT_TRUE(r.forces.allFinite());
+  EXPECT_EQ(r.certificate_bound, 0.0);
+  expect_certificate(ContactModel::kPoint, c, Q, r.certificate, 0.0);
+}
+
+TEST(ExactSolver, SoftPinchCappedBelowTheLoadIsInfeasibleWithACertificate) {
+  // Two soft fingers pinching a plate can carry at most mu (f_n1 + f_n2) = 1 N along z
+  // with their normal forces capped at 1 N: 2 N is out of reach.
+  std::vector<Contact> c = {{{-1, 0, 0}, {1, 0, 0}, 0.5, 0.01, 1.0},
+                            {{1, 0, 0}, {-1, 0, 0}, 0.5, 0.01, 1.0}};
+  const Vector6d Q = (Vector6d() << 0, 0, 2, 0, 0, 0).finished();
+  ExactSolver solver;
+  const auto& r = solver.solve(problem_of(ContactModel::kSoft, c, Q));
+  ASSERT_EQ(r.status, ExactStatus::kInfeasible) << r.message.data();
+  expect_certificate(ContactModel::kSoft, c, Q, r.certificate, r.certificate_bound);
+  // 0.9 N is within reach.
+  const Vector6d Q2 = (Vector6d() << 0, 0, 0.9, 0, 0, 0).finished();
+  const auto& r2 = solver.solve(problem_of(ContactModel::kSoft, c, Q2));
+  ASSERT_EQ(r2.status, ExactStatus::kOptimal) << r2.message.data();
+  expect_admissible(ContactModel::kSoft, c, r2.forces, 1e-7);
+}
+
+TEST(ExactSolver, NormalForceBoundsAreHonouredOrProvedImpossible) {
+  auto c = testing::example1_contacts();
+  const Vector6d Q = testing::example1_wrench();
+  ExactSolver solver;
+  const Eigen::VectorXd free = solver.solve(problem_of(ContactModel::kPoint, c, Q)).forces;
+  // Cap the most loaded contact below its free optimum: it must give way, others take more.
+  // CVXOPT with the same bound (a linear inequality) finds 15.0516 at 0.95 of it.
+  int most = 0;
+  double fmax = 0;
+  for (int i = 0; i < 4; ++i) {
+    const double fn = free.segment<3>(3 * i).dot(c[i].n_W);
+    if (fn > fmax) fmax = fn, most = i;
+  }
+  c[most].max_normal_force = 0.95 * fmax;
+  const auto& r = solver.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_EQ(r.status, ExactStatus::kOptimal) << r.message.data();
+  EXPECT_NEAR(r.force(most).head<3>().dot(c[most].n_W), 0.95 * fmax, 1e-6 * fmax);
+  EXPECT_NEAR(r.norm, 15.0516, 5e-4);
+  expect_admissible(ContactModel::kPoint, c, r.forces, 1e-7);
+
+  // Every contact capped far below the weight: infeasible, and the bound enters the proof.
+  for (auto& contact : c) contact.max_normal_force = 0.5;
+  const auto& r2 = solver.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_EQ(r2.status, ExactStatus::kInfeasible) << r2.message.data();
+  EXPECT_GT(r2.certificate_bound, 0.0);
+  expect_certificate(ContactModel::kPoint, c, Q, r2.certificate, r2.certificate_bound);
+}
+
+TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
+  auto c = testing::example1_contacts();
+  ExactSolver solver;
+  const auto& zero = solver.solve(problem_of(ContactModel::kPoint, c, Vector6d::Zero()));
+  EXPECT_EQ(zero.status, ExactStatus::kOptimal);
+  EXPECT_EQ(zero.norm, 0.0);
+
+  std::vector<Contact> line = {{{0, 0, -1}, {0, 0, 1}, 1, 1}, {{0, 0, 0}, {0, 0, 1}, 1, 1},
+                               {{0, 0, 1}, {0, 0, -1}, 1, 1}};
+  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, line, testing::example1_wrench())).status,
+            ExactStatus::kDegenerateGrasp);
+
+  c[2].mu = std::nan("");
+  const auto& bad = solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()));
+  EXPECT_EQ(bad.status, ExactStatus::kInvalidInput);
+  EXPECT_STREQ(bad.message.data(), "contact 3: friction must be positive and finite, got nan");
+  c[2].mu = 0.6;
+  c[1].max_normal_force = 0;
+  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench())).status,
+            ExactStatus::kInvalidInput);
+  c[1].max_normal_force = INFINITY;
+  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
+                         {.gap_tolerance = 0}).status,
+            ExactStatus::kInvalidInput);
+  const auto& capped = solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
+                                    {.max_iterations = 2});
+  EXPECT_EQ(capped.status, ExactStatus::kNotConverged);
+  EXPECT_TRUE(capped.forces.allFinite());
+}
+
+TEST(ExactSolver, ResultIsIndependentOfTheUnitOfLength) {
+  auto c = testing::example1_contacts();
+  Vector6d Q = testing::example1_wrench();
+  ExactSolver a, b;
+  const Eigen::VectorXd F = a.solve(problem_of(ContactModel::kPoint, c, Q)).forces;
+  for (auto& contact : c) contact.p_OC_W *= 1000.0;
+  Q.tail<3>() *= 1000.0;
+  const auto& r = b.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_TRUE(r.optimal());
+  EXPECT_LT((Eigen::VectorXd(r.forces) - F).norm(), 1e-7 * F.norm());
+}
+
+// The cone algebra under the solver.
+TEST(SecondOrderCone, NesterovToddScalingMapsZToS) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 100; ++k) {
+    detail::SocVector<4> s, z;
+    for (int j = 0; j < 4; ++j) s(j) = g(rng), z(j) = g(rng);
+    s(0) = s.tail<3>().norm() + std::abs(g(rng)) + 1e-3;
+    z(0) = z.tail<3>().norm() + std::abs(g(rng)) + 1e-3;
+    detail::NtScaling<4> nt;
+    ASSERT_TRUE(nt.compute(s, z));
+    const Eigen::Matrix4d W = nt.matrix(), Wi = nt.inverse_matrix();
+    EXPECT_LT((W * Wi - Eigen::Matrix4d::Identity()).norm(), 1e-9);
+    EXPECT_LT((W * W * z - s).norm(), 1e-9 * s.norm());
+    EXPECT_LT((nt.apply(z) - nt.apply_inverse(s)).norm(), 1e-9 * s.norm());
+    const auto lambda = nt.apply(z);
+    EXPECT_GT(detail::soc_min_eig<4>(lambda), 0);
+    const auto r = detail::jordan_product<4>(lambda, s);
+    EXPECT_LT((detail::jordan_divide<4>(lambda, r) - s).norm(), 1e-9 * s.norm());
+  }
+}
+
+TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {
+  const detail::SocVector<3> u(1.0, 0.2, 0.0);
+  const detail::SocVector<3> d(-1.0, 1.0, 0.5);
+  const double a = detail::soc_max_step<3>(u, d, 1e9);
+  EXPECT_NEAR(detail::soc_min_eig<3>(detail::SocVector<3>(u + a * d)), 0.0, 1e-12);
+  EXPECT_GT(detail::soc_min_eig<3>(detail::SocVector<3>(u + 0.999 * a * d)), 0.0);
+  // A direction into the cone never reaches its boundary.
+  EXPECT_EQ(detail::soc_max_step<3>(u, detail::SocVector<3>(1, 0, 0), 5.0), 5.0);
+}
+
+}  // namespace
+}  // namespace handsim::gfo
