@@ -38,6 +38,7 @@ add_library(handsim_gfo
   src/gfo/contact.cpp
   src/gfo/exact_solver.cpp
   src/gfo/grasp_matrix.cpp
+  src/gfo/margin.cpp
   src/gfo/problem_check.cpp
   src/gfo/sigma_solver.cpp)
 target_include_directories(handsim_gfo PUBLIC include)
@@ -81,6 +82,7 @@ target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_co
 # cli: the handsim executable.
 add_library(handsim_cli STATIC
   src/cli/solve_command.cpp
+  src/cli/margin_command.cpp
   src/cli/run_command.cpp
   src/cli/compare_command.cpp
   src/cli/args.cpp)

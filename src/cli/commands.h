@@ -16,6 +16,10 @@ inline constexpr int kExitDiverged = 4;
 int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 void print_solve_help(std::ostream& out);
 
+// `handsim margin FILE [...]`: 3 if a margin was not found.
+int margin_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+void print_margin_help(std::ostream& out);
+
 // `handsim run FILE [...]`: a scenario; 4 if the simulation diverged.
 int run_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 void print_run_help(std::ostream& out);

@@ -10,7 +10,9 @@ void print_help(std::ostream& out) {
   out << "usage: handsim COMMAND [ARGS]\n"
          "\n"
          "commands:\n"
-         "  solve FILE              grasp forces of a grasp file (the paper's sigma method)\n"
+         "  solve FILE              grasp forces of a grasp file (sigma method, exact, both)\n"
+         "  margin FILE             smallest friction for which the grasp is feasible, and for\n"
+         "                          which the sigma method converges\n"
          "  run FILE                run a scenario: log, summary, resolved scenario, frames\n"
          "  compare RUN GOLDEN      compare two logs within tolerances\n"
          "\n"
@@ -36,6 +38,8 @@ int main(int argc, char** argv) {
     return kExitOk;
   }
   if (!std::strcmp(command, "solve")) return solve_command(argc - 2, argv + 2, std::cout, std::cerr);
+  if (!std::strcmp(command, "margin"))
+    return margin_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "run")) return run_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "compare"))
     return compare_command(argc - 2, argv + 2, std::cout, std::cerr);

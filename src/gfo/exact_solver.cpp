@@ -367,11 +367,16 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         r.certificate = cert / norm;
         r.certificate_bound = bound * q_norm / norm;
         r.status = ExactStatus::kInfeasible;
-        fail(ExactStatus::kInfeasible,
-             "no forces in the cones apply the wrench (certificate y . Q = %.3g < -%.3g)",
-             r.certificate.dot(problem.wrench_W), r.certificate_bound);
-        r.forces.setZero();
-        for (int i = 0; i < m; ++i) r.ratios(i) = kRatioNotPushing;
+        if (r.certificate_bound > 0)
+          fail(ExactStatus::kInfeasible,
+               "no admissible forces apply the wrench: certificate y.Q = %.4g < -%.4g",
+               r.certificate.dot(problem.wrench_W), r.certificate_bound);
+        else
+          fail(ExactStatus::kInfeasible,
+               "no forces in the cones apply the wrench: certificate y.Q = %.4g < 0",
+               r.certificate.dot(problem.wrench_W));
+        r.forces.resize(0);  // there are none
+        r.ratios.resize(0);
         r.norm = 0;
         return;
       }

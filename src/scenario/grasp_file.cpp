@@ -9,7 +9,7 @@ namespace {
 
 GraspFile read(const YamlNode& root) {
   root.check_keys({"model", "mass", "gravity", "wrench", "friction", "torsional_friction",
-                   "contacts", "solver"});
+                   "max_normal_force", "contacts", "solver"});
   GraspFile g;
   g.model = root.at("model").as_choice({"point", "soft"}) == "point" ? gfo::ContactModel::kPoint
                                                                      : gfo::ContactModel::kSoft;
@@ -20,11 +20,13 @@ GraspFile read(const YamlNode& root) {
   std::optional<double> mu, mut;
   if (auto f = root.find("friction")) mu = f->as_positive();
   if (auto f = root.find("torsional_friction")) mut = f->as_positive();
+  const double f_max = root.get_positive("max_normal_force", gfo::Contact{}.max_normal_force);
 
   const YamlNode list = root.at("contacts");
   for (const YamlNode& item : list.as_list()) {
-    item.check_keys({"position", "normal", "friction", "torsional_friction"});
+    item.check_keys({"position", "normal", "friction", "torsional_friction", "max_normal_force"});
     gfo::Contact c;
+    c.max_normal_force = item.get_positive("max_normal_force", f_max);
     c.p_OC_W = item.at("position").as_vector(3);
     const YamlNode normal = item.at("normal");
     c.n_W = normal.as_vector(3);

@@ -55,6 +55,81 @@ TEST(SolveCli, TableAndTimings) {
   EXPECT_LE(json["time_us"]["min"].get<double>(), json["time_us"]["median"].get<double>());
 }
 
+TEST(SolveCli, ExactAndBothGiveTheOptimumAndTheSubOptimality) {
+  const CliRun e = handsim("solve scenes/grasps/paper_example1.yaml --method exact --json");
+  ASSERT_EQ(e.exit_code, 0) << e.err;
+  const auto j = nlohmann::json::parse(e.out);
+  EXPECT_EQ(j["method"], "exact");
+  EXPECT_EQ(j["status"], "optimal");
+  EXPECT_NEAR(j["norm"].get<double>(), 14.6539, 5e-5);  // CVXOPT's optimum
+  EXPECT_LE(j["gap"].get<double>(), 1e-9);
+  EXPECT_LT(j["equilibrium_error"].get<double>(), 1e-9);
+
+  const CliRun b = handsim("solve scenes/grasps/paper_example1.yaml --method both --json");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto jb = nlohmann::json::parse(b.out);
+  EXPECT_EQ(jb["sigma"]["iterations"], 32);
+  EXPECT_NEAR(jb["suboptimality"].get<double>(), 19.5716 / 14.6539, 1e-4);
+  const CliRun t = handsim("solve scenes/grasps/paper_example1.yaml --method both");
+  EXPECT_NE(t.out.find("sub-optimality: sqrt(F^T F) sigma / exact = 19.5716 / 14.6539 = 1.3356"),
+            std::string::npos)
+      << t.out;
+}
+
+TEST(SolveCli, ExactInfeasibleExitsThreeWithACertificate) {
+  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --method exact --friction 0.3 --json");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "infeasible");
+  EXPECT_EQ(j["certificate"].size(), 6u);
+  EXPECT_TRUE(j["forces"].empty());
+  const CliRun bad = handsim("solve scenes/grasps/paper_example1.yaml --method fastest");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("--method must be sigma, exact or both"), std::string::npos) << bad.err;
+}
+
+TEST(SolveCli, NormalForceBoundFromTheFile) {
+  const std::string path = write_temp("bounded.yaml", R"(model: point
+mass: 1.0
+wrench: [0, 0, 9.81, 0, 2, 0]
+friction: 0.6
+max_normal_force: 8.5
+contacts:
+  - {position: [-0.5, -0.5, -1], normal: [0, 0, 1]}
+  - {position: [0, -1, -0.5], normal: [0, 1, 0]}
+  - {position: [1, -0.5, 0], normal: [-1, 0, 0]}
+  - {position: [-1, 0.5, 0.5], normal: [1, 0, 0], max_normal_force: 20}
+)");
+  const CliRun r = handsim("solve " + path + " --method exact --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(-j["forces"][2][0].get<double>(), 8.5, 1e-6);  // contact 3 at its bound
+  EXPECT_GT(j["norm"].get<double>(), 14.6539);
+}
+
+TEST(MarginCli, PaperExample1Margins) {
+  const CliRun r = handsim("margin scenes/grasps/paper_example1.yaml --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const double exact = j["mu_min_exact"].get<double>();
+  const double sigma = j["mu_min_sigma"].get<double>();
+  EXPECT_GT(exact, 0.3);  // infeasible at 0.3 (test above), feasible at 0.6
+  EXPECT_LT(exact, 0.6);
+  EXPECT_GE(sigma, exact);  // the method needs strictly feasible forces
+  EXPECT_LE(sigma, 0.6);    // it converges at the file's mu
+  // Just above each margin the problem is solved, just below it is not.
+  auto solve = [](const char* method, double mu) {
+    char cmd[200];
+    std::snprintf(cmd, sizeof cmd, "solve scenes/grasps/paper_example1.yaml --method %s --friction %.6f",
+                  method, mu);
+    return handsim(cmd).exit_code;
+  };
+  EXPECT_EQ(solve("exact", exact + 1e-4), 0);
+  EXPECT_EQ(solve("exact", exact - 1e-4), 3);
+  EXPECT_EQ(solve("sigma", sigma + 1e-4), 0);
+  EXPECT_EQ(solve("sigma", sigma - 1e-4), 3);
+}
+
 TEST(SolveCli, Example2SoftConverges) {
   const CliRun r = handsim("solve scenes/grasps/paper_example2.yaml --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;
