@@ -49,6 +49,11 @@ target_compile_definitions(run_cli_test PRIVATE
 add_dependencies(run_cli_test handsim)
 gtest_discover_tests(run_cli_test)
 
+# The exact solver against CVXOPT (python3-cvxopt, installed by tools/setup.sh) on 240
+# random grasps, feasible and infeasible.
+add_test(NAME exact_vs_cvxopt
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/gfo/exact_oracle_test.py $<TARGET_FILE:handsim>)
+
 # The screwing task's criteria on the scene and its variants. Debian's interpreter: it has
 # python3-yaml whatever python3 comes first on PATH.
 add_test(NAME screwing_task

@@ -21,6 +21,7 @@ def load_grasp(path):
         g = yaml.safe_load(f)
     mu0 = g.get("friction")
     mut0 = g.get("torsional_friction")
+    fmax0 = g.get("max_normal_force")
     contacts = []
     for c in g["contacts"]:
         n = np.array(c["normal"], float)
@@ -29,6 +30,7 @@ def load_grasp(path):
             "n": n / np.linalg.norm(n),
             "mu": float(c.get("friction", mu0)),
             "mut": float(c.get("torsional_friction", mut0 if mut0 is not None else 1.0)),
+            "fmax": c.get("max_normal_force", fmax0),
         })
     return {"soft": g["model"] == "soft", "Q": np.array(g["wrench"], float),
             "contacts": contacts}
@@ -58,10 +60,18 @@ def grasp_matrix(grasp):
 
 
 def build(grasp):
-    """The cone QP in cvxopt's form: P, q, G, h, dims, A, b."""
+    """The cone QP in cvxopt's form: P, q, G, h, dims, A, b. Normal-force bounds
+    (max_normal_force) are linear inequalities f_n <= f_max."""
     d = 4 if grasp["soft"] else 3
     cs = grasp["contacts"]
     nvar = d * len(cs)
+    lin_G, lin_h = [], []
+    for i, c in enumerate(cs):
+        if c.get("fmax") is not None:
+            row = np.zeros(nvar)
+            row[d * i:d * i + 3] = c["n"]
+            lin_G.append(row)
+            lin_h.append(float(c["fmax"]))
     G = np.zeros((d * len(cs), nvar))
     for i, c in enumerate(cs):
         t1, t2 = tangents(c["n"])
@@ -78,9 +88,22 @@ def build(grasp):
             block[1] = t1
             block[2] = t2
         G[rows, d * i:d * i + d] = -block  # s = h - G x = block x in the cone
-    return (matrix(2.0 * np.eye(nvar)), matrix(np.zeros(nvar)), matrix(G),
-            matrix(np.zeros(d * len(cs))), {"l": 0, "q": [d] * len(cs), "s": []},
+    if lin_G:
+        G = np.vstack([np.array(lin_G), G])
+    h = np.concatenate([np.array(lin_h), np.zeros(d * len(cs))])
+    return (matrix(2.0 * np.eye(nvar)), matrix(np.zeros(nvar)), matrix(G), matrix(h),
+            {"l": len(lin_G), "q": [d] * len(cs), "s": []},
             matrix(grasp_matrix(grasp)), matrix(grasp["Q"]))
+
+
+def feasible(grasp, tol=1e-9):
+    """'feasible', 'infeasible' or cvxopt's own word: conelp on a zero objective, which
+    (unlike coneqp) certifies primal infeasibility."""
+    _, _, G, h, dims, A, b = build(grasp)
+    c = matrix(np.zeros(G.size[1]))
+    sol = solvers.conelp(c, G, h, dims, A, b, options=options(tol))
+    return {"optimal": "feasible", "primal infeasible": "infeasible"}.get(sol["status"],
+                                                                         sol["status"])
 
 
 def options(tol=1e-8):
