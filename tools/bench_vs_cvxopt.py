@@ -5,8 +5,9 @@ cost of a cold solve against building W+ alone.
 
     tools/bench_vs_cvxopt.py [--build build] [GRASP.yaml ...]
 
-Prints per grasp: handsim median time per solve (`handsim solve --repeat`), CVXOPT median
-time per solve, their ratio, both norms (the sigma method is sub-optimal by design).
+Prints per grasp: handsim's median time per solve for the sigma method and the exact
+solver (`handsim solve --method both --repeat`), CVXOPT's median time per solve, the
+ratios, and the norms (the sigma method is sub-optimal by design).
 Ratios are what to compare: absolute times on a shared machine are not stable.
 """
 
@@ -50,7 +51,7 @@ def time_cvxopt(grasp, repeat):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--repeat", type=int, default=20000, help="handsim solves per grasp")
+    ap.add_argument("--repeat", type=int, default=20000, help="handsim solves per grasp and method")
     ap.add_argument("--cvxopt-repeat", type=int, default=200)
     ap.add_argument("grasps", nargs="*", default=[
         os.path.join(ROOT, "scenes/grasps/paper_example1.yaml"),
@@ -59,26 +60,32 @@ def main():
     handsim = os.path.join(args.build, "handsim")
 
     for path in args.grasps:
-        out = subprocess.run([handsim, "solve", path, "--repeat", str(args.repeat), "--json"],
-                             capture_output=True, text=True)
+        out = subprocess.run([handsim, "solve", path, "--method", "both", "--repeat",
+                              str(args.repeat), "--json"], capture_output=True, text=True)
         if out.returncode not in (0, 3):
             sys.exit(f"handsim solve failed: {out.stderr}")
-        r = json.loads(out.stdout)
+        both = json.loads(out.stdout)
+        r, e = both["sigma"], both["exact"]
         grasp = grasp_oracle.load_grasp(path)
         full_us, alone_us, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
         sigma_us = r["time_us"]["median"]
+        exact_us = e["time_us"]["median"]
         print(f"{os.path.basename(path)}:")
         print(f"  handsim sigma, cold       {sigma_us:10.3f} us/solve (median, {args.repeat}"
               f" solves), {r['iterations']} iterations, {r['status']}")
+        print(f"  handsim exact             {exact_us:10.3f} us/solve (median, {args.repeat}"
+              f" solves), {e['iterations']} iterations, {e['status']}")
         print(f"  cvxopt from contacts      {full_us:10.1f} us/solve (median of"
               f" {args.cvxopt_repeat}), {status}")
         print(f"  cvxopt coneqp alone       {alone_us:10.1f} us/solve")
         print(f"  speed ratio cvxopt/sigma: {full_us / sigma_us:,.0f} from contacts,"
               f" {alone_us / sigma_us:,.0f} coneqp alone")
+        print(f"  speed ratio cvxopt/exact: {full_us / exact_us:,.1f} from contacts,"
+              f" {alone_us / exact_us:,.1f} coneqp alone; exact/sigma {exact_us / sigma_us:.1f}")
         if x is not None:
             exact = float(np.linalg.norm(x))
-            print(f"  norms: sigma {r['norm']:.4f}, exact {exact:.4f},"
-                  f" sub-optimality sigma/exact = {r['norm'] / exact:.4f}")
+            print(f"  norms: sigma {r['norm']:.4f}, handsim exact {e['norm']:.6f}, cvxopt"
+                  f" {exact:.6f}, sub-optimality sigma/exact = {r['norm'] / e['norm']:.4f}")
 
     bench = os.path.join(args.build, "tests/bench/gfo_bench")
     if os.path.exists(bench):
