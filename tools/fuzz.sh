@@ -7,10 +7,12 @@ cd "$(dirname "$0")/.."
 seconds=${1:-60}
 CXX=clang++-14 cmake -S . -B build-fuzz -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_TESTS=OFF \
   -DHANDSIM_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-cmake --build build-fuzz -j2 --target grasp_file_fuzz solver_fuzz
-mkdir -p build-fuzz/corpus/grasp build-fuzz/corpus/solver
+cmake --build build-fuzz -j2 --target grasp_file_fuzz solver_fuzz scenario_fuzz
+mkdir -p build-fuzz/corpus/grasp build-fuzz/corpus/solver build-fuzz/corpus/scenario
 cp -n tests/fuzz/corpus/grasp/* build-fuzz/corpus/grasp/
+cp -n scenes/*.yaml build-fuzz/corpus/scenario/  # the shipped scenes are the seeds
 cd build-fuzz
 export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp"
 ./tests/fuzz/grasp_file_fuzz -max_total_time="$seconds" -timeout=5 corpus/grasp
 ./tests/fuzz/solver_fuzz -max_total_time="$seconds" -timeout=5 corpus/solver
+./tests/fuzz/scenario_fuzz -max_total_time="$seconds" -timeout=5 corpus/scenario

@@ -144,8 +144,10 @@ void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
 
 }  // namespace
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
-  YamlNode root = YamlNode::load_file(path);
+namespace {
+
+Scenario read_scenario(YamlNode root, const std::string& path,
+                       const std::vector<std::string>& overrides) {
   root.require_map();
   root.apply_overrides(overrides);
   root.check_keys({"name", "duration", "physics", "support", "object", "hand", "control",
@@ -258,6 +260,17 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
     if (auto d = o->find("dir")) s.output_dir = d->as_string();
   }
   return s;
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides) {
+  return read_scenario(YamlNode::load_file(path), path, overrides);
+}
+
+Scenario parse_scenario(const std::string& text, const std::string& name,
+                        const std::vector<std::string>& overrides) {
+  return read_scenario(YamlNode::parse(text, name), name, overrides);
 }
 
 namespace {

@@ -1,11 +1,13 @@
-// libFuzzer target: any bytes as a grasp file, then the solver on what loads. Must end
-// in a LoadError or a result with a status: never a crash or a hang, and never a converged
-// result with a non-finite number in it.
+// libFuzzer target: any bytes as a grasp file, then both solvers on what loads. Must end
+// in a LoadError or a result with a status: never a crash or a hang, never a converged
+// (optimal) result with a non-finite number in it, never an infeasible one without a
+// unit certificate.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <string>
 
+#include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "handsim/gfo/sigma_solver.h"
 #include "handsim/scenario/grasp_file.h"
@@ -29,5 +31,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       if (!(r.ratios(i) < g.contacts[i].mu)) std::abort();  // converged means inside every cone
   }
   if (r.iterations > g.solver.max_iterations) std::abort();
+
+  gfo::ExactSolver exact;
+  const auto& e = exact.solve(g.problem());
+  if (e.status == gfo::ExactStatus::kOptimal) {
+    if (!e.forces.allFinite() || !std::isfinite(e.norm) || !std::isfinite(e.gap)) std::abort();
+    if (e.gap > 1e-10) std::abort();
+  }
+  if (e.status == gfo::ExactStatus::kInfeasible &&
+      !(std::abs(e.certificate.norm() - 1) < 1e-9 && e.certificate.dot(g.wrench) < 0))
+    std::abort();
+  if (e.iterations > gfo::ExactParams{}.max_iterations) std::abort();
   return 0;
 }

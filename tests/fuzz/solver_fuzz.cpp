@@ -1,12 +1,14 @@
 // libFuzzer target: the solver API on raw numbers (NaN, infinities, huge and tiny values,
 // coincident contacts, zero normals all arise from the bytes). Same contract as the file
-// target: a status, finite numbers when converged, the iteration bound kept.
+// target: a status, finite numbers when converged, the iteration bound kept; for both
+// the sigma method and the exact solver.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
 
+#include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -30,6 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     c.n_W = {next(1), next(0), next(0)};
     c.mu = next(1);
     c.mu_torsion = next(1);
+    c.max_normal_force = next(INFINITY);
   }
   Vector6d Q;
   for (int i = 0; i < 6; ++i) Q(i) = next(0);
@@ -45,5 +48,19 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   };
   check(hand.solve(p, params));
   check(general.solve(p, params));
+  // The exact solver: a status; finite forces and gap when optimal; a unit certificate
+  // against Q when infeasible.
+  HandExactSolver exact_hand;
+  ExactSolver exact_general;
+  auto check_exact = [&](const auto& r) {
+    if (r.iterations > ExactParams{}.max_iterations) std::abort();
+    if (r.status == ExactStatus::kOptimal && (!r.forces.allFinite() || !std::isfinite(r.gap)))
+      std::abort();
+    if (r.status == ExactStatus::kInfeasible &&
+        !(std::abs(r.certificate.norm() - 1) < 1e-9 && r.certificate.dot(Q) < 0))
+      std::abort();
+  };
+  check_exact(exact_hand.solve(p));
+  check_exact(exact_general.solve(p));
   return 0;
 }

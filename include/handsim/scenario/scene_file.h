@@ -27,6 +27,9 @@ struct Scenario {
 
 // Loads, applies `--set` overrides and validates. Throws LoadError.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same from text; `name` stands for the file in messages.
+Scenario parse_scenario(const std::string& text, const std::string& name,
+                        const std::vector<std::string>& overrides = {});
 
 // The scenario with every value resolved (defaults included, initial poses as joint
 // angles), in the same format: load_scenario() reads it back. Assumes, as the format does,
