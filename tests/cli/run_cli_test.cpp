@@ -69,10 +69,14 @@ TEST(RunCli, BadScenarioAndDivergenceExitCodes) {
 // there is no summary.
 TEST(RunCli, AKilledRunLeavesNothingThatLooksComplete) {
   const fs::path dir = fresh("cli_killed");
-  // The rendered screwing run takes about a second and a half: kill it after 0.5 s.
+  // The rendered screwing run takes a second and a half or more: kill it as soon as its
+  // log exists. Waiting for the file, not a fixed time, keeps the test right on a loaded
+  // machine or under the sanitizers, where start-up alone can take longer than a second.
+  const std::string partial = (dir / "log.csv.partial").string();
   const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
                           "' run scenes/screwing.yaml --quiet --out '" + dir.string() +
-                          "' >/dev/null 2>&1 & pid=$!; sleep 0.5; kill -9 $pid; wait $pid ) 2>/dev/null";
+                          "' >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e '" + partial +
+                          "' ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
   std::system(cmd.c_str());
   ASSERT_TRUE(fs::exists(dir / "log.csv.partial")) << "the run ended before it was killed?";
   EXPECT_FALSE(fs::exists(dir / "log.csv"));
