@@ -47,7 +47,7 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
     const gfo::MarginResult e = gfo::exact_friction_margin(problem, params, exact);
     const auto t1 = std::chrono::steady_clock::now();
     const double exact_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
-    const gfo::MarginResult r = gfo::friction_margin(problem, g.solver, params, exact, sigma);
+    const gfo::MarginResult r = gfo::sigma_friction_margin(problem, g.solver, params, e, sigma);
     const auto value = [](bool found, double v) {
       return found ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
     };

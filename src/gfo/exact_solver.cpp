@@ -76,10 +76,10 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
   }
   if (problem.model == ContactModel::kPoint) {
     if constexpr (MaxContacts == Eigen::Dynamic) point_.resize(m);
-    run<3>(problem, params, point_);
+    run<3>(problem, params, inv_l, point_);
   } else {
     if constexpr (MaxContacts == Eigen::Dynamic) soft_.resize(m);
-    run<4>(problem, params, soft_);
+    run<4>(problem, params, inv_l, soft_);
   }
   return r;
 }
@@ -97,12 +97,11 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
 template <int MaxContacts>
 template <int D>
 void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactParams& params,
-                                    PerContact<detail::ExactContact<D>>& cs) {
+                                    double inv_l, PerContact<detail::ExactContact<D>>& cs) {
   using Vec = Eigen::Matrix<double, D, 1>;
   using Mat = Eigen::Matrix<double, D, D>;
   using detail::NtScaling;
   const int m = static_cast<int>(problem.contacts.size());
-  const double inv_l = 1.0 / grasp_length_scale(std::span<const Contact>(contacts_.data(), m));
   Result& r = result_;
 
   Vector6d b = problem.wrench_W;
@@ -245,6 +244,19 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     }
   };
 
+  // The system with right-hand side (0, b): the starting point (with W = I) and the
+  // embedding's extra direction in every iteration.
+  auto solve_for_b = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y) {
+    for (int i = 0; i < m; ++i) {
+      auto& k = cs[i];
+      k.rhs_x.setZero();
+      k.rhs_c.setZero();
+      k.rhs_b = k.ub;
+    }
+    rhs_y = b;
+    kkt_solve_refined(out_x, out_z, out_zb, out_y);
+  };
+
   // Starting point: the KKT solution with W = I (the least-squares point of E u = b),
   // s = -z, then both shifted into the interior by a multiple of the cone's identity.
   for (int i = 0; i < m; ++i) {
@@ -258,14 +270,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     fail(ExactStatus::kDegenerateGrasp, "KKT system singular at the starting point");
     return;
   }
-  for (int i = 0; i < m; ++i) {
-    auto& k = cs[i];
-    k.rhs_x.setZero();
-    k.rhs_c.setZero();
-    k.rhs_b = k.ub;
-  }
-  rhs_y = b;
-  kkt_solve_refined(&C::x, &C::z, &C::zb, y);
+  solve_for_b(&C::x, &C::z, &C::zb, y);
   double shift_s = -std::numeric_limits<double>::infinity();
   double shift_z = shift_s;
   for (int i = 0; i < m; ++i) {
@@ -403,19 +408,15 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         k.lambda_b = std::sqrt(k.sb * k.zb);
       }
     }
-    if (!ok) { fail(ExactStatus::kNotConverged, "numerical failure (cone interior) after %d iterations", iter); break; }
+    if (!ok) {
+      fail(ExactStatus::kNotConverged, "numerical failure (cone interior) after %d iterations", iter);
+      break;
+    }
     if (!factor()) {
       fail(ExactStatus::kNotConverged, "numerical failure (KKT system) after %d iterations", iter);
       break;
     }
-    for (int i = 0; i < m; ++i) {
-      auto& k = cs[i];
-      k.rhs_x.setZero();
-      k.rhs_c.setZero();
-      k.rhs_b = k.ub;
-    }
-    rhs_y = b;
-    kkt_solve_refined(&C::x1, &C::zs1, &C::zb1, y1);
+    solve_for_b(&C::x1, &C::zs1, &C::zb1, y1);
     double denom = -kappa / tau;
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];

@@ -61,7 +61,14 @@ MarginResult exact_friction_margin(const GraspProblem& problem, const MarginPara
 
 MarginResult friction_margin(const GraspProblem& problem, const SigmaParams& sigma_params,
                              const MarginParams& params, ExactSolver& exact, SigmaSolver& sigma) {
-  MarginResult r = exact_friction_margin(problem, params, exact);
+  return sigma_friction_margin(problem, sigma_params, params,
+                               exact_friction_margin(problem, params, exact), sigma);
+}
+
+MarginResult sigma_friction_margin(const GraspProblem& problem, const SigmaParams& sigma_params,
+                                   const MarginParams& params, const MarginResult& exact_margin,
+                                   SigmaSolver& sigma) {
+  MarginResult r = exact_margin;
   if (!r.exact_found) return r;
   ScaledFriction scaled(problem);
   auto converges = [&](double mu) {

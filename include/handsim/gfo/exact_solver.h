@@ -122,7 +122,7 @@ class ExactSolverT {
                                         std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
 
   template <int D>
-  void run(const GraspProblem& problem, const ExactParams& params,
+  void run(const GraspProblem& problem, const ExactParams& params, double inv_l,
            PerContact<detail::ExactContact<D>>& cs);
   void fail(ExactStatus status, const char* format, ...);
 

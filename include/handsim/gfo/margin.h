@@ -39,8 +39,12 @@ struct MarginResult {
 MarginResult friction_margin(const GraspProblem& problem, const SigmaParams& sigma_params,
                              const MarginParams& params, ExactSolver& exact, SigmaSolver& sigma);
 
-// The exact part alone (for timing it).
+// The two parts: the exact search alone (e.g. to time it), then the sigma method's search
+// above the exact margin found.
 MarginResult exact_friction_margin(const GraspProblem& problem, const MarginParams& params,
                                    ExactSolver& exact);
+MarginResult sigma_friction_margin(const GraspProblem& problem, const SigmaParams& sigma_params,
+                                   const MarginParams& params, const MarginResult& exact_margin,
+                                   SigmaSolver& sigma);
 
 }  // namespace handsim::gfo
