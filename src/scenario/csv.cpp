@@ -1,6 +1,7 @@
 #include "handsim/scenario/csv.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -22,6 +23,8 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 }
 
 CsvTable read_csv(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": cannot open file: it is a directory");
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open file");
   CsvTable t;

@@ -1,6 +1,7 @@
 #include "handsim/scenario/yaml_reader.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -28,6 +29,9 @@ YamlNode YamlNode::parse(const std::string& text, const std::string& file) {
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {
+  // A directory opens as an empty stream on Linux: it would read as an empty document.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw LoadError(path + ": cannot open file: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LoadError(path + ": cannot open file");
   std::ostringstream text;

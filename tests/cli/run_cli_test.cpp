@@ -49,48 +49,6 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
-TEST(RunCli, BadScenarioAndDivergenceExitCodes) {
-  CliRun r = handsim("run scenes/box_on_table.yaml --set object.mass=heavy --out /tmp/never");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--set object.mass: key 'object.mass': expected a number"), std::string::npos) << r.err;
-  const fs::path dir = fresh("cli_diverge");
-  r = handsim("run scenes/finger_press.yaml --quiet --set physics.max_speed=0.001 --out '" + dir.string() + "'");
-  EXPECT_EQ(r.exit_code, 4);
-  EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
-  EXPECT_TRUE(fs::exists(dir / "log.csv"));
-  r = handsim("run /nonexistent.yaml");
-  EXPECT_EQ(r.exit_code, 2);
-  r = handsim("run scenes/box_on_table.yaml --quiet --out /proc/forbidden");
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("/proc/forbidden"), std::string::npos) << r.err;
-}
-
-// A run killed midway leaves no file that looks complete: the log is still .partial and
-// there is no summary.
-TEST(RunCli, AKilledRunLeavesNothingThatLooksComplete) {
-  const fs::path dir = fresh("cli_killed");
-  // The rendered screwing run takes a second and a half or more: kill it as soon as its
-  // log exists. Waiting for the file, not a fixed time, keeps the test right on a loaded
-  // machine or under the sanitizers, where start-up alone can take longer than a second.
-  const std::string partial = (dir / "log.csv.partial").string();
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
-                          "' run scenes/screwing.yaml --quiet --out '" + dir.string() +
-                          "' >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e '" + partial +
-                          "' ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
-  std::system(cmd.c_str());
-  ASSERT_TRUE(fs::exists(dir / "log.csv.partial")) << "the run ended before it was killed?";
-  EXPECT_FALSE(fs::exists(dir / "log.csv"));
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
-  EXPECT_FALSE(fs::exists(dir / "snapshots.png"));
-  // A new run there needs --force, and then it replaces the remains.
-  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --out '" + dir.string() + "'");
-  EXPECT_EQ(r.exit_code, 0);
-  EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
-  EXPECT_TRUE(fs::exists(dir / "log.csv"));
-}
-
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
   ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);

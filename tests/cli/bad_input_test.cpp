@@ -1,0 +1,310 @@
+// The bad-input suite, end to end through the executable: every case is a row of a table
+// (a file made from a shipped one by one edit, or a command line), and every row checks
+// the exit code, a message that names the file, line, column and key, and that nothing
+// was written that a later tool could take for a good run.
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "cli_runner.h"
+
+namespace {
+namespace fs = std::filesystem;
+
+using handsim::testing::CliRun;
+using handsim::testing::handsim;
+using handsim::testing::slurp;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::path(::testing::TempDir()) / ("bad_input_" + std::to_string(getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+// `base` with its first `from` replaced by `to` (the text must be there), or `text` whole.
+std::string edited(const std::string& base, const std::string& from, const std::string& to) {
+  std::string s = slurp(std::string(HANDSIM_SOURCE_DIR) + "/" + base);
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << base << " has no '" << from << "'";
+  return at == std::string::npos ? s : s.replace(at, from.size(), to);
+}
+
+void replace_all(std::string& s, const std::string& what, const std::string& with) {
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size()))
+    s.replace(at, what.size(), with);
+}
+
+struct FileCase {
+  const char* name;
+  std::string text;      // the whole file
+  const char* message;   // "{file}" stands for its path
+};
+
+const char* kScene = "scenes/screwing.yaml";
+const char* kGrasp = "scenes/grasps/paper_example1.yaml";
+
+std::vector<FileCase> scenario_cases() {
+  auto e = [](const char* from, const char* to) { return edited(kScene, from, to); };
+  return {
+      {"empty", "", "{file}:1:1: the document is empty"},
+      {"only_comments", "# nothing here\n", "{file}:1:1: the document is empty"},
+      {"not_yaml", "name: [screwing\nduration: 3\n", "{file}:2:9: YAML syntax error"},
+      {"binary", std::string("\x7f" "ELF\x02\x01\x01\x00\x00", 9), "{file}:1:10: YAML syntax error"},
+      {"a_list", "- name\n- duration\n", "{file}:1:1: expected a mapping of keys to values"},
+      {"tabs", "name: x\n\tduration: 3\n", "{file}:"},
+      {"wrong_type_number", e("mass: 0.1", "mass: heavy"), "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
+      {"wrong_type_list", e("size: [0.03, 0.03, 0.06]", "size: 0.03"), "{file}:14:9: key 'object.size': expected a list of 3 numbers"},
+      {"wrong_type_map", e("physics:\n  time_step: 0.001\n  gravity: 9.81\n  contact_stiffness: 2000     # N/m\n  contact_damping: 20         # N s/m\n  stepper: step\n", "physics: fast\n"),
+       "{file}:6:10: key 'physics': expected a mapping"},
+      {"wrong_type_bool", e("warm_start: true", "warm_start: sometimes"), "{file}:51:17: key 'control.grasp.warm_start': expected true or false"},
+      {"wrong_type_integer", e("width: 640", "width: 640.5"), "{file}:61:91: key 'render.cameras[1].width': expected an integer"},
+      {"not_finite", e("gravity: 9.81", "gravity: .inf"), "{file}:8:12: key 'physics.gravity': expected a finite number"},
+      {"unknown_key_top", e("duration: 3.0", "duration: 3.0\nwind: 3"), "{file}:6:1: key 'wind': unknown key"},
+      {"unknown_key_nested", e("  friction: 1.0\nhand:", "  friction: 1.0\n  colour: red\nhand:"), "{file}:18:3: key 'object.colour': unknown key"},
+      {"unknown_key_in_list", e("target: [0, 0, 0.06], fov_deg: 35", "target: [0, 0, 0.06], fov: 35"), "{file}:61:71: key 'render.cameras[1].fov': unknown key"},
+      {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"), "{file}:16:3: key 'object.mass': duplicate key"},
+      {"missing_name", e("name: screwing\n", ""), "{file}:4:1: missing required key 'name'"},
+      {"missing_nested", e("  mass: 0.1\n", ""), "{file}:14:3: key 'object': missing required key 'mass'"},
+      {"negative_mass", e("mass: 0.1", "mass: -0.1"), "{file}:15:9: key 'object.mass': must be positive"},
+      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"), "{file}:26:66: key 'hand.finger.links[2].mass': must be positive"},
+      {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be positive"},
+      {"negative_radius", e("tip: {position: [0.1, 0, 0], radius: 0.008", "tip: {position: [0.1, 0, 0], radius: -0.008"), "{file}:28:42: key 'hand.finger.tip.radius': must be positive"},
+      {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"), "{file}:7:14: key 'physics.time_step': must be positive"},
+      {"zero_duration", e("duration: 3.0", "duration: 0"), "{file}:5:11: key 'duration': must be positive"},
+      {"period_not_multiple", e("period: 0.01", "period: 0.0105"), "{file}:35:11: key 'control.period': must be a whole number of physics steps"},
+      {"period_below_step", e("period: 0.01", "period: 0.0005"), "{file}:35:11: key 'control.period'"},
+      {"events_out_of_order", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 0.7, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': events must be in time order"},
+      {"event_after_end", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.5, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': must be in [0, 3]"},
+      {"event_before_start", e("  - {time: 0.5, event: grasp}", "  - {time: -0.5, event: grasp}"), "{file}:53:12: key 'timeline[1].time': must be in [0, 3]"},
+      {"finger_out_of_range", e("event: break, finger: 1}", "event: break, finger: 5}"), "{file}:55:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
+      {"finger_zero", e("event: break, finger: 1}", "event: break, finger: 0}"), "{file}:55:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
+      {"finger_missing", e("event: break, finger: 1}", "event: break}"), "{file}:55:5: key 'timeline[3]': missing required key 'finger'"},
+      {"unknown_event", e("event: break,", "event: snap,"), "{file}:55:24: key 'timeline[3].event': expected one of"},
+      {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
+      {"bad_stepper", e("stepper: step", "stepper: euler"), "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
+  };
+}
+
+std::vector<FileCase> grasp_cases() {
+  auto e = [](const char* from, const char* to) { return edited(kGrasp, from, to); };
+  return {
+      {"empty", "", "{file}:1:1: the document is empty"},
+      {"not_yaml", "model: [point\n", "{file}:2:1: YAML syntax error"},
+      {"a_list", "- 1\n- 2\n", "{file}:1:1: expected a mapping"},
+      {"wrong_type", e("mass: 1.0", "mass: heavy"), "{file}:6:7: key 'mass': expected a number, got 'heavy'"},
+      {"unknown_key", e("mass: 1.0", "mas: 1.0"), "{file}:6:1: key 'mas': unknown key"},
+      {"missing_mass", e("mass: 1.0                      # kg\n", ""), "{file}:5:1: missing required key 'mass'"},
+      {"negative_mass", e("mass: 1.0", "mass: -1.0"), "{file}:6:7: key 'mass': must be positive"},
+      {"nan", e("mass: 1.0", "mass: .nan"), "{file}:6:7: key 'mass': expected a finite number"},
+      {"zero_normal", e("normal: [-1, 0, 0]", "normal: [0, 0, 0]"), "{file}:12:38: key 'contacts[3].normal': normal must not be zero"},
+      {"negative_friction", e("friction: 0.6", "friction: -0.6"), "{file}:8:11: key 'friction': must be positive"},
+      {"bad_alpha", e("alpha: 0.9", "alpha: 1.5"), "{file}:14:17: key 'solver.alpha': must be in (0, 1)"},
+  };
+}
+
+std::string case_file(const std::string& suite, const FileCase& c) {
+  const fs::path f = scratch(suite + "_" + c.name + ".yaml");
+  std::ofstream(f, std::ios::binary) << c.text;
+  return f.string();
+}
+
+std::string expected(const FileCase& c, const std::string& file) {
+  std::string m = c.message;
+  replace_all(m, "{file}", file);
+  return m;
+}
+
+TEST(BadInput, ScenarioFilesExitTwoNamePositionAndKeyAndWriteNothing) {
+  for (const FileCase& c : scenario_cases()) {
+    SCOPED_TRACE(c.name);
+    const std::string file = case_file("scene", c);
+    const fs::path out = scratch(std::string("scene_out_") + c.name);
+    const CliRun r = handsim("run '" + file + "' --quiet --out '" + out.string() + "'");
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line, no trace: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << "a rejected scenario created its output directory";
+  }
+}
+
+TEST(BadInput, GraspFilesExitTwoForSolveAndMarginAndPrintNoResult) {
+  for (const FileCase& c : grasp_cases()) {
+    SCOPED_TRACE(c.name);
+    const std::string file = case_file("grasp", c);
+    for (const char* cmd : {"solve", "solve --method exact --json", "margin --json"}) {
+      SCOPED_TRACE(cmd);
+      const std::string verb = std::string(cmd).substr(0, std::string(cmd).find(' '));
+      const std::string rest = std::string(cmd).size() > verb.size() ? std::string(cmd).substr(verb.size()) : "";
+      const CliRun r = handsim(verb + " '" + file + "'" + rest);
+      EXPECT_EQ(r.exit_code, 2) << r.err;
+      EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
+      EXPECT_TRUE(r.out.empty()) << "a rejected file printed a result: " << r.out;
+    }
+  }
+}
+
+struct CommandCase {
+  const char* name;
+  const char* args;
+  int exit_code;
+  const char* message;
+};
+
+TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
+  const std::vector<CommandCase> cases = {
+      {"set_bad_value", "run scenes/screwing.yaml --set object.mass=heavy", 2, "--set object.mass: key 'object.mass': expected a number, got 'heavy'"},
+      {"set_negative", "run scenes/screwing.yaml --set object.mass=-1", 2, "--set object.mass: key 'object.mass': must be positive"},
+      {"set_unknown_key", "run scenes/screwing.yaml --set object.colour=red", 2, "--set object.colour: key 'object.colour': unknown key"},
+      {"set_no_value", "run scenes/screwing.yaml --set object.mass", 2, "--set object.mass: expected KEY=VALUE"},
+      {"set_period", "run scenes/screwing.yaml --set control.period=0.0015", 2, "--set control.period: key 'control.period': must be a whole number of physics steps"},
+      {"set_event_late", "run scenes/screwing.yaml --set timeline[3].time=9", 2, "--set timeline[3].time: key 'timeline[3].time': must be in [0, 3]"},
+      {"set_finger", "run scenes/screwing.yaml --set timeline[3].finger=7", 2, "key 'timeline[3].finger': no finger 7 (the hand has 4)"},
+      {"missing_file", "run /nonexistent/scene.yaml", 2, "/nonexistent/scene.yaml: cannot open file"},
+      {"directory_as_file", "run scenes", 2, "scenes: cannot open file: it is a directory"},
+      {"no_file", "run", 2, "handsim run: missing argument"},
+      {"unknown_option", "run scenes/screwing.yaml --frobnicate", 2, "unknown option --frobnicate"},
+      {"unknown_command", "transmogrify", 2, "unknown command 'transmogrify'"},
+      {"solve_bad_alpha", "solve scenes/grasps/paper_example1.yaml --alpha 1.5", 2, "alpha must be in (0, 1)"},
+      {"solve_bad_method", "solve scenes/grasps/paper_example1.yaml --method best", 2, "--method"},
+      {"compare_directory", "compare scenes scenes", 2, "scenes: cannot open file: it is a directory"},
+      {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2, "/nonexistent/a.csv"},
+  };
+  for (const CommandCase& c : cases) {
+    SCOPED_TRACE(c.name);
+    const fs::path out = scratch(std::string("cmd_out_") + c.name);
+    const std::string args = std::string(c.args) + (std::string(c.args).rfind("run ", 0) == 0 ? " --quiet --out '" + out.string() + "'" : "");
+    const CliRun r = handsim(args);
+    EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << "got: " << r.err << "expected: " << c.message;
+    EXPECT_FALSE(fs::exists(out));
+  }
+}
+
+// Output directories a run must not use: it says so, exits 2, and touches nothing there.
+TEST(BadInput, UnusableOutputDirectories) {
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out /proc/forbidden");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/proc/forbidden"), std::string::npos) << r.err;
+
+  const fs::path file = scratch("a_file");
+  std::ofstream(file) << "not a directory\n";
+  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + file.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(file.string()), "not a directory\n");
+
+  if (geteuid() != 0) {  // root writes anywhere
+    const fs::path ro = scratch("read_only");
+    fs::create_directories(ro);
+    fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
+    r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + (ro / "run").string() + "'");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.err.find((ro / "run").string()), std::string::npos) << r.err;
+    fs::permissions(ro, fs::perms::owner_all);
+  }
+
+  // A directory that holds a run: refused without --force, and the run there is intact.
+  const fs::path held = scratch("held");
+  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + held.string() + "'").exit_code, 0);
+  const std::string log = slurp((held / "log.csv").string()), summary = slurp((held / "summary.json").string());
+  r = handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + held.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp((held / "log.csv").string()), log);
+  EXPECT_EQ(slurp((held / "summary.json").string()), summary);
+  // A directory with other files but no run is fine, and they are left alone.
+  const fs::path other = scratch("other");
+  fs::create_directories(other);
+  std::ofstream(other / "notes.txt") << "mine\n";
+  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + other.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(slurp((other / "notes.txt").string()), "mine\n");
+}
+
+// The rows of a CSV log, split at commas.
+std::vector<std::vector<std::string>> read_csv(const fs::path& path, std::vector<std::string>& header) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::vector<std::string>> rows;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> f;
+    std::stringstream s(l);
+    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+    if (!l.empty() && l.back() == ',') f.emplace_back();
+    return f;
+  };
+  if (std::getline(in, line)) header = split(line);
+  while (std::getline(in, line)) rows.push_back(split(line));
+  return rows;
+}
+
+// A run that diverges stops with exit 4, a message, a complete log up to that point and a
+// summary that says so.
+TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
+  const fs::path dir = scratch("diverged");
+  const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.force_gain=3 --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
+  ASSERT_TRUE(fs::exists(dir / "log.csv"));
+  EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
+  std::vector<std::string> header;
+  const auto rows = read_csv(dir / "log.csv", header);
+  ASSERT_GT(header.size(), 10u);
+  const std::string text = slurp((dir / "log.csv").string());
+  EXPECT_EQ(text.back(), '\n') << "the last row is cut";
+  ASSERT_FALSE(rows.empty());
+  double last_t = -1;
+  for (const auto& row : rows) {
+    ASSERT_EQ(row.size(), header.size());
+    for (std::size_t k = 0; k < row.size(); ++k) {
+      // Text columns, and blank cells (a finger's desired force out of contact).
+      if (header[k] == "phase" || header[k] == "solve_status" || row[k].empty()) continue;
+      std::size_t used = 0;
+      std::stod(row[k], &used);
+      ASSERT_EQ(used, row[k].size()) << header[k] << " = " << row[k];
+    }
+    const double t = std::stod(row[0]);
+    EXPECT_GT(t, last_t);
+    last_t = t;
+  }
+  EXPECT_LT(last_t, 3.0);
+  const auto summary = nlohmann::json::parse(slurp((dir / "summary.json").string()));
+  EXPECT_EQ(summary["status"], "diverged");
+  EXPECT_NE(summary["message"].get<std::string>().find("diverged"), std::string::npos);
+  EXPECT_NEAR(summary["simulated_s"].get<double>(), last_t, 0.011);
+}
+
+// A run killed midway leaves no file that looks complete: the log is still .partial and
+// there is no summary.
+TEST(BadInput, AKilledRunLeavesNothingThatLooksComplete) {
+  const fs::path dir = scratch("killed");
+  // The rendered screwing run takes a second and a half or more: kill it as soon as its
+  // log exists. Waiting for the file, not a fixed time, keeps the test right on a loaded
+  // machine or under the sanitizers, where start-up alone can take longer than a second.
+  const std::string partial = (dir / "log.csv.partial").string();
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
+                          "' run scenes/screwing.yaml --quiet --out '" + dir.string() +
+                          "' >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e '" + partial +
+                          "' ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
+  std::system(cmd.c_str());
+  ASSERT_TRUE(fs::exists(dir / "log.csv.partial")) << "the run ended before it was killed?";
+  EXPECT_FALSE(fs::exists(dir / "log.csv"));
+  EXPECT_FALSE(fs::exists(dir / "summary.json"));
+  EXPECT_FALSE(fs::exists(dir / "snapshots.png"));
+  // A new run there needs --force, and then it replaces the remains.
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
+  EXPECT_TRUE(fs::exists(dir / "log.csv"));
+}
+
+}  // namespace
