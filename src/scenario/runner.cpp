@@ -1,11 +1,14 @@
 #include "handsim/scenario/runner.h"
 
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <system_error>
 
 #include "handsim/control/controller.h"
 #include "handsim/render/renderer.h"
@@ -46,14 +49,20 @@ std::string json_string(const std::string& s) {
 // A CSV row built in a fixed buffer: no allocation per period.
 class Row {
  public:
+  // As printf's %.10g (the standard defines to_chars so), at a fraction of its cost.
   void number(double v) {
     sep();
-    n_ += std::snprintf(buf_ + n_, sizeof buf_ - n_, "%.10g", v);
+    const auto r = std::to_chars(buf_ + n_, end(), v, std::chars_format::general, 10);
+    if (r.ec != std::errc()) throw std::length_error("log row longer than its buffer");
+    n_ = static_cast<int>(r.ptr - buf_);
   }
   void blank() { sep(); }
   void text(const char* s) {
     sep();
-    n_ += std::snprintf(buf_ + n_, sizeof buf_ - n_, "%s", s);
+    const std::size_t len = std::strlen(s);
+    if (len > static_cast<std::size_t>(end() - (buf_ + n_))) throw std::length_error("log row longer than its buffer");
+    std::memcpy(buf_ + n_, s, len);
+    n_ += static_cast<int>(len);
   }
   void write(std::FILE* f) {
     buf_[n_++] = '\n';
@@ -64,9 +73,13 @@ class Row {
 
  private:
   void sep() {
-    if (!first_) buf_[n_++] = ',';
+    if (!first_) {
+      if (buf_ + n_ == end()) throw std::length_error("log row longer than its buffer");
+      buf_[n_++] = ',';
+    }
     first_ = false;
   }
+  char* end() { return buf_ + sizeof buf_ - 1; }  // one byte kept for the newline
   char buf_[8192];
   int n_ = 0;
   bool first_ = true;
