@@ -52,6 +52,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 add_library(handsim_sim
   src/sim/finger_kinematics.cpp
+  src/sim/hand_model.cpp
   src/sim/world.cpp)
 target_include_directories(handsim_sim PUBLIC include)
 target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)

@@ -25,6 +25,7 @@ hand:
       - {from: [0, 0, 0], to: [0.05, 0, 0], radius: 0.006, mass: 0.02}
       - {from: [0.05, 0, 0], to: [0.092, 0, 0], radius: 0.006, mass: 0.015}
     tip: {position: [0.1, 0, 0], radius: 0.008, mass: 0.005}
+    knuckle: auto             # joints 1 and 2 as one universal joint where they cross (README)
   fingers:                    # one per vertical face, bases around and above the box
     - {name: f1, base: [0.09, 0, 0.1], yaw_deg: 180, initial_tip: [0.05, 0, 0.06]}
     - {name: f2, base: [0, 0.09, 0.1], yaw_deg: 270, initial_tip: [0, 0.05, 0.06]}

@@ -46,7 +46,7 @@ void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
 }
 
 void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
-  n.check_keys({"joints", "links", "tip"});
+  n.check_keys({"joints", "links", "tip", "knuckle"});
   const auto joints = n.at("joints").as_list();
   if (joints.size() != sim::kJointsPerFinger) n.at("joints").error("expected 3 joints");
   for (int k = 0; k < sim::kJointsPerFinger; ++k) {
@@ -80,6 +80,13 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
   f.tip_F = vec3(tip.at("position"));
   f.tip_radius = tip.at("radius").as_positive();
   f.tip_mass = tip.at("mass").as_positive();
+  if (auto k = n.find("knuckle")) {
+    const std::string v = k->as_choice({"auto", "universal", "hinges"});
+    f.knuckle = v == "auto" ? sim::Knuckle::kAuto : v == "universal" ? sim::Knuckle::kUniversal : sim::Knuckle::kHinges;
+    if (f.knuckle == sim::Knuckle::kUniversal && !sim::universal_knuckle_fits(f))
+      k->error("a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
+               "and link 1 a sphere on it");
+  }
 }
 
 void read_grasp(const YamlNode& n, control::GraspConfig& g) {
@@ -350,6 +357,8 @@ std::string resolved_yaml(const Scenario& s) {
   emit_vec(out, d.tip_F);
   out << YAML::Key << "radius" << YAML::Value << num(d.tip_radius);
   out << YAML::Key << "mass" << YAML::Value << num(d.tip_mass) << YAML::EndMap;
+  out << YAML::Key << "knuckle" << YAML::Value
+      << (d.knuckle == sim::Knuckle::kAuto ? "auto" : d.knuckle == sim::Knuckle::kUniversal ? "universal" : "hinges");
   out << YAML::EndMap;  // finger
   out << YAML::Key << "fingers" << YAML::Value << YAML::BeginSeq;
   for (const auto& f : w.fingers) {

@@ -59,6 +59,14 @@ void set_offset_rotation(dGeomID g, const Eigen::Matrix3d& R) {
 
 Eigen::Vector3d vec(const dReal* v) { return {v[0], v[1], v[2]}; }
 
+// Only the object meets anything (fingers pass through each other and the support): the
+// space tests these bits before any bounding box, so the other pairs cost nothing.
+constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4;
+void set_bits(dGeomID g, unsigned long category, unsigned long collide) {
+  dGeomSetCategoryBits(g, category);
+  dGeomSetCollideBits(g, collide);
+}
+
 // Rotation taking z to the unit vector d (ODE capsules lie along their local z).
 Eigen::Matrix3d z_to(const Eigen::Vector3d& d) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
@@ -74,8 +82,13 @@ struct World::Impl {
   dBodyID object = nullptr;
   dGeomID object_geom = nullptr;
   struct Finger {
+    // bodies[0] is null with a universal knuckle: link 1 has no body then.
     std::array<dBodyID, kJointsPerFinger> bodies{};
+    // Hinges; with a universal knuckle joints[0] is the universal joint (ODE's axis 1 is
+    // joint 2, fixed in link 2; axis 2 is joint 1, fixed in the world) and joints[1] is
+    // null.
     std::array<dJointID, kJointsPerFinger> joints{};
+    bool universal = false;
     Eigen::Vector3d torque = Eigen::Vector3d::Zero();
     // Body origin (the centre of mass) in the link's frame at zero angles.
     std::array<Eigen::Vector3d, kJointsPerFinger> com_F;
@@ -178,6 +191,7 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   w.support = dCreateBox(w.space, s.size.x(), s.size.y(), s.size.z());
   dGeomSetPosition(w.support, s.position_W.x(), s.position_W.y(), s.position_W.z());
   dGeomSetData(w.support, &w.tags.back());
+  set_bits(w.support, kSupportBit, kObjectBit);
 
   const BoxModel& bx = model_.box;
   w.object = dBodyCreate(w.world);
@@ -190,6 +204,7 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   w.object_geom = dCreateBox(w.space, bx.size.x(), bx.size.y(), bx.size.z());
   dGeomSetBody(w.object_geom, w.object);
   dGeomSetData(w.object_geom, &w.tags.back());
+  set_bits(w.object_geom, kObjectBit, kFingerBit | kSupportBit);
 
   sensors_.fingers.resize(model_.fingers.size());
   w.finger_sum.assign(model_.fingers.size(), Eigen::Vector3d::Zero());
@@ -198,9 +213,11 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
     kinematics_.emplace_back(fm);
     const FingerKinematics& kin = kinematics_.back();
     Impl::Finger fg;
+    fg.universal = uses_universal_knuckle(fm);
     const Eigen::Vector3d q0 = fm.initial_joints;
     for (int k = 0; k < kJointsPerFinger; ++k) {
       const LinkModel& l = fm.links[k];
+      if (fg.universal && k == 0) continue;  // its mass goes to link 2, below
       dBodyID b = dBodyCreate(w.world);
       // Mass: capsule (or sphere) of the link, plus the fingertip on link 3; the body's
       // origin must be its centre of mass.
@@ -217,6 +234,12 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
         dMassSetSphereTotal(&m, l.mass, l.radius);
       }
       dMassTranslate(&m, mid.x(), mid.y(), mid.z());
+      if (fg.universal && k == 1) {  // link 1: a sphere on the knuckle's centre
+        dMass l1;
+        dMassSetSphereTotal(&l1, fm.links[0].mass, fm.links[0].radius);
+        dMassTranslate(&l1, fm.links[0].from.x(), fm.links[0].from.y(), fm.links[0].from.z());
+        dMassAdd(&m, &l1);
+      }
       if (k == kJointsPerFinger - 1) {
         dMass tip;
         dMassSetSphereTotal(&tip, fm.tip_mass, fm.tip_radius);
@@ -239,6 +262,7 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
         dGeomSetOffsetPosition(g, mid.x() - com.x(), mid.y() - com.y(), mid.z() - com.z());
         set_offset_rotation(g, z_to(d / len));
         dGeomSetData(g, &w.tags.back());
+        set_bits(g, kFingerBit, kObjectBit);
       }
       if (k == kJointsPerFinger - 1) {
         w.tags.push_back({GeomKind::kTip, f});
@@ -247,12 +271,30 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
         const Eigen::Vector3d o = fm.tip_F - com;
         dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
         dGeomSetData(g, &w.tags.back());
+        set_bits(g, kFingerBit, kObjectBit);
       }
       fg.bodies[k] = b;
     }
     // Hinges: joint k between link k (body 1) and its parent (body 2; the world for k = 0).
     // ODE measures the angle from the pose at creation: q = q0 + hinge angle.
-    for (int k = 0; k < kJointsPerFinger; ++k) {
+    if (fg.universal) {
+      const Eigen::Isometry3d base = kin.link_pose(q0, -1), l1 = kin.link_pose(q0, 0);
+      const Eigen::Vector3d a = base * fm.joints[0].anchor;
+      const Eigen::Vector3d axis1 = l1.linear() * fm.joints[1].axis.normalized();
+      const Eigen::Vector3d axis2 = base.linear() * fm.joints[0].axis.normalized();
+      dJointID j = dJointCreateUniversal(w.world, nullptr);
+      dJointAttach(j, fg.bodies[1], nullptr);
+      dJointSetUniversalAnchor(j, a.x(), a.y(), a.z());
+      // Axis 2 first: ODE's default axis 2 is y, and an axis 1 along it makes ODE warn.
+      dJointSetUniversalAxis2(j, axis2.x(), axis2.y(), axis2.z());
+      dJointSetUniversalAxis1(j, axis1.x(), axis1.y(), axis1.z());
+      dJointSetUniversalParam(j, dParamLoStop, fm.joints[1].lower - q0(1));
+      dJointSetUniversalParam(j, dParamHiStop, fm.joints[1].upper - q0(1));
+      dJointSetUniversalParam(j, dParamLoStop2, fm.joints[0].lower - q0(0));
+      dJointSetUniversalParam(j, dParamHiStop2, fm.joints[0].upper - q0(0));
+      fg.joints[0] = j;
+    }
+    for (int k = fg.universal ? 2 : 0; k < kJointsPerFinger; ++k) {
       const JointModel& jm = fm.joints[k];
       dJointID j = dJointCreateHinge(w.world, nullptr);
       dJointAttach(j, fg.bodies[k], k == 0 ? nullptr : fg.bodies[k - 1]);
@@ -296,6 +338,11 @@ void World::set_torques(int finger, const Eigen::Vector3d& tau) {
 
 Eigen::Isometry3d World::link_pose(int finger, int link) const {
   const dBodyID b = impl_->fingers[finger].bodies[link];
+  if (!b) {  // link 1 of a universal knuckle: it turns with joint 1 alone
+    Eigen::Vector3d q, qd;
+    joint_state(finger, q, qd);
+    return kinematics_[finger].link_pose(q, link);
+  }
   const dReal* R = dBodyGetRotation(b);
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   for (int i = 0; i < 3; ++i)
@@ -308,9 +355,18 @@ Eigen::Isometry3d World::link_pose(int finger, int link) const {
 
 void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const {
   const Impl::Finger& f = impl_->fingers[finger];
-  for (int k = 0; k < kJointsPerFinger; ++k) {
-    // ODE measures the hinge angle from the pose at creation.
-    q(k) = model_.fingers[finger].initial_joints(k) + dJointGetHingeAngle(f.joints[k]);
+  const Eigen::Vector3d& q0 = model_.fingers[finger].initial_joints;
+  // ODE measures the angles from the pose at creation.
+  int k = 0;
+  if (f.universal) {
+    q(0) = q0(0) + dJointGetUniversalAngle2(f.joints[0]);
+    q(1) = q0(1) + dJointGetUniversalAngle1(f.joints[0]);
+    qd(0) = dJointGetUniversalAngle2Rate(f.joints[0]);
+    qd(1) = dJointGetUniversalAngle1Rate(f.joints[0]);
+    k = 2;
+  }
+  for (; k < kJointsPerFinger; ++k) {
+    q(k) = q0(k) + dJointGetHingeAngle(f.joints[k]);
     qd(k) = dJointGetHingeAngleRate(f.joints[k]);
   }
 }
@@ -324,8 +380,14 @@ StepStatus World::step() {
     divergence_ = buf;
     return StepStatus::kDiverged;
   }
-  for (auto& f : w.fingers)
-    for (int k = 0; k < kJointsPerFinger; ++k) dJointAddHingeTorque(f.joints[k], f.torque(k));
+  for (auto& f : w.fingers) {
+    int k = 0;
+    if (f.universal) {
+      dJointAddUniversalTorques(f.joints[0], f.torque(1), f.torque(0));
+      k = 2;
+    }
+    for (; k < kJointsPerFinger; ++k) dJointAddHingeTorque(f.joints[k], f.torque(k));
+  }
   w.num_contacts = 0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
   if (model_.physics.stepper == Stepper::kStep) dWorldStep(w.world, model_.physics.time_step);
@@ -380,7 +442,8 @@ StepStatus World::step() {
   if (!check(w.object, "the object", -1, -1)) return StepStatus::kDiverged;
   for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f)
     for (int k = 0; k < kJointsPerFinger; ++k)
-      if (!check(w.fingers[f].bodies[k], "a link", f, k)) return StepStatus::kDiverged;
+      if (w.fingers[f].bodies[k] && !check(w.fingers[f].bodies[k], "a link", f, k))
+        return StepStatus::kDiverged;
   return StepStatus::kOk;
 }
 

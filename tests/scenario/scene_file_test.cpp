@@ -98,6 +98,7 @@ TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
     const Scenario b = load_scenario(path);
     EXPECT_EQ(resolved_yaml(b), resolved_yaml(a)) << name;
     EXPECT_DOUBLE_EQ(b.world.physics.max_speed, 40);
+    EXPECT_EQ(b.world.fingers[0].knuckle, a.world.fingers[0].knuckle);
     EXPECT_DOUBLE_EQ(b.world.physics.surface_layer, a.world.physics.surface_layer);  // a default
     ASSERT_EQ(b.world.fingers.size(), a.world.fingers.size());
     for (std::size_t f = 0; f < a.world.fingers.size(); ++f)
@@ -124,6 +125,9 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
   expect_error(appended("timeline:\n  - {time: 5, event: press, finger: 1}\n"), {},
                "key 'timeline[1].time': must be in [0, 1]");
   expect_error("/nonexistent/scene.yaml", {}, "/nonexistent/scene.yaml: cannot open file");
+  expect_error(edited("    tip:", "    knuckle: elbow\n    tip:"), {}, "key 'hand.finger.knuckle': expected one of auto, universal, hinges");
+  expect_error(edited("    tip:", "    knuckle: universal\n    tip:"), {"hand.finger.links[1].to=[0.01, 0, 0]"},
+               "key 'hand.finger.knuckle': a universal knuckle needs joints 1 and 2 on one anchor");
 }
 
 }  // namespace

@@ -10,15 +10,45 @@
 namespace handsim::sim {
 namespace {
 
-WorldModel hand() { return testing::load_scene("box_on_table.yaml").world; }
+WorldModel hand(Knuckle knuckle = Knuckle::kAuto) {
+  WorldModel m = testing::load_scene("box_on_table.yaml").world;
+  for (FingerModel& f : m.fingers) f.knuckle = knuckle;
+  return m;
+}
+
+// The kinematic tests run on both ways of building joints 1 and 2: the shipped fingers'
+// universal knuckle and two hinges.
+class WorldKnuckle : public ::testing::TestWithParam<Knuckle> {};
+INSTANTIATE_TEST_SUITE_P(Knuckles, WorldKnuckle, ::testing::Values(Knuckle::kAuto, Knuckle::kHinges),
+                         [](const auto& info) { return info.param == Knuckle::kAuto ? "Universal" : "Hinges"; });
+
+TEST(World, ShippedFingersUseTheUniversalKnuckle) {
+  for (const FingerModel& f : hand().fingers) EXPECT_TRUE(uses_universal_knuckle(f));
+  for (const FingerModel& f : hand(Knuckle::kHinges).fingers) EXPECT_FALSE(uses_universal_knuckle(f));
+  // Built without a word from ODE (an axis set in the wrong order makes it warn), for
+  // every finger's yaw.
+  for (const Knuckle k : {Knuckle::kAuto, Knuckle::kHinges}) {
+    World w(hand(k));
+    EXPECT_EQ(w.ode_messages(), 0);
+  }
+  FingerModel f = hand().fingers[0];
+  f.joints[1].anchor.x() += 1e-3;  // joints 1 and 2 apart: link 1 is needed
+  EXPECT_FALSE(universal_knuckle_fits(f));
+  f = hand().fingers[0];
+  f.joints[1].axis = Eigen::Vector3d(0, 1, 0.1).normalized();  // not perpendicular
+  EXPECT_FALSE(universal_knuckle_fits(f));
+  f = hand().fingers[0];
+  f.links[0].to.x() = 0.01;  // link 1 has length
+  EXPECT_FALSE(universal_knuckle_fits(f));
+}
 
 Eigen::Vector3d ode_tip(const World& w, int f) {
   return w.link_pose(f, kJointsPerFinger - 1) * w.model().fingers[f].tip_F;
 }
 
 // The ODE bodies are built from the same model as the kinematics: they must agree.
-TEST(World, BodiesMatchTheKinematicsAtTheInitialPose) {
-  const WorldModel m = hand();
+TEST_P(WorldKnuckle, BodiesMatchTheKinematicsAtTheInitialPose) {
+  const WorldModel m = hand(GetParam());
   World w(m);
   for (int f = 0; f < 4; ++f)
     for (int k = 0; k < kJointsPerFinger; ++k) {
@@ -30,8 +60,8 @@ TEST(World, BodiesMatchTheKinematicsAtTheInitialPose) {
 
 // Column j of the Jacobian against central differences of simulated bodies: worlds built
 // at q0 +- delta e_j, fingertip read from ODE.
-TEST(World, TipJacobianMatchesFiniteDifferencesOfTheSimulatedBodies) {
-  const WorldModel m = hand();
+TEST_P(WorldKnuckle, TipJacobianMatchesFiniteDifferencesOfTheSimulatedBodies) {
+  const WorldModel m = hand(GetParam());
   const double delta = 1e-6;  // rad: truncation ~delta^2, rounding ~1e-16/delta
   for (int f : {0, 2}) {
     const Eigen::Matrix3d J = FingerKinematics(m.fingers[f]).tip_jacobian(m.fingers[f].initial_joints);
@@ -47,8 +77,8 @@ TEST(World, TipJacobianMatchesFiniteDifferencesOfTheSimulatedBodies) {
 
 // Joint angles read back from ODE's hinges (q0 + hinge angle, sign included) must give
 // the fingertip that ODE's bodies have, after the finger has moved.
-TEST(World, JointAnglesReadBackMatchTheBodiesAfterMotion) {
-  World w(hand());
+TEST_P(WorldKnuckle, JointAnglesReadBackMatchTheBodiesAfterMotion) {
+  World w(hand(GetParam()));
   for (int step = 0; step < 200; ++step) {
     w.set_torques(0, Eigen::Vector3d(0.01, -0.02, 0.015));  // no gravity compensation: it moves
     ASSERT_EQ(w.step(), StepStatus::kOk) << w.divergence_message();
@@ -69,13 +99,71 @@ StepStatus step_compensated(World& w) {
   return w.step();
 }
 
-TEST(World, GravityCompensationHoldsAFingerStill) {
-  World w(hand());
+TEST_P(WorldKnuckle, GravityCompensationHoldsAFingerStill) {
+  World w(hand(GetParam()));
   for (int step = 0; step < 500; ++step) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
   Eigen::Vector3d q, qd;
   w.joint_state(1, q, qd);
   // Pure feed-forward, no feedback: only the exactness of g(q) keeps it there.
   EXPECT_LT((q - w.model().fingers[1].initial_joints).norm(), 1e-9);
+}
+
+// Rates read back are the derivative of the angles read back (sign and axis order), and
+// a torque on one joint alone, from rest, first turns that joint the same way.
+TEST_P(WorldKnuckle, RatesAndTorquesActOnTheRightJointWithTheRightSign) {
+  World w(hand(GetParam()));
+  const double h = w.model().physics.time_step;
+  for (int step = 0; step < 100; ++step) {
+    w.set_torques(0, Eigen::Vector3d(0.004, -0.003, 0.002));
+    ASSERT_EQ(w.step(), StepStatus::kOk);
+  }
+  Eigen::Vector3d q0, qd0, q1, qd1;
+  w.joint_state(0, q0, qd0);
+  ASSERT_EQ(w.step(), StepStatus::kOk);
+  w.joint_state(0, q1, qd1);
+  // ODE moves positions with the new velocity: (q1 - q0) / h is qd1, to the rotation
+  // update's O(h |w|^2).
+  EXPECT_GT(qd1.cwiseAbs().minCoeff(), 0.05);
+  EXPECT_LT(((q1 - q0) / h - qd1).norm(), 1e-3 * qd1.norm()) << qd1.transpose();
+  for (int k = 0; k < kJointsPerFinger; ++k) {
+    World still(hand(GetParam()));
+    Eigen::Vector3d q, qd;
+    still.joint_state(1, q, qd);
+    Eigen::Vector3d tau = still.kinematics(1).gravity_torques(q, 9.81);
+    tau(k) += 0.01;
+    still.set_torques(1, tau);
+    ASSERT_EQ(still.step(), StepStatus::kOk);
+    still.joint_state(1, q, qd);
+    EXPECT_GT(qd(k), 0) << "joint " << k + 1 << ": " << qd.transpose();
+  }
+}
+
+// The two ways of building the knuckle are one mechanism. The same torques (gravity
+// compensation plus a slow pattern, joints inside their limits) give the same motion:
+// to 1e-3 of it with a massless link 1, and to 1% with the shipped one, whose own sphere
+// inertia (2.6e-7 kg m^2) the universal joint also turns about joint 2.
+TEST(World, UniversalKnuckleMovesLikeTwoHinges) {
+  for (const double link1_mass : {1e-9, 0.01}) {
+    SCOPED_TRACE(link1_mass);
+    WorldModel mu = hand(Knuckle::kAuto), mh = hand(Knuckle::kHinges);
+    mu.fingers[0].links[0].mass = mh.fingers[0].links[0].mass = link1_mass;
+    World u(mu), h(mh);
+    for (int step = 0; step < 200; ++step) {
+      const Eigen::Vector3d pattern(0.003 * std::sin(0.02 * step), -0.004, 0.002 * std::cos(0.03 * step));
+      for (World* w : {&u, &h}) {
+        Eigen::Vector3d q, qd;
+        w->joint_state(0, q, qd);
+        w->set_torques(0, w->kinematics(0).gravity_torques(q, 9.81) + pattern);
+        ASSERT_EQ(w->step(), StepStatus::kOk);
+      }
+    }
+    Eigen::Vector3d qu, qdu, qh, qdh;
+    u.joint_state(0, qu, qdu);
+    h.joint_state(0, qh, qdh);
+    const double motion = (qh - mh.fingers[0].initial_joints).norm();
+    EXPECT_GT(motion, 0.5);
+    EXPECT_LT((qu - qh).norm(), (link1_mass < 1e-6 ? 1e-3 : 1e-2) * motion) << qu.transpose() << " / " << qh.transpose();
+  }
 }
 
 TEST(World, TorquesAreClampedToTheLimits) {

@@ -33,6 +33,17 @@ struct LinkModel {
   double mass = 0.02;     // kg
 };
 
+// How ODE builds joints 1 and 2. Two hinges need a body between them (link 1); when the
+// two axes cross at a right angle and link 1 is a sphere on that point, one universal
+// joint is the same mechanism with 4 constraint rows instead of 10 and one body less:
+// link 1's mass then rides on link 2 (its centre is on both axes, so only link 1's own
+// sphere inertia, 2/5 m r^2, also turns about joint 2's axis).
+enum class Knuckle {
+  kAuto,       // universal where universal_knuckle_fits(), else hinges
+  kUniversal,  // a scene asks for it: an error where it does not fit
+  kHinges,
+};
+
 // One 3-DOF finger: joint k moves link k; the fingertip sphere is fixed to link 3.
 struct FingerModel {
   std::string name;
@@ -44,7 +55,16 @@ struct FingerModel {
   double tip_radius = 0.008;                        // m
   double tip_mass = 0.005;                          // kg (part of link 3)
   Eigen::Vector3d initial_joints = Eigen::Vector3d::Zero();  // rad
+  Knuckle knuckle = Knuckle::kAuto;
 };
+
+// Joints 1 and 2 share their anchor with perpendicular axes, and link 1 has no length and
+// sits on that anchor (to 1e-9 m, 1e-9 rad).
+bool universal_knuckle_fits(const FingerModel& f);
+// What the world builds for this finger.
+inline bool uses_universal_knuckle(const FingerModel& f) {
+  return f.knuckle != Knuckle::kHinges && universal_knuckle_fits(f);
+}
 
 struct BoxModel {
   Eigen::Vector3d size = Eigen::Vector3d(0.03, 0.03, 0.06);  // m, full edge lengths

@@ -1,5 +1,6 @@
 // The ODE world of a scene: a static support, the object (a box) and the hand's
-// fingers (three bodies each on hinge joints), stepped with dWorldStep. Torque control of
+// fingers (a universal knuckle or two hinges, then a hinge; hand_model.h), stepped with
+// dWorldStep or dWorldQuickStep. Torque control of
 // every joint, held between control periods and re-applied at every physics step; the
 // sensors a controller would get, the contact force on the object measured with joint
 // feedback and averaged over the physics steps of a control period; divergence detection.
