@@ -125,8 +125,8 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
   expect_error(appended("timeline:\n  - {time: 5, event: press, finger: 1}\n"), {},
                "key 'timeline[1].time': must be in [0, 1]");
   expect_error("/nonexistent/scene.yaml", {}, "/nonexistent/scene.yaml: cannot open file");
-  expect_error(edited("    tip:", "    knuckle: elbow\n    tip:"), {}, "key 'hand.finger.knuckle': expected one of auto, universal, hinges");
-  expect_error(edited("    tip:", "    knuckle: universal\n    tip:"), {"hand.finger.links[1].to=[0.01, 0, 0]"},
+  expect_error(edited("knuckle: auto", "knuckle: elbow"), {}, "key 'hand.finger.knuckle': expected one of auto, universal, hinges");
+  expect_error(edited("knuckle: auto", "knuckle: universal"), {"hand.finger.links[1].to=[0.01, 0, 0]"},
                "key 'hand.finger.knuckle': a universal knuckle needs joints 1 and 2 on one anchor");
 }
 
