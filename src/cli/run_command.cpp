@@ -56,6 +56,13 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
                     r.out_dir.c_str());
       out << line;
     }
+    // The physics left its model: say so even when quiet.
+    if (r.capped_contacts > 0)
+      err << "handsim run: warning: in " << r.capped_contacts
+          << " contact-steps ODE's correcting-velocity cap cut a contact's spring force "
+             "(raise physics.max_correcting_velocity)\n";
+    if (r.dropped_contacts > 0)
+      err << "handsim run: warning: " << r.dropped_contacts << " contacts dropped beyond the feedback capacity\n";
     if (r.status != "completed") {
       err << "handsim run: " << file << ": " << r.message << "\n";
       return kExitDiverged;

@@ -301,20 +301,23 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.controller_s = controller_s;
+  summary.dropped_contacts = world.sensors().dropped_contacts;
+  summary.capped_contacts = world.sensors().capped_contacts;
 
   char buf[2048];
   std::snprintf(buf, sizeof buf,
                 "{\n  \"status\": %s,\n  \"message\": %s,\n  \"scenario\": %s,\n"
                 "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
                 "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
-                "  \"dropped_contacts\": %d,\n  \"ode_messages\": %ld,\n"
+                "  \"dropped_contacts\": %d,\n  \"capped_contacts\": %ld,\n  \"ode_messages\": %ld,\n"
                 "  \"frames\": %ld,\n  \"render_s\": {\"scene\": %.6f, \"draw\": %.6f, \"png\": %.6f},\n"
                 "  \"video\": %s\n}\n",
                 json_string(summary.status).c_str(), json_string(summary.message).c_str(),
                 json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
                 summary.control_periods, summary.wall_s,
                 summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
-                summary.controller_s, world.sensors().dropped_contacts, world.ode_messages(),
+                summary.controller_s, summary.dropped_contacts,
+                summary.capped_contacts, world.ode_messages(),
                 summary.frames, summary.scene_s, summary.draw_s, summary.png_s,
                 summary.video ? "true" : "false");
   write_atomically(summary_path, buf);

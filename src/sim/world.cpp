@@ -107,6 +107,7 @@ struct World::Impl {
   std::array<ContactRecord, kMaxContacts> records{};
   int num_contacts = 0;
   int dropped = 0;
+  long capped = 0;
   // Sums over the physics steps of the current control period.
   Eigen::Vector3d support_sum = Eigen::Vector3d::Zero();
   std::vector<Eigen::Vector3d> finger_sum;  // sized once
@@ -136,6 +137,11 @@ struct World::Impl {
       }
       dContact c{};
       c.geom = geoms[i];
+      // ODE's contact row asks for soft_erp (depth - layer) / h, cut at the cap: where it is
+      // cut, the spring's force is too.
+      const PhysicsModel& ph = model->physics;
+      if (soft_erp * (c.geom.depth - ph.surface_layer) / ph.time_step > ph.max_correcting_velocity)
+        ++capped;
       c.surface.mode = dContactApprox1 | dContactFDir1 | dContactSoftERP | dContactSoftCFM;
       c.surface.mu = mu;  // with Approx1: a coefficient, Coulomb pyramid per axis
       c.surface.soft_erp = soft_erp;
@@ -420,6 +426,7 @@ StepStatus World::step() {
     }
   }
   sensors_.dropped_contacts = w.dropped;
+  sensors_.capped_contacts = w.capped;
   dJointGroupEmpty(w.contacts);
 
   // Divergence: every body's state finite and slower than max_speed.

@@ -49,6 +49,20 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
+// A run whose contacts left the spring model says so on stderr and in summary.json.
+TEST(RunCli, CappedContactsAreAWarning) {
+  const fs::path dir = fresh("cli_capped");
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --set object.mass=2 "
+                     "--set physics.max_correcting_velocity=0.1 --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("correcting-velocity cap cut a contact's spring force"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(dir / "summary.json").find("\"capped_contacts\": 0,"), std::string::npos);
+  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --set object.mass=2 --out '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_NE(slurp(dir / "summary.json").find("\"capped_contacts\": 0,"), std::string::npos);
+}
+
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
   ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);

@@ -35,11 +35,11 @@ class Screwing(unittest.TestCase):
     def tearDown(self):
         self.tmp.cleanup()
 
-    def check(self, *overrides):
+    def check(self, *overrides, parts=("tracking", "no_slip", "force_tracking", "solver")):
         out = os.path.join(self.tmp.name, "run")
         run(out, *overrides)
         c = screwing_report.analyze(out)
-        for part in ("tracking", "no_slip", "force_tracking", "solver"):
+        for part in parts:
             self.assertTrue(c[part]["ok"], f"{part} with {overrides or 'the scene as shipped'}: {c[part]}")
 
     def test_as_shipped(self):
@@ -66,6 +66,18 @@ class Screwing(unittest.TestCase):
         for mu in (0.6, 0.8):
             with self.subTest(friction=mu):
                 self.check(f"object.friction={mu}")
+
+    # The corners of the mass and friction ranges together, with other breaks: criteria 1-3
+    # (the test of generality). The solver criterion is left out here: with finger
+    # 3 or 4 broken at 0.2 kg and mu 0.6 the three remaining contacts are close to the
+    # friction limit, and the paper's method takes ~440 evaluations and 0.38 s to settle.
+    def test_mass_and_friction_together(self):
+        heavy_slippery = ("object.mass=0.2", "object.friction=0.6")
+        for overrides in (("object.mass=0.05", "object.friction=0.6"), heavy_slippery,
+                          heavy_slippery + ("timeline[3].finger=3",),
+                          heavy_slippery + ("timeline[3].time=2.25",)):
+            with self.subTest(overrides=overrides):
+                self.check(*overrides, parts=("tracking", "no_slip", "force_tracking"))
 
     def test_two_runs_identical_apart_from_timing(self):
         a, b = os.path.join(self.tmp.name, "a"), os.path.join(self.tmp.name, "b")

@@ -194,5 +194,36 @@ TEST(World, SensorsAverageTheSupportForceOverThePeriod) {
   for (const auto& f : s.fingers) EXPECT_FALSE(f.in_contact);
 }
 
+// A contact is a spring: a 2 kg box settles on its four corners at depth
+// (m g / 4) / kp + surface layer, and stays. ODE's correcting-velocity cap also caps that
+// spring's force, at v (h kp + kd) per contact. The old default of 0.1 m/s allowed 2.2 N,
+// and the box sank through the support; the world counts the steps where the cap cut.
+TEST(World, ContactsCarryLoadsAsSpringsAndReportTheCap) {
+  for (const double cap : {1.0, 0.1}) {
+    SCOPED_TRACE(cap);
+    WorldModel m = hand();
+    m.box.mass = 2.0;
+    m.physics.max_correcting_velocity = cap;
+    World w(m);
+    for (int p = 0; p < 50; ++p) {
+      w.begin_period();
+      for (int k = 0; k < 10; ++k) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
+    }
+    const Sensors& s = w.sensors();
+    const double top = m.support.position_W.z() + 0.5 * m.support.size.z();
+    const double sink = top + 0.5 * m.box.size.z() - s.p_WO.z();
+    const double spring = 2.0 * 9.81 / 4 / m.physics.contact_stiffness + m.physics.surface_layer;
+    if (cap == 1.0) {
+      EXPECT_NEAR(sink, spring, 2e-5);
+      EXPECT_LT(s.v_WO.norm(), 1e-5);
+      EXPECT_NEAR(s.support_force_W.z(), 2.0 * 9.81, 1e-3);
+      EXPECT_EQ(s.capped_contacts, 0);
+    } else {
+      EXPECT_GT(sink, 10 * spring);
+      EXPECT_GT(s.capped_contacts, 0);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace handsim::sim

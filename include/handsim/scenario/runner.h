@@ -35,6 +35,8 @@ struct RunSummary {
   long frames = 0;
   double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
   bool video = false;                          // run.mp4 written (ffmpeg found)
+  int dropped_contacts = 0;   // beyond the world's feedback capacity
+  long capped_contacts = 0;   // contact-steps whose spring force the correcting-velocity cap cut
   std::string out_dir;
 };
 

@@ -89,7 +89,10 @@ struct PhysicsModel {
   double contact_stiffness = 2000.0;  // N/m: contact spring kp (ERP/CFM from kp, kd, h)
   double contact_damping = 20.0;      // N s/m: kd
   double surface_layer = 0.0002;      // m, dWorldSetContactSurfaceLayer
-  double max_correcting_velocity = 0.1;  // m/s
+  // m/s: ODE's cap on a contact's correcting velocity. It also caps the spring's force at
+  // v (h kp + kd) per contact (22 N with these defaults): beyond, a contact sinks steadily
+  // and counts in Sensors::capped_contacts.
+  double max_correcting_velocity = 1.0;
   Stepper stepper = Stepper::kStep;
   int quickstep_iterations = 50;
   int max_contacts_per_pair = 4;

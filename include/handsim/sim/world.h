@@ -39,6 +39,7 @@ struct Sensors {
   Eigen::Vector3d support_force_W = Eigen::Vector3d::Zero();  // support on object, average
   int link_contacts = 0;     // contacts of finger links (not tips) with the object, last step
   int dropped_contacts = 0;  // contacts beyond the feedback capacity, whole run
+  long capped_contacts = 0;  // contact-steps whose spring force the correcting-velocity cap cut, whole run
 };
 
 enum class StepStatus { kOk, kDiverged };
