@@ -53,6 +53,10 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
          params.feasibility_tolerance);
     return r;
   }
+  if (!(params.warm_start >= 0 && params.warm_start < 1)) {
+    fail(ExactStatus::kInvalidInput, "warm_start must be in [0, 1), got %g", params.warm_start);
+    return r;
+  }
   if (params.max_iterations < 1) {
     fail(ExactStatus::kInvalidInput, "max_iterations must be >= 1, got %d", params.max_iterations);
     return r;
@@ -296,6 +300,22 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     }
   }
   double tau = 1, kappa = 1;
+  const double lw = params.warm_start;
+  if (lw > 0 && warm_m_ == m && warm_model_ == problem.model) {
+    y = lw * warm_y_ + (1 - lw) * y;
+    for (int i = 0; i < m; ++i) {
+      auto& k = cs[i];
+      k.x = lw * k.wx + (1 - lw) * k.x;
+      k.s = lw * k.ws + (1 - lw) * k.s;
+      k.z = lw * k.wz + (1 - lw) * k.z;
+      if (k.bounded) {
+        k.sb = lw * k.wsb + (1 - lw) * k.sb;
+        k.zb = lw * k.wzb + (1 - lw) * k.zb;
+      }
+    }
+    kappa = 1 - lw;
+  }
+  warm_m_ = 0;
 
   const double tol_gap = params.gap_tolerance;
   const double tol_feas = params.feasibility_tolerance;
@@ -349,6 +369,17 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     r.dual_residual = rx_max / tau / (1.0 + std::max(px_max, z_max) / tau);
     if (r.primal_residual <= tol_feas && r.dual_residual <= tol_feas && gap_rel <= tol_gap) {
       r.status = ExactStatus::kOptimal;
+      warm_y_ = y / tau;
+      for (int i = 0; i < m; ++i) {
+        auto& k = cs[i];
+        k.wx = k.x / tau;
+        k.ws = k.s / tau;
+        k.wz = k.z / tau;
+        k.wsb = k.sb / tau;
+        k.wzb = k.zb / tau;
+      }
+      warm_m_ = m;
+      warm_model_ = problem.model;
       break;
     }
     // Infeasibility: b^T z < 0 with E^T y + e0 zb in K for every contact (tau -> 0).

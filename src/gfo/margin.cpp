@@ -33,11 +33,15 @@ MarginResult exact_friction_margin(const GraspProblem& problem, const MarginPara
   MarginResult r;
   ScaledFriction scaled(problem);
   // Feasibility is all that is asked: a loose gap suffices. An unconverged solve counts as
-  // infeasible, so the margin found is never below a certified feasible mu.
-  const ExactParams ep{.gap_tolerance = 1e-6, .feasibility_tolerance = 1e-9, .max_iterations = 60};
+  // infeasible, so the margin found is never below a certified feasible mu. Each solve
+  // starts from the last optimal one (0.9 of it): a quarter fewer iterations on Example 1.
+  const ExactParams ep{.gap_tolerance = 1e-6, .feasibility_tolerance = 1e-9, .max_iterations = 60,
+                       .warm_start = 0.9};
   auto feasible = [&](double mu) {
     ++r.exact_solves;
-    return exact.solve(scaled.at(mu), ep).status == ExactStatus::kOptimal;
+    const auto& s = exact.solve(scaled.at(mu), ep);
+    r.exact_iterations += s.iterations;
+    return s.status == ExactStatus::kOptimal;
   };
   if (feasible(params.mu_low)) {
     r.exact_found = true;

@@ -130,6 +130,17 @@ TEST(MarginCli, PaperExample1Margins) {
   EXPECT_EQ(solve("sigma", sigma - 1e-4), 3);
 }
 
+TEST(MarginCli, RepeatTimesTheSameSearchAgain) {
+  const CliRun r = handsim("margin scenes/grasps/paper_example1.yaml --json --repeat 3");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["exact_search_repeat"], 3);
+  EXPECT_GT(j["exact_search_median_us"].get<double>(), 0);
+  EXPECT_LE(j["exact_search_min_us"].get<double>(), j["exact_search_median_us"].get<double>());
+  EXPECT_GE(j["exact_iterations"].get<int>(), j["exact_solves"].get<int>());
+  EXPECT_EQ(handsim("margin scenes/grasps/paper_example1.yaml --repeat 0").exit_code, 2);
+}
+
 TEST(SolveCli, Example2SoftConverges) {
   const CliRun r = handsim("solve scenes/grasps/paper_example2.yaml --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

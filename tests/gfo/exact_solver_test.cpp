@@ -228,10 +228,48 @@ TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
   EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
                          {.gap_tolerance = 0}).status,
             ExactStatus::kInvalidInput);
+  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
+                         {.warm_start = 1.0}).status,
+            ExactStatus::kInvalidInput);
   const auto& capped = solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
                                     {.max_iterations = 2});
   EXPECT_EQ(capped.status, ExactStatus::kNotConverged);
   EXPECT_TRUE(capped.forces.allFinite());
+}
+
+// A warm start changes where the iterations begin, not where they end: over sequences of
+// slowly changing wrenches on random grasps, the same status and optimum as a cold start,
+// in fewer iterations in all; and a problem made infeasible after an optimal one is still
+// proved so.
+TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
+  std::mt19937_64 rng(7);
+  int cold_iterations = 0, warm_iterations = 0;
+  for (const ContactModel model : {ContactModel::kPoint, ContactModel::kSoft}) {
+    for (int g = 0; g < 20; ++g) {
+      const RandomGrasp grasp = random_grasp(rng, model);
+      HandExactSolver cold, warm;
+      for (int k = 0; k < 10; ++k) {
+        Vector6d Q = grasp.Q;
+        Q.head<3>() *= 1.0 + 0.02 * k;  // the wrench drifts as a controller's would
+        const auto& a = cold.solve(problem_of(model, grasp.contacts, Q));
+        const auto& b = warm.solve(problem_of(model, grasp.contacts, Q), {.warm_start = 0.9});
+        ASSERT_EQ(a.status, b.status) << "grasp " << g << " step " << k;
+        if (a.optimal()) EXPECT_NEAR(b.norm, a.norm, 1e-8 * a.norm) << "grasp " << g << " step " << k;
+        cold_iterations += a.iterations;
+        warm_iterations += b.iterations;
+      }
+    }
+  }
+  EXPECT_LT(warm_iterations, 0.8 * cold_iterations) << warm_iterations << " vs " << cold_iterations;
+
+  auto c = testing::example1_contacts();
+  const Vector6d Q = testing::example1_wrench();
+  HandExactSolver solver;
+  ASSERT_TRUE(solver.solve(problem_of(ContactModel::kPoint, c, Q), {.warm_start = 0.9}).optimal());
+  for (auto& contact : c) contact.mu = 0.2;
+  const auto& r = solver.solve(problem_of(ContactModel::kPoint, c, Q), {.warm_start = 0.9});
+  ASSERT_EQ(r.status, ExactStatus::kInfeasible) << r.message.data();
+  expect_certificate(ContactModel::kPoint, c, Q, r.certificate, 0.0);
 }
 
 TEST(ExactSolver, ResultIsIndependentOfTheUnitOfLength) {

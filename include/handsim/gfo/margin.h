@@ -24,6 +24,7 @@ struct MarginResult {
   bool exact_found = false;  // false: infeasible even at mu_high
   double mu_min_exact = 0;
   int exact_solves = 0;
+  int exact_iterations = 0;  // interior-point iterations of those solves
   // Sigma method (file's alpha and dead band): converges at mu_min_sigma, not just below.
   // Convergence need not be monotone in mu: `sigma_monotone` is false when the scan found
   // a larger mu at which it fails.
