@@ -260,15 +260,14 @@ class GraspController final : public Controller {
     return -best;
   }
 
-  // Pre-grasp: the tip `clearance` off the middle of its face, `grasp_height` above the
-  // box's centre.
+  // Pre-grasp: the tip `clearance` off the centre of its face, at the box's mid-height.
   void approach_targets() {
     const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
       const Vector3d n_in = face_normal_in(static_cast<int>(f), R);
       const double half = 0.5 * std::abs(world_.box.size.dot(R.transpose() * n_in));
-      const Vector3d target = p_start_ + Vector3d(0, 0, g_.grasp_height) -
-                              n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
+      const Vector3d target =
+          p_start_ - n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
       Vector3d q;
       if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6))
         throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +

@@ -90,11 +90,10 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
 }
 
 void read_grasp(const YamlNode& n, control::GraspConfig& g) {
-  n.check_keys({"clearance", "grasp_height", "close_force", "squeeze_ramp", "target_position", "target_yaw_deg",
+  n.check_keys({"clearance", "close_force", "squeeze_ramp", "target_position", "target_yaw_deg",
                 "lift_duration", "kp", "kv", "kr", "kw", "force_gain", "break_ramp", "withdraw",
                 "friction_margin", "alpha", "dead_band", "max_iterations", "warm_start"});
   g.clearance = n.get_positive("clearance", g.clearance);
-  if (auto v = n.find("grasp_height")) g.grasp_height = v->as_double();
   g.close_force = n.get_positive("close_force", g.close_force);
   g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
   if (auto v = n.find("target_position")) g.target_position_W = vec3(*v);
@@ -385,7 +384,6 @@ std::string resolved_yaml(const Scenario& s) {
   const control::GraspConfig& g = c.grasp;
   out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "clearance" << YAML::Value << num(g.clearance);
-  out << YAML::Key << "grasp_height" << YAML::Value << num(g.grasp_height);
   out << YAML::Key << "close_force" << YAML::Value << num(g.close_force);
   out << YAML::Key << "squeeze_ramp" << YAML::Value << num(g.squeeze_ramp);
   out << YAML::Key << "target_position" << YAML::Value;

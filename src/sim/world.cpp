@@ -219,6 +219,8 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
     kinematics_.emplace_back(fm);
     const FingerKinematics& kin = kinematics_.back();
     Impl::Finger fg;
+    if (fm.knuckle == Knuckle::kUniversal && !universal_knuckle_fits(fm))
+      throw std::invalid_argument("finger " + fm.name + ": a universal knuckle does not fit its joints 1 and 2");
     fg.universal = uses_universal_knuckle(fm);
     const Eigen::Vector3d q0 = fm.initial_joints;
     for (int k = 0; k < kJointsPerFinger; ++k) {
@@ -281,8 +283,9 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
       }
       fg.bodies[k] = b;
     }
-    // Hinges: joint k between link k (body 1) and its parent (body 2; the world for k = 0).
-    // ODE measures the angle from the pose at creation: q = q0 + hinge angle.
+    // Joints: joint k between link k (body 1) and its parent (body 2; the world for k = 0),
+    // or joints 1 and 2 as one universal joint between link 2 and the world. ODE measures
+    // angles from the pose at creation: q = q0 + ODE's angle.
     if (fg.universal) {
       const Eigen::Isometry3d base = kin.link_pose(q0, -1), l1 = kin.link_pose(q0, 0);
       const Eigen::Vector3d a = base * fm.joints[0].anchor;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -40,6 +41,9 @@ TEST(World, ShippedFingersUseTheUniversalKnuckle) {
   f = hand().fingers[0];
   f.links[0].to.x() = 0.01;  // link 1 has length
   EXPECT_FALSE(universal_knuckle_fits(f));
+  WorldModel m = hand(Knuckle::kUniversal);
+  m.fingers[2].links[0].to.x() = 0.01;
+  EXPECT_THROW(World{m}, std::invalid_argument);
 }
 
 Eigen::Vector3d ode_tip(const World& w, int f) {

@@ -28,7 +28,6 @@ struct TimelineEvent {
 // The grasp controller of the screwing task (controller: grasp).
 struct GraspConfig {
   double clearance = 0.01;       // m: fingertip surface off its face before the grasp
-  double grasp_height = 0.0;     // m: grasp points above the box's centre (down if < 0)
   double close_force = 0.1;      // N: along the face normal while closing in
   double squeeze_ramp = 0.1;     // s: from first contact to the solver's forces
   Eigen::Vector3d target_position_W = Eigen::Vector3d(0, 0, 0.08);

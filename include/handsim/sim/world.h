@@ -46,7 +46,8 @@ enum class StepStatus { kOk, kDiverged };
 
 class World {
  public:
-  // Builds the world. Throws std::runtime_error if ODE is not in double precision.
+  // Builds the world. Throws std::runtime_error if ODE is not in double precision, and
+  // std::invalid_argument for a Knuckle::kUniversal that does not fit the finger.
   explicit World(const WorldModel& model);
   ~World();
   World(const World&) = delete;
