@@ -10,6 +10,7 @@ CXX=clang++-14 cmake -S . -B build-fuzz -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_TESTS=
 cmake --build build-fuzz -j2 --target grasp_file_fuzz solver_fuzz scenario_fuzz
 mkdir -p build-fuzz/corpus/grasp build-fuzz/corpus/solver build-fuzz/corpus/scenario
 cp -n tests/fuzz/corpus/grasp/* build-fuzz/corpus/grasp/
+cp -n tests/fuzz/corpus/solver/* build-fuzz/corpus/solver/  # inputs that once crashed
 cp -n scenes/*.yaml build-fuzz/corpus/scenario/  # the shipped scenes are the seeds
 cd build-fuzz
 export LSAN_OPTIONS="suppressions=$PWD/../tests/lsan.supp"

@@ -392,16 +392,27 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         certified = detail::soc_min_eig<D>(c) >= -tol_feas * -btz &&
                     (c - k.z).template lpNorm<Eigen::Infinity>() <= 1e-6 * -btz;
       }
-      if (certified) {
-        // Physical units: y . (f, m) with the moment rows scaled back by 1/L.
-        Vector6d cert = y;
-        cert.tail<3>() *= inv_l;
+      // Physical units: y . (f, m) with the moment rows scaled back by 1/L; normalised by
+      // its largest entry first, so that neither a huge nor a tiny y over- or underflows.
+      Vector6d cert = y;
+      cert.tail<3>() *= inv_l;
+      const double big = cert.template lpNorm<Eigen::Infinity>();
+      double bound = 0;
+      for (int i = 0; i < m; ++i)
+        if (cs[i].bounded) bound += cs[i].ub * cs[i].zb;
+      if (certified && std::isfinite(big) && big > 0) {
+        cert /= big;
         const double norm = cert.norm();
-        double bound = 0;
-        for (int i = 0; i < m; ++i)
-          if (cs[i].bounded) bound += cs[i].ub * cs[i].zb;
-        r.certificate = cert / norm;
-        r.certificate_bound = bound * q_norm / norm;
+        cert /= norm;
+        bound *= q_norm / (big * norm);
+        // What is reported must prove it in the units it is given in; otherwise go on.
+        certified = std::isfinite(bound) && cert.allFinite() && cert.dot(problem.wrench_W) < -bound;
+      } else {
+        certified = false;
+      }
+      if (certified) {
+        r.certificate = cert;
+        r.certificate_bound = bound;
         r.status = ExactStatus::kInfeasible;
         if (r.certificate_bound > 0)
           fail(ExactStatus::kInfeasible,

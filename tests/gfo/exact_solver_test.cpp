@@ -272,6 +272,35 @@ TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
   expect_certificate(ContactModel::kPoint, c, Q, r.certificate, 0.0);
 }
 
+// Found by solver_fuzz: subnormal positions and friction next to a 5e25 moment. The
+// certificate's norm underflowed and a zero vector was returned as the proof. A
+// certificate is now normalised by its largest entry first and must prove y.Q < -bound in
+// the units it is reported in.
+TEST(ExactSolver, ExtremeMagnitudesGiveAValidCertificateOrNone) {
+  std::vector<Contact> c(2);
+  c[0] = {{0x0.000000000008dp-1022, 0x0.0000000000002p-1022, -0x0.000000002p-1022},
+          {0x0.02e00007bp-1022, 0x1.fff8982898989p-912, 0x1.55d55555555d6p+342},
+          0x0.3010000000155p-1022, 0x1.f3f3f3f06p-12, 0x1.03f3f3f2a3f3fp+5};
+  c[1] = {{0x0.7d1404040404p-1022, 0x1.0404040404p+5, 0x1.040404040404p+5},
+          {0x1.040404040404p+5, 0x1.000014040404p-1007, 0x1.040404040404p+5},
+          0x1.040404040404p-491, 0x1.a3a3a3a40404p-92, 0x1.04040403a3a3ap+5};
+  Vector6d Q;
+  Q << 0x1.0404040404003p+5, 0x1.040404040404p+5, 0x1.040404040404p+5, 0x1.040404440404p+5,
+      0x1.040404040404p-1019, 0x1.545454545p+85;
+  auto check = [&](const auto& r) {
+    if (r.status == ExactStatus::kInfeasible) {
+      EXPECT_NEAR(r.certificate.norm(), 1.0, 1e-12);
+      EXPECT_LT(r.certificate.dot(Q), -r.certificate_bound);
+    } else {
+      EXPECT_NE(r.status, ExactStatus::kOptimal) << "a wrench of 5e25 N m with these contacts";
+    }
+  };
+  HandExactSolver hand;
+  ExactSolver general;
+  check(hand.solve(problem_of(ContactModel::kSoft, c, Q)));
+  check(general.solve(problem_of(ContactModel::kSoft, c, Q)));
+}
+
 TEST(ExactSolver, ResultIsIndependentOfTheUnitOfLength) {
   auto c = testing::example1_contacts();
   Vector6d Q = testing::example1_wrench();
