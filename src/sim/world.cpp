@@ -74,7 +74,9 @@ Eigen::Matrix3d z_to(const Eigen::Vector3d& d) {
 
 }  // namespace
 
+// Owns the ODE objects: a constructor that throws halfway still frees what it made.
 struct World::Impl {
+  ~Impl();
   dWorldID world = nullptr;
   dSpaceID space = nullptr;
   dJointGroupID contacts = nullptr;
@@ -170,6 +172,9 @@ struct World::Impl {
 };
 
 World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
+  for (const FingerModel& fm : model_.fingers)
+    if (fm.knuckle == Knuckle::kUniversal && !universal_knuckle_fits(fm))
+      throw std::invalid_argument("finger " + fm.name + ": a universal knuckle does not fit its joints 1 and 2");
   ensure_ode();
   ode_messages_at_start_ = g_ode_messages.load();
   // QuickStep reorders constraints with ODE's process-wide dRandInt: seed it per world so
@@ -219,8 +224,6 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
     kinematics_.emplace_back(fm);
     const FingerKinematics& kin = kinematics_.back();
     Impl::Finger fg;
-    if (fm.knuckle == Knuckle::kUniversal && !universal_knuckle_fits(fm))
-      throw std::invalid_argument("finger " + fm.name + ": a universal knuckle does not fit its joints 1 and 2");
     fg.universal = uses_universal_knuckle(fm);
     const Eigen::Vector3d q0 = fm.initial_joints;
     for (int k = 0; k < kJointsPerFinger; ++k) {
@@ -323,11 +326,12 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
 
 long World::ode_messages() const { return g_ode_messages.load() - ode_messages_at_start_; }
 
-World::~World() {
-  if (!impl_) return;
-  dJointGroupDestroy(impl_->contacts);
-  dSpaceDestroy(impl_->space);  // destroys its geoms
-  dWorldDestroy(impl_->world);  // destroys bodies and joints
+World::~World() = default;
+
+World::Impl::~Impl() {
+  if (contacts) dJointGroupDestroy(contacts);
+  if (space) dSpaceDestroy(space);  // destroys its geoms
+  if (world) dWorldDestroy(world);  // destroys bodies and joints
 }
 
 void World::set_torques(int finger, const Eigen::Vector3d& tau) {
