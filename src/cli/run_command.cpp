@@ -26,6 +26,8 @@ void print_run_help(std::ostream& out) {
          "  --force           replace a previous run in DIR\n"
          "  --quiet           no progress bar\n"
          "  --no-render       no frames (DIR/frames/ at the scenario's render.fps otherwise)\n"
+         "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
+         "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
          "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage.\n";
 }
 

@@ -240,7 +240,9 @@ TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
 // A warm start changes where the iterations begin, not where they end: over sequences of
 // slowly changing wrenches on random grasps, the same status and optimum as a cold start,
 // in fewer iterations in all; and a problem made infeasible after an optimal one is still
-// proved so.
+// proved so. The wrench drifts by the wrench of pure normal pushes, W N: Q + c W N =
+// W (F + c N) stays strictly feasible (scaling only its force part can cross the
+// feasibility boundary, where the two starts may legitimately end differently).
 TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
   std::mt19937_64 rng(7);
   int cold_iterations = 0, warm_iterations = 0;
@@ -248,9 +250,12 @@ TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
     for (int g = 0; g < 20; ++g) {
       const RandomGrasp grasp = random_grasp(rng, model);
       HandExactSolver cold, warm;
+      const int d = vars_per_contact(model);
+      Eigen::VectorXd N = Eigen::VectorXd::Zero(d * static_cast<int>(grasp.contacts.size()));
+      for (std::size_t i = 0; i < grasp.contacts.size(); ++i) N.segment<3>(d * i) = grasp.contacts[i].n_W;
+      const Vector6d push = grasp_matrix(model, grasp.contacts) * N;
       for (int k = 0; k < 10; ++k) {
-        Vector6d Q = grasp.Q;
-        Q.head<3>() *= 1.0 + 0.02 * k;  // the wrench drifts as a controller's would
+        const Vector6d Q = grasp.Q + 0.02 * k * push;  // the wrench drifts as a controller's would
         const auto& a = cold.solve(problem_of(model, grasp.contacts, Q));
         const auto& b = warm.solve(problem_of(model, grasp.contacts, Q), {.warm_start = 0.9});
         ASSERT_EQ(a.status, b.status) << "grasp " << g << " step " << k;
