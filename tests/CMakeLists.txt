@@ -51,7 +51,7 @@ gtest_discover_tests(run_cli_test)
 
 # The bad-input suite: every rejected file or command line, and runs that fail midway.
 add_executable(bad_input_test cli/bad_input_test.cpp)
-target_link_libraries(bad_input_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(bad_input_test PRIVATE handsim_scenario GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(bad_input_test PRIVATE
   HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(bad_input_test handsim)

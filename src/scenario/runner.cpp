@@ -301,8 +301,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.controller_s = controller_s;
-  summary.dropped_contacts = world.sensors().dropped_contacts;
-  summary.capped_contacts = world.sensors().capped_contacts;
+  const sim::Sensors& end_sensors = world.sensors();
+  summary.dropped_contacts = end_sensors.dropped_contacts;
+  summary.capped_contacts = end_sensors.capped_contacts;
 
   char buf[2048];
   std::snprintf(buf, sizeof buf,

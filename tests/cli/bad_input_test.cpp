@@ -13,20 +13,15 @@
 #include <unistd.h>
 
 #include "cli_runner.h"
+#include "handsim/scenario/csv.h"
 
 namespace {
 namespace fs = std::filesystem;
 
 using handsim::testing::CliRun;
+using handsim::testing::fresh_path;
 using handsim::testing::handsim;
 using handsim::testing::slurp;
-
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("bad_input_" + std::to_string(getpid())) / name;
-  fs::remove_all(d);
-  fs::create_directories(d.parent_path());
-  return d;
-}
 
 // `base` with its first `from` replaced by `to` (the text must be there), or `text` whole.
 std::string edited(const std::string& base, const std::string& from, const std::string& to) {
@@ -110,7 +105,7 @@ std::vector<FileCase> grasp_cases() {
 }
 
 std::string case_file(const std::string& suite, const FileCase& c) {
-  const fs::path f = scratch(suite + "_" + c.name + ".yaml");
+  const fs::path f = fresh_path(suite + "_" + c.name + ".yaml");
   std::ofstream(f, std::ios::binary) << c.text;
   return f.string();
 }
@@ -125,7 +120,7 @@ TEST(BadInput, ScenarioFilesExitTwoNamePositionAndKeyAndWriteNothing) {
   for (const FileCase& c : scenario_cases()) {
     SCOPED_TRACE(c.name);
     const std::string file = case_file("scene", c);
-    const fs::path out = scratch(std::string("scene_out_") + c.name);
+    const fs::path out = fresh_path(std::string("scene_out_") + c.name);
     const CliRun r = handsim("run '" + file + "' --quiet --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
@@ -178,7 +173,7 @@ TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
   };
   for (const CommandCase& c : cases) {
     SCOPED_TRACE(c.name);
-    const fs::path out = scratch(std::string("cmd_out_") + c.name);
+    const fs::path out = fresh_path(std::string("cmd_out_") + c.name);
     const std::string args = std::string(c.args) + (std::string(c.args).rfind("run ", 0) == 0 ? " --quiet --out '" + out.string() + "'" : "");
     const CliRun r = handsim(args);
     EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
@@ -193,7 +188,7 @@ TEST(BadInput, UnusableOutputDirectories) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("/proc/forbidden"), std::string::npos) << r.err;
 
-  const fs::path file = scratch("a_file");
+  const fs::path file = fresh_path("a_file");
   std::ofstream(file) << "not a directory\n";
   r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + file.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
@@ -201,7 +196,7 @@ TEST(BadInput, UnusableOutputDirectories) {
   EXPECT_EQ(slurp(file.string()), "not a directory\n");
 
   if (geteuid() != 0) {  // root writes anywhere
-    const fs::path ro = scratch("read_only");
+    const fs::path ro = fresh_path("read_only");
     fs::create_directories(ro);
     fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
     r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + (ro / "run").string() + "'");
@@ -211,7 +206,7 @@ TEST(BadInput, UnusableOutputDirectories) {
   }
 
   // A directory that holds a run: refused without --force, and the run there is intact.
-  const fs::path held = scratch("held");
+  const fs::path held = fresh_path("held");
   ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + held.string() + "'").exit_code, 0);
   const std::string log = slurp((held / "log.csv").string()), summary = slurp((held / "summary.json").string());
   r = handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + held.string() + "'");
@@ -220,7 +215,7 @@ TEST(BadInput, UnusableOutputDirectories) {
   EXPECT_EQ(slurp((held / "log.csv").string()), log);
   EXPECT_EQ(slurp((held / "summary.json").string()), summary);
   // A directory with other files but no run is fine, and they are left alone.
-  const fs::path other = scratch("other");
+  const fs::path other = fresh_path("other");
   fs::create_directories(other);
   std::ofstream(other / "notes.txt") << "mine\n";
   r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + other.string() + "'");
@@ -228,34 +223,19 @@ TEST(BadInput, UnusableOutputDirectories) {
   EXPECT_EQ(slurp((other / "notes.txt").string()), "mine\n");
 }
 
-// The rows of a CSV log, split at commas.
-std::vector<std::vector<std::string>> read_csv(const fs::path& path, std::vector<std::string>& header) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<std::vector<std::string>> rows;
-  auto split = [](const std::string& l) {
-    std::vector<std::string> f;
-    std::stringstream s(l);
-    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
-    if (!l.empty() && l.back() == ',') f.emplace_back();
-    return f;
-  };
-  if (std::getline(in, line)) header = split(line);
-  while (std::getline(in, line)) rows.push_back(split(line));
-  return rows;
-}
-
 // A run that diverges stops with exit 4, a message, a complete log up to that point and a
 // summary that says so.
 TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
-  const fs::path dir = scratch("diverged");
+  const fs::path dir = fresh_path("diverged");
   const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.force_gain=3 --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.err;
   EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
   ASSERT_TRUE(fs::exists(dir / "log.csv"));
   EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
-  std::vector<std::string> header;
-  const auto rows = read_csv(dir / "log.csv", header);
+  // The project's reader: it also throws on a row whose length differs from the header's.
+  const handsim::scenario::CsvTable log = handsim::scenario::read_csv((dir / "log.csv").string());
+  const auto& header = log.columns;
+  const auto& rows = log.rows;
   ASSERT_GT(header.size(), 10u);
   const std::string text = slurp((dir / "log.csv").string());
   EXPECT_EQ(text.back(), '\n') << "the last row is cut";
@@ -284,7 +264,7 @@ TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
 // A run killed midway leaves no file that looks complete: the log is still .partial and
 // there is no summary.
 TEST(BadInput, AKilledRunLeavesNothingThatLooksComplete) {
-  const fs::path dir = scratch("killed");
+  const fs::path dir = fresh_path("killed");
   // The rendered screwing run takes a second and a half or more: kill it as soon as its
   // log exists. Waiting for the file, not a fixed time, keeps the test right on a loaded
   // machine or under the sanitizers, where start-up alone can take longer than a second.

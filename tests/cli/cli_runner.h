@@ -25,6 +25,14 @@ inline std::string slurp(const std::string& path) {
   return s.str();
 }
 
+// A path under the test temporary directory, unique to this process, with nothing there.
+inline std::filesystem::path fresh_path(const std::string& name) {
+  const std::filesystem::path d =
+      std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+
 // `args` is shell-quoted by the caller as needed.
 inline CliRun handsim(const std::string& args) {
   // CTest runs test processes in parallel: one capture file per process and call.

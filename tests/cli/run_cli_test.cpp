@@ -14,17 +14,12 @@ namespace {
 namespace fs = std::filesystem;
 
 using handsim::testing::CliRun;
+using handsim::testing::fresh_path;
 using handsim::testing::handsim;
 using handsim::testing::slurp;
 
-fs::path fresh(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / (std::to_string(getpid()) + "_" + name);
-  fs::remove_all(d);
-  return d;
-}
-
 TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
-  const fs::path dir = fresh("cli_run");
+  const fs::path dir = fresh_path("cli_run");
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const char* f : {"log.csv", "summary.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
@@ -42,7 +37,7 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   EXPECT_FALSE(fs::exists(dir / "frames"));  // the previous run's frames are gone too
   EXPECT_NE(slurp(dir / "scenario.yaml").find("mass: 0.2"), std::string::npos);
   // Replaying the resolved scenario reproduces the log.
-  const fs::path again = fresh("cli_replay");
+  const fs::path again = fresh_path("cli_replay");
   r = handsim("run '" + (dir / "scenario.yaml").string() + "' --quiet --out '" + again.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   r = handsim("compare '" + (again / "log.csv").string() + "' '" + (dir / "log.csv").string() + "' --atol 1e-12 --rtol 1e-9");
@@ -51,7 +46,7 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
 
 // A run whose contacts left the spring model says so on stderr and in summary.json.
 TEST(RunCli, CappedContactsAreAWarning) {
-  const fs::path dir = fresh("cli_capped");
+  const fs::path dir = fresh_path("cli_capped");
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --set object.mass=2 "
                      "--set physics.max_correcting_velocity=0.1 --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -64,7 +59,7 @@ TEST(RunCli, CappedContactsAreAWarning) {
 }
 
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
-  const fs::path a = fresh("cmp_a"), b = fresh("cmp_b");
+  const fs::path a = fresh_path("cmp_a"), b = fresh_path("cmp_b");
   ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);
   ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --set object.mass=0.12 --out '" + b.string() + "'").exit_code, 0);
   const std::string la = (a / "log.csv").string(), lb = (b / "log.csv").string();
@@ -80,7 +75,7 @@ TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   r = handsim("compare '" + lb + "' '" + la + "' --columns 'support_fz' --atol 0.5");
   EXPECT_EQ(r.exit_code, 0) << r.out;
   // Bad input: a missing column, another time base.
-  const fs::path cut = fresh("cmp_cut.csv");
+  const fs::path cut = fresh_path("cmp_cut.csv");
   {
     std::ifstream in(la);
     std::ofstream out(cut);
