@@ -10,6 +10,7 @@
 #include "problem_check.h"
 #include "handsim/gfo/detail/small_cholesky.h"
 #include "soc.h"
+#include <cstdlib>
 
 namespace handsim::gfo {
 
@@ -103,7 +104,6 @@ template <int D>
 void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactParams& params,
                                     double inv_l, PerContact<detail::ExactContact<D>>& cs) {
   using Vec = Eigen::Matrix<double, D, 1>;
-  using Mat = Eigen::Matrix<double, D, D>;
   using detail::NtScaling;
   const int m = static_cast<int>(problem.contacts.size());
   Result& r = result_;
@@ -148,56 +148,116 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
 
   // KKT systems [P A^T; A -H] (H = W^2 per cone, 0 for the zero cone), by elimination of
   // the cone duals and then of u: M = P + W^-2 (+ e0 e0^T / h_b) per contact, and the
-  // 6 x 6 Schur complement S = sum E M^-1 E^T.
+  // 6 x 6 Schur complement S = sum E M^-1 E^T. Near the optimum W^-2 has eigenvalues
+  // from 1e-10 to 1e10 along directions oblique to the axes, and rounding in the product
+  // W^-2 r and in M^-1 spreads the error of the large ones over all the components.
+  // Each cone's block is therefore solved in W's eigenbasis V (known in closed form),
+  // where W^-2 is diagonal: M' = V^T P V + diag(w_eig^-2) has its large entries on the
+  // diagonal, where Cholesky resolves them without spreading.
   // Pivoted Cholesky with plain loops: for these sizes Eigen's LLT solves with several
   // right-hand sides take the general blocked path and cost many times the arithmetic.
-  detail::PivotedCholesky<6> chol6;
+  // Plain loops: for these sizes Eigen's fixed-size products and LLT cost several times
+  // the arithmetic (3-vectors do not fill SIMD registers).
+  using C = detail::ExactContact<D>;
+  detail::Cholesky<6> chol6;
   auto factor = [&]() {
-    Eigen::Matrix<double, 6, 6> S = Eigen::Matrix<double, 6, 6>::Zero();
+    double S[6][6] = {};
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
-      Mat M = k.winv2;
-      M.diagonal() += k.p;
-      if (k.bounded) M(0, 0) += 1.0 / k.h_b;
-      if (!(k.chol.factor(M) > 0)) return false;
-      // M^-1 from D solves, then M^-1 E^T: half the solves of E^T column by column.
-      Mat minv = Mat::Identity();
-      for (int j = 0; j < D; ++j) k.chol.solve_in_place(minv.col(j).data());
-      k.minv_et.noalias() = minv * k.E.transpose();
-      S.noalias() += k.E * k.minv_et;
+      const double bound_weight = k.bounded ? 1.0 / k.h_b : 0.0;
+      double M[D][D];
+      for (int a = 0; a < D; ++a)
+        for (int c = 0; c <= a; ++c) {
+          double v = bound_weight * k.v_mat(0, a) * k.v_mat(0, c);
+          for (int r = 0; r < D; ++r) v += k.v_mat(r, a) * k.p(r) * k.v_mat(r, c);
+          M[a][c] = v;
+        }
+      for (int a = 0; a < D; ++a) M[a][a] += k.w_eig_inv2(a);
+      if (!k.chol.factor(M)) return false;
+      for (int a = 0; a < 6; ++a) {
+        double col[D];  // row a of E V, then of (E V) M^-1
+        for (int j = 0; j < D; ++j) {
+          double v = 0;
+          for (int r = 0; r < D; ++r) v += k.E(a, r) * k.v_mat(r, j);
+          k.ev(a, j) = col[j] = v;
+        }
+        k.chol.solve_in_place(col);
+        for (int j = 0; j < D; ++j) k.minv_et(j, a) = col[j];
+      }
+      for (int a = 0; a < 6; ++a)
+        for (int c = 0; c <= a; ++c) {
+          double v = 0;
+          for (int j = 0; j < D; ++j) v += k.ev(a, j) * k.minv_et(j, c);
+          S[a][c] += v;
+        }
     }
-    return chol6.factor(S) > 0;
+    return chol6.factor(S);
   };
   // Solves with the right-hand side in rhs_x, rhs_y, rhs_c, rhs_b.
   Vector6d rhs_y;
-  auto kkt_solve = [&](Vec detail::ExactContact<D>::*out_x, Vec detail::ExactContact<D>::*out_z,
-                       double detail::ExactContact<D>::*out_zb, Vector6d& out_y) {
-    Vector6d t = -rhs_y;
+  auto kkt_solve = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y) {
+    double t[6];
+    for (int a = 0; a < 6; ++a) t[a] = -rhs_y(a);
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
-      Vec rt = k.rhs_x - k.winv2 * k.rhs_c;
-      if (k.bounded) rt(0) += k.rhs_b / k.h_b;
-      k.chol.solve_in_place(rt.data());
-      k.kkt_v = rt;
-      t.noalias() += k.E * k.kkt_v;
+      double rt[D];
+      for (int j = 0; j < D; ++j) {
+        double c = 0, x = 0;
+        for (int r = 0; r < D; ++r) {
+          c += k.v_mat(r, j) * k.rhs_c(r);
+          x += k.v_mat(r, j) * k.rhs_x(r);
+        }
+        k.rc_eig(j) = c;
+        rt[j] = x - k.w_eig_inv2(j) * c;
+      }
+      if (k.bounded) {
+        const double f = k.rhs_b / k.h_b;
+        for (int j = 0; j < D; ++j) rt[j] += f * k.v_mat(0, j);
+      }
+      k.chol.solve_in_place(rt);
+      for (int j = 0; j < D; ++j) k.kkt_v(j) = rt[j];
+      for (int a = 0; a < 6; ++a)
+        for (int j = 0; j < D; ++j) t[a] += k.ev(a, j) * rt[j];
     }
-    chol6.solve_in_place(t.data());
-    out_y = t;
+    chol6.solve_in_place(t);
+    for (int a = 0; a < 6; ++a) out_y(a) = t[a];
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
-      k.*out_x = k.kkt_v - k.minv_et * out_y;
-      // Scaled dual W dz = -W^-1 (dx + rhs_c): W^-2 = W^-1 W^-1 is never applied at once.
-      k.*out_z = -(k.winv_mat * (k.*out_x + k.rhs_c));
-      k.*out_zb = k.bounded ? ((k.*out_x)(0) - k.rhs_b) / k.h_b : 0.0;
+      double xe[D], ze[D];  // du and W dz in the eigenbasis
+      for (int j = 0; j < D; ++j) {
+        double v = k.kkt_v(j);
+        for (int a = 0; a < 6; ++a) v -= k.minv_et(j, a) * t[a];
+        xe[j] = v;
+        // W dz = -W^-1 (du + rhs_c): diagonal here, so W^-2 is never applied.
+        ze[j] = -k.w_eig_inv(j) * (v + k.rc_eig(j));
+      }
+      Vec& x = k.*out_x;
+      Vec& z = k.*out_z;
+      for (int r = 0; r < D; ++r) {
+        double vx = 0, vz = 0;
+        for (int j = 0; j < D; ++j) {
+          vx += k.v_mat(r, j) * xe[j];
+          vz += k.v_mat(r, j) * ze[j];
+        }
+        x(r) = vx;
+        z(r) = vz;
+      }
+      k.*out_zb = k.bounded ? (x(0) - k.rhs_b) / k.h_b : 0.0;
     }
   };
 
-  // The reduced solve loses accuracy as W grows ill-conditioned near the optimum: each
-  // solve is refined against the residual of the full system.
+  // A normal-force bound adds e0 e0^T / h_b to M, with 1/h_b large when it is active: a
+  // second large term, oblique to the eigenbasis. With bounds each solve is therefore
+  // refined against the residual of the full system; without, the eigenbasis solve is
+  // accurate to rounding (residuals ~1e-15 relative on the paper's examples) and the
+  // refinement would only cost.
   constexpr int kRefinements = 3;
   constexpr double kRefineTolerance = 1e-14;
-  using C = detail::ExactContact<D>;
   auto kkt_solve_refined = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y) {
+    if (num_bounds == 0) {
+      kkt_solve(out_x, out_z, out_zb, out_y);
+      return;
+    }
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
       k.orig_x = k.rhs_x;
@@ -264,7 +324,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   // Starting point: the KKT solution with W = I (the least-squares point of E u = b),
   // s = -z, then both shifted into the interior by a multiple of the cone's identity.
   for (int i = 0; i < m; ++i) {
-    cs[i].winv2.setIdentity();
+    cs[i].v_mat.setIdentity();
+    cs[i].w_eig_inv.setOnes();
+    cs[i].w_eig_inv2.setOnes();
     cs[i].w_mat.setIdentity();
     cs[i].winv_mat.setIdentity();
     cs[i].h_b = 1;
@@ -444,7 +506,10 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.w_mat = nt.matrix();
       k.winv_mat = nt.inverse_matrix();
       k.lambda.noalias() = k.w_mat * k.z;
-      k.winv2.noalias() = k.winv_mat * k.winv_mat;
+      Vec w_eig;
+      nt.eigen(k.v_mat, w_eig);
+      k.w_eig_inv = w_eig.cwiseInverse();
+      k.w_eig_inv2 = k.w_eig_inv.cwiseAbs2();
       if (k.bounded) {
         k.h_b = k.sb / k.zb;
         k.lambda_b = std::sqrt(k.sb * k.zb);

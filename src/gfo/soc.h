@@ -78,6 +78,33 @@ struct NtScaling {
     return true;
   }
 
+  // W = V diag(values) V^T with V orthonormal: eta (w0 + |w1|)^2 on (1, w1/|w1|)/sqrt(2),
+  // eta / (w0 + |w1|)^2 (w^T J w = 1 makes w0 - |w1| its inverse, without cancellation)
+  // on (1, -w1/|w1|)/sqrt(2), and eta on the directions (0, t), t orthogonal to w1.
+  void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values) const {
+    const auto w1 = w.template tail<D - 1>();
+    const double r = w1.norm();
+    Eigen::Matrix<double, D - 1, 1> u = Eigen::Matrix<double, D - 1, 1>::UnitX();
+    if (r > 0) u = w1 / r;
+    constexpr double kHalfSqrt2 = 0.70710678118654752440;
+    V.setZero();
+    V(0, 0) = V(0, 1) = kHalfSqrt2;
+    V.col(0).template tail<D - 1>() = kHalfSqrt2 * u;
+    V.col(1).template tail<D - 1>() = -kHalfSqrt2 * u;
+    if constexpr (D == 3) {
+      V(1, 2) = -u(1);
+      V(2, 2) = u(0);
+    } else {
+      const Eigen::Vector3d t1 = Eigen::Vector3d(u).unitOrthogonal();
+      V.col(2).template tail<3>() = t1;
+      V.col(3).template tail<3>() = Eigen::Vector3d(u).cross(t1);
+    }
+    const double big = (w(0) + r) * (w(0) + r);
+    values.setConstant(eta);
+    values(0) = eta * big;
+    values(1) = eta / big;
+  }
+
   // W v and W^-1 v, each O(D).
   SocVector<D> apply(const SocVector<D>& v) const {
     SocVector<D> r = (2.0 * w.dot(v)) * w;

@@ -259,7 +259,9 @@ TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
         const auto& a = cold.solve(problem_of(model, grasp.contacts, Q));
         const auto& b = warm.solve(problem_of(model, grasp.contacts, Q), {.warm_start = 0.9});
         ASSERT_EQ(a.status, b.status) << "grasp " << g << " step " << k;
-        if (a.optimal()) EXPECT_NEAR(b.norm, a.norm, 1e-8 * a.norm) << "grasp " << g << " step " << k;
+        if (a.optimal()) {
+          EXPECT_NEAR(b.norm, a.norm, 1e-8 * a.norm) << "grasp " << g << " step " << k;
+        }
         cold_iterations += a.iterations;
         warm_iterations += b.iterations;
       }
@@ -338,6 +340,44 @@ TEST(SecondOrderCone, NesterovToddScalingMapsZToS) {
     const auto r = detail::jordan_product<4>(lambda, s);
     EXPECT_LT((detail::jordan_divide<4>(lambda, r) - s).norm(), 1e-9 * s.norm());
   }
+}
+
+// The eigenbasis the KKT solves use: V orthonormal, V diag(values) V^T = W, and the two
+// extreme eigenvalues each other's inverse up to eta^2, also far from the cone's axis.
+template <int D>
+void check_nt_eigenbasis(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 100; ++k) {
+    detail::SocVector<D> s, z;
+    for (int j = 0; j < D; ++j) s(j) = g(rng), z(j) = g(rng);
+    // Near the boundary, as at the optimum: W's condition number up to ~1e12.
+    const double gap = std::pow(10.0, -12.0 * (k % 10) / 10.0);
+    s(0) = s.template tail<D - 1>().norm() * (1 + gap);
+    z(0) = z.template tail<D - 1>().norm() + std::abs(g(rng)) + 1e-3;
+    detail::NtScaling<D> nt;
+    ASSERT_TRUE(nt.compute(s, z));
+    Eigen::Matrix<double, D, D> V;
+    detail::SocVector<D> values;
+    nt.eigen(V, values);
+    const Eigen::Matrix<double, D, D> W = nt.matrix();
+    EXPECT_LT((V.transpose() * V - Eigen::Matrix<double, D, D>::Identity()).norm(), 1e-12);
+    EXPECT_LT((V * values.asDiagonal() * V.transpose() - W).norm(), 1e-10 * W.norm()) << k;
+    EXPECT_NEAR(values(0) * values(1), nt.eta * nt.eta, 1e-10 * nt.eta * nt.eta);
+    EXPECT_GT(values.minCoeff(), 0);
+  }
+}
+
+TEST(SecondOrderCone, NesterovToddEigenbasisDiagonalisesW) {
+  std::mt19937_64 rng(9);
+  check_nt_eigenbasis<3>(rng);
+  check_nt_eigenbasis<4>(rng);
+  // On the axis (w1 = 0) any orthonormal basis will do: W = eta I.
+  detail::NtScaling<3> nt;
+  ASSERT_TRUE(nt.compute(detail::SocVector<3>(2, 0, 0), detail::SocVector<3>(0.5, 0, 0)));
+  Eigen::Matrix3d V;
+  detail::SocVector<3> values;
+  nt.eigen(V, values);
+  EXPECT_LT((V * values.asDiagonal() * V.transpose() - nt.matrix()).norm(), 1e-14);
 }
 
 TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {

@@ -1,5 +1,6 @@
 #include "handsim/gfo/detail/small_cholesky.h"
 
+#include <cmath>
 #include <random>
 
 #include <Eigen/Dense>
@@ -36,6 +37,38 @@ TEST(PivotedCholesky, RankDeficientMatrixHasATinyRatio) {
   const Eigen::Matrix<double, 6, 6> A = B * B.transpose();  // rank 5
   PivotedCholesky<6> chol;
   EXPECT_LT(chol.factor(A), 1e-14);
+}
+
+TEST(Cholesky, SolvesFromTheLowerTriangleOnRandomSpdMatrices) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g;
+  for (int trial = 0; trial < 200; ++trial) {
+    Eigen::Matrix<double, 4, 8> B;
+    for (int i = 0; i < B.size(); ++i) B(i) = g(rng);
+    B.row(trial % 4) *= 1e4;  // a large diagonal entry, as the exact solver's blocks have
+    const Eigen::Matrix4d A = B * B.transpose();
+    double a[4][4];
+    for (int i = 0; i < 4; ++i)
+      for (int j = 0; j < 4; ++j) a[i][j] = j <= i ? A(i, j) : std::nan("");  // upper unread
+    Cholesky<4> chol;
+    ASSERT_TRUE(chol.factor(a));
+    Eigen::Vector4d b;
+    for (int i = 0; i < 4; ++i) b(i) = g(rng);
+    Eigen::Vector4d x = b;
+    chol.solve_in_place(x.data());
+    const Eigen::Vector4d ref = A.llt().solve(b);
+    EXPECT_LT((x - ref).norm(), 1e-8 * ref.norm());
+  }
+}
+
+TEST(Cholesky, RefusesMatricesThatAreNotPositiveDefinite) {
+  double semi[3][3] = {{1, 0, 0}, {1, 1, 0}, {0, 0, 1}};  // [[1,1,0],[1,1,0],[0,0,1]]: singular
+  Cholesky<3> chol;
+  EXPECT_FALSE(chol.factor(semi));
+  double indefinite[3][3] = {{1, 0, 0}, {0, -1, 0}, {0, 0, 1}};
+  EXPECT_FALSE(chol.factor(indefinite));
+  double nan[3][3] = {{std::nan(""), 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  EXPECT_FALSE(chol.factor(nan));
 }
 
 }  // namespace

@@ -72,12 +72,17 @@ struct ExactContact {
   Mat w_mat, winv_mat;  // Nesterov-Todd scaling W and W^-1
   Vec lambda;           // W z
   double lambda_b = 1, h_b = 1;  // bound: sqrt(sb zb), sb / zb
-  Mat winv2;                     // W^-2
-  PivotedCholesky<D> chol;       // of M = P + W^-2 (+ e0 e0^T / h_b)
-  Eigen::Matrix<double, D, 6> minv_et;
+  // The KKT systems are solved in W's eigenbasis V (W = V diag(w_eig) V^T), where W^-2
+  // is diagonal: see ExactSolverT::run.
+  Mat v_mat;
+  Vec w_eig_inv, w_eig_inv2;     // 1 / eigenvalue of W, and its square
+  Eigen::Matrix<double, 6, D> ev;  // E V
+  Cholesky<D> chol;              // of M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b)
+  Eigen::Matrix<double, D, 6> minv_et;  // M^-1 (E V)^T
   Vec rx, rc;  // residuals
   double rb = 0;
   Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and M^-1 of its reduced x part
+  Vec rc_eig;               // V^T rhs_c
   double rhs_b = 0;
   Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
   double orig_b = 0, fix_zb = 0;

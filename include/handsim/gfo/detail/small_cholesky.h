@@ -76,4 +76,47 @@ class PivotedCholesky {
   int perm_[N];
 };
 
+// Cholesky L L^T of a small symmetric positive definite matrix, N fixed, without pivoting
+// (backward stable for positive definite matrices, and accurate on the well-scaled ones
+// the exact solver gives it), from the lower triangle only.
+template <int N>
+class Cholesky {
+ public:
+  // False if a pivot is not positive (the matrix is not numerically positive definite).
+  bool factor(const double (&a)[N][N]) {
+    for (int k = 0; k < N; ++k) {
+      double pivot = a[k][k];
+      for (int j = 0; j < k; ++j) pivot -= l_[k][j] * l_[k][j];
+      if (!(pivot > 0)) return false;
+      const double d = std::sqrt(pivot);
+      l_[k][k] = d;
+      inv_diag_[k] = 1.0 / d;
+      for (int i = k + 1; i < N; ++i) {
+        double v = a[i][k];
+        for (int j = 0; j < k; ++j) v -= l_[i][j] * l_[k][j];
+        l_[i][k] = v * inv_diag_[k];
+      }
+    }
+    return true;
+  }
+
+  // Solves A x = b in place for one column of N values.
+  void solve_in_place(double* b) const {
+    for (int i = 0; i < N; ++i) {
+      double v = b[i];
+      for (int j = 0; j < i; ++j) v -= l_[i][j] * b[j];
+      b[i] = v * inv_diag_[i];
+    }
+    for (int i = N - 1; i >= 0; --i) {
+      double v = b[i];
+      for (int j = i + 1; j < N; ++j) v -= l_[j][i] * b[j];
+      b[i] = v * inv_diag_[i];
+    }
+  }
+
+ private:
+  double l_[N][N] = {};  // lower triangle: L
+  double inv_diag_[N] = {};
+};
+
 }  // namespace handsim::gfo::detail
