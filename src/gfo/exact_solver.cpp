@@ -193,22 +193,34 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     }
     return chol6.factor(S);
   };
-  // Solves with the right-hand side in rhs_x, rhs_y, rhs_c, rhs_b.
+  // Solves with the right-hand side in rhs_x, rhs_y, rhs_c, rhs_b; xc_zero: rhs_x and
+  // rhs_c are zero (the system for b), and are not read.
   Vector6d rhs_y;
-  auto kkt_solve = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y) {
+  auto kkt_solve = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y,
+                       bool xc_zero = false) {
     double t[6];
     for (int a = 0; a < 6; ++a) t[a] = -rhs_y(a);
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
+      if (xc_zero && !k.bounded) {
+        k.rc_eig.setZero();
+        k.kkt_v.setZero();
+        continue;
+      }
       double rt[D];
-      for (int j = 0; j < D; ++j) {
-        double c = 0, x = 0;
-        for (int r = 0; r < D; ++r) {
-          c += k.v_mat(r, j) * k.rhs_c(r);
-          x += k.v_mat(r, j) * k.rhs_x(r);
+      if (xc_zero) {
+        k.rc_eig.setZero();
+        for (int j = 0; j < D; ++j) rt[j] = 0;
+      } else {
+        for (int j = 0; j < D; ++j) {
+          double c = 0, x = 0;
+          for (int r = 0; r < D; ++r) {
+            c += k.v_mat(r, j) * k.rhs_c(r);
+            x += k.v_mat(r, j) * k.rhs_x(r);
+          }
+          k.rc_eig(j) = c;
+          rt[j] = x - k.w_eig_inv2(j) * c;
         }
-        k.rc_eig(j) = c;
-        rt[j] = x - k.w_eig_inv2(j) * c;
       }
       if (k.bounded) {
         const double f = k.rhs_b / k.h_b;
@@ -318,7 +330,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.rhs_b = k.ub;
     }
     rhs_y = b;
-    kkt_solve_refined(out_x, out_z, out_zb, out_y);
+    if (num_bounds == 0) kkt_solve(out_x, out_z, out_zb, out_y, true);
+    else kkt_solve_refined(out_x, out_z, out_zb, out_y);
   };
 
   // Starting point: the KKT solution with W = I (the least-squares point of E u = b),
@@ -506,9 +519,14 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.w_mat = nt.matrix();
       k.winv_mat = nt.inverse_matrix();
       k.lambda.noalias() = k.w_mat * k.z;
+      k.lambda_det = detail::soc_det<D>(k.lambda);
       Vec w_eig;
       nt.eigen(k.v_mat, w_eig);
-      k.w_eig_inv = w_eig.cwiseInverse();
+      // w_eig is eta (big, 1 / big, 1, ...): one division gives every inverse.
+      const double inv_eta = 1.0 / nt.eta;
+      k.w_eig_inv.setConstant(inv_eta);
+      k.w_eig_inv(0) = w_eig(1) * inv_eta * inv_eta;
+      k.w_eig_inv(1) = w_eig(0) * inv_eta * inv_eta;
       k.w_eig_inv2 = k.w_eig_inv.cwiseAbs2();
       if (k.bounded) {
         k.h_b = k.sb / k.zb;
@@ -588,8 +606,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         // is close to the boundary near the optimum.
         k.ds_scaled = k.kkt_v_saved - k.dz_scaled;
         k.dsc.noalias() = k.w_mat * k.ds_scaled;
-        step = std::min(step, detail::soc_max_step<D>(k.lambda, k.ds_scaled, step));
-        step = std::min(step, detail::soc_max_step<D>(k.lambda, k.dz_scaled, step));
+        step = detail::soc_max_step<D>(k.lambda, k.ds_scaled, step, k.lambda_det);
+        step = detail::soc_max_step<D>(k.lambda, k.dz_scaled, step, k.lambda_det);
         if (k.bounded) {
           const double wb = std::sqrt(k.h_b);
           k.dzb = k.zb2 + dtau * k.zb1;

@@ -63,17 +63,19 @@ struct NtScaling {
     if (!(ds > 0 && dz > 0 && s(0) > 0 && z(0) > 0)) return false;
     const double ns = std::sqrt(ds);
     const double nz = std::sqrt(dz);
-    const SocVector<D> sb = s / ns;
-    const SocVector<D> zb = z / nz;
+    // Divisions are slow: each is done once and multiplied by.
+    const SocVector<D> sb = s * (1.0 / ns);
+    const SocVector<D> zb = z * (1.0 / nz);
     const double gamma = std::sqrt(0.5 * (1.0 + sb.dot(zb)));
     // wb = (sb + J zb) / (2 gamma) is the NT point (Q_wb zb = sb); W is the quadratic
     // representation of its square root w = (wb + e) / sqrt(2 (wb0 + 1)).
+    const double inv_2gamma = 0.5 / gamma;
     SocVector<D> wb;
-    wb(0) = (sb(0) + zb(0)) / (2.0 * gamma);
-    wb.template tail<D - 1>() = (sb.template tail<D - 1>() - zb.template tail<D - 1>()) / (2.0 * gamma);
+    wb(0) = (sb(0) + zb(0)) * inv_2gamma;
+    wb.template tail<D - 1>() = (sb.template tail<D - 1>() - zb.template tail<D - 1>()) * inv_2gamma;
     w = wb;
     w(0) += 1.0;
-    w /= std::sqrt(2.0 * (wb(0) + 1.0));
+    w *= 1.0 / std::sqrt(2.0 * (wb(0) + 1.0));
     eta = std::sqrt(ns / nz);
     return true;
   }
@@ -85,7 +87,7 @@ struct NtScaling {
     const auto w1 = w.template tail<D - 1>();
     const double r = w1.norm();
     Eigen::Matrix<double, D - 1, 1> u = Eigen::Matrix<double, D - 1, 1>::UnitX();
-    if (r > 0) u = w1 / r;
+    if (r > 0) u = w1 * (1.0 / r);
     constexpr double kHalfSqrt2 = 0.70710678118654752440;
     V.setZero();
     V(0, 0) = V(0, 1) = kHalfSqrt2;
@@ -137,15 +139,20 @@ struct NtScaling {
   }
 };
 
-// The largest step a <= a_max with u + a du in the cone, u in the interior: the first
-// positive root of det(u + a du) = c + 2 b a + a' a^2.
+// The largest step a <= a_max with u + a du in the cone, u in the interior with
+// det_u = soc_det(u): the first positive root of det(u + a du) = c + 2 b a + a' a^2.
 template <int D>
-double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max) {
+double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max, double det_u) {
+  // The cone is convex: if u + a_max du is inside, so is the whole segment.
+  if (a_max < std::numeric_limits<double>::infinity()) {
+    const SocVector<D> v = u + a_max * du;
+    if (v(0) > 0 && v(0) * v(0) > v.template tail<D - 1>().squaredNorm()) return a_max;
+  }
   const auto u1 = u.template tail<D - 1>();
   const auto d1 = du.template tail<D - 1>();
   const double a = du(0) * du(0) - d1.squaredNorm();
   const double b = u(0) * du(0) - u1.dot(d1);
-  const double c = soc_det<D>(u);
+  const double c = det_u;
   double root = std::numeric_limits<double>::infinity();
   if (a == 0) {
     if (b < 0) root = -c / (2.0 * b);
@@ -154,11 +161,18 @@ double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max)
     if (disc >= 0) {
       // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation.
       const double q = -(b + std::copysign(std::sqrt(disc), b));
-      for (const double r : {q / a, q != 0 ? c / q : std::numeric_limits<double>::infinity()})
-        if (r > 0) root = std::min(root, r);
+      const double r1 = q / a;
+      const double r2 = q != 0 ? c / q : std::numeric_limits<double>::infinity();
+      if (r1 > 0) root = r1;
+      if (r2 > 0) root = std::min(root, r2);
     }
   }
   return std::min(root, a_max);
+}
+
+template <int D>
+double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max) {
+  return soc_max_step<D>(u, du, a_max, soc_det<D>(u));
 }
 
 }  // namespace handsim::gfo::detail

@@ -1,6 +1,7 @@
 #include "handsim/gfo/exact_solver.h"
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -388,6 +389,21 @@ TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {
   EXPECT_GT(detail::soc_min_eig<3>(detail::SocVector<3>(u + 0.999 * a * d)), 0.0);
   // A direction into the cone never reaches its boundary.
   EXPECT_EQ(detail::soc_max_step<3>(u, detail::SocVector<3>(1, 0, 0), 5.0), 5.0);
+  // A bound short of the boundary is the answer; one beyond it is not.
+  EXPECT_EQ(detail::soc_max_step<3>(u, d, 0.5 * a), 0.5 * a);
+  EXPECT_NEAR(detail::soc_max_step<3>(u, d, 2 * a), a, 1e-15);
+  // Random directions: the same root with or without a finite bound.
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 1000; ++k) {
+    detail::SocVector<4> v, dv;
+    for (int j = 0; j < 4; ++j) v(j) = g(rng), dv(j) = g(rng);
+    v(0) = v.tail<3>().norm() + std::abs(g(rng)) + 1e-6;
+    const double free = detail::soc_max_step<4>(v, dv, std::numeric_limits<double>::infinity());
+    const double bound = std::abs(g(rng)) * (std::isfinite(free) ? free : 1.0) * 2;
+    EXPECT_NEAR(detail::soc_max_step<4>(v, dv, bound), std::min(free, bound),
+                1e-9 * std::min(free, bound)) << k;
+  }
 }
 
 }  // namespace
