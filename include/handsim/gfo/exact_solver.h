@@ -8,7 +8,8 @@
 // interior-point method on the homogeneous self-dual embedding (Nesterov-Todd scaling,
 // Mehrotra predictor-corrector), so an infeasible grasp ends with a certificate rather
 // than a numerical failure. Each iteration solves the KKT system by elimination: one
-// D x D Cholesky per contact and one 6 x 6 for the wrench. ExactParams::warm_start
+// D x D Cholesky per contact, in the eigenbasis of its cone's scaling, and one 6 x 6 for
+// the wrench. ExactParams::warm_start
 // starts from a blend of the last optimal point and the cold start: a quarter to a half
 // fewer iterations on problems that change little between solves (a margin bisection, a
 // control loop).
