@@ -10,7 +10,6 @@
 #include "problem_check.h"
 #include "handsim/gfo/detail/small_cholesky.h"
 #include "soc.h"
-#include <cstdlib>
 
 namespace handsim::gfo {
 
@@ -154,10 +153,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   // Each cone's block is therefore solved in W's eigenbasis V (known in closed form),
   // where W^-2 is diagonal: M' = V^T P V + diag(w_eig^-2) has its large entries on the
   // diagonal, where Cholesky resolves them without spreading.
-  // Pivoted Cholesky with plain loops: for these sizes Eigen's LLT solves with several
-  // right-hand sides take the general blocked path and cost many times the arithmetic.
-  // Plain loops: for these sizes Eigen's fixed-size products and LLT cost several times
-  // the arithmetic (3-vectors do not fill SIMD registers).
+  // Both are positive definite, so Cholesky needs no pivoting. Plain loops: for these
+  // sizes Eigen's fixed-size products and LLT cost several times the arithmetic
+  // (3-vectors do not fill SIMD registers).
   using C = detail::ExactContact<D>;
   detail::Cholesky<6> chol6;
   auto factor = [&]() {
