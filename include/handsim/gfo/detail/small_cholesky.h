@@ -10,6 +10,22 @@
 
 namespace handsim::gfo::detail {
 
+// Solves L L^T x = b in place: L in the lower triangle of l, with the inverses of its
+// diagonal (divisions are slow: the solves multiply by them).
+template <int N>
+void solve_llt_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
+  for (int i = 0; i < N; ++i) {
+    double v = b[i];
+    for (int j = 0; j < i; ++j) v -= l[i][j] * b[j];
+    b[i] = v * inv_diag[i];
+  }
+  for (int i = N - 1; i >= 0; --i) {
+    double v = b[i];
+    for (int j = i + 1; j < N; ++j) v -= l[j][i] * b[j];
+    b[i] = v * inv_diag[i];
+  }
+}
+
 template <int N>
 class PivotedCholesky {
  public:
@@ -56,16 +72,8 @@ class PivotedCholesky {
   // Solves A x = b in place for one column of N values.
   void solve_in_place(double* b) const {
     double y[N];
-    for (int i = 0; i < N; ++i) {
-      double v = b[perm_[i]];
-      for (int j = 0; j < i; ++j) v -= l_[i][j] * y[j];
-      y[i] = v * inv_diag_[i];
-    }
-    for (int i = N - 1; i >= 0; --i) {
-      double v = y[i];
-      for (int j = i + 1; j < N; ++j) v -= l_[j][i] * y[j];
-      y[i] = v * inv_diag_[i];
-    }
+    for (int i = 0; i < N; ++i) y[i] = b[perm_[i]];
+    solve_llt_in_place<N>(l_, inv_diag_, y);
     for (int i = 0; i < N; ++i) b[perm_[i]] = y[i];
   }
 
@@ -101,18 +109,7 @@ class Cholesky {
   }
 
   // Solves A x = b in place for one column of N values.
-  void solve_in_place(double* b) const {
-    for (int i = 0; i < N; ++i) {
-      double v = b[i];
-      for (int j = 0; j < i; ++j) v -= l_[i][j] * b[j];
-      b[i] = v * inv_diag_[i];
-    }
-    for (int i = N - 1; i >= 0; --i) {
-      double v = b[i];
-      for (int j = i + 1; j < N; ++j) v -= l_[j][i] * b[j];
-      b[i] = v * inv_diag_[i];
-    }
-  }
+  void solve_in_place(double* b) const { solve_llt_in_place<N>(l_, inv_diag_, b); }
 
  private:
   double l_[N][N] = {};  // lower triangle: L
