@@ -263,9 +263,10 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   // refinement would only cost.
   constexpr int kRefinements = 3;
   constexpr double kRefineTolerance = 1e-14;
-  auto kkt_solve_refined = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y) {
+  auto kkt_solve_refined = [&](Vec C::*out_x, Vec C::*out_z, double C::*out_zb, Vector6d& out_y,
+                               bool xc_zero = false) {
     if (num_bounds == 0) {
-      kkt_solve(out_x, out_z, out_zb, out_y);
+      kkt_solve(out_x, out_z, out_zb, out_y, xc_zero);
       return;
     }
     for (int i = 0; i < m; ++i) {
@@ -281,7 +282,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       rhs_norm = std::max({rhs_norm, k.orig_x.template lpNorm<Eigen::Infinity>(),
                            k.orig_c.template lpNorm<Eigen::Infinity>(), std::abs(k.orig_b)});
     }
-    kkt_solve(out_x, out_z, out_zb, out_y);
+    kkt_solve(out_x, out_z, out_zb, out_y, xc_zero);
     for (int pass = 0; pass < kRefinements; ++pass) {
       rhs_y = orig_y;
       for (int i = 0; i < m; ++i) {
@@ -328,8 +329,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.rhs_b = k.ub;
     }
     rhs_y = b;
-    if (num_bounds == 0) kkt_solve(out_x, out_z, out_zb, out_y, true);
-    else kkt_solve_refined(out_x, out_z, out_zb, out_y);
+    kkt_solve_refined(out_x, out_z, out_zb, out_y, true);
   };
 
   // Starting point: the KKT solution with W = I (the least-squares point of E u = b),
