@@ -172,20 +172,21 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         }
       for (int a = 0; a < D; ++a) M[a][a] += k.w_eig_inv2(a);
       if (!k.chol.factor(M)) return false;
+      // M = L L^T: E V M^-1 (E V)^T = G G^T with G = E V L^-T, one triangular solve per row.
       for (int a = 0; a < 6; ++a) {
-        double col[D];  // row a of E V, then of (E V) M^-1
+        double row[D];
         for (int j = 0; j < D; ++j) {
           double v = 0;
           for (int r = 0; r < D; ++r) v += k.E(a, r) * k.v_mat(r, j);
-          k.ev(a, j) = col[j] = v;
+          row[j] = v;
         }
-        k.chol.solve_in_place(col);
-        for (int j = 0; j < D; ++j) k.minv_et(j, a) = col[j];
+        k.chol.solve_lower(row);
+        for (int j = 0; j < D; ++j) k.g(a, j) = row[j];
       }
       for (int a = 0; a < 6; ++a)
         for (int c = 0; c <= a; ++c) {
           double v = 0;
-          for (int j = 0; j < D; ++j) v += k.ev(a, j) * k.minv_et(j, c);
+          for (int j = 0; j < D; ++j) v += k.g(a, j) * k.g(c, j);
           S[a][c] += v;
         }
     }
@@ -224,10 +225,10 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         const double f = k.rhs_b / k.h_b;
         for (int j = 0; j < D; ++j) rt[j] += f * k.v_mat(0, j);
       }
-      k.chol.solve_in_place(rt);
+      k.chol.solve_lower(rt);
       for (int j = 0; j < D; ++j) k.kkt_v(j) = rt[j];
       for (int a = 0; a < 6; ++a)
-        for (int j = 0; j < D; ++j) t[a] += k.ev(a, j) * rt[j];
+        for (int j = 0; j < D; ++j) t[a] += k.g(a, j) * rt[j];
     }
     chol6.solve_in_place(t);
     for (int a = 0; a < 6; ++a) out_y(a) = t[a];
@@ -236,11 +237,12 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       double xe[D], ze[D];  // du and W dz in the eigenbasis
       for (int j = 0; j < D; ++j) {
         double v = k.kkt_v(j);
-        for (int a = 0; a < 6; ++a) v -= k.minv_et(j, a) * t[a];
+        for (int a = 0; a < 6; ++a) v -= k.g(a, j) * t[a];
         xe[j] = v;
-        // W dz = -W^-1 (du + rhs_c): diagonal here, so W^-2 is never applied.
-        ze[j] = -k.w_eig_inv(j) * (v + k.rc_eig(j));
       }
+      k.chol.solve_upper(xe);
+      // W dz = -W^-1 (du + rhs_c): diagonal here, so W^-2 is never applied.
+      for (int j = 0; j < D; ++j) ze[j] = -k.w_eig_inv(j) * (xe[j] + k.rc_eig(j));
       Vec& x = k.*out_x;
       Vec& z = k.*out_z;
       for (int r = 0; r < D; ++r) {
@@ -591,21 +593,27 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       dtau = num / denom;
       dkappa = (rtk - kappa * dtau) / tau;
       dy = y2 + dtau * y1;
-      double step = std::numeric_limits<double>::infinity();
+      // Steps beyond kStepCap cannot change alpha (at most 1, and 0.99 of the step), so
+      // each cone's is computed against that cap rather than the running minimum: the
+      // square roots and divisions of the cones then do not wait on each other.
+      constexpr double kStepCap = 1.02;
+      double step = kStepCap;
       if (dtau < 0) step = std::min(step, -tau / dtau);
       if (dkappa < 0) step = std::min(step, -kappa / dkappa);
       for (int i = 0; i < m; ++i) {
         auto& k = cs[i];
-        k.dx = k.x2 + dtau * k.x1;
         k.dz_scaled = k.zs2 + dtau * k.zs1;
-        k.dzc.noalias() = k.winv_mat * k.dz_scaled;
         // In the scaled space (s = W lambda, z = W^-1 lambda): ds~ = v - W dz, and the
         // step to the boundary from the well-centred lambda, not from s and z, one of which
         // is close to the boundary near the optimum.
         k.ds_scaled = k.kkt_v_saved - k.dz_scaled;
-        k.dsc.noalias() = k.w_mat * k.ds_scaled;
-        step = detail::soc_max_step<D>(k.lambda, k.ds_scaled, step, k.lambda_det);
-        step = detail::soc_max_step<D>(k.lambda, k.dz_scaled, step, k.lambda_det);
+        if (!affine) {  // the predictor's direction is used only in the scaled space
+          k.dx = k.x2 + dtau * k.x1;
+          k.dzc.noalias() = k.winv_mat * k.dz_scaled;
+          k.dsc.noalias() = k.w_mat * k.ds_scaled;
+        }
+        step = std::min({step, detail::soc_max_step<D>(k.lambda, k.ds_scaled, kStepCap, k.lambda_det),
+                         detail::soc_max_step<D>(k.lambda, k.dz_scaled, kStepCap, k.lambda_det)});
         if (k.bounded) {
           const double wb = std::sqrt(k.h_b);
           k.dzb = k.zb2 + dtau * k.zb1;
@@ -618,7 +626,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       }
       if (affine) {
         alpha = std::min(1.0, step);
-        sigma = std::pow(1.0 - alpha, 3);
+        sigma = (1.0 - alpha) * (1.0 - alpha) * (1.0 - alpha);
       } else {
         // 0.99 of the way to the boundary, as ECOS and Clarabel do.
         alpha = std::min(1.0, 0.99 * step);

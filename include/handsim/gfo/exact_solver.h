@@ -78,12 +78,11 @@ struct ExactContact {
   // is diagonal: see ExactSolverT::run.
   Mat v_mat;
   Vec w_eig_inv, w_eig_inv2;     // 1 / eigenvalue of W, and its square
-  Eigen::Matrix<double, 6, D> ev;  // E V
-  Cholesky<D> chol;              // of M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b)
-  Eigen::Matrix<double, D, 6> minv_et;  // M^-1 (E V)^T
+  Cholesky<D> chol;              // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
+  Eigen::Matrix<double, 6, D> g;  // E V L^-T
   Vec rx, rc;  // residuals
   double rb = 0;
-  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and M^-1 of its reduced x part
+  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and L^-1 of its reduced x part
   Vec rc_eig;               // V^T rhs_c
   double rhs_b = 0;
   Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction

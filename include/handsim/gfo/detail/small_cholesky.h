@@ -12,18 +12,27 @@ namespace handsim::gfo::detail {
 
 // Solves L L^T x = b in place: L in the lower triangle of l, with the inverses of its
 // diagonal (divisions are slow: the solves multiply by them).
+// L y = b and L^T x = y, in place.
 template <int N>
-void solve_llt_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
+void solve_lower_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
   for (int i = 0; i < N; ++i) {
     double v = b[i];
     for (int j = 0; j < i; ++j) v -= l[i][j] * b[j];
     b[i] = v * inv_diag[i];
   }
+}
+template <int N>
+void solve_upper_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
   for (int i = N - 1; i >= 0; --i) {
     double v = b[i];
     for (int j = i + 1; j < N; ++j) v -= l[j][i] * b[j];
     b[i] = v * inv_diag[i];
   }
+}
+template <int N>
+void solve_llt_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
+  solve_lower_in_place<N>(l, inv_diag, b);
+  solve_upper_in_place<N>(l, inv_diag, b);
 }
 
 template <int N>
@@ -110,6 +119,9 @@ class Cholesky {
 
   // Solves A x = b in place for one column of N values.
   void solve_in_place(double* b) const { solve_llt_in_place<N>(l_, inv_diag_, b); }
+  // The two halves of that solve: L y = b, and L^T x = y.
+  void solve_lower(double* b) const { solve_lower_in_place<N>(l_, inv_diag_, b); }
+  void solve_upper(double* b) const { solve_upper_in_place<N>(l_, inv_diag_, b); }
 
  private:
   double l_[N][N] = {};  // lower triangle: L
