@@ -519,14 +519,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.w_mat = nt.matrix();
       k.winv_mat = nt.inverse_matrix();
       k.lambda.noalias() = k.w_mat * k.z;
-      k.lambda_det = detail::soc_det<D>(k.lambda);
+      k.lambda_det = nt.lambda_det;
       Vec w_eig;
-      nt.eigen(k.v_mat, w_eig);
-      // w_eig is eta (big, 1 / big, 1, ...): one division gives every inverse.
-      const double inv_eta = 1.0 / nt.eta;
-      k.w_eig_inv.setConstant(inv_eta);
-      k.w_eig_inv(0) = w_eig(1) * inv_eta * inv_eta;
-      k.w_eig_inv(1) = w_eig(0) * inv_eta * inv_eta;
+      nt.eigen(k.v_mat, w_eig, k.w_eig_inv);
       k.w_eig_inv2 = k.w_eig_inv.cwiseAbs2();
       if (k.bounded) {
         k.h_b = k.sb / k.zb;

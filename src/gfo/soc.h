@@ -53,8 +53,11 @@ SocVector<D> jordan_divide(const SocVector<D>& lambda, const SocVector<D>& r) {
 // W = eta (2 w w^T - J), w^T J w = 1, with W z = W^-1 s (= lambda, the scaled point).
 template <int D>
 struct NtScaling {
-  double eta = 1;
+  double eta = 1, inv_eta = 1;
   SocVector<D> w = SocVector<D>::UnitX();
+  double w1_norm = 0;  // |w1|
+  Eigen::Matrix<double, D - 1, 1> w1_dir = Eigen::Matrix<double, D - 1, 1>::UnitX();  // w1 / |w1|
+  double lambda_det = 1;  // det(lambda) = sqrt(det s det z)
 
   // False when s or z is not in the interior (then nothing is changed).
   bool compute(const SocVector<D>& s, const SocVector<D>& z) {
@@ -63,31 +66,36 @@ struct NtScaling {
     if (!(ds > 0 && dz > 0 && s(0) > 0 && z(0) > 0)) return false;
     const double ns = std::sqrt(ds);
     const double nz = std::sqrt(dz);
-    // Divisions are slow: each is done once and multiplied by.
-    const SocVector<D> sb = s * (1.0 / ns);
-    const SocVector<D> zb = z * (1.0 / nz);
+    // Square roots and divisions are slow: each is done once, and none that can start
+    // early waits on another.
+    const double ins = 1.0 / ns, inz = 1.0 / nz;
+    const SocVector<D> sb = s * ins;
+    const SocVector<D> zb = z * inz;
     const double gamma = std::sqrt(0.5 * (1.0 + sb.dot(zb)));
     // wb = (sb + J zb) / (2 gamma) is the NT point (Q_wb zb = sb); W is the quadratic
     // representation of its square root w = (wb + e) / sqrt(2 (wb0 + 1)).
+    const Eigen::Matrix<double, D - 1, 1> d1 = sb.template tail<D - 1>() - zb.template tail<D - 1>();
+    const double d1_norm = d1.norm();
     const double inv_2gamma = 0.5 / gamma;
-    SocVector<D> wb;
-    wb(0) = (sb(0) + zb(0)) * inv_2gamma;
-    wb.template tail<D - 1>() = (sb.template tail<D - 1>() - zb.template tail<D - 1>()) * inv_2gamma;
-    w = wb;
-    w(0) += 1.0;
-    w *= 1.0 / std::sqrt(2.0 * (wb(0) + 1.0));
-    eta = std::sqrt(ns / nz);
+    const double wb0 = (sb(0) + zb(0)) * inv_2gamma;
+    const double c = 1.0 / std::sqrt(2.0 * (wb0 + 1.0));
+    w(0) = (wb0 + 1.0) * c;
+    w.template tail<D - 1>() = d1 * (inv_2gamma * c);
+    w1_norm = d1_norm * (inv_2gamma * c);
+    if (d1_norm > 0) w1_dir = d1 * (1.0 / d1_norm);
+    else w1_dir = Eigen::Matrix<double, D - 1, 1>::UnitX();
+    eta = std::sqrt(ns * inz);
+    inv_eta = std::sqrt(nz * ins);
+    lambda_det = ns * nz;
     return true;
   }
 
   // W = V diag(values) V^T with V orthonormal: eta (w0 + |w1|)^2 on (1, w1/|w1|)/sqrt(2),
   // eta / (w0 + |w1|)^2 (w^T J w = 1 makes w0 - |w1| its inverse, without cancellation)
   // on (1, -w1/|w1|)/sqrt(2), and eta on the directions (0, t), t orthogonal to w1.
-  void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values) const {
-    const auto w1 = w.template tail<D - 1>();
-    const double r = w1.norm();
-    Eigen::Matrix<double, D - 1, 1> u = Eigen::Matrix<double, D - 1, 1>::UnitX();
-    if (r > 0) u = w1 * (1.0 / r);
+  // inv_values: the inverses, without a division.
+  void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values, SocVector<D>& inv_values) const {
+    const auto& u = w1_dir;
     constexpr double kHalfSqrt2 = 0.70710678118654752440;
     V.setZero();
     V(0, 0) = V(0, 1) = kHalfSqrt2;
@@ -101,10 +109,17 @@ struct NtScaling {
       V.col(2).template tail<3>() = t1;
       V.col(3).template tail<3>() = Eigen::Vector3d(u).cross(t1);
     }
-    const double big = (w(0) + r) * (w(0) + r);
+    const double big = (w(0) + w1_norm) * (w(0) + w1_norm);
     values.setConstant(eta);
     values(0) = eta * big;
     values(1) = eta / big;
+    inv_values.setConstant(inv_eta);
+    inv_values(0) = inv_eta / big;
+    inv_values(1) = inv_eta * big;
+  }
+  void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values) const {
+    SocVector<D> inv_values;
+    eigen(V, values, inv_values);
   }
 
   // W v and W^-1 v, each O(D).
@@ -120,7 +135,7 @@ struct NtScaling {
     SocVector<D> r = (2.0 * jw.dot(v)) * jw;
     r(0) -= v(0);
     r.template tail<D - 1>() += v.template tail<D - 1>();
-    return r / eta;
+    return r * inv_eta;
   }
   // W and W^-1 as dense matrices.
   Eigen::Matrix<double, D, D> matrix() const {
@@ -132,9 +147,9 @@ struct NtScaling {
   Eigen::Matrix<double, D, D> inverse_matrix() const {
     SocVector<D> jw = w;
     jw.template tail<D - 1>() = -jw.template tail<D - 1>();
-    Eigen::Matrix<double, D, D> m = (2.0 / eta) * jw * jw.transpose();
-    m(0, 0) -= 1.0 / eta;
-    m.diagonal().template tail<D - 1>().array() += 1.0 / eta;
+    Eigen::Matrix<double, D, D> m = (2.0 * inv_eta) * jw * jw.transpose();
+    m(0, 0) -= inv_eta;
+    m.diagonal().template tail<D - 1>().array() += inv_eta;
     return m;
   }
 };

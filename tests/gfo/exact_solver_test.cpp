@@ -338,6 +338,8 @@ TEST(SecondOrderCone, NesterovToddScalingMapsZToS) {
     EXPECT_LT((nt.apply(z) - nt.apply_inverse(s)).norm(), 1e-9 * s.norm());
     const auto lambda = nt.apply(z);
     EXPECT_GT(detail::soc_min_eig<4>(lambda), 0);
+    EXPECT_NEAR(nt.lambda_det, detail::soc_det<4>(lambda), 1e-9 * nt.lambda_det);
+    EXPECT_NEAR(nt.eta * nt.inv_eta, 1.0, 1e-15);
     const auto r = detail::jordan_product<4>(lambda, s);
     EXPECT_LT((detail::jordan_divide<4>(lambda, r) - s).norm(), 1e-9 * s.norm());
   }
@@ -358,8 +360,9 @@ void check_nt_eigenbasis(std::mt19937_64& rng) {
     detail::NtScaling<D> nt;
     ASSERT_TRUE(nt.compute(s, z));
     Eigen::Matrix<double, D, D> V;
-    detail::SocVector<D> values;
-    nt.eigen(V, values);
+    detail::SocVector<D> values, inv_values;
+    nt.eigen(V, values, inv_values);
+    EXPECT_LT((values.cwiseProduct(inv_values).array() - 1.0).abs().maxCoeff(), 1e-14);
     const Eigen::Matrix<double, D, D> W = nt.matrix();
     EXPECT_LT((V.transpose() * V - Eigen::Matrix<double, D, D>::Identity()).norm(), 1e-12);
     EXPECT_LT((V * values.asDiagonal() * V.transpose() - W).norm(), 1e-10 * W.norm()) << k;
