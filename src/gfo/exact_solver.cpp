@@ -153,9 +153,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   // Each cone's block is therefore solved in W's eigenbasis V (known in closed form),
   // where W^-2 is diagonal: M' = V^T P V + diag(w_eig^-2) has its large entries on the
   // diagonal, where Cholesky resolves them without spreading.
-  // Both are positive definite, so Cholesky needs no pivoting. Plain loops: for these
-  // sizes Eigen's fixed-size products and LLT cost several times the arithmetic
-  // (3-vectors do not fill SIMD registers).
+  // Both are positive definite, so Cholesky needs no pivoting. The D x D work is plain
+  // loops (3-vectors do not fill SIMD registers, and Eigen's fixed-size LLT costs several
+  // times the arithmetic); the work on 6-row blocks is Eigen's, which vectorises it.
   using C = detail::ExactContact<D>;
   detail::Cholesky<6> chol6;
   auto factor = [&]() {
@@ -172,16 +172,13 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         }
       for (int a = 0; a < D; ++a) M[a][a] += k.w_eig_inv2(a);
       if (!k.chol.factor(M)) return false;
-      // M = L L^T: E V M^-1 (E V)^T = G G^T with G = E V L^-T, one triangular solve per row.
-      for (int a = 0; a < 6; ++a) {
-        double row[D];
-        for (int j = 0; j < D; ++j) {
-          double v = 0;
-          for (int r = 0; r < D; ++r) v += k.E(a, r) * k.v_mat(r, j);
-          row[j] = v;
-        }
-        k.chol.solve_lower(row);
-        for (int j = 0; j < D; ++j) k.g(a, j) = row[j];
+      // M = L L^T: E V M^-1 (E V)^T = G G^T with G = E V L^-T, by forward substitution on
+      // whole columns.
+      const Eigen::Matrix<double, 6, D> ev = k.E.lazyProduct(k.v_mat);
+      for (int j = 0; j < D; ++j) {
+        Vector6d col = ev.col(j);
+        for (int l = 0; l < j; ++l) col -= k.chol.lower(j, l) * k.g.col(l);
+        k.g.col(j) = col * k.chol.inv_diag(j);
       }
       for (int a = 0; a < 6; ++a)
         for (int c = 0; c <= a; ++c) {

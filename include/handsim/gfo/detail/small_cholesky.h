@@ -122,6 +122,9 @@ class Cholesky {
   // The two halves of that solve: L y = b, and L^T x = y.
   void solve_lower(double* b) const { solve_lower_in_place<N>(l_, inv_diag_, b); }
   void solve_upper(double* b) const { solve_upper_in_place<N>(l_, inv_diag_, b); }
+  // L's entries (i > j) and the inverses of its diagonal, for solves on whole blocks.
+  double lower(int i, int j) const { return l_[i][j]; }
+  double inv_diag(int i) const { return inv_diag_[i]; }
 
  private:
   double l_[N][N] = {};  // lower triangle: L
