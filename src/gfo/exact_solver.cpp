@@ -517,6 +517,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       k.winv_mat = nt.inverse_matrix();
       k.lambda.noalias() = k.w_mat * k.z;
       k.lambda_det = nt.lambda_det;
+      k.inv_lambda_det = nt.inv_lambda_det;
+      k.inv_lambda0 = 1.0 / k.lambda(0);
       Vec w_eig;
       nt.eigen(k.v_mat, w_eig, k.w_eig_inv);
       k.w_eig_inv2 = k.w_eig_inv.cwiseAbs2();
@@ -534,10 +536,11 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       break;
     }
     solve_for_b(&C::x1, &C::zs1, &C::zb1, y1);
-    double denom = -kappa / tau;
+    const double inv_tau = 1.0 / tau;
+    double denom = -kappa * inv_tau;
     for (int i = 0; i < m; ++i) {
       auto& k = cs[i];
-      const Vec e = k.x1 - k.x / tau;
+      const Vec e = k.x1 - k.x * inv_tau;
       denom -= e.dot(k.p.cwiseProduct(e)) + k.zs1.squaredNorm();
       if (k.bounded) denom -= k.h_b * k.zb1 * k.zb1;
     }
@@ -559,7 +562,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
           Vec rs = -detail::jordan_product<D>(k.lambda, k.lambda) -
                    detail::jordan_product<D>(k.ds_scaled, k.dz_scaled);
           rs(0) += target;
-          v = detail::jordan_divide<D>(k.lambda, rs);
+          v = detail::jordan_divide<D>(k.lambda, k.inv_lambda_det, k.inv_lambda0, rs);
         }
         k.rhs_x = -eta * k.rx;
         k.rhs_c = -eta * k.rc - k.w_mat * v;
@@ -576,14 +579,14 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       }
       rhs_y = -eta * ry;
       kkt_solve_refined(&C::x2, &C::zs2, &C::zb2, y2);
-      double num = -eta * rtau - rtk / tau - b.dot(y2);
+      double num = -eta * rtau - rtk * inv_tau - b.dot(y2);
       for (int i = 0; i < m; ++i) {
         const auto& k = cs[i];
-        num -= (2.0 / tau) * k.p.cwiseProduct(k.x).dot(k.x2);
+        num -= (2.0 * inv_tau) * k.p.cwiseProduct(k.x).dot(k.x2);
         if (k.bounded) num -= k.ub * k.zb2;
       }
       dtau = num / denom;
-      dkappa = (rtk - kappa * dtau) / tau;
+      dkappa = (rtk - kappa * dtau) * inv_tau;
       dy = y2 + dtau * y1;
       // Steps beyond kStepCap cannot change alpha (at most 1, and 0.99 of the step), so
       // each cone's is computed against that cap rather than the running minimum: the

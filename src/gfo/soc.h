@@ -39,14 +39,21 @@ SocVector<D> jordan_product(const SocVector<D>& u, const SocVector<D>& v) {
   return w;
 }
 
-// The v with lambda o v = r, lambda in the interior.
+// The v with lambda o v = r, lambda in the interior, given 1 / det(lambda) and 1 / lambda0:
+// an interior-point iteration divides by the same lambda more than once, and divisions
+// and square roots share one slow unit.
 template <int D>
-SocVector<D> jordan_divide(const SocVector<D>& lambda, const SocVector<D>& r) {
+SocVector<D> jordan_divide(const SocVector<D>& lambda, double inv_det, double inv_lambda0,
+                           const SocVector<D>& r) {
   const auto l1 = lambda.template tail<D - 1>();
   SocVector<D> v;
-  v(0) = (lambda(0) * r(0) - l1.dot(r.template tail<D - 1>())) / soc_det<D>(lambda);
-  v.template tail<D - 1>() = (r.template tail<D - 1>() - v(0) * l1) / lambda(0);
+  v(0) = (lambda(0) * r(0) - l1.dot(r.template tail<D - 1>())) * inv_det;
+  v.template tail<D - 1>() = (r.template tail<D - 1>() - v(0) * l1) * inv_lambda0;
   return v;
+}
+template <int D>
+SocVector<D> jordan_divide(const SocVector<D>& lambda, const SocVector<D>& r) {
+  return jordan_divide<D>(lambda, 1.0 / soc_det<D>(lambda), 1.0 / lambda(0), r);
 }
 
 // Nesterov-Todd scaling of a pair (s, z) in the interior: the symmetric positive definite
@@ -57,7 +64,7 @@ struct NtScaling {
   SocVector<D> w = SocVector<D>::UnitX();
   double w1_norm = 0;  // |w1|
   Eigen::Matrix<double, D - 1, 1> w1_dir = Eigen::Matrix<double, D - 1, 1>::UnitX();  // w1 / |w1|
-  double lambda_det = 1;  // det(lambda) = sqrt(det s det z)
+  double lambda_det = 1, inv_lambda_det = 1;  // det(lambda) = sqrt(det s det z), and 1 / it
 
   // False when s or z is not in the interior (then nothing is changed).
   bool compute(const SocVector<D>& s, const SocVector<D>& z) {
@@ -66,9 +73,11 @@ struct NtScaling {
     if (!(ds > 0 && dz > 0 && s(0) > 0 && z(0) > 0)) return false;
     const double ns = std::sqrt(ds);
     const double nz = std::sqrt(dz);
-    // Square roots and divisions are slow: each is done once, and none that can start
-    // early waits on another.
-    const double ins = 1.0 / ns, inz = 1.0 / nz;
+    // Square roots and divisions share one slow unit: as few as possible, and none that
+    // can start early waits on another.
+    lambda_det = ns * nz;
+    inv_lambda_det = 1.0 / lambda_det;
+    const double ins = nz * inv_lambda_det, inz = ns * inv_lambda_det;
     const SocVector<D> sb = s * ins;
     const SocVector<D> zb = z * inz;
     const double gamma = std::sqrt(0.5 * (1.0 + sb.dot(zb)));
@@ -85,8 +94,7 @@ struct NtScaling {
     if (d1_norm > 0) w1_dir = d1 * (1.0 / d1_norm);
     else w1_dir = Eigen::Matrix<double, D - 1, 1>::UnitX();
     eta = std::sqrt(ns * inz);
-    inv_eta = std::sqrt(nz * ins);
-    lambda_det = ns * nz;
+    inv_eta = eta * (nz * ins);  // eta^2 = ns / nz
     return true;
   }
 
@@ -110,11 +118,12 @@ struct NtScaling {
       V.col(3).template tail<3>() = Eigen::Vector3d(u).cross(t1);
     }
     const double big = (w(0) + w1_norm) * (w(0) + w1_norm);
+    const double inv_big = 1.0 / big;
     values.setConstant(eta);
     values(0) = eta * big;
-    values(1) = eta / big;
+    values(1) = eta * inv_big;
     inv_values.setConstant(inv_eta);
-    inv_values(0) = inv_eta / big;
+    inv_values(0) = inv_eta * inv_big;
     inv_values(1) = inv_eta * big;
   }
   void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values) const {
@@ -174,10 +183,12 @@ double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max,
   } else {
     const double disc = b * b - a * c;
     if (disc >= 0) {
-      // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation.
+      // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation. Both
+      // from one division (a step is used at 0.99 of its length: a few ulps do not matter).
       const double q = -(b + std::copysign(std::sqrt(disc), b));
-      const double r1 = q / a;
-      const double r2 = q != 0 ? c / q : std::numeric_limits<double>::infinity();
+      const double inv_aq = 1.0 / (a * q);
+      const double r1 = q * q * inv_aq;
+      const double r2 = q != 0 ? c * a * inv_aq : std::numeric_limits<double>::infinity();
       if (r1 > 0) root = r1;
       if (r2 > 0) root = std::min(root, r2);
     }
