@@ -8,7 +8,10 @@ cost of a cold solve against building W+ alone.
 Prints per grasp: handsim's median time per solve for the sigma method and the exact
 solver (`handsim solve --method both --repeat`), CVXOPT's median time per solve, the
 ratios, and the norms (the sigma method is sub-optimal by design).
-Ratios are what to compare: absolute times on a shared machine are not stable.
+Ratios are what to compare: absolute times on a shared machine are not stable. Load on a
+shared machine only adds time, and it moves CVXOPT's time more than handsim's, so the
+ratio of the medians moves with it; the ratio of the minima (each side's fastest sample)
+is printed too, as the steadier estimate.
 """
 
 import argparse
@@ -28,7 +31,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 def time_cvxopt(grasp, repeat):
-    """Median times per solve: (from contacts to forces, coneqp alone), status, forces.
+    """Times per solve: medians (from contacts to forces, coneqp alone), minima (the same),
+    status, forces.
 
     From contacts: W, G, h built with numpy and solved, as a controller using cvxopt would
     do for each new grasp; handsim's cold solve also starts from the contacts. coneqp
@@ -45,7 +49,8 @@ def time_cvxopt(grasp, repeat):
         full.append((t2 - t0) * 1e6)
         alone.append((t2 - t1) * 1e6)
     x = None if sol["x"] is None else np.array(sol["x"]).ravel()
-    return statistics.median(full), statistics.median(alone), sol["status"], x
+    return ((statistics.median(full), statistics.median(alone)), (min(full), min(alone)),
+            sol["status"], x)
 
 
 def main():
@@ -67,7 +72,7 @@ def main():
         both = json.loads(out.stdout)
         r, e = both["sigma"], both["exact"]
         grasp = grasp_oracle.load_grasp(path)
-        full_us, alone_us, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
+        (full_us, alone_us), (full_min, alone_min), status, x = time_cvxopt(grasp, args.cvxopt_repeat)
         sigma_us = r["time_us"]["median"]
         exact_us = e["time_us"]["median"]
         print(f"{os.path.basename(path)}:")
@@ -82,6 +87,10 @@ def main():
               f" {alone_us / sigma_us:,.0f} coneqp alone")
         print(f"  speed ratio cvxopt/exact: {full_us / exact_us:,.1f} from contacts,"
               f" {alone_us / exact_us:,.1f} coneqp alone; exact/sigma {exact_us / sigma_us:.1f}")
+        exact_min = e["time_us"]["min"]
+        print(f"  minima: handsim exact {exact_min:.3f} us, cvxopt {full_min:.1f} us from contacts,"
+              f" {alone_min:.1f} us coneqp alone; ratio {full_min / exact_min:,.1f} from contacts,"
+              f" {alone_min / exact_min:,.1f} coneqp alone")
         if x is not None:
             exact = float(np.linalg.norm(x))
             print(f"  norms: sigma {r['norm']:.4f}, handsim exact {e['norm']:.6f}, cvxopt"
