@@ -183,12 +183,11 @@ double soc_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max,
   } else {
     const double disc = b * b - a * c;
     if (disc >= 0) {
-      // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation. Both
-      // from one division (a step is used at 0.99 of its length: a few ulps do not matter).
+      // Roots q / a and c / q, with q = -(b + sign(b) sqrt(disc)): no cancellation. Two
+      // divisions, not one of a q: that product can overflow or underflow.
       const double q = -(b + std::copysign(std::sqrt(disc), b));
-      const double inv_aq = 1.0 / (a * q);
-      const double r1 = q * q * inv_aq;
-      const double r2 = q != 0 ? c * a * inv_aq : std::numeric_limits<double>::infinity();
+      const double r1 = q / a;
+      const double r2 = q != 0 ? c / q : std::numeric_limits<double>::infinity();
       if (r1 > 0) root = r1;
       if (r2 > 0) root = std::min(root, r2);
     }

@@ -73,7 +73,7 @@ struct ExactContact {
   Mat w_mat, winv_mat;  // Nesterov-Todd scaling W and W^-1
   Vec lambda;           // W z
   double lambda_det = 1;  // lambda^T J lambda
-  double inv_lambda_det = 1, inv_lambda0 = 1;
+  double inv_lambda_det = 1, inv_lambda0 = 1;  // 1 / lambda_det, 1 / lambda0
   double lambda_b = 1, h_b = 1;  // bound: sqrt(sb zb), sb / zb
   // The KKT systems are solved in W's eigenbasis V (W = V diag(w_eig) V^T), where W^-2
   // is diagonal: see ExactSolverT::run.

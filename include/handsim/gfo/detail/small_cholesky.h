@@ -10,9 +10,9 @@
 
 namespace handsim::gfo::detail {
 
-// Solves L L^T x = b in place: L in the lower triangle of l, with the inverses of its
-// diagonal (divisions are slow: the solves multiply by them).
-// L y = b and L^T x = y, in place.
+// Triangular solves in place, L in the lower triangle of l, with the inverses of its
+// diagonal (divisions are slow: the solves multiply by them): L y = b, L^T x = y, and
+// both, L L^T x = b.
 template <int N>
 void solve_lower_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
   for (int i = 0; i < N; ++i) {
