@@ -322,13 +322,23 @@ TEST(ExactSolver, ResultIsIndependentOfTheUnitOfLength) {
 }
 
 // The cone algebra under the solver.
+
+// Two standard normal D-vectors, drawn entry by entry in turn; then u is lifted into the
+// cone's interior, u0 = |u1| + |N(0, 1)| + margin.
+template <int D>
+void random_point_and_vector(std::mt19937_64& rng, double margin, detail::SocVector<D>& u,
+                             detail::SocVector<D>& v) {
+  std::normal_distribution<double> g;
+  for (int j = 0; j < D; ++j) u(j) = g(rng), v(j) = g(rng);
+  u(0) = u.template tail<D - 1>().norm() + std::abs(g(rng)) + margin;
+}
+
 TEST(SecondOrderCone, NesterovToddScalingMapsZToS) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g;
   for (int k = 0; k < 100; ++k) {
     detail::SocVector<4> s, z;
-    for (int j = 0; j < 4; ++j) s(j) = g(rng), z(j) = g(rng);
-    s(0) = s.tail<3>().norm() + std::abs(g(rng)) + 1e-3;
+    random_point_and_vector<4>(rng, 1e-3, s, z);
     z(0) = z.tail<3>().norm() + std::abs(g(rng)) + 1e-3;
     detail::NtScaling<4> nt;
     ASSERT_TRUE(nt.compute(s, z));
@@ -400,8 +410,7 @@ TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {
   std::normal_distribution<double> g;
   for (int k = 0; k < 1000; ++k) {
     detail::SocVector<4> v, dv;
-    for (int j = 0; j < 4; ++j) v(j) = g(rng), dv(j) = g(rng);
-    v(0) = v.tail<3>().norm() + std::abs(g(rng)) + 1e-6;
+    random_point_and_vector<4>(rng, 1e-6, v, dv);
     const double free = detail::soc_max_step<4>(v, dv, std::numeric_limits<double>::infinity());
     const double bound = std::abs(g(rng)) * (std::isfinite(free) ? free : 1.0) * 2;
     EXPECT_NEAR(detail::soc_max_step<4>(v, dv, bound), std::min(free, bound),

@@ -9,14 +9,22 @@
 namespace handsim::gfo::detail {
 namespace {
 
+// B B^T for a standard normal N x K matrix B whose row `row` is multiplied by `scale`.
+template <int N, int K>
+Eigen::Matrix<double, N, N> random_spd(std::mt19937_64& rng, int row, double scale) {
+  std::normal_distribution<double> g;
+  Eigen::Matrix<double, N, K> B;
+  for (int i = 0; i < B.size(); ++i) B(i) = g(rng);
+  B.row(row) *= scale;
+  return B * B.transpose();
+}
+
 TEST(PivotedCholesky, SolvesLikeEigenOnRandomSpdMatrices) {
   std::mt19937_64 rng(7);
   std::normal_distribution<double> g;
   for (int trial = 0; trial < 200; ++trial) {
-    Eigen::Matrix<double, 6, 12> B;
-    for (int i = 0; i < B.size(); ++i) B(i) = g(rng);
-    B.row(trial % 6) *= 1e-3;  // uneven scales exercise the pivoting
-    const Eigen::Matrix<double, 6, 6> A = B * B.transpose();
+    // Uneven scales exercise the pivoting.
+    const Eigen::Matrix<double, 6, 6> A = random_spd<6, 12>(rng, trial % 6, 1e-3);
     PivotedCholesky<6> chol;
     const double ratio = chol.factor(A);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A);
@@ -43,10 +51,8 @@ TEST(Cholesky, SolvesFromTheLowerTriangleOnRandomSpdMatrices) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> g;
   for (int trial = 0; trial < 200; ++trial) {
-    Eigen::Matrix<double, 4, 8> B;
-    for (int i = 0; i < B.size(); ++i) B(i) = g(rng);
-    B.row(trial % 4) *= 1e4;  // a large diagonal entry, as the exact solver's blocks have
-    const Eigen::Matrix4d A = B * B.transpose();
+    // A large diagonal entry, as the exact solver's blocks have.
+    const Eigen::Matrix4d A = random_spd<4, 8>(rng, trial % 4, 1e4);
     double a[4][4];
     for (int i = 0; i < 4; ++i)
       for (int j = 0; j < 4; ++j) a[i][j] = j <= i ? A(i, j) : std::nan("");  // upper unread
