@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "gfo/soc.h"
+#include "handsim/gfo/detail/soc.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "handsim/gfo/sigma_solver.h"
 #include "paper_examples.h"
@@ -323,35 +323,120 @@ TEST(ExactSolver, ResultIsIndependentOfTheUnitOfLength) {
 
 // The cone algebra under the solver.
 
+template <int D>
+using SocVector = Eigen::Matrix<double, D, 1>;
+
 // Two standard normal D-vectors, drawn entry by entry in turn; then u is lifted into the
 // cone's interior, u0 = |u1| + |N(0, 1)| + margin.
 template <int D>
-void random_point_and_vector(std::mt19937_64& rng, double margin, detail::SocVector<D>& u,
-                             detail::SocVector<D>& v) {
+void random_point_and_vector(std::mt19937_64& rng, double margin, SocVector<D>& u, SocVector<D>& v) {
   std::normal_distribution<double> g;
   for (int j = 0; j < D; ++j) u(j) = g(rng), v(j) = g(rng);
   u(0) = u.template tail<D - 1>().norm() + std::abs(g(rng)) + margin;
+}
+
+// The cone algebra works on kLanes cones at once. These tests put the vector under test in
+// one lane and other interior points in the rest (`fill`, different per lane), so a lane
+// that read another's data would show.
+template <int D>
+void to_lanes(const SocVector<D>& u, int lane, double fill, detail::Lane (&out)[D]) {
+  for (int l = 0; l < detail::kLanes; ++l)
+    for (int j = 0; j < D; ++j)
+      out[j](l) = l == lane ? u(j) : (j == 0 ? 3.0 + l + fill : 0.5 * fill * (j - l));
+}
+template <int D>
+SocVector<D> from_lane(const detail::Lane (&u)[D], int lane) {
+  SocVector<D> v;
+  for (int j = 0; j < D; ++j) v(j) = u[j](lane);
+  return v;
+}
+
+// One lane of the scaling, with W and W^-1 as dense matrices built from eta and w by
+// their definition, W = eta (2 w w^T - J).
+template <int D>
+struct LaneNt {
+  detail::NtScaling<D> nt;
+  int lane = 0;
+  bool compute(const SocVector<D>& s, const SocVector<D>& z) {
+    detail::Lane sl[D], zl[D];
+    to_lanes<D>(s, lane, 0.25, sl);
+    to_lanes<D>(z, lane, -0.5, zl);
+    return nt.compute(sl, zl);
+  }
+  double eta() const { return nt.eta(lane); }
+  double inv_eta() const { return nt.inv_eta(lane); }
+  double lambda_det() const { return nt.lambda_det(lane); }
+  Eigen::Matrix<double, D, D> matrix(bool inverse) const {
+    SocVector<D> w = from_lane<D>(nt.w, lane);
+    if (inverse) w.template tail<D - 1>() *= -1;
+    Eigen::Matrix<double, D, D> m = 2.0 * w * w.transpose();
+    m(0, 0) -= 1;
+    m.diagonal().template tail<D - 1>().array() += 1;
+    return (inverse ? inv_eta() : eta()) * m;
+  }
+  SocVector<D> apply(const SocVector<D>& v, bool inverse = false) const {
+    detail::Lane vl[D], out[D];
+    to_lanes<D>(v, lane, 1.0, vl);
+    if (inverse) nt.apply_inverse(vl, out);
+    else nt.apply(vl, out);
+    return from_lane<D>(out, lane);
+  }
+  void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values, SocVector<D>& inv_values) const {
+    detail::Lane Vl[D][D], vl[D], il[D];
+    nt.eigen(Vl, vl, il);
+    for (int r = 0; r < D; ++r)
+      for (int c = 0; c < D; ++c) V(r, c) = Vl[r][c](lane);
+    values = from_lane<D>(vl, lane);
+    inv_values = from_lane<D>(il, lane);
+  }
+};
+
+template <int D>
+double lane_min_eig(const SocVector<D>& u) {
+  detail::Lane ul[D];
+  to_lanes<D>(u, 0, 0.0, ul);
+  return detail::soc_min_eig<D>(ul)(0);
+}
+template <int D>
+double lane_det(const SocVector<D>& u) {
+  detail::Lane ul[D];
+  to_lanes<D>(u, 0, 0.0, ul);
+  return detail::soc_det<D>(ul)(0);
+}
+template <int D>
+double lane_max_step(const SocVector<D>& u, const SocVector<D>& du, double a_max, int lane = 0) {
+  detail::Lane ul[D], dl[D];
+  to_lanes<D>(u, lane, 0.0, ul);
+  to_lanes<D>(du, lane, 2.0, dl);
+  return detail::soc_max_step<D>(ul, dl, a_max)(lane);
 }
 
 TEST(SecondOrderCone, NesterovToddScalingMapsZToS) {
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g;
   for (int k = 0; k < 100; ++k) {
-    detail::SocVector<4> s, z;
+    SocVector<4> s, z;
     random_point_and_vector<4>(rng, 1e-3, s, z);
     z(0) = z.tail<3>().norm() + std::abs(g(rng)) + 1e-3;
-    detail::NtScaling<4> nt;
+    LaneNt<4> nt;
+    nt.lane = k % detail::kLanes;
     ASSERT_TRUE(nt.compute(s, z));
-    const Eigen::Matrix4d W = nt.matrix(), Wi = nt.inverse_matrix();
+    const Eigen::Matrix4d W = nt.matrix(false), Wi = nt.matrix(true);
     EXPECT_LT((W * Wi - Eigen::Matrix4d::Identity()).norm(), 1e-9);
     EXPECT_LT((W * W * z - s).norm(), 1e-9 * s.norm());
-    EXPECT_LT((nt.apply(z) - nt.apply_inverse(s)).norm(), 1e-9 * s.norm());
-    const auto lambda = nt.apply(z);
-    EXPECT_GT(detail::soc_min_eig<4>(lambda), 0);
-    EXPECT_NEAR(nt.lambda_det, detail::soc_det<4>(lambda), 1e-9 * nt.lambda_det);
-    EXPECT_NEAR(nt.eta * nt.inv_eta, 1.0, 1e-15);
-    const auto r = detail::jordan_product<4>(lambda, s);
-    EXPECT_LT((detail::jordan_divide<4>(lambda, r) - s).norm(), 1e-9 * s.norm());
+    EXPECT_LT((nt.apply(z) - W * z).norm(), 1e-12 * (W * z).norm());
+    EXPECT_LT((nt.apply(z, true) - Wi * z).norm(), 1e-12 * (Wi * z).norm());
+    EXPECT_LT((nt.apply(z) - nt.apply(s, true)).norm(), 1e-9 * s.norm());
+    const SocVector<4> lambda = nt.apply(z);
+    EXPECT_GT(lane_min_eig<4>(lambda), 0);
+    EXPECT_NEAR(nt.lambda_det(), lane_det<4>(lambda), 1e-9 * nt.lambda_det());
+    EXPECT_NEAR(nt.eta() * nt.inv_eta(), 1.0, 1e-15);
+    detail::Lane ll[4], sl[4], r[4], back[4];
+    to_lanes<4>(lambda, nt.lane, 0.0, ll);
+    to_lanes<4>(s, nt.lane, 1.0, sl);
+    detail::jordan_product<4>(ll, sl, r);
+    detail::jordan_divide<4>(ll, 1.0 / detail::soc_det<4>(ll), 1.0 / ll[0], r, back);
+    EXPECT_LT((from_lane<4>(back, nt.lane) - s).norm(), 1e-9 * s.norm());
   }
 }
 
@@ -361,22 +446,23 @@ template <int D>
 void check_nt_eigenbasis(std::mt19937_64& rng) {
   std::normal_distribution<double> g;
   for (int k = 0; k < 100; ++k) {
-    detail::SocVector<D> s, z;
+    SocVector<D> s, z;
     for (int j = 0; j < D; ++j) s(j) = g(rng), z(j) = g(rng);
     // Near the boundary, as at the optimum: W's condition number up to ~1e12.
     const double gap = std::pow(10.0, -12.0 * (k % 10) / 10.0);
     s(0) = s.template tail<D - 1>().norm() * (1 + gap);
     z(0) = z.template tail<D - 1>().norm() + std::abs(g(rng)) + 1e-3;
-    detail::NtScaling<D> nt;
+    LaneNt<D> nt;
+    nt.lane = k % detail::kLanes;
     ASSERT_TRUE(nt.compute(s, z));
     Eigen::Matrix<double, D, D> V;
-    detail::SocVector<D> values, inv_values;
+    SocVector<D> values, inv_values;
     nt.eigen(V, values, inv_values);
     EXPECT_LT((values.cwiseProduct(inv_values).array() - 1.0).abs().maxCoeff(), 1e-14);
-    const Eigen::Matrix<double, D, D> W = nt.matrix();
+    const Eigen::Matrix<double, D, D> W = nt.matrix(false);
     EXPECT_LT((V.transpose() * V - Eigen::Matrix<double, D, D>::Identity()).norm(), 1e-12);
     EXPECT_LT((V * values.asDiagonal() * V.transpose() - W).norm(), 1e-10 * W.norm()) << k;
-    EXPECT_NEAR(values(0) * values(1), nt.eta * nt.eta, 1e-10 * nt.eta * nt.eta);
+    EXPECT_NEAR(values(0) * values(1), nt.eta() * nt.eta(), 1e-10 * nt.eta() * nt.eta());
     EXPECT_GT(values.minCoeff(), 0);
   }
 }
@@ -386,34 +472,63 @@ TEST(SecondOrderCone, NesterovToddEigenbasisDiagonalisesW) {
   check_nt_eigenbasis<3>(rng);
   check_nt_eigenbasis<4>(rng);
   // On the axis (w1 = 0) any orthonormal basis will do: W = eta I.
+  for (int lane = 0; lane < detail::kLanes; ++lane) {
+    LaneNt<3> nt;
+    nt.lane = lane;
+    ASSERT_TRUE(nt.compute(SocVector<3>(2, 0, 0), SocVector<3>(0.5, 0, 0)));
+    Eigen::Matrix3d V;
+    SocVector<3> values, inv_values;
+    nt.eigen(V, values, inv_values);
+    EXPECT_LT((V * values.asDiagonal() * V.transpose() - nt.matrix(false)).norm(), 1e-14);
+    // The soft model's 4-cone on its axis, and with w1 along the last axis, where the
+    // orthogonal directions are chosen differently.
+    LaneNt<4> nt4;
+    nt4.lane = lane;
+    Eigen::Matrix4d V4;
+    SocVector<4> values4, inv_values4;
+    for (const SocVector<4>& s4 : {SocVector<4>(2, 0, 0, 0), SocVector<4>(2, 0, 0, 1)}) {
+      ASSERT_TRUE(nt4.compute(s4, SocVector<4>(0.5, 0, 0, 0)));
+      nt4.eigen(V4, values4, inv_values4);
+      EXPECT_LT((V4.transpose() * V4 - Eigen::Matrix4d::Identity()).norm(), 1e-14);
+      EXPECT_LT((V4 * values4.asDiagonal() * V4.transpose() - nt4.matrix(false)).norm(), 1e-14);
+    }
+  }
+}
+
+TEST(SecondOrderCone, ScalingFailsWhenAPointLeavesTheInterior) {
+  // The same pair in every lane but one, where s is on the boundary.
+  detail::Lane s[3], z[3];
+  for (int l = 0; l < detail::kLanes; ++l) {
+    s[0](l) = 2, s[1](l) = 1, s[2](l) = 0;
+    z[0](l) = 1, z[1](l) = 0, z[2](l) = 0.5;
+  }
   detail::NtScaling<3> nt;
-  ASSERT_TRUE(nt.compute(detail::SocVector<3>(2, 0, 0), detail::SocVector<3>(0.5, 0, 0)));
-  Eigen::Matrix3d V;
-  detail::SocVector<3> values;
-  nt.eigen(V, values);
-  EXPECT_LT((V * values.asDiagonal() * V.transpose() - nt.matrix()).norm(), 1e-14);
+  EXPECT_TRUE(nt.compute(s, z));
+  s[1](detail::kLanes - 1) = 2;
+  EXPECT_FALSE(nt.compute(s, z));
 }
 
 TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {
-  const detail::SocVector<3> u(1.0, 0.2, 0.0);
-  const detail::SocVector<3> d(-1.0, 1.0, 0.5);
-  const double a = detail::soc_max_step<3>(u, d, 1e9);
-  EXPECT_NEAR(detail::soc_min_eig<3>(detail::SocVector<3>(u + a * d)), 0.0, 1e-12);
-  EXPECT_GT(detail::soc_min_eig<3>(detail::SocVector<3>(u + 0.999 * a * d)), 0.0);
+  const SocVector<3> u(1.0, 0.2, 0.0);
+  const SocVector<3> d(-1.0, 1.0, 0.5);
+  const double a = lane_max_step<3>(u, d, 1e9);
+  EXPECT_NEAR(lane_min_eig<3>(SocVector<3>(u + a * d)), 0.0, 1e-12);
+  EXPECT_GT(lane_min_eig<3>(SocVector<3>(u + 0.999 * a * d)), 0.0);
   // A direction into the cone never reaches its boundary.
-  EXPECT_EQ(detail::soc_max_step<3>(u, detail::SocVector<3>(1, 0, 0), 5.0), 5.0);
+  EXPECT_EQ(lane_max_step<3>(u, SocVector<3>(1, 0, 0), 5.0), 5.0);
   // A bound short of the boundary is the answer; one beyond it is not.
-  EXPECT_EQ(detail::soc_max_step<3>(u, d, 0.5 * a), 0.5 * a);
-  EXPECT_NEAR(detail::soc_max_step<3>(u, d, 2 * a), a, 1e-15);
-  // Random directions: the same root with or without a finite bound.
+  EXPECT_EQ(lane_max_step<3>(u, d, 0.5 * a), 0.5 * a);
+  EXPECT_NEAR(lane_max_step<3>(u, d, 2 * a), a, 1e-15);
+  // Random directions, in every lane: the same root with or without a finite bound.
   std::mt19937_64 rng(3);
   std::normal_distribution<double> g;
   for (int k = 0; k < 1000; ++k) {
-    detail::SocVector<4> v, dv;
+    SocVector<4> v, dv;
     random_point_and_vector<4>(rng, 1e-6, v, dv);
-    const double free = detail::soc_max_step<4>(v, dv, std::numeric_limits<double>::infinity());
+    const int lane = k % detail::kLanes;
+    const double free = lane_max_step<4>(v, dv, std::numeric_limits<double>::infinity(), lane);
     const double bound = std::abs(g(rng)) * (std::isfinite(free) ? free : 1.0) * 2;
-    EXPECT_NEAR(detail::soc_max_step<4>(v, dv, bound), std::min(free, bound),
+    EXPECT_NEAR(lane_max_step<4>(v, dv, bound, lane), std::min(free, bound),
                 1e-9 * std::min(free, bound)) << k;
   }
 }

@@ -25,7 +25,9 @@
 #include <Eigen/Core>
 
 #include "handsim/gfo/contact.h"
+#include "handsim/gfo/detail/lanes.h"
 #include "handsim/gfo/detail/small_cholesky.h"
+#include "handsim/gfo/detail/soc.h"
 
 namespace handsim::gfo {
 
@@ -52,49 +54,49 @@ const char* to_string(ExactStatus status);
 
 namespace detail {
 
-// Per-contact state of the interior-point method, in the contact's cone coordinates u
-// (PCWF: (mu f_n, f_t1, f_t2); SFCE: (f_n, f_t1/mu, f_t2/mu, m/mut)), where the cone is
-// the standard second-order cone. Internal: public only so that the solver object holds
-// it inline.
+// State of the interior-point method for kLanes contacts at once (one per lane; lanes
+// past `count` are padding), in each contact's cone coordinates u (PCWF: (mu f_n, f_t1,
+// f_t2); SFCE: (f_n, f_t1/mu, f_t2/mu, m/mut)), where the cone is the standard
+// second-order cone. Internal: public only so that the solver object holds it inline.
 template <int D>
-struct ExactContact {
-  using Vec = Eigen::Matrix<double, D, 1>;
-  using Mat = Eigen::Matrix<double, D, D>;
-  Eigen::Matrix<double, 6, D> E;  // columns: scaled wrench of each coordinate
-  Eigen::Matrix3d R;              // world <- contact frame (n, t1, t2)
-  Vec scale;                      // physical component = scale * u
-  Vec p;                          // diagonal of P (objective 1/2 u^T P u = F^T F)
-  bool bounded = false;
-  double ub = 0;  // bound on u0 (scaled units)
+struct ExactPack {
+  using V = Lane[D];
+  int count = 0;            // contacts in this pack
+  bool any_bounded = false;
+  Lane E[6][D];             // E[a][j]: row a of the scaled wrench of coordinate j
+  Lane R[3][3];             // world <- contact frame (n, t1, t2)
+  V scale;                  // physical component = scale * u
+  V p;                      // diagonal of P (objective 1/2 u^T P u = F^T F)
+  Lane bounded, ub;         // 1 where u0 has a bound ub (scaled units), else 0 and 0
+  Lane active;              // 1 for a contact, 0 for padding
   // Iterate: u (primal), s = u (slack), z (dual of the cone); sb, zb for the bound.
-  Vec x, s, z;
-  double sb = 1, zb = 1;
+  V x, s, z;
+  Lane sb, zb;
   // Scaling, KKT factors, directions.
-  Mat w_mat, winv_mat;  // Nesterov-Todd scaling W and W^-1
-  Vec lambda;           // W z
-  double lambda_det = 1;  // lambda^T J lambda
-  double inv_lambda_det = 1, inv_lambda0 = 1;  // 1 / lambda_det, 1 / lambda0
-  double lambda_b = 1, h_b = 1;  // bound: sqrt(sb zb), sb / zb
+  NtScaling<D> nt;          // W, and its eigenbasis below
+  V lambda;                 // W z
+  Lane inv_lambda0;
+  Lane lambda_b, h_b, inv_h_b;  // bound: sqrt(sb zb), sb / zb, zb / sb
   // The KKT systems are solved in W's eigenbasis V (W = V diag(w_eig) V^T), where W^-2
   // is diagonal: see ExactSolverT::run.
-  Mat v_mat;
-  Vec w_eig_inv, w_eig_inv2;     // 1 / eigenvalue of W, and its square
-  Cholesky<D> chol;              // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
-  Eigen::Matrix<double, 6, D> g;  // E V L^-T
-  Vec rx, rc;  // residuals
-  double rb = 0;
-  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and L^-1 of its reduced x part
-  Vec rc_eig;               // V^T rhs_c
-  double rhs_b = 0;
-  Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
-  double orig_b = 0, fix_zb = 0;
-  Vec x1, zs1, x2, zs2,  // zs: scaled duals W z
+  Lane v_mat[D][D];
+  V w_eig, w_eig_inv, w_eig_inv2;  // eigenvalues of W, their inverses and its squares
+  Cholesky<D, Lane> chol;   // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
+  Lane g[6][D];             // E V L^-T
+  V rx, rc;                 // residuals
+  Lane rb;
+  V rhs_x, rhs_c, kkt_v;    // a KKT right-hand side, and L^-1 of its reduced x part
+  V rc_eig;                 // V^T rhs_c
+  Lane rhs_b;
+  V orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
+  Lane orig_b, fix_zb;
+  V x1, zs1, x2, zs2,       // zs: scaled duals W z
       dx, dzc, dsc, ds_scaled, dz_scaled;
-  Vec kkt_v_saved;        // lambda \ r_s of the current pass
-  double vb_saved = 0;
-  double zb1 = 0, zb2 = 0, dzb = 0, dsb = 0, dsb_scaled = 0, dzb_scaled = 0;
-  Vec wx, ws, wz;  // the last optimal point, divided by tau: a warm start
-  double wsb = 1, wzb = 1;
+  V kkt_v_saved;            // lambda \ r_s of the current pass
+  Lane vb_saved;
+  Lane zb1, zb2, dzb, dsb, dsb_scaled, dzb_scaled;
+  V wx, ws, wz;             // the last optimal point, divided by tau: a warm start
+  Lane wsb, wzb;
 };
 
 }  // namespace detail
@@ -138,9 +140,15 @@ class ExactSolverT {
   using PerContact = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
                                         std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
 
+  static constexpr int kMaxPacks =
+      MaxContacts == Eigen::Dynamic ? 0 : (MaxContacts + detail::kLanes - 1) / detail::kLanes;
+  template <class T>
+  using PerPack = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
+                                     std::array<T, static_cast<size_t>(kMaxPacks)>>;
+
   template <int D>
   void run(const GraspProblem& problem, const ExactParams& params, double inv_l,
-           PerContact<detail::ExactContact<D>>& cs);
+           PerPack<detail::ExactPack<D>>& cs);
   void fail(ExactStatus status, const char* format, ...);
 
   PerContact<Contact> contacts_;  // the problem's contacts, unit normals
@@ -149,8 +157,8 @@ class ExactSolverT {
   Vector6d warm_y_ = Vector6d::Zero();
   int warm_m_ = 0;
   ContactModel warm_model_ = ContactModel::kPoint;
-  PerContact<detail::ExactContact<3>> point_;
-  PerContact<detail::ExactContact<4>> soft_;
+  PerPack<detail::ExactPack<3>> point_;
+  PerPack<detail::ExactPack<4>> soft_;
   Result result_;
 };
 

@@ -8,31 +8,33 @@
 #include <cmath>
 #include <utility>
 
+#include "handsim/gfo/detail/lanes.h"
+
 namespace handsim::gfo::detail {
 
 // Triangular solves in place, L in the lower triangle of l, with the inverses of its
 // diagonal (divisions are slow: the solves multiply by them): L y = b, L^T x = y, and
-// both, L L^T x = b.
-template <int N>
-void solve_lower_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
+// both, L L^T x = b. T: double, or Lane for kLanes independent systems at once.
+template <int N, class T>
+void solve_lower_in_place(const T (&l)[N][N], const T (&inv_diag)[N], T* b) {
   for (int i = 0; i < N; ++i) {
-    double v = b[i];
+    T v = b[i];
     for (int j = 0; j < i; ++j) v -= l[i][j] * b[j];
     b[i] = v * inv_diag[i];
   }
 }
-template <int N>
-void solve_upper_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
+template <int N, class T>
+void solve_upper_in_place(const T (&l)[N][N], const T (&inv_diag)[N], T* b) {
   for (int i = N - 1; i >= 0; --i) {
-    double v = b[i];
+    T v = b[i];
     for (int j = i + 1; j < N; ++j) v -= l[j][i] * b[j];
     b[i] = v * inv_diag[i];
   }
 }
-template <int N>
-void solve_llt_in_place(const double (&l)[N][N], const double (&inv_diag)[N], double* b) {
-  solve_lower_in_place<N>(l, inv_diag, b);
-  solve_upper_in_place<N>(l, inv_diag, b);
+template <int N, class T>
+void solve_llt_in_place(const T (&l)[N][N], const T (&inv_diag)[N], T* b) {
+  solve_lower_in_place<N, T>(l, inv_diag, b);
+  solve_upper_in_place<N, T>(l, inv_diag, b);
 }
 
 template <int N>
@@ -95,21 +97,23 @@ class PivotedCholesky {
 
 // Cholesky L L^T of a small symmetric positive definite matrix, N fixed, without pivoting
 // (backward stable for positive definite matrices, and accurate on the well-scaled ones
-// the exact solver gives it), from the lower triangle only.
-template <int N>
+// the exact solver gives it), from the lower triangle only. T = Lane factors kLanes
+// matrices at once.
+template <int N, class T = double>
 class Cholesky {
  public:
-  // False if a pivot is not positive (the matrix is not numerically positive definite).
-  bool factor(const double (&a)[N][N]) {
+  // False if a pivot is not positive (the matrix is not numerically positive definite;
+  // for lanes, in any lane).
+  bool factor(const T (&a)[N][N]) {
     for (int k = 0; k < N; ++k) {
-      double pivot = a[k][k];
+      T pivot = a[k][k];
       for (int j = 0; j < k; ++j) pivot -= l_[k][j] * l_[k][j];
-      if (!(pivot > 0)) return false;
-      const double d = std::sqrt(pivot);
+      if (!all_positive(pivot)) return false;
+      const T d = sqrt_of(pivot);
       l_[k][k] = d;
       inv_diag_[k] = 1.0 / d;
       for (int i = k + 1; i < N; ++i) {
-        double v = a[i][k];
+        T v = a[i][k];
         for (int j = 0; j < k; ++j) v -= l_[i][j] * l_[k][j];
         l_[i][k] = v * inv_diag_[k];
       }
@@ -118,17 +122,17 @@ class Cholesky {
   }
 
   // Solves A x = b in place for one column of N values.
-  void solve_in_place(double* b) const { solve_llt_in_place<N>(l_, inv_diag_, b); }
+  void solve_in_place(T* b) const { solve_llt_in_place<N, T>(l_, inv_diag_, b); }
   // The two halves of that solve: L y = b, and L^T x = y.
-  void solve_lower(double* b) const { solve_lower_in_place<N>(l_, inv_diag_, b); }
-  void solve_upper(double* b) const { solve_upper_in_place<N>(l_, inv_diag_, b); }
+  void solve_lower(T* b) const { solve_lower_in_place<N, T>(l_, inv_diag_, b); }
+  void solve_upper(T* b) const { solve_upper_in_place<N, T>(l_, inv_diag_, b); }
   // L's entries (i > j) and the inverses of its diagonal, for solves on whole blocks.
-  double lower(int i, int j) const { return l_[i][j]; }
-  double inv_diag(int i) const { return inv_diag_[i]; }
+  const T& lower(int i, int j) const { return l_[i][j]; }
+  const T& inv_diag(int i) const { return inv_diag_[i]; }
 
  private:
-  double l_[N][N] = {};  // lower triangle: L
-  double inv_diag_[N] = {};
+  T l_[N][N] = {};  // lower triangle: L
+  T inv_diag_[N] = {};
 };
 
 }  // namespace handsim::gfo::detail
