@@ -9,10 +9,10 @@
 // Mehrotra predictor-corrector), so an infeasible grasp ends with a certificate rather
 // than a numerical failure. Each iteration solves the KKT system by elimination: one
 // D x D Cholesky per contact, in the eigenbasis of its cone's scaling, and one 6 x 6 for
-// the wrench. ExactParams::warm_start
-// starts from a blend of the last optimal point and the cold start: a quarter to a half
-// fewer iterations on problems that change little between solves (a margin bisection, a
-// control loop).
+// the wrench. The per-contact work is done for kLanes contacts at once, one per SIMD
+// lane. ExactParams::warm_start starts from a blend of the last optimal point and the
+// cold start: a quarter to a half fewer iterations on problems that change little
+// between solves (a margin bisection, a control loop).
 //
 // Like SigmaSolverT, the solver keeps its workspace: with a fixed MaxContacts a solve
 // never allocates; with Eigen::Dynamic, only when the size grows.
@@ -60,42 +60,42 @@ namespace detail {
 // second-order cone. Internal: public only so that the solver object holds it inline.
 template <int D>
 struct ExactPack {
-  using V = Lane[D];
+  using Vec = Lane[D];       // a D-vector per lane
   int count = 0;            // contacts in this pack
   bool any_bounded = false;
   Lane E[6][D];             // E[a][j]: row a of the scaled wrench of coordinate j
   Lane R[3][3];             // world <- contact frame (n, t1, t2)
-  V scale;                  // physical component = scale * u
-  V p;                      // diagonal of P (objective 1/2 u^T P u = F^T F)
+  Vec scale;                  // physical component = scale * u
+  Vec p;                      // diagonal of P (objective 1/2 u^T P u = F^T F)
   Lane bounded, ub;         // 1 where u0 has a bound ub (scaled units), else 0 and 0
   Lane active;              // 1 for a contact, 0 for padding
   // Iterate: u (primal), s = u (slack), z (dual of the cone); sb, zb for the bound.
-  V x, s, z;
+  Vec x, s, z;
   Lane sb, zb;
   // Scaling, KKT factors, directions.
   NtScaling<D> nt;          // W, and its eigenbasis below
-  V lambda;                 // W z
+  Vec lambda;                 // W z
   Lane inv_lambda0;
-  Lane lambda_b, h_b, inv_h_b;  // bound: sqrt(sb zb), sb / zb, zb / sb
+  Lane lambda_b, h_b;       // bound: sqrt(sb zb), sb / zb
   // The KKT systems are solved in W's eigenbasis V (W = V diag(w_eig) V^T), where W^-2
   // is diagonal: see ExactSolverT::run.
   Lane v_mat[D][D];
-  V w_eig, w_eig_inv, w_eig_inv2;  // eigenvalues of W, their inverses and its squares
+  Vec w_eig, w_eig_inv, w_eig_inv2;  // eigenvalues of W, their inverses, and those squared
   Cholesky<D, Lane> chol;   // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
   Lane g[6][D];             // E V L^-T
-  V rx, rc;                 // residuals
+  Vec rx, rc;                 // residuals
   Lane rb;
-  V rhs_x, rhs_c, kkt_v;    // a KKT right-hand side, and L^-1 of its reduced x part
-  V rc_eig;                 // V^T rhs_c
+  Vec rhs_x, rhs_c, kkt_v;    // a KKT right-hand side, and L^-1 of its reduced x part
+  Vec rc_eig;                 // V^T rhs_c
   Lane rhs_b;
-  V orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
+  Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
   Lane orig_b, fix_zb;
-  V x1, zs1, x2, zs2,       // zs: scaled duals W z
+  Vec x1, zs1, x2, zs2,       // zs: scaled duals W z
       dx, dzc, dsc, ds_scaled, dz_scaled;
-  V kkt_v_saved;            // lambda \ r_s of the current pass
+  Vec kkt_v_saved;            // lambda \ r_s of the current pass
   Lane vb_saved;
   Lane zb1, zb2, dzb, dsb, dsb_scaled, dzb_scaled;
-  V wx, ws, wz;             // the last optimal point, divided by tau: a warm start
+  Vec wx, ws, wz;             // the last optimal point, divided by tau: a warm start
   Lane wsb, wzb;
 };
 

@@ -9,6 +9,9 @@
 
 namespace handsim::gfo::detail {
 
+// Two doubles fill an SSE2 register, the x86-64 baseline. Measured on the paper's
+// examples, four lanes (two registers) were slower: 0.82 of the one-contact-at-a-time
+// solver's time against 0.65 with two.
 inline constexpr int kLanes = 2;
 using Lane = Eigen::Array<double, kLanes, 1>;
 
