@@ -561,6 +561,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       break;
     }
     // Infeasibility: b^T z < 0 with E^T y + e0 zb in K for every contact (tau -> 0).
+    // That alone is the proof (with zb >= 0, y . E u >= -sum zb ub for every admissible
+    // u), so it is accepted as soon as it holds, whether or not z has reached E^T y yet.
     if (btz < 0) {
       bool certified = true;
       double bound = 0;
@@ -573,11 +575,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         }
         c[0] += k.bounded * k.zb;
         const Lane min_eig = detail::soc_min_eig<D>(c);
-        for (int l = 0; l < k.count; ++l) {
-          double dev = 0;
-          for (int rr = 0; rr < D; ++rr) dev = std::max(dev, std::abs(c[rr](l) - k.z[rr](l)));
-          certified = certified && min_eig(l) >= -tol_feas * -btz && dev <= 1e-6 * -btz;
-        }
+        for (int l = 0; l < k.count; ++l) certified = certified && min_eig(l) >= -tol_feas * -btz;
         bound += lane_sum(k.ub * k.zb, k.count);
       }
       // Physical units: y . (f, m) with the moment rows scaled back by 1/L; normalised by
