@@ -4,7 +4,8 @@
     tests/gfo/exact_oracle_test.py HANDSIM_EXE [--grasps N] [--seed S]
 
 N random grasps (default 240), a quarter each of PCWF and SFCE, feasible and infeasible,
-3-5 contacts on the faces of the task's box, some with normal-force bounds. Each is written
+3-5 contacts on the faces of the task's box, a quarter with normal-force bounds (on every
+contact, or on every other one). Each is written
 as a grasp file and solved by `handsim solve --method both --json`; CVXOPT (Debian's
 python3-cvxopt) classifies it (conelp) and gives the optimum (coneqp). Checks:
   - the same status: optimal <-> feasible, infeasible <-> infeasible;
@@ -53,7 +54,7 @@ def random_grasp(rng, soft, infeasible, bounded):
         c = {"position": p.tolist(), "normal": n.tolist(), "friction": mu}
         if soft:
             c["torsional_friction"] = mut
-        if bounded:
+        if bounded == "all" or (bounded == "some" and i % 2 == 0):
             c["max_normal_force"] = float(rng.uniform(1.0, 3.0) * fn)
         contacts.append(c)
     g = {"model": "soft" if soft else "point", "mass": 0.1, "contacts": contacts,
@@ -133,7 +134,9 @@ def main():
         k = 0
         while k < args.grasps:
             soft, infeasible = bool(k % 2), bool((k // 2) % 2)
-            bounded = k % 8 >= 6
+            # Bounds on every contact, or on every other one (so that the solver's lanes
+            # hold a bounded and an unbounded contact side by side).
+            bounded = {6: "all", 7: "some"}.get(k % 8, "none")
             g = random_grasp(rng, soft, infeasible, bounded)
             oracle = to_oracle(g)
             status = grasp_oracle.feasible(oracle)
