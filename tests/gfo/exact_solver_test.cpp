@@ -205,6 +205,36 @@ TEST(ExactSolver, NormalForceBoundsAreHonouredOrProvedImpossible) {
   expect_certificate(ContactModel::kPoint, c, Q, r2.certificate, r2.certificate_bound);
 }
 
+// Bounds on three of five contacts, and an unbounded squeezing pair (opposite normals
+// along x) beside them: infeasible, as CVXOPT's conelp also finds with 10% more friction
+// or bounds of 0.9 N. Near the certificate the bounded contacts drop out of the 6 x 6
+// Schur complement, which lost rank: the solve ended not_converged after 20 iterations
+// until that factorisation was regularised where it fails (a random grasp of the scratch
+// harness, one of 7 such in 1,000).
+TEST(ExactSolver, UnboundedSqueezeBesideBoundedContactsIsCertifiedInfeasible) {
+  const double inf = std::numeric_limits<double>::infinity();
+  const struct {
+    Eigen::Vector3d p, n;
+    double mu, fmax;
+  } data[] = {
+      {{0.015, 0.0127646911505092, -0.028895050635314133}, {-1, 0, 0}, 0.76578361694392982, 0.8},
+      {{-0.015, 0.010159715706435308, 0.0026612862127143155}, {1, 0, 0}, 0.87637846622742666, inf},
+      {{0.0045919548951101402, 0.015, 0.0075659692345586248}, {0, -1, 0}, 1.0286642458639046, 0.8},
+      {{-0.011078810339836959, -0.015, -0.010749100008565007}, {0, 1, 0}, 0.65669514724247624, 0.8},
+      {{0.015, -0.0073505342519709421, 0.021841702787541002}, {-1, 0, 0}, 1.1723592846535213, inf},
+  };
+  std::vector<Contact> c;
+  for (const auto& d : data) c.push_back({d.p, d.n, d.mu, 0.005, d.fmax});
+  Vector6d Q;
+  Q << -3.1680220105413763, -3.0136275883309773, 0.46650758919839086, 0.0081645118004312778,
+      0.0068571725131490666, -0.046655532197081719;
+  ExactSolver solver;
+  const auto& r = solver.solve(problem_of(ContactModel::kPoint, c, Q));
+  ASSERT_EQ(r.status, ExactStatus::kInfeasible) << r.message.data();
+  EXPECT_GT(r.certificate_bound, 0.0);
+  expect_certificate(ContactModel::kPoint, c, Q, r.certificate, r.certificate_bound);
+}
+
 TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
   auto c = testing::example1_contacts();
   ExactSolver solver;
