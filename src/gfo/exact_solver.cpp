@@ -263,8 +263,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     // Close to a certificate of infeasibility most contacts' M^-1 vanish and S can lose
     // rank. Then 1e-12 of its largest diagonal entry is added to the diagonal: the
     // direction is slightly inexact, which the next iteration's residuals (computed
-    // afresh) and the refinement against the full system absorb. Only where the plain
-    // factorisation fails, which would otherwise end the solve.
+    // afresh) and, with bounds, the refinement against the full system absorb. Only
+    // where the plain factorisation fails, which would otherwise end the solve.
     double big = 0;
     for (int a = 0; a < 6; ++a) big = std::max(big, Sd[a][a]);
     for (int a = 0; a < 6; ++a) Sd[a][a] += 1e-12 * big;
