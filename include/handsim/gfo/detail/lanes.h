@@ -9,9 +9,10 @@
 
 namespace handsim::gfo::detail {
 
-// Two doubles fill an SSE2 register, the x86-64 baseline. Measured on the paper's
-// examples, four lanes (two registers) were slower: 0.82 of the one-contact-at-a-time
-// solver's time against 0.65 with two.
+// Two doubles fill an SSE2 register, the x86-64 baseline. Four lanes (two registers)
+// were slower: against the one-contact-at-a-time solver, in one scratch binary, the
+// same code took 0.72-0.79 of its time on the paper's Example 1 with four lanes and
+// 0.66-0.70 with two (medians of three and of two runs).
 inline constexpr int kLanes = 2;
 using Lane = Eigen::Array<double, kLanes, 1>;
 
