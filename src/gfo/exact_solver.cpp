@@ -119,6 +119,20 @@ double max_abs(const Vector6d& v, double r) {
   return r;
 }
 
+// out = E^T y for the pack's contacts, and acc += E x (E's lanes are zero on padding).
+template <int D>
+void pack_et_y(const detail::ExactPack<D>& k, const Vector6d& y, Lane (&out)[D]) {
+  for (int rr = 0; rr < D; ++rr) {
+    out[rr] = k.E[0][rr] * y(0);
+    for (int a = 1; a < 6; ++a) out[rr] += k.E[a][rr] * y(a);
+  }
+}
+template <int D>
+void pack_add_e_x(const detail::ExactPack<D>& k, const Lane (&x)[D], Lane (&acc)[6]) {
+  for (int a = 0; a < 6; ++a)
+    for (int rr = 0; rr < D; ++rr) acc[a] += k.E[a][rr] * x[rr];
+}
+
 // Padding lanes hold the cone's identity (x = 0, s = z = e), where every formula of the
 // iteration stays finite; their E is zero, so they never reach the 6 x 6 system.
 template <int D>
@@ -374,21 +388,19 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         const LV& z = k.*out_z;
         // Residuals in the scaled variable: W^2 (condition 1/mu^2 near the optimum) never
         // appears, only W and W^-1.
-        Lane wz[D], winv_z[D];
+        Lane wz[D], winv_z[D], ety[D];
         k.nt.apply(z, wz);
         k.nt.apply_inverse(z, winv_z);
+        pack_et_y<D>(k, out_y, ety);
         for (int rr = 0; rr < D; ++rr) {
-          Lane ety = k.E[0][rr] * out_y(0);
-          for (int a = 1; a < 6; ++a) ety += k.E[a][rr] * out_y(a);
-          k.rhs_x[rr] = k.orig_x[rr] - (k.p[rr] * x[rr] + ety - winv_z[rr]);
+          k.rhs_x[rr] = k.orig_x[rr] - (k.p[rr] * x[rr] + ety[rr] - winv_z[rr]);
           k.rhs_c[rr] = k.orig_c[rr] + x[rr] + wz[rr];
         }
         if (k.any_bounded) {
           k.rhs_x[0] -= k.*out_zb;
           k.rhs_b = k.bounded * (k.orig_b - (x[0] - k.h_b * k.*out_zb));
         }
-        for (int a = 0; a < 6; ++a)
-          for (int rr = 0; rr < D; ++rr) ryl[a] += k.E[a][rr] * x[rr];
+        pack_add_e_x<D>(k, x, ryl);
         residual = pack_max_abs(k.rhs_x, k.active, residual);
         residual = pack_max_abs(k.rhs_c, k.active, residual);
         residual = pack_max_abs(k.rhs_b, k.active, residual);
@@ -504,12 +516,11 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       Lane px[D];
       for (int rr = 0; rr < D; ++rr) px[rr] = k.p[rr] * k.x[rr];
       xPx += lane_sum(detail::soc_dot<D>(k.x, px), n);
-      for (int a = 0; a < 6; ++a)
-        for (int rr = 0; rr < D; ++rr) ryl[a] += k.E[a][rr] * k.x[rr];
+      pack_add_e_x<D>(k, k.x, ryl);
+      Lane ety[D];
+      pack_et_y<D>(k, y, ety);
       for (int rr = 0; rr < D; ++rr) {
-        Lane ety = k.E[0][rr] * y(0);
-        for (int a = 1; a < 6; ++a) ety += k.E[a][rr] * y(a);
-        k.rx[rr] = px[rr] + ety - k.z[rr];
+        k.rx[rr] = px[rr] + ety[rr] - k.z[rr];
         k.rc[rr] = k.s[rr] - k.x[rr];
       }
       sz += lane_sum(detail::soc_dot<D>(k.s, k.z), n);
@@ -578,10 +589,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       for (int q = 0; q < np; ++q) {
         auto& k = cs[q];
         Lane c[D];
-        for (int rr = 0; rr < D; ++rr) {
-          c[rr] = k.E[0][rr] * y(0);
-          for (int a = 1; a < 6; ++a) c[rr] += k.E[a][rr] * y(a);
-        }
+        pack_et_y<D>(k, y, c);
         c[0] += k.bounded * k.zb;
         const Lane min_eig = detail::soc_min_eig<D>(c);
         for (int l = 0; l < k.count; ++l) certified = certified && min_eig(l) >= -tol_feas * -btz;
@@ -634,7 +642,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       ok = k.nt.compute(k.s, k.z);
       k.nt.apply(k.z, k.lambda);
       k.inv_lambda0 = 1.0 / k.lambda[0];
-      k.nt.eigen(k.v_mat, k.w_eig, k.w_eig_inv);
+      k.nt.eigen(k.v_mat, k.w_eig_inv);
       for (int j = 0; j < D; ++j) k.w_eig_inv2[j] = k.w_eig_inv[j].square();
       if (k.any_bounded) {  // 1 and 1 where unbounded (sb = zb = 1 there)
         k.h_b = k.sb / k.zb;

@@ -413,7 +413,7 @@ struct LaneNt {
   }
   void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values, SocVector<D>& inv_values) const {
     detail::Lane Vl[D][D], vl[D], il[D];
-    nt.eigen(Vl, vl, il);
+    nt.eigen(Vl, il, &vl);
     for (int r = 0; r < D; ++r)
       for (int c = 0; c < D; ++c) V(r, c) = Vl[r][c](lane);
     values = from_lane<D>(vl, lane);

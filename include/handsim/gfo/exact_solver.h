@@ -77,10 +77,10 @@ struct ExactPack {
   Vec lambda;                 // W z
   Lane inv_lambda0;
   Lane lambda_b, h_b;       // bound: sqrt(sb zb), sb / zb
-  // The KKT systems are solved in W's eigenbasis V (W = V diag(w_eig) V^T), where W^-2
-  // is diagonal: see ExactSolverT::run.
+  // The KKT systems are solved in W's eigenbasis V (W = V diag(1 / w_eig_inv) V^T),
+  // where W^-2 is diagonal: see ExactSolverT::run.
   Lane v_mat[D][D];
-  Vec w_eig, w_eig_inv, w_eig_inv2;  // eigenvalues of W, their inverses, and those squared
+  Vec w_eig_inv, w_eig_inv2;  // inverse eigenvalues of W, and their squares
   Cholesky<D, Lane> chol;   // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
   Lane g[6][D];             // E V L^-T
   Vec rx, rc;                 // residuals

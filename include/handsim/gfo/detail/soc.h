@@ -132,8 +132,9 @@ struct NtScaling {
   // W = V diag(values) V^T with V orthonormal (V[r][c]: row r, column c): eta (w0 +
   // |w1|)^2 on (1, w1/|w1|)/sqrt(2), eta / (w0 + |w1|)^2 (w^T J w = 1 makes w0 - |w1| its
   // inverse, without cancellation) on (1, -w1/|w1|)/sqrt(2), and eta on the directions
-  // (0, t), t orthogonal to w1. inv_values: the inverses, without a division.
-  void eigen(Lane (&V)[D][D], Lane (&values)[D], Lane (&inv_values)[D]) const {
+  // (0, t), t orthogonal to w1. inv_values: the inverses, without a division; values only
+  // where asked for (the solver needs the inverses alone).
+  void eigen(Lane (&V)[D][D], Lane (&inv_values)[D], Lane (*values)[D] = nullptr) const {
     const auto& u = w1_dir;
     constexpr double kHalfSqrt2 = 0.70710678118654752440;
     for (int r = 0; r < D; ++r)
@@ -163,14 +164,14 @@ struct NtScaling {
     }
     const Lane big = (w[0] + w1_norm) * (w[0] + w1_norm);
     const Lane inv_big = 1.0 / big;
-    for (int j = 0; j < D; ++j) {
-      values[j] = eta;
-      inv_values[j] = inv_eta;
-    }
-    values[0] = eta * big;
-    values[1] = eta * inv_big;
+    for (int j = 0; j < D; ++j) inv_values[j] = inv_eta;
     inv_values[0] = inv_eta * inv_big;
     inv_values[1] = inv_eta * big;
+    if (values) {
+      for (int j = 0; j < D; ++j) (*values)[j] = eta;
+      (*values)[0] = eta * big;
+      (*values)[1] = eta * inv_big;
+    }
   }
 
   // out = W v and out = W^-1 v, each O(D); out must not be v.
