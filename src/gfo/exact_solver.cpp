@@ -78,10 +78,10 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
     return r;
   }
   if (problem.model == ContactModel::kPoint) {
-    if constexpr (MaxContacts == Eigen::Dynamic) point_.resize((m + detail::kLanes - 1) / detail::kLanes);
+    if constexpr (MaxContacts == Eigen::Dynamic) point_.resize(detail::num_packs(m));
     run<3>(problem, params, inv_l, point_);
   } else {
-    if constexpr (MaxContacts == Eigen::Dynamic) soft_.resize((m + detail::kLanes - 1) / detail::kLanes);
+    if constexpr (MaxContacts == Eigen::Dynamic) soft_.resize(detail::num_packs(m));
     run<4>(problem, params, inv_l, soft_);
   }
   return r;
@@ -166,7 +166,7 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   using Pack = detail::ExactPack<D>;
   using LV = Lane[D];
   const int m = static_cast<int>(problem.contacts.size());
-  const int np = (m + kLanes - 1) / kLanes;
+  const int np = detail::num_packs(m);
   Result& r = result_;
 
   Vector6d b = problem.wrench_W;
@@ -457,8 +457,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     auto& k = cs[q];
     for (int j = 0; j < D; ++j) k.s[j] = -k.z[j];
     k.sb = -k.zb;
-    shift_s = lane_min(detail::soc_min_eig<D>(k.s), k.count, -shift_s) * -1.0;
-    shift_z = lane_min(detail::soc_min_eig<D>(k.z), k.count, -shift_z) * -1.0;
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    shift_s = std::max(shift_s, -lane_min(detail::soc_min_eig<D>(k.s), k.count, kInf));
+    shift_z = std::max(shift_z, -lane_min(detail::soc_min_eig<D>(k.z), k.count, kInf));
     for (int l = 0; l < k.count; ++l)
       if (k.bounded(l) > 0) {
         shift_s = std::max(shift_s, -k.sb(l));

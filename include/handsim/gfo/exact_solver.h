@@ -141,7 +141,7 @@ class ExactSolverT {
                                         std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
 
   static constexpr int kMaxPacks =
-      MaxContacts == Eigen::Dynamic ? 0 : (MaxContacts + detail::kLanes - 1) / detail::kLanes;
+      MaxContacts == Eigen::Dynamic ? 0 : detail::num_packs(MaxContacts);
   template <class T>
   using PerPack = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
                                      std::array<T, static_cast<size_t>(kMaxPacks)>>;

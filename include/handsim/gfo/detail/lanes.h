@@ -16,6 +16,9 @@ namespace handsim::gfo::detail {
 inline constexpr int kLanes = 2;
 using Lane = Eigen::Array<double, kLanes, 1>;
 
+// Packs of kLanes that hold m contacts.
+constexpr int num_packs(int m) { return (m + kLanes - 1) / kLanes; }
+
 // The scalar and lane forms of what generic small-matrix code needs.
 inline bool all_positive(double v) { return v > 0; }
 inline bool all_positive(const Lane& v) { return (v > 0).all(); }
