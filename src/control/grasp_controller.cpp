@@ -6,6 +6,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -269,10 +270,12 @@ class GraspController final : public Controller {
       const Vector3d target =
           p_start_ - n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
       Vector3d q;
-      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6))
+      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6)) {
+        char clearance[32];
+        std::snprintf(clearance, sizeof clearance, "%g", g_.clearance);
         throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
-                                    " cannot reach its pre-grasp point (clearance " +
-                                    std::to_string(g_.clearance) + " m off its face)");
+                                    " cannot reach its pre-grasp point (clearance " + clearance + " m off its face)");
+      }
       q_ref_[f] = q;
     }
   }

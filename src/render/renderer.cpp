@@ -190,8 +190,8 @@ void Renderer::render(const Scene& scene, const Camera& camera, Image& out) {
 }
 
 std::string camera_problem(const Camera& c) {
-  if (c.width <= 0 || c.height <= 0 || c.width > 8192 || c.height > 8192)
-    return "image size must be in [1, 8192] pixels";
+  if (c.width <= 0 || c.height <= 0 || c.width > kMaxImageSide || c.height > kMaxImageSide)
+    return "image size must be in [1, " + std::to_string(kMaxImageSide) + "] pixels";
   if (!c.position_W.allFinite() || !c.target_W.allFinite() || !std::isfinite(c.fov_deg))
     return "camera numbers must be finite";
   if ((c.target_W - c.position_W).norm() < 1e-6) return "target must differ from position";

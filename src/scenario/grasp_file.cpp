@@ -23,7 +23,10 @@ GraspFile read(const YamlNode& root) {
   const double f_max = root.get_positive("max_normal_force", gfo::Contact{}.max_normal_force);
 
   const YamlNode list = root.at("contacts");
-  for (const YamlNode& item : list.as_list()) {
+  const auto items = list.as_list();
+  if (items.size() > kMaxGraspContacts)
+    list.error(std::to_string(items.size()) + " contacts; at most " + std::to_string(kMaxGraspContacts));
+  for (const YamlNode& item : items) {
     item.check_keys({"position", "normal", "friction", "torsional_friction", "max_normal_force"});
     gfo::Contact c;
     c.max_normal_force = item.get_positive("max_normal_force", f_max);
@@ -60,7 +63,8 @@ GraspFile read(const YamlNode& root) {
     if (auto b = s->find("dead_band")) g.solver.dead_band = b->as_in(0, 1, true, false);
     if (auto n = s->find("max_iterations")) {
       g.solver.max_iterations = n->as_int();
-      if (g.solver.max_iterations < 1) n->error("must be at least 1");
+      if (g.solver.max_iterations < 1 || g.solver.max_iterations > kMaxSigmaIterations)
+        n->error("must be in [1, " + std::to_string(kMaxSigmaIterations) + "]");
     }
   }
   return g;

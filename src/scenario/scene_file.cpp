@@ -1,8 +1,13 @@
 #include "handsim/scenario/scene_file.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <optional>
 
+#include "handsim/scenario/grasp_file.h"
 #include "handsim/scenario/yaml_reader.h"
 #include "handsim/render/renderer.h"
 #include "handsim/sim/finger_kinematics.h"
@@ -14,35 +19,73 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 
+// Physical ranges. Wide enough for any real hand and object, narrow enough that nothing
+// reaching ODE trips its assertions (a 1e-9 kg box or a 1e-300 m radius does, in its LCP
+// or its quaternion normalisation) and that no run takes more than minutes.
+constexpr double kMinLength = 1e-4, kMaxLength = 10;      // m: sizes and radii
+constexpr double kMinMass = 1e-5, kMaxMass = 1e3;         // kg
+constexpr double kMaxCoordinate = 100;                    // m: any position
+constexpr double kMaxFriction = 100;
+constexpr double kMinTimeStep = 1e-6, kMaxTimeStep = 0.1;  // s
+constexpr double kMaxGravity = 1e3;                        // m/s^2
+constexpr double kMaxGain = 1e9;                           // contact stiffness and damping
+constexpr double kMaxSpeed = 1e4;  // m/s: the divergence check must stop a run long before ODE's state overflows
+constexpr double kMaxTorque = 1e4;                         // N m
+constexpr double kMaxYawDeg = 360;
+
+// Name of a scenario or a camera: it names a directory, so letters, digits, '.', '_' and
+// '-' only, not starting with '.' or '-'.
+constexpr std::size_t kMaxNameLength = 64;
+void check_plain_name(const YamlNode& n, const std::string& name) {
+  const bool chars_ok = std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
+  });
+  if (name.empty() || name.size() > kMaxNameLength || !chars_ok || name[0] == '.' || name[0] == '-')
+    n.error("must be a plain name of 1 to " + std::to_string(kMaxNameLength) +
+            " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names a directory)");
+}
+
 Eigen::Vector3d vec3(const YamlNode& n) { return n.as_vector(3); }
-Eigen::Vector3d positive3(const YamlNode& n) {
+Eigen::Vector3d position3(const YamlNode& n) {
   const Eigen::Vector3d v = n.as_vector(3);
-  if (!(v.minCoeff() > 0)) n.error("every component must be positive");
+  if (!(v.cwiseAbs().maxCoeff() <= kMaxCoordinate))
+    n.error("every coordinate must be within +-" + format_number(kMaxCoordinate) + " m");
   return v;
 }
+Eigen::Vector3d size3(const YamlNode& n) {
+  const Eigen::Vector3d v = n.as_vector(3);
+  if (!(v.minCoeff() >= kMinLength && v.maxCoeff() <= kMaxLength))
+    n.error("every component must be in [" + format_number(kMinLength) + ", " + format_number(kMaxLength) + "] m");
+  return v;
+}
+double length(const YamlNode& n) { return n.as_in(kMinLength, kMaxLength, false, false, "m"); }
+double mass(const YamlNode& n) { return n.as_in(kMinMass, kMaxMass, false, false, "kg"); }
+double friction(const YamlNode& n) { return n.as_in(0, kMaxFriction, true, false); }
+double gain(const YamlNode& n) { return n.as_in(0, kMaxGain, true, false); }
 
 void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
   n.check_keys({"time_step", "gravity", "contact_stiffness", "contact_damping", "surface_layer",
                 "max_correcting_velocity", "stepper", "quickstep_iterations",
                 "max_contacts_per_pair", "max_speed"});
-  p.time_step = n.get_positive("time_step", p.time_step);
-  p.gravity = n.get_double("gravity", p.gravity);
-  p.contact_stiffness = n.get_positive("contact_stiffness", p.contact_stiffness);
-  if (auto d = n.find("contact_damping")) p.contact_damping = d->as_in(0, 1e9, false, false);
+  if (auto v = n.find("time_step")) p.time_step = v->as_in(kMinTimeStep, kMaxTimeStep, false, false, "s");
+  if (auto v = n.find("gravity")) p.gravity = v->as_in(-kMaxGravity, kMaxGravity, false, false, "m/s^2");
+  if (auto v = n.find("contact_stiffness")) p.contact_stiffness = gain(*v);
+  if (auto d = n.find("contact_damping")) p.contact_damping = d->as_in(0, kMaxGain, false, false);
   if (auto d = n.find("surface_layer")) p.surface_layer = d->as_in(0, 0.01, false, false);
-  p.max_correcting_velocity = n.get_positive("max_correcting_velocity", p.max_correcting_velocity);
+  if (auto v = n.find("max_correcting_velocity")) p.max_correcting_velocity = v->as_in(0, kMaxSpeed, true, false, "m/s");
   if (auto s = n.find("stepper"))
     p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? sim::Stepper::kStep
                                                               : sim::Stepper::kQuickStep;
   if (auto q = n.find("quickstep_iterations")) {
     p.quickstep_iterations = q->as_int();
-    if (p.quickstep_iterations < 1) q->error("must be at least 1");
+    if (p.quickstep_iterations < 1 || p.quickstep_iterations > 10000) q->error("must be in [1, 10000]");
   }
   if (auto c = n.find("max_contacts_per_pair")) {
     p.max_contacts_per_pair = c->as_int();
     if (p.max_contacts_per_pair < 1 || p.max_contacts_per_pair > 8) c->error("must be in [1, 8]");
   }
-  p.max_speed = n.get_positive("max_speed", p.max_speed);
+  if (auto v = n.find("max_speed")) p.max_speed = v->as_in(0, kMaxSpeed, true, false, "m/s");
 }
 
 void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
@@ -53,7 +96,7 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
     const YamlNode& j = joints[k];
     j.check_keys({"anchor", "axis", "limits_deg", "torque_limit"});
     sim::JointModel& jm = f.joints[k];
-    jm.anchor = vec3(j.at("anchor"));
+    jm.anchor = position3(j.at("anchor"));
     const YamlNode axis = j.at("axis");
     jm.axis = vec3(axis);
     if (!(jm.axis.norm() > 1e-9)) axis.error("axis must not be zero");
@@ -63,23 +106,23 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
     if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180) lim.error("expected [lower, upper] within [-180, 180]");
     jm.lower = l(0) * kDeg;
     jm.upper = l(1) * kDeg;
-    jm.torque_limit = j.at("torque_limit").as_positive();
+    jm.torque_limit = j.at("torque_limit").as_in(0, kMaxTorque, true, false, "N m");
   }
   const auto links = n.at("links").as_list();
   if (links.size() != sim::kJointsPerFinger) n.at("links").error("expected 3 links");
   for (int k = 0; k < sim::kJointsPerFinger; ++k) {
     const YamlNode& l = links[k];
     l.check_keys({"from", "to", "radius", "mass"});
-    f.links[k].from = vec3(l.at("from"));
-    f.links[k].to = vec3(l.at("to"));
-    f.links[k].radius = l.at("radius").as_positive();
-    f.links[k].mass = l.at("mass").as_positive();
+    f.links[k].from = position3(l.at("from"));
+    f.links[k].to = position3(l.at("to"));
+    f.links[k].radius = length(l.at("radius"));
+    f.links[k].mass = mass(l.at("mass"));
   }
   const YamlNode tip = n.at("tip");
   tip.check_keys({"position", "radius", "mass"});
-  f.tip_F = vec3(tip.at("position"));
-  f.tip_radius = tip.at("radius").as_positive();
-  f.tip_mass = tip.at("mass").as_positive();
+  f.tip_F = position3(tip.at("position"));
+  f.tip_radius = length(tip.at("radius"));
+  f.tip_mass = mass(tip.at("mass"));
   if (auto k = n.find("knuckle")) {
     const std::string v = k->as_choice({"auto", "universal", "hinges"});
     f.knuckle = v == "auto" ? sim::Knuckle::kAuto : v == "universal" ? sim::Knuckle::kUniversal : sim::Knuckle::kHinges;
@@ -96,8 +139,8 @@ void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   g.clearance = n.get_positive("clearance", g.clearance);
   g.close_force = n.get_positive("close_force", g.close_force);
   g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
-  if (auto v = n.find("target_position")) g.target_position_W = vec3(*v);
-  if (auto v = n.find("target_yaw_deg")) g.target_yaw = v->as_double() * kDeg;
+  if (auto v = n.find("target_position")) g.target_position_W = position3(*v);
+  if (auto v = n.find("target_yaw_deg")) g.target_yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
   g.lift_duration = n.get_positive("lift_duration", g.lift_duration);
   g.kp = n.get_positive("kp", g.kp);
   g.kv = n.get_positive("kv", g.kv);
@@ -111,7 +154,8 @@ void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   if (auto v = n.find("dead_band")) g.dead_band = v->as_in(0, 1, true, false);
   if (auto v = n.find("max_iterations")) {
     g.max_iterations = v->as_int();
-    if (g.max_iterations < 1) v->error("must be at least 1");
+    if (g.max_iterations < 1 || g.max_iterations > kMaxSigmaIterations)
+      v->error("must be in [1, " + std::to_string(kMaxSigmaIterations) + "]");
   }
   if (auto v = n.find("warm_start")) g.warm_start = v->as_bool();
 }
@@ -126,8 +170,8 @@ void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
     item.check_keys({"name", "base", "yaw_deg", "initial_joints_deg", "initial_tip"});
     sim::FingerModel f = design;
     f.name = item.at("name").as_string();
-    f.base_W = vec3(item.at("base"));
-    f.yaw = item.at("yaw_deg").as_double() * kDeg;
+    f.base_W = position3(item.at("base"));
+    f.yaw = item.at("yaw_deg").as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
     const bool joints = item.has("initial_joints_deg"), tip = item.has("initial_tip");
     if (joints == tip) item.error("give exactly one of initial_joints_deg and initial_tip");
     if (joints) {
@@ -153,6 +197,46 @@ void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
 
 namespace {
 
+constexpr double kTimeTolerance = 1e-9;  // s: times are sums of periods
+constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
+constexpr std::size_t kMaxCameras = 8;
+constexpr double kMaxFps = 1000;
+constexpr double kMaxFrames = 100'000;
+
+bool whole(double x) { return std::abs(x - std::round(x)) <= 1e-9 * std::max(1.0, std::abs(x)); }
+
+// After defaults: the period is a whole number of physics steps, the duration a whole
+// number of periods, and the run within kMaxPhysicsSteps. The error names the key that
+// the file set (the period, else the time step), or the duration.
+void check_timing(const Scenario& s, const YamlNode& duration, const std::optional<YamlNode>& time_step,
+                  const std::optional<YamlNode>& period) {
+  const double h = s.world.physics.time_step, T = s.control.period;
+  const double steps = T / h;
+  if (!whole(steps) || std::round(steps) < 1) {
+    const std::string why = "control.period " + format_number(T) + " s must be a whole number of physics steps (time_step " +
+                            format_number(h) + " s)";
+    if (period) period->error("must be a whole number of physics steps (time_step " + format_number(h) + " s)");
+    if (time_step) time_step->error(why + "; set control.period too");
+    duration.error(why);
+  }
+  const double periods = s.duration / T;
+  if (periods > static_cast<double>(kMaxPhysicsSteps) / std::round(steps))
+    duration.error("at most " + std::to_string(kMaxPhysicsSteps) + " physics steps (" +
+                   format_number(kMaxPhysicsSteps * h) + " s at time_step " + format_number(h) + " s)");
+  if (!whole(periods) || std::round(periods) < 1)
+    duration.error("must be a whole number of control periods (" + format_number(T) + " s)");
+}
+
+// 8 hex digits of FNV-1a over the overrides, in order.
+std::string overrides_tag(const std::vector<std::string>& overrides) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (const std::string& o : overrides)
+    for (unsigned char c : o + '\n') h = (h ^ c) * 1099511628211ull;
+  char buf[9];
+  std::snprintf(buf, sizeof buf, "%08x", static_cast<unsigned>(h ^ (h >> 32)));
+  return buf;
+}
+
 Scenario read_scenario(YamlNode root, const std::string& path,
                        const std::vector<std::string>& overrides) {
   root.require_map();
@@ -162,38 +246,35 @@ Scenario read_scenario(YamlNode root, const std::string& path,
   Scenario s;
   s.file = path;
   s.name = root.at("name").as_string();
-  if (s.name.empty() || s.name.find('/') != std::string::npos) root.at("name").error("must be a plain name");
-  s.duration = root.at("duration").as_positive();
+  check_plain_name(root.at("name"), s.name);
+  const YamlNode duration = root.at("duration");
+  s.duration = duration.as_positive();
   sim::WorldModel& w = s.world;
-  if (auto p = root.find("physics")) read_physics(*p, w.physics);
+  const std::optional<YamlNode> physics = root.find("physics");
+  if (physics) read_physics(*physics, w.physics);
 
   if (auto n = root.find("support")) {
     n->check_keys({"size", "position", "friction"});
-    if (auto v = n->find("size")) w.support.size = positive3(*v);
-    if (auto v = n->find("position")) w.support.position_W = vec3(*v);
-    w.support.friction = n->get_positive("friction", w.support.friction);
+    if (auto v = n->find("size")) w.support.size = size3(*v);
+    if (auto v = n->find("position")) w.support.position_W = position3(*v);
+    if (auto v = n->find("friction")) w.support.friction = friction(*v);
   }
   const YamlNode obj = root.at("object");
   obj.check_keys({"size", "mass", "position", "yaw_deg", "friction"});
-  w.box.size = positive3(obj.at("size"));
-  w.box.mass = obj.at("mass").as_positive();
-  w.box.position_W = vec3(obj.at("position"));
-  w.box.yaw = obj.get_double("yaw_deg", 0) * kDeg;
-  w.box.friction = obj.get_positive("friction", w.box.friction);
+  w.box.size = size3(obj.at("size"));
+  w.box.mass = mass(obj.at("mass"));
+  w.box.position_W = position3(obj.at("position"));
+  if (auto v = obj.find("yaw_deg")) w.box.yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
+  if (auto v = obj.find("friction")) w.box.friction = friction(*v);
 
   read_hand(root.at("hand"), w.fingers);
   const int num_fingers = static_cast<int>(w.fingers.size());
 
-  if (auto c = root.find("control")) {
+  const std::optional<YamlNode> control = root.find("control");
+  if (const auto& c = control) {
     c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
     control::ControlConfig& cc = s.control;
-    if (auto p = c->find("period")) {
-      cc.period = p->as_positive();
-      const double steps = cc.period / w.physics.time_step;
-      if (std::abs(steps - std::round(steps)) > 1e-9 * steps || std::round(steps) < 1)
-        p->error("must be a whole number of physics steps (time_step " +
-                 std::to_string(w.physics.time_step) + " s)");
-    }
+    if (auto p = c->find("period")) cc.period = p->as_positive();
     if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press", "grasp"});
     cc.joint_kp = c->get_positive("joint_kp", cc.joint_kp);
     if (auto k = c->find("joint_kd")) cc.joint_kd = k->as_in(0, 1e6, false, false);
@@ -201,6 +282,10 @@ Scenario read_scenario(YamlNode root, const std::string& path,
     cc.force_ramp = c->get_positive("force_ramp", cc.force_ramp);
     if (auto g = c->find("grasp")) read_grasp(*g, cc.grasp);
   }
+  check_timing(s, duration, physics ? physics->find("time_step") : std::nullopt,
+               control ? control->find("period") : std::nullopt);
+  // Events fire at the start of a control period: the last one starts here.
+  const double last_period_start = (s.control_periods() - 1) * s.control.period;
 
   if (auto t = root.find("timeline")) {
     double last = 0;
@@ -210,6 +295,9 @@ Scenario read_scenario(YamlNode root, const std::string& path,
       const YamlNode time = e.at("time");
       ev.time = time.as_in(0, s.duration, false, false);
       if (ev.time < last) time.error("events must be in time order");
+      if (ev.time > last_period_start + kTimeTolerance)
+        time.error("never fires: events fire at the start of a control period, the last at t = " +
+                   format_number(last_period_start) + " s");
       last = ev.time;
       ev.name = e.at("event").as_choice({"press", "release", "grasp", "lift", "break"});
       const bool per_finger = ev.name == "press" || ev.name == "release" || ev.name == "break";
@@ -238,16 +326,21 @@ Scenario read_scenario(YamlNode root, const std::string& path,
       if (s.render.snapshots.size() > 4) sn->error("at most 4 snapshots (one per panel)");
     }
     if (auto e = r->find("enabled")) s.render.enabled = e->as_bool();
-    s.render.fps = r->get_positive("fps", s.render.fps);
-    s.render.arrow_scale = r->get_positive("arrow_scale", s.render.arrow_scale);
+    if (auto f = r->find("fps")) {
+      s.render.fps = f->as_in(0, kMaxFps, true, false);
+      if (s.render.enabled && s.duration * s.render.fps > kMaxFrames)
+        f->error("at most " + format_number(kMaxFrames) + " frames per camera (duration x fps)");
+    }
+    if (auto a = r->find("arrow_scale")) s.render.arrow_scale = a->as_in(0, kMaxLength, true, false);
     if (auto list = r->find("cameras")) {
       s.render.cameras.clear();
-      for (const YamlNode& c : list->as_list()) {
+      const auto cameras = list->as_list();
+      if (cameras.size() > kMaxCameras) list->error("at most " + std::to_string(kMaxCameras) + " cameras");
+      for (const YamlNode& c : cameras) {
         c.check_keys({"name", "position", "target", "fov_deg", "width", "height"});
         render::Camera cam;
         cam.name = c.at("name").as_string();
-        if (cam.name.empty() || cam.name.find('/') != std::string::npos || cam.name[0] == '.')
-          c.at("name").error("must be a plain name (it names a folder of frames)");
+        check_plain_name(c.at("name"), cam.name);
         for (const auto& other : s.render.cameras)
           if (other.name == cam.name) c.at("name").error("two cameras named '" + cam.name + "'");
         if (auto v = c.find("position")) cam.position_W = vec3(*v);
@@ -261,7 +354,8 @@ Scenario read_scenario(YamlNode root, const std::string& path,
       if (s.render.cameras.empty()) list->error("at least one camera");
     }
   }
-  s.output_dir = "runs/" + s.name;
+  // Each set of overrides has its own default directory, so variants never share one.
+  s.output_dir = "runs/" + s.name + (overrides.empty() ? "" : "-set-" + overrides_tag(overrides));
   if (auto o = root.find("output")) {
     o->check_keys({"dir"});
     if (auto d = o->find("dir")) s.output_dir = d->as_string();

@@ -1,10 +1,18 @@
 #include "handsim/scenario/yaml_reader.h"
 
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
+#include <string_view>
+
+#include <yaml-cpp/depthguard.h>
 
 namespace handsim::scenario {
 
@@ -15,17 +23,107 @@ YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std
       path_(std::move(path)),
       overridden_(std::move(overridden)) {}
 
-YamlNode YamlNode::parse(const std::string& text, const std::string& file) {
-  auto name = std::make_shared<const std::string>(file);
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    throw LoadError(file + ":" + std::to_string(e.mark.line + 1) + ":" +
-                    std::to_string(e.mark.column + 1) + ": YAML syntax error: " + e.msg);
+namespace {
+
+std::string position(const std::string& file, const YAML::Mark& m) {
+  return file + ":" + std::to_string(m.line + 1) + ":" + std::to_string(m.column + 1);
+}
+
+// YAML 1.2 core schema, plain scalars only (a quoted "10" is a string).
+// Integers: [-+]?[0-9]+ (decimal, leading zeros allowed), 0o[0-7]+, 0x[0-9a-fA-F]+.
+std::optional<long long> core_integer(const std::string& s) {
+  std::string_view v = s;
+  int base = 10;
+  bool negative = false;
+  if (v.size() > 2 && v[0] == '0' && (v[1] == 'o' || v[1] == 'x')) {
+    base = v[1] == 'o' ? 8 : 16;
+    v.remove_prefix(2);
+  } else if (!v.empty() && (v[0] == '-' || v[0] == '+')) {
+    negative = v[0] == '-';
+    v.remove_prefix(1);
   }
-  if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
-  return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>());
+  if (v.empty()) return std::nullopt;
+  unsigned long long u = 0;
+  const auto r = std::from_chars(v.data(), v.data() + v.size(), u, base);
+  if (r.ec != std::errc() || r.ptr != v.data() + v.size()) return std::nullopt;
+  if (u > static_cast<unsigned long long>(std::numeric_limits<long long>::max())) return std::nullopt;
+  return negative ? -static_cast<long long>(u) : static_cast<long long>(u);
+}
+
+// Floats: [-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?, and [-+]?.inf, .nan in
+// three spellings each; or an integer of the core schema.
+std::optional<double> core_number(const std::string& s) {
+  if (auto i = core_integer(s)) {
+    if (s.size() > 1 && (s[1] == 'o' || s[1] == 'x')) return static_cast<double>(*i);
+  }
+  std::string_view v = s;
+  std::string_view body = v;
+  if (!body.empty() && (body[0] == '-' || body[0] == '+')) body.remove_prefix(1);
+  for (std::string_view inf : {".inf", ".Inf", ".INF"})
+    if (body == inf) return v[0] == '-' ? -HUGE_VAL : HUGE_VAL;
+  for (std::string_view nan : {".nan", ".NaN", ".NAN"})
+    if (v == nan) return NAN;
+  std::size_t k = 0, digits = 0;
+  auto run = [&] {
+    std::size_t n = 0;
+    while (k < body.size() && body[k] >= '0' && body[k] <= '9') ++k, ++n;
+    return n;
+  };
+  digits += run();
+  if (k < body.size() && body[k] == '.') {
+    ++k;
+    digits += run();
+  }
+  if (digits == 0) return std::nullopt;
+  if (k < body.size() && (body[k] == 'e' || body[k] == 'E')) {
+    ++k;
+    if (k < body.size() && (body[k] == '-' || body[k] == '+')) ++k;
+    if (run() == 0) return std::nullopt;
+  }
+  if (k != body.size()) return std::nullopt;
+  double d = 0;
+  // from_chars takes no '+'; the text is checked above, so a range error is the only one.
+  const std::string_view num = v[0] == '+' ? v.substr(1) : v;
+  const auto r = std::from_chars(num.data(), num.data() + num.size(), d);
+  if (r.ec == std::errc::result_out_of_range) return std::nullopt;
+  return d;
+}
+
+bool quoted(const YAML::Node& n) { return n.Tag() == "!"; }
+
+}  // namespace
+
+std::string format_number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string cut_for_message(const std::string& s) {
+  constexpr std::size_t kMaxShown = 60;
+  if (s.size() <= kMaxShown) return s;
+  return s.substr(0, kMaxShown) + "... (" + std::to_string(s.size()) + " characters)";
+}
+
+YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
+  auto name = std::make_shared<const std::string>(file);
+  // YAML takes a lone CR as a line break; yaml-cpp does not. As LF, lines count the same.
+  std::string text = text_in;
+  for (std::size_t i = 0; i < text.size(); ++i)
+    if (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n')) text[i] = '\n';
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::DeepRecursion& e) {
+    throw LoadError(position(file, e.mark) + ": YAML nesting deeper than " + std::to_string(e.depth() - 1) +
+                    " levels");
+  } catch (const YAML::ParserException& e) {
+    throw LoadError(position(file, e.mark) + ": YAML syntax error: " + e.msg);
+  }
+  if (docs.size() > 1)
+    throw LoadError(position(file, docs[1].Mark()) + ": a second YAML document (after '---'): a file holds one");
+  if (docs.empty() || !docs[0] || docs[0].IsNull()) throw LoadError(file + ":1:1: the document is empty");
+  return YamlNode(docs[0], name, "", std::make_shared<std::vector<std::string>>());
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {
@@ -33,10 +131,16 @@ YamlNode YamlNode::load_file(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw LoadError(path + ": cannot open file: it is a directory");
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file");
+  if (!in) throw LoadError(path + ": cannot open file: " + std::strerror(errno));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxFileBytes)
+    throw LoadError(path + ": " + std::to_string(size) + " bytes; at most " + std::to_string(kMaxFileBytes) +
+                    " are read");
   std::ostringstream text;
   text << in.rdbuf();
-  if (in.bad()) throw LoadError(path + ": read error");
+  if (in.bad()) throw LoadError(path + ": read error: " + std::strerror(errno));
+  if (text.tellp() > static_cast<std::streamoff>(kMaxFileBytes))
+    throw LoadError(path + ": more than " + std::to_string(kMaxFileBytes) + " bytes");
   return parse(text.str(), path);
 }
 
@@ -61,13 +165,13 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw LoadError("--set " + o + ": expected KEY=VALUE, e.g. physics.time_step=0.002");
+      throw LoadError("--set " + cut_for_message(o) + ": expected KEY=VALUE, e.g. physics.time_step=0.002");
     const std::string path = o.substr(0, eq);
     YAML::Node value;
     try {
       value = YAML::Load(o.substr(eq + 1));
     } catch (const YAML::Exception& e) {
-      throw LoadError("--set " + path + ": value is not YAML: " + e.msg);
+      throw LoadError("--set " + cut_for_message(path) + ": value is not YAML: " + e.msg);
     }
     // Walk `a.b[2].c`, creating mapping keys (the strict reader rejects unknown ones).
     std::vector<YAML::Node> chain{node_};
@@ -76,19 +180,23 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
     while (pos <= path.size()) {
       const std::size_t dot = path.find('.', pos);
       std::string part = path.substr(pos, dot == std::string::npos ? std::string::npos : dot - pos);
-      int index = 0;
+      int index = 0;  // 0: no index
       if (const auto br = part.find('['); br != std::string::npos) {
-        if (part.back() != ']') throw LoadError("--set " + path + ": malformed index");
-        try {
-          index = std::stoi(part.substr(br + 1, part.size() - br - 2));
-        } catch (const std::exception&) {
-          throw LoadError("--set " + path + ": malformed index");
-        }
+        // One index, [N] with N a whole number from 1, closing the part.
+        const std::string digits = part.substr(br + 1, part.size() - br - 2);
+        const bool ok = part.back() == ']' && !digits.empty() && digits.size() <= 6 &&
+                        std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+                        digits[0] != '0';
+        if (!ok)
+          throw LoadError("--set " + cut_for_message(path) + ": malformed index '" + cut_for_message(part.substr(br)) +
+                          "': one [N] per name, list items count from 1");
+        index = std::stoi(digits);
         part = part.substr(0, br);
       }
-      if (part.empty()) throw LoadError("--set " + path + ": empty key");
+      if (part.empty()) throw LoadError("--set " + cut_for_message(path) + ": empty key");
       YAML::Node parent = chain.back();
-      if (!parent.IsMap()) throw LoadError("--set " + path + ": '" + canonical + "' is not a mapping");
+      if (!parent.IsMap())
+        throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) + "' is not a mapping");
       canonical += (canonical.empty() ? "" : ".") + part;
       // A key the file lacks, with more of the path to come, becomes a mapping (the strict
       // reader still rejects it if it is not a known key).
@@ -100,7 +208,8 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
       const YAML::Node child = parent[part];
       if (index > 0) {
         if (!child.IsSequence() || index > static_cast<int>(child.size()))
-          throw LoadError("--set " + path + ": '" + canonical + "' has no item " + std::to_string(index));
+          throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) + "' has no item " +
+                          std::to_string(index));
         canonical += "[" + std::to_string(index) + "]";
         chain.push_back(child[index - 1]);
       } else {
@@ -134,6 +243,7 @@ void YamlNode::check_keys(std::initializer_list<const char*> allowed) const {
     const YamlNode key(it->first, file_, path_, overridden_);
     if (!it->first.IsScalar()) key.error("a key must be a plain name");
     const std::string name = it->first.Scalar();
+    if (name.size() > kMaxKeyLength) key.error("a key of " + std::to_string(name.size()) + " characters is no known key");
     bool ok = false;
     for (const char* a : allowed) ok = ok || name == a;
     const YamlNode at_key(it->first, file_, child_path(name), overridden_);
@@ -166,32 +276,34 @@ YamlNode YamlNode::at(const char* key) const {
 
 double YamlNode::as_double() const {
   if (!node_.IsScalar()) error("expected a number");
-  double v = 0;
-  try {
-    v = node_.as<double>();
-  } catch (const YAML::Exception&) {
-    error("expected a number, got '" + node_.Scalar() + "'");
-  }
-  if (!std::isfinite(v)) error("expected a finite number, got '" + node_.Scalar() + "'");
-  return v;
+  const std::optional<double> v = quoted(node_) ? std::nullopt : core_number(node_.Scalar());
+  if (!v) error("expected a number, got " + shown());
+  if (!std::isfinite(*v)) error("expected a finite number, got " + shown());
+  return *v;
 }
 
 int YamlNode::as_int() const {
   if (!node_.IsScalar()) error("expected an integer");
-  try {
-    return node_.as<int>();
-  } catch (const YAML::Exception&) {
-    error("expected an integer, got '" + node_.Scalar() + "'");
-  }
+  const std::optional<long long> v = quoted(node_) ? std::nullopt : core_integer(node_.Scalar());
+  if (!v) error("expected an integer, got " + shown());
+  if (*v < std::numeric_limits<int>::min() || *v > std::numeric_limits<int>::max())
+    error("integer out of range, got " + shown());
+  return static_cast<int>(*v);
 }
 
 bool YamlNode::as_bool() const {
   if (!node_.IsScalar()) error("expected true or false");
-  try {
-    return node_.as<bool>();
-  } catch (const YAML::Exception&) {
-    error("expected true or false, got '" + node_.Scalar() + "'");
+  const std::string& v = node_.Scalar();
+  if (!quoted(node_)) {
+    if (v == "true" || v == "True" || v == "TRUE") return true;
+    if (v == "false" || v == "False" || v == "FALSE") return false;
   }
+  error("expected true or false, got " + shown());
+}
+
+std::string YamlNode::shown() const {
+  const std::string v = "'" + cut_for_message(node_.Scalar()) + "'";
+  return quoted(node_) ? "the string " + v : v;
 }
 
 std::string YamlNode::as_string() const {
@@ -206,7 +318,7 @@ std::string YamlNode::as_choice(std::initializer_list<const char*> choices) cons
     if (v == c) return v;
     list += std::string(list.empty() ? "" : ", ") + c;
   }
-  error("expected one of " + list + ", got '" + v + "'");
+  error("expected one of " + list + ", got " + shown());
 }
 
 std::vector<YamlNode> YamlNode::as_list() const {
@@ -228,17 +340,18 @@ Eigen::VectorXd YamlNode::as_vector(int size) const {
 
 double YamlNode::as_positive() const {
   const double v = as_double();
-  if (!(v > 0)) error("must be positive, got " + node_.Scalar());
+  if (!(v > 0)) error("must be positive, got " + cut_for_message(node_.Scalar()));
   return v;
 }
 
-double YamlNode::as_in(double lo, double hi, bool lo_open, bool hi_open) const {
+double YamlNode::as_in(double lo, double hi, bool lo_open, bool hi_open, const char* unit) const {
   const double v = as_double();
   const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
   if (!ok) {
     std::ostringstream range;
-    range << (lo_open ? "(" : "[") << lo << ", " << hi << (hi_open ? ")" : "]");
-    error("must be in " + range.str() + ", got " + node_.Scalar());
+    range << (lo_open ? "(" : "[") << format_number(lo) << ", " << format_number(hi) << (hi_open ? ")" : "]");
+    if (unit != nullptr) range << " " << unit;
+    error("must be in " + range.str() + ", got " + cut_for_message(node_.Scalar()));
   }
   return v;
 }

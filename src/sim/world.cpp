@@ -444,19 +444,19 @@ StepStatus World::step() {
     const Eigen::Vector3d om = vec(dBodyGetAngularVel(b));
     if (p.allFinite() && v.allFinite() && om.allFinite() && v.norm() < vmax && om.norm() < vmax)
       return true;
+    char body[64];
+    if (finger >= 0) std::snprintf(body, sizeof body, "%s %d of finger %d", what, link + 1, finger + 1);
+    else std::snprintf(body, sizeof body, "%s", what);
     char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "diverged at t = %.4f s: %s%s%d speed %.3g m/s, %.3g rad/s (limit %g)",
-                  time_, what, finger >= 0 ? " of finger " : "", finger >= 0 ? finger + 1 : 0,
-                  v.norm(), om.norm(), vmax);
-    (void)link;
+    std::snprintf(buf, sizeof buf, "diverged at t = %.4g s: %s: speed %.3g m/s, %.3g rad/s (limit %g)", time_,
+                  body, v.norm(), om.norm(), vmax);
     divergence_ = buf;
     return false;
   };
   if (!check(w.object, "the object", -1, -1)) return StepStatus::kDiverged;
   for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f)
     for (int k = 0; k < kJointsPerFinger; ++k)
-      if (w.fingers[f].bodies[k] && !check(w.fingers[f].bodies[k], "a link", f, k))
+      if (w.fingers[f].bodies[k] && !check(w.fingers[f].bodies[k], "link", f, k))
         return StepStatus::kDiverged;
   return StepStatus::kOk;
 }

@@ -1,5 +1,6 @@
 #include "handsim/scenario/grasp_file.h"
 
+#include <algorithm>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -71,7 +72,7 @@ TEST(GraspFile, ErrorsNameFileLineColumnAndKey) {
   expect_error(edit("alpha: 0.95", "alpha: 1"), "key 'solver.alpha': must be in (0, 1)");
   expect_error(edit("dead_band: 0.5", "dead_band: 0"), "key 'solver.dead_band': must be in (0, 1]");
   expect_error(edit("max_iterations: 77", "max_iterations: 7.5"), "key 'solver.max_iterations': expected an integer");
-  expect_error(edit("max_iterations: 77", "max_iterations: 0"), "key 'solver.max_iterations': must be at least 1");
+  expect_error(edit("max_iterations: 77", "max_iterations: 0"), "key 'solver.max_iterations': must be in [1, 10000]");
   expect_error(edit("mass: 1.0", "mass: 1.0\nmass: 2.0"), "g.yaml:3:1: key 'mass': duplicate key");
   expect_error(edit("  - {position: [1, -0.5, 0], normal: [-1, 0, 0]}\n", ""),
                "key 'contacts': 2 contact(s): the point model needs at least 3");
@@ -81,6 +82,47 @@ TEST(GraspFile, ErrorsNameFileLineColumnAndKey) {
 
 TEST(GraspFile, MissingFileIsALoadError) {
   EXPECT_THROW(load_grasp_file("/nonexistent/grasp.yaml"), LoadError);
+}
+
+// YAML 1.2 core schema: a leading zero is decimal, 0o and 0x are octal and hex (YAML 1.1,
+// and yaml-cpp's own reading, took 010 as 8); a quoted scalar is a string.
+TEST(GraspFile, IntegersAndNumbersFollowTheYaml12CoreSchema) {
+  EXPECT_EQ(parse_grasp_file(edit("max_iterations: 77", "max_iterations: 010"), "g.yaml").solver.max_iterations, 10);
+  EXPECT_EQ(parse_grasp_file(edit("max_iterations: 77", "max_iterations: 0x10"), "g.yaml").solver.max_iterations, 16);
+  EXPECT_EQ(parse_grasp_file(edit("max_iterations: 77", "max_iterations: 0o10"), "g.yaml").solver.max_iterations, 8);
+  EXPECT_EQ(parse_grasp_file(edit("max_iterations: 77", "max_iterations: +12"), "g.yaml").solver.max_iterations, 12);
+  EXPECT_EQ(parse_grasp_file(edit("mass: 1.0", "mass: 0x1"), "g.yaml").mass, 1.0);
+  EXPECT_EQ(parse_grasp_file(edit("mass: 1.0", "mass: 012"), "g.yaml").mass, 12.0);
+  EXPECT_EQ(parse_grasp_file(edit("mass: 1.0", "mass: .5e1"), "g.yaml").mass, 5.0);
+  EXPECT_EQ(parse_grasp_file(edit("mass: 1.0", "mass: 2."), "g.yaml").mass, 2.0);
+  for (const char* bad : {"mass: \"1.0\"", "mass: '1.0'", "mass: 1_000", "mass: 0b1", "mass: 1e", "mass: .",
+                          "mass: 0x", "mass: 1.0.0", "mass: ' 1'", "mass: 1e999"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(parse_grasp_file(edit("mass: 1.0", bad), "g.yaml"), LoadError);
+  }
+  for (const char* bad : {"max_iterations: 1.0", "max_iterations: 0x", "max_iterations: 0o9",
+                          "max_iterations: 99999999999999999999", "max_iterations: \"10\""}) {
+    SCOPED_TRACE(bad);
+    EXPECT_THROW(parse_grasp_file(edit("max_iterations: 77", bad), "g.yaml"), LoadError);
+  }
+}
+
+TEST(GraspFile, CrOnlyAndCrlfLineEndingsReadAsLf) {
+  std::string cr = kValid, crlf;
+  std::replace(cr.begin(), cr.end(), '\n', '\r');
+  for (char c : std::string(kValid)) crlf += c == '\n' ? std::string("\r\n") : std::string(1, c);
+  for (const std::string& text : {cr, crlf}) {
+    const GraspFile g = parse_grasp_file(text, "g.yaml");
+    EXPECT_EQ(g.contacts.size(), 3u);
+    EXPECT_EQ(g.solver.max_iterations, 77);
+  }
+  std::replace(cr.begin(), cr.end(), '7', 'x');
+  try {
+    parse_grasp_file(cr, "g.yaml");
+    FAIL() << "loaded";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("g.yaml:9:55: key 'solver.max_iterations'"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -78,7 +78,7 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.091);
   EXPECT_EQ(s.world.physics.stepper, sim::Stepper::kQuickStep);
   const std::string path = testing::scene_path("box_on_table.yaml");
-  expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be positive");
+  expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg, got -1");
   expect_error(path, {"object.colour=red"}, "--set object.colour: key 'object.colour': unknown key");
   expect_error(path, {"hand.fingers[9].yaw_deg=1"}, "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
   expect_error(path, {"object.mass"}, "expected KEY=VALUE");
@@ -107,12 +107,38 @@ TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
   }
 }
 
+// Variants of a scene run with --set do not share the scene's default directory.
+TEST(SceneFile, EachSetOfOverridesHasItsOwnDefaultDirectory) {
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  const std::string plain = load_scenario(path).output_dir;
+  const std::string a = load_scenario(path, {"object.mass=0.2"}).output_dir;
+  const std::string b = load_scenario(path, {"object.mass=0.3"}).output_dir;
+  EXPECT_EQ(plain, "runs/box_on_table");
+  EXPECT_EQ(a.rfind("runs/box_on_table-set-", 0), 0u) << a;
+  EXPECT_NE(a, b);
+  EXPECT_EQ(a, load_scenario(path, {"object.mass=0.2"}).output_dir) << "the same overrides, the same directory";
+  EXPECT_EQ(load_scenario(path, {"output.dir=mine"}).output_dir, "mine");
+}
+
+// A scenario resolved with the default period, and one with a time step that only
+// divides a period it sets, both load back.
+TEST(SceneFile, ResolvedScenariosAlwaysLoadBack) {
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  for (const std::vector<std::string>& o : std::vector<std::vector<std::string>>{
+           {}, {"physics.time_step=0.002"}, {"physics.time_step=0.003", "control.period=0.009", "duration=0.999"}}) {
+    const Scenario s = load_scenario(path, o);
+    const std::string yaml = resolved_yaml(s);
+    EXPECT_EQ(resolved_yaml(parse_scenario(yaml, "resolved.yaml")), yaml);
+  }
+  EXPECT_THROW(load_scenario(path, {"physics.time_step=0.003"}), LoadError);
+}
+
 TEST(SceneFile, BadValuesNameFileLineAndKey) {
-  expect_error(edited("mass: 0.1", "mass: -0.1"), {}, "_scene.yaml:14:9: key 'object.mass': must be positive");
+  expect_error(edited("mass: 0.1", "mass: -0.1"), {}, "_scene.yaml:14:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1");
   expect_error(edited("time_step: 0.001", "time_step: fast"), {}, "key 'physics.time_step': expected a number, got 'fast'");
-  expect_error(edited("time_step: 0.001", "time_step: -0.001"), {}, "key 'physics.time_step': must be positive");
+  expect_error(edited("time_step: 0.001", "time_step: -0.001"), {}, "key 'physics.time_step': must be in [1e-06, 0.1] s, got -0.001");
   expect_error(edited("  period: 0.01", "  period: 0.0105"), {}, "key 'control.period': must be a whole number of physics steps");
-  expect_error(edited("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), {}, "key 'object.size': every component must be positive");
+  expect_error(edited("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), {}, "key 'object.size': every component must be in [0.0001, 10] m");
   expect_error(edited("duration: 1.0", "duration: 1.0\nwind: 3"), {}, "key 'wind': unknown key");
   expect_error(edited("name: box_on_table\n", ""), {}, "missing required key 'name'");
   expect_error(edited("stepper: step", "stepper: euler"), {}, "key 'physics.stepper': expected one of step, quickstep");

@@ -28,8 +28,12 @@ class Renderer {
   std::unique_ptr<GlContext> context_;
 };
 
-// Checks a camera: positive size, finite numbers, target distinct from position, field of
-// view in (0, 180). Returns "" if good, else what is wrong (for a load error).
+// The largest image side: a 4096 x 4096 frame is 64 MB in the GL buffer and 48 MB as RGB.
+inline constexpr int kMaxImageSide = 4096;
+
+// Checks a camera: size in [1, kMaxImageSide], finite numbers, target distinct from
+// position, field of view in (0, 180). Returns "" if good, else what is wrong (for a load
+// error).
 std::string camera_problem(const Camera& camera);
 
 // Writes `image` as PNG (libpng, fastest compression) through a temporary file and a

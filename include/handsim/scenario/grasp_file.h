@@ -10,6 +10,11 @@
 
 namespace handsim::scenario {
 
+// Limits of a grasp file, so that the largest accepted grasp solves, and its margin is
+// found, in seconds.
+inline constexpr int kMaxGraspContacts = 64;
+inline constexpr int kMaxSigmaIterations = 10'000;
+
 struct GraspFile {
   gfo::ContactModel model = gfo::ContactModel::kPoint;
   double mass = 0;      // kg

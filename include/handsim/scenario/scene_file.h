@@ -3,6 +3,7 @@
 // strict and validates everything, so that a bad file fails before the run starts.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,13 @@ struct Scenario {
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;               // default runs/<name>
   RenderConfig render;
+
+  // Whole numbers: the loader rejects a period that is not a whole number of physics
+  // steps and a duration that is not a whole number of periods.
+  int steps_per_period() const {
+    return static_cast<int>(std::lround(control.period / world.physics.time_step));
+  }
+  long control_periods() const { return std::lround(duration / control.period); }
 };
 
 // Loads, applies `--set` overrides and validates. Throws LoadError.

@@ -22,6 +22,17 @@ class LoadError : public std::runtime_error {
 };
 
 // A node of a parsed document, with its file name and key path for error messages.
+// At most this many bytes are read of a file: a shipped scene is 3 kB, and yaml-cpp takes
+// about a second per megabyte.
+inline constexpr std::size_t kMaxFileBytes = 1u << 20;
+// Longer keys are no known key: they are cut in the message.
+inline constexpr std::size_t kMaxKeyLength = 64;
+
+// A number as %.6g, for messages (never hundreds of digits).
+std::string format_number(double v);
+// `s` cut to a length a message can show, saying how long it was.
+std::string cut_for_message(const std::string& s);
+
 class YamlNode {
  public:
   // Parses `text` (named `file` in messages). Throws LoadError on a syntax error or an
@@ -56,7 +67,8 @@ class YamlNode {
 
   // Range checks that report at this node.
   double as_positive() const;                            // > 0
-  double as_in(double lo, double hi, bool lo_open, bool hi_open) const;
+  // `unit`, if given, follows the range in the message ("must be in [1e-05, 1000] kg").
+  double as_in(double lo, double hi, bool lo_open, bool hi_open, const char* unit = nullptr) const;
 
   // Convenience: an optional key with a default.
   double get_double(const char* key, double fallback) const;
@@ -68,6 +80,7 @@ class YamlNode {
   YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
            std::shared_ptr<std::vector<std::string>> overridden);
   std::string where() const;  // file:line:col
+  std::string shown() const;  // the scalar, quoted and cut, for messages
   std::string child_path(const std::string& key) const;
 
   YAML::Node node_;
