@@ -69,16 +69,21 @@ add_library(handsim_control src/control/hold_press.cpp src/control/grasp_control
 target_include_directories(handsim_control PUBLIC include)
 target_link_libraries(handsim_control PUBLIC handsim_sim handsim_gfo)
 
+pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
 # scenario: YAML schema and loading (grasp files now; scenes later).
 add_library(handsim_scenario
   src/scenario/yaml_reader.cpp
   src/scenario/grasp_file.cpp
   src/scenario/scene_file.cpp
   src/scenario/runner.cpp
+  src/scenario/run_dir.cpp
+  src/scenario/video.cpp
   src/scenario/csv.cpp
+  src/scenario/log_compare.cpp
   src/scenario/scene_view.cpp)
-target_include_directories(handsim_scenario PUBLIC include)
-target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control handsim_render yaml-cpp)
+target_include_directories(handsim_scenario PUBLIC include PRIVATE src)
+target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control handsim_render yaml-cpp
+                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::RE2)
 
 # cli: the handsim executable.
 add_library(handsim_cli STATIC

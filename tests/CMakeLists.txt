@@ -57,6 +57,14 @@ target_compile_definitions(bad_input_test PRIVATE
 add_dependencies(bad_input_test handsim)
 gtest_discover_tests(bad_input_test)
 
+# What a run may write, replace and delete; compare on hostile logs; limits.
+add_executable(safe_outputs_test cli/safe_outputs_test.cpp)
+target_link_libraries(safe_outputs_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(safe_outputs_test PRIVATE
+  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(safe_outputs_test handsim)
+gtest_discover_tests(safe_outputs_test)
+
 # The exact solver against CVXOPT (python3-cvxopt, installed by tools/setup.sh) on 240
 # random grasps, feasible and infeasible.
 add_test(NAME exact_vs_cvxopt

@@ -1,5 +1,6 @@
 // The subcommands of the handsim executable. Each returns the process exit code:
-// 0 success, 2 bad input or usage, others as documented per command.
+// 0 success, 2 bad input or usage, 5 out of memory or a failed write, 6 internal error,
+// others as documented per command. main() catches what a command did not.
 #pragma once
 
 #include <iosfwd>
@@ -11,6 +12,8 @@ inline constexpr int kExitCompareMismatch = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNotConverged = 3;
 inline constexpr int kExitDiverged = 4;
+inline constexpr int kExitResource = 5;  // out of memory, a write that failed (disk full)
+inline constexpr int kExitInternal = 6;  // a bug: an exception no command expected
 
 // `handsim solve FILE [...]`; argv holds the arguments after "solve".
 int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

@@ -1,6 +1,8 @@
 // handsim: grasp forces for multi-fingered hands. Dispatches to the subcommands.
 #include <cstring>
+#include <exception>
 #include <iostream>
+#include <new>
 
 #include "cli/commands.h"
 
@@ -16,12 +18,12 @@ void print_help(std::ostream& out) {
          "  run FILE                run a scenario: log, summary, resolved scenario, frames\n"
          "  compare RUN GOLDEN      compare two logs within tolerances\n"
          "\n"
-         "handsim COMMAND --help shows the options of a command.\n";
+         "handsim COMMAND --help shows the options of a command.\n"
+         "Exit codes of every command: 0 success, 2 bad input or usage, 5 out of memory or a\n"
+         "failed write, 6 internal error; 1, 3 and 4 as each command's help says.\n";
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int dispatch(int argc, char** argv) {
   using namespace handsim::cli;
   if (argc < 2) {
     print_help(std::cerr);
@@ -46,4 +48,24 @@ int main(int argc, char** argv) {
   std::cerr << "handsim: unknown command '" << command << "'\n";
   print_help(std::cerr);
   return kExitBadInput;
+}
+
+}  // namespace
+
+// The last resort: whatever a command let through is one line and its own exit code,
+// never an abort.
+int main(int argc, char** argv) {
+  using namespace handsim::cli;
+  try {
+    return dispatch(argc, argv);
+  } catch (const std::bad_alloc&) {
+    std::cerr << "handsim: out of memory\n";
+    return kExitResource;
+  } catch (const std::exception& e) {
+    std::cerr << "handsim: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  } catch (...) {
+    std::cerr << "handsim: internal error\n";
+    return kExitInternal;
+  }
 }

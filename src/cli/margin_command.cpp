@@ -28,8 +28,10 @@ void print_margin_help(std::ostream& out) {
          "                above mu_min_exact, then bisection to 1e-5). 'monotone' is false\n"
          "                when the scan found a larger mu at which it fails.\n"
          "Also the total time of the exact solves of the search: the first search of the\n"
-         "process, and with --repeat N the median and minimum of N more (caches warm).\n"
-         "Exit: 0 both found, 3 one of them not found, 2 bad input or usage.\n";
+         "process, and with --repeat N the median and minimum of N more (caches warm; N x\n"
+         "contacts at most 20000).\n"
+         "Exit: 0 both found, 3 one of them not found, 2 bad input or usage, 5 out of memory,\n"
+         "6 internal error.\n";
 }
 
 int margin_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -47,6 +49,11 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
     }
     const std::string file = args.positional(1, 1)[0];
     const scenario::GraspFile g = scenario::load_grasp_file(file);
+    // Bounded in work: the largest accepted --repeat runs in seconds.
+    constexpr long kMaxRepeatContacts = 20'000;
+    if (repeat * static_cast<long>(g.contacts.size()) > kMaxRepeatContacts)
+      throw UsageError("--repeat " + std::to_string(repeat) + " with " + std::to_string(g.contacts.size()) +
+                       " contacts: --repeat times the contacts must be at most " + std::to_string(kMaxRepeatContacts));
     const gfo::GraspProblem problem = g.problem();
     const gfo::MarginParams params;
     gfo::ExactSolver exact;
@@ -90,7 +97,7 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
       j["sigma_solves"] = r.sigma_solves;
       j["solver"] = {{"alpha", g.solver.alpha}, {"dead_band", g.solver.dead_band},
                      {"max_iterations", g.solver.max_iterations}};
-      out << j.dump(2) << "\n";
+      out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       char line[200];
       out << file << ": friction margin, every contact with the same mu\n";

@@ -1,10 +1,12 @@
 #include <cstdio>
 #include <ostream>
+#include <new>
 #include <stdexcept>
 #include <unistd.h>
 
 #include "cli/args.h"
 #include "cli/commands.h"
+#include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
 #include "handsim/scenario/yaml_reader.h"
@@ -17,21 +19,27 @@ void print_run_help(std::ostream& out) {
          "\n"
          "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json and scenario.yaml\n"
          "(every value resolved, replayable) to DIR (default: the scenario's output.dir, else\n"
-         "runs/<name>/); unless --no-render, also frames/<camera>/, snapshots.png and, where\n"
-         "ffmpeg is installed, run.mp4.\n"
+         "runs/<name>/, or runs/<name>-set-<hash>/ with --set); unless --no-render, also\n"
+         "frames/<camera>/, snapshots.png and, where ffmpeg is installed, run.mp4.\n"
+         "The run is written beside DIR (.DIR.handsim-staging) and moved to DIR in one rename\n"
+         "when it ends; a killed run leaves DIR as it was. DIR must not exist, be empty or hold\n"
+         "a previous run; only a run's own files are ever deleted. A second run into a DIR\n"
+         "that a live run writes fails at once.\n"
          "\n"
          "  --out DIR         output directory\n"
          "  --set KEY=VALUE   override a value of the file, e.g. --set object.mass=0.2,\n"
          "                    --set hand.fingers[2].yaw_deg=90 (repeatable; VALUE is YAML)\n"
-         "  --force           replace a previous run in DIR\n"
+         "  --force           replace a previous run in DIR (when this run ends)\n"
          "  --quiet           no progress bar\n"
          "  --no-render       no frames (DIR/frames/ at the scenario's render.fps otherwise)\n"
          "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
          "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
-         "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage.\n";
+         "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage (or an\n"
+         "unusable DIR), 5 out of memory or a failed write, 6 internal error.\n";
 }
 
 int run_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
+  std::string file_for_errors;
   try {
     Args args(argc, argv);
     if (args.flag("--help") || args.flag("-h")) {
@@ -45,19 +53,19 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     options.render = !args.flag("--no-render");
     const bool quiet = args.flag("--quiet");
     const std::string file = args.positional(1, 1)[0];
+    file_for_errors = file;
     options.progress = !quiet && isatty(STDERR_FILENO);
 
     const scenario::Scenario sc = scenario::load_scenario(file, overrides);
     const scenario::RunSummary r = scenario::run_scenario(sc, options);
     if (!quiet) {
-      char line[512];
-      std::snprintf(line, sizeof line,
-                    "%s: %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> %s\n",
-                    sc.name.c_str(), r.status.c_str(), r.simulated_s, r.wall_s,
-                    r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0, r.physics_steps,
-                    r.out_dir.c_str());
-      out << line;
+      char line[160];
+      std::snprintf(line, sizeof line, ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> ",
+                    r.status.c_str(), r.simulated_s, r.wall_s, r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0,
+                    r.physics_steps);
+      out << sc.name << line << r.out_dir << "\n";
     }
+    if (!r.video_message.empty()) err << "handsim run: warning: no run.mp4: " << r.video_message << "\n";
     // The physics left its model: say so even when quiet.
     if (r.capped_contacts > 0)
       err << "handsim run: warning: in " << r.capped_contacts
@@ -76,9 +84,18 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
   } catch (const scenario::LoadError& e) {
     err << e.what() << "\n";
     return kExitBadInput;
-  } catch (const std::exception& e) {
+  } catch (const scenario::WriteError& e) {
+    err << "handsim run: " << e.what() << "\n";
+    return kExitResource;
+  } catch (const scenario::OutputError& e) {
     err << "handsim run: " << e.what() << "\n";
     return kExitBadInput;
+  } catch (const std::invalid_argument& e) {  // a controller that cannot work in this scene
+    err << "handsim run: " << file_for_errors << ": " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::bad_alloc&) {
+    err << "handsim run: out of memory\n";
+    return kExitResource;
   }
 }
 

@@ -158,6 +158,8 @@ void print_table(const scenario::GraspFile& g, const Result& r, const Timing* ti
 
 enum class Method { kSigma, kExact, kBoth };
 
+constexpr long kMaxRepeatContacts = 2'000'000;
+
 struct SolveOptions {
   bool json = false;
   long repeat = 0;  // 0: no timing
@@ -225,7 +227,7 @@ int solve_and_print(const scenario::GraspFile& g, const SolveOptions& o, std::os
   const bool ratio = sigma && exact && rs.ok && re.ok && re.norm > 0;
   if (o.json) {
     if (!(sigma && exact)) {
-      out << (sigma ? rs.json : re.json).dump(2) << "\n";
+      out << (sigma ? rs.json : re.json).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       nlohmann::ordered_json j;
       j["sigma"] = rs.json;
@@ -233,7 +235,7 @@ int solve_and_print(const scenario::GraspFile& g, const SolveOptions& o, std::os
       j["suboptimality"] = ratio ? nlohmann::ordered_json(rs.norm / re.norm) : nullptr;
       if (o.repeat > 0 && rs.timing.median_us > 0)
         j["time_ratio_exact_sigma"] = re.timing.median_us / rs.timing.median_us;
-      out << j.dump(2) << "\n";
+      out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     }
   } else if (sigma && exact) {
     char line[160];
@@ -267,14 +269,15 @@ void print_solve_help(std::ostream& out) {
          "                      ratio sqrt(F^T F) sigma / exact\n"
          "  --alpha A           weight factor, in (0, 1)\n"
          "  --dead-band B       dead band b, in (0, 1]\n"
-         "  --max-iterations N  bound on evaluations of F(sigma) (sigma method)\n"
+         "  --max-iterations N  bound on evaluations of F(sigma) (sigma method), at most 10000\n"
          "  --friction MU       friction coefficient of every contact\n"
          "  --repeat N          time N cold solves (in blocks of 32); prints the median and\n"
-         "                      minimum time per solve over the blocks\n"
+         "                      minimum time per solve over the blocks; N x contacts at most\n"
+         "                      2000000\n"
          "  --json              one JSON object instead of the table\n"
-         "Options override the file.\n"
+         "Options override the file. A grasp file has at most 64 contacts.\n"
          "Exit: 0 converged (every method run), 3 not converged, infeasible or degenerate\n"
-         "grasp, 2 bad input or usage.\n";
+         "grasp, 2 bad input or usage, 5 out of memory, 6 internal error.\n";
 }
 
 int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
@@ -287,6 +290,8 @@ int solve_command(int argc, const char* const* argv, std::ostream& out, std::ost
     const auto alpha = args.number("--alpha");
     const auto dead_band = args.number("--dead-band");
     const auto max_iterations = args.integer("--max-iterations", 1);
+    if (max_iterations && *max_iterations > scenario::kMaxSigmaIterations)
+      throw UsageError("--max-iterations must be at most " + std::to_string(scenario::kMaxSigmaIterations));
     const auto friction = args.number("--friction");
     const auto repeat = args.integer("--repeat", 1);
     const bool json = args.flag("--json");
@@ -301,7 +306,11 @@ int solve_command(int argc, const char* const* argv, std::ostream& out, std::ost
     scenario::GraspFile g = scenario::load_grasp_file(file);
     if (alpha) g.solver.alpha = *alpha;
     if (dead_band) g.solver.dead_band = *dead_band;
-    if (max_iterations) g.solver.max_iterations = static_cast<int>(std::min<long>(*max_iterations, 1 << 30));
+    if (max_iterations) g.solver.max_iterations = static_cast<int>(*max_iterations);
+    // Timing is bounded in work: the largest accepted --repeat runs in seconds.
+    if (repeat && *repeat * static_cast<long>(g.contacts.size()) > kMaxRepeatContacts)
+      throw UsageError("--repeat " + std::to_string(*repeat) + " with " + std::to_string(g.contacts.size()) +
+                       " contacts: --repeat times the contacts must be at most " + std::to_string(kMaxRepeatContacts));
     if (friction)
       for (auto& c : g.contacts) c.mu = *friction;
 

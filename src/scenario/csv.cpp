@@ -1,6 +1,8 @@
 #include "handsim/scenario/csv.h"
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -15,30 +17,56 @@ int CsvTable::column(const std::string& name) const {
 
 std::vector<std::string> split_csv_line(const std::string& line) {
   std::vector<std::string> cells;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) cells.push_back(cell);
-  if (!line.empty() && line.back() == ',') cells.emplace_back();  // a blank last cell
+  std::size_t start = 0;
+  for (;;) {
+    const std::size_t comma = line.find(',', start);
+    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    if (comma == std::string::npos) break;
+    start = comma + 1;
+  }
   return cells;
+}
+
+CsvTable parse_csv(const std::string& text, const std::string& name) {
+  CsvTable t;
+  std::size_t pos = 0;
+  long n = 0;
+  bool header = true;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF
+    if (header) {
+      t.columns = split_csv_line(line);
+      header = false;
+      continue;
+    }
+    auto cells = split_csv_line(line);
+    if (cells.size() != t.columns.size())
+      throw std::runtime_error(name + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) +
+                               " cells, the header has " + std::to_string(t.columns.size()));
+    t.rows.push_back(std::move(cells));
+  }
+  if (header) throw std::runtime_error(name + ": empty file");
+  return t;
 }
 
 CsvTable read_csv(const std::string& path) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": cannot open file: it is a directory");
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open file");
-  CsvTable t;
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path + ": empty file");
-  t.columns = split_csv_line(line);
-  for (int n = 2; std::getline(in, line); ++n) {
-    auto cells = split_csv_line(line);
-    if (cells.size() != t.columns.size())
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) +
-                               " cells, the header has " + std::to_string(t.columns.size()));
-    t.rows.push_back(std::move(cells));
-  }
-  return t;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open file: " + std::strerror(errno));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (!ec && size > kMaxCsvBytes)
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes; at most " + std::to_string(kMaxCsvBytes) +
+                             " are read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": read error: " + std::strerror(errno));
+  return parse_csv(text.str(), path);
 }
 
 }  // namespace handsim::scenario

@@ -1,5 +1,6 @@
 #include "handsim/scenario/runner.h"
 
+#include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
@@ -10,10 +11,14 @@
 #include <stdexcept>
 #include <system_error>
 
+#include <nlohmann/json.hpp>
+
 #include "handsim/control/controller.h"
 #include "handsim/render/renderer.h"
+#include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/scene_view.h"
 #include "handsim/sim/world.h"
+#include "scenario/video.h"
 
 namespace handsim::scenario {
 namespace fs = std::filesystem;
@@ -22,28 +27,13 @@ namespace {
 // Writes `text` to `path` through a temporary file and a rename: readers never see half.
 void write_atomically(const fs::path& path, const std::string& text) {
   const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp.string() + ": cannot write");
-  }
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw WriteError(tmp.string() + ": cannot write: " + std::strerror(errno));
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int err = errno;
+  if (std::fclose(f) != 0 || !written)
+    throw WriteError(tmp.string() + ": cannot write: " + std::strerror(written ? errno : err));
   fs::rename(tmp, path);
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
 }
 
 // A CSV row built in a fixed buffer: no allocation per period.
@@ -85,25 +75,6 @@ class Row {
   bool first_ = true;
 };
 
-// run.mp4 from the frames, where ffmpeg is installed; written under a temporary name and
-// renamed, like every output.
-void encode_video(const fs::path& dir, const fs::path& frames, double fps, RunSummary& summary) {
-  if (std::system("command -v ffmpeg >/dev/null 2>&1") != 0) return;
-  const std::string tmp = (dir / "run.tmp.mp4").string();
-  char cmd[2048];
-  std::snprintf(cmd, sizeof cmd,
-                "ffmpeg -y -loglevel error -framerate %g -i '%s/frame_%%05d.png' -pix_fmt yuv420p "
-                "-vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' '%s' </dev/null",
-                fps, frames.c_str(), tmp.c_str());
-  if (std::system(cmd) == 0) {
-    fs::rename(tmp, dir / "run.mp4");
-    summary.video = true;
-  } else {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-  }
-}
-
 void progress_bar(double fraction) {
   const int width = 40;
   const int filled = static_cast<int>(fraction * width);
@@ -130,27 +101,21 @@ std::vector<std::string> log_columns(int num_fingers) {
 
 RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   RunSummary summary;
-  const fs::path dir = options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
-  summary.out_dir = dir.string();
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir.string() + ": cannot create directory: " + ec.message());
-  const fs::path log_path = dir / "log.csv", partial = dir / "log.csv.partial",
-                 summary_path = dir / "summary.json";
-  if (!options.force && (fs::exists(log_path) || fs::exists(summary_path) || fs::exists(partial)))
-    throw std::runtime_error(dir.string() +
-                             ": holds a previous run (use --force to replace it)");
-  for (const fs::path& p : {log_path, summary_path, partial, dir / "snapshots.png", dir / "run.mp4"})
-    fs::remove(p, ec);
+  const fs::path requested = options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
+  summary.out_dir = requested.string();
+  // Everything is written into the staging directory and moved to `requested` at the end.
+  RunDirectory out_dir(requested, options.force);
+  const fs::path dir = out_dir.staging();
+  const fs::path partial = dir / "log.csv.partial";
   const fs::path frames_dir = dir / "frames";
-  fs::remove_all(frames_dir, ec);  // never mix the frames of two runs
   const bool rendering = options.render && sc.render.enabled;
   // One renderer per camera (each has its image size), frames in frames/<camera>/.
   std::vector<std::unique_ptr<render::Renderer>> renderers;
   if (rendering) {
     for (const render::Camera& cam : sc.render.cameras) {
+      std::error_code ec;
       fs::create_directories(frames_dir / cam.name, ec);
-      if (ec) throw std::runtime_error((frames_dir / cam.name).string() + ": cannot create directory: " + ec.message());
+      if (ec) throw OutputError((frames_dir / cam.name).string() + ": cannot create directory: " + ec.message());
       renderers.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
     }
   }
@@ -168,7 +133,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                        resolved_yaml(sc));
 
   std::FILE* log = std::fopen(partial.c_str(), "wb");
-  if (log == nullptr) throw std::runtime_error(partial.string() + ": cannot write");
+  if (log == nullptr) throw WriteError(partial.string() + ": cannot write: " + std::strerror(errno));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
   {
     std::string header;
@@ -181,9 +146,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   auto controller = control::make_controller(sc.control, sc.world);
   control::ControlOutput out;
   out.fingers.resize(num_fingers);
-  const int steps_per_period =
-      static_cast<int>(std::lround(sc.control.period / sc.world.physics.time_step));
-  const long periods = std::lround(sc.duration / sc.control.period);
+  // Whole numbers, as the loader checked.
+  const int steps_per_period = sc.steps_per_period();
+  const long periods = sc.control_periods();
   std::size_t next_event = 0;
   Row row;
   using Clock = std::chrono::steady_clock;
@@ -290,12 +255,18 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   }
   if (options.progress) std::fputc('\n', stderr);
   const bool write_ok = std::fflush(log) == 0 && !std::ferror(log);
+  const int write_err = errno;
   std::fclose(log);
-  if (!write_ok) throw std::runtime_error(partial.string() + ": write error");
-  fs::rename(partial, log_path);
+  if (!write_ok) throw WriteError(partial.string() + ": cannot write: " + std::strerror(write_err));
+  fs::rename(partial, dir / "log.csv");
   if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);
-  if (rendering && summary.frames > 0)
-    encode_video(dir, frames_dir / sc.render.cameras.front().name, sc.render.fps, summary);
+  std::string video = "off";
+  if (rendering && summary.frames > 0) {
+    const VideoResult v = encode_video(frames_dir / sc.render.cameras.front().name, sc.render.fps, dir);
+    video = to_string(v.status);
+    summary.video = v.status == VideoResult::Status::kWritten;
+    summary.video_message = v.message;
+  }
 
   summary.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
   summary.simulated_s = world.time();
@@ -305,23 +276,26 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.dropped_contacts = end_sensors.dropped_contacts;
   summary.capped_contacts = end_sensors.capped_contacts;
 
-  char buf[2048];
-  std::snprintf(buf, sizeof buf,
-                "{\n  \"status\": %s,\n  \"message\": %s,\n  \"scenario\": %s,\n"
-                "  \"simulated_s\": %.6f,\n  \"physics_steps\": %ld,\n  \"control_periods\": %ld,\n"
-                "  \"wall_s\": %.6f,\n  \"real_time_factor\": %.3f,\n  \"controller_s\": %.6f,\n"
-                "  \"dropped_contacts\": %d,\n  \"capped_contacts\": %ld,\n  \"ode_messages\": %ld,\n"
-                "  \"frames\": %ld,\n  \"render_s\": {\"scene\": %.6f, \"draw\": %.6f, \"png\": %.6f},\n"
-                "  \"video\": %s\n}\n",
-                json_string(summary.status).c_str(), json_string(summary.message).c_str(),
-                json_string(sc.name).c_str(), summary.simulated_s, summary.physics_steps,
-                summary.control_periods, summary.wall_s,
-                summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0,
-                summary.controller_s, summary.dropped_contacts,
-                summary.capped_contacts, world.ode_messages(),
-                summary.frames, summary.scene_s, summary.draw_s, summary.png_s,
-                summary.video ? "true" : "false");
-  write_atomically(summary_path, buf);
+  // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
+  nlohmann::ordered_json j;
+  j["status"] = summary.status;
+  j["message"] = summary.message;
+  j["scenario"] = sc.name;
+  j["simulated_s"] = summary.simulated_s;
+  j["physics_steps"] = summary.physics_steps;
+  j["control_periods"] = summary.control_periods;
+  j["wall_s"] = summary.wall_s;
+  j["real_time_factor"] = summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0;
+  j["controller_s"] = summary.controller_s;
+  j["dropped_contacts"] = summary.dropped_contacts;
+  j["capped_contacts"] = summary.capped_contacts;
+  j["ode_messages"] = world.ode_messages();
+  j["frames"] = summary.frames;
+  j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
+  j["video"] = video;
+  if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
+  write_atomically(dir / "summary.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  out_dir.commit();
   return summary;
 }
 

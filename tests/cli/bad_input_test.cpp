@@ -2,6 +2,7 @@
 // (a file made from a shipped one by one edit, or a command line), and every row checks
 // the exit code, a message that names the file, line, column and key, and that nothing
 // was written that a later tool could take for a good run.
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -67,11 +68,11 @@ std::vector<FileCase> scenario_cases() {
       {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"), "{file}:16:3: key 'object.mass': duplicate key"},
       {"missing_name", e("name: screwing\n", ""), "{file}:4:1: missing required key 'name'"},
       {"missing_nested", e("  mass: 0.1\n", ""), "{file}:14:3: key 'object': missing required key 'mass'"},
-      {"negative_mass", e("mass: 0.1", "mass: -0.1"), "{file}:15:9: key 'object.mass': must be positive"},
-      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"), "{file}:26:66: key 'hand.finger.links[2].mass': must be positive"},
-      {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be positive"},
-      {"negative_radius", e("tip: {position: [0.1, 0, 0], radius: 0.008", "tip: {position: [0.1, 0, 0], radius: -0.008"), "{file}:28:42: key 'hand.finger.tip.radius': must be positive"},
-      {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"), "{file}:7:14: key 'physics.time_step': must be positive"},
+      {"negative_mass", e("mass: 0.1", "mass: -0.1"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1"},
+      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"), "{file}:26:66: key 'hand.finger.links[2].mass': must be in [1e-05, 1000] kg"},
+      {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"negative_radius", e("tip: {position: [0.1, 0, 0], radius: 0.008", "tip: {position: [0.1, 0, 0], radius: -0.008"), "{file}:28:42: key 'hand.finger.tip.radius': must be in [0.0001, 10] m"},
+      {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"), "{file}:7:14: key 'physics.time_step': must be in [1e-06, 0.1] s"},
       {"zero_duration", e("duration: 3.0", "duration: 0"), "{file}:5:11: key 'duration': must be positive"},
       {"period_not_multiple", e("period: 0.01", "period: 0.0105"), "{file}:35:11: key 'control.period': must be a whole number of physics steps"},
       {"period_below_step", e("period: 0.01", "period: 0.0005"), "{file}:35:11: key 'control.period'"},
@@ -84,6 +85,35 @@ std::vector<FileCase> scenario_cases() {
       {"unknown_event", e("event: break,", "event: snap,"), "{file}:55:24: key 'timeline[3].event': expected one of"},
       {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
       {"bad_stepper", e("stepper: step", "stepper: euler"), "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
+      // Finite values that used to reach ODE and abort inside it.
+      {"tiny_mass", e("mass: 0.1", "mass: 1e-9"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e-9"},
+      {"huge_mass", e("mass: 0.1", "mass: 1e300"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e300"},
+      {"tiny_size", e("size: [0.03, 0.03, 0.06]", "size: [1e-300, 0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"huge_size", e("size: [0.03, 0.03, 0.06]", "size: [1e300, 0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"tiny_link_radius", e("radius: 0.006, mass: 0.015", "radius: 1e-300, mass: 0.015"), "{file}:27:57: key 'hand.finger.links[3].radius': must be in [0.0001, 10] m, got 1e-300"},
+      {"far_object", e("position: [0, 0, 0.047]", "position: [0, 0, 1e200]"), "{file}:16:13: key 'object.position': every coordinate must be within +-100 m"},
+      // Durations, periods and events, validated after the defaults.
+      {"duration_huge", e("duration: 3.0", "duration: 1e20"), "{file}:5:11: key 'duration': at most 10000000 physics steps (10000 s at time_step 0.001 s)"},
+      {"duration_1e300", e("duration: 3.0", "duration: 1e300"), "{file}:5:11: key 'duration': at most 10000000 physics steps"},
+      {"duration_not_whole", e("duration: 3.0", "duration: 3.015"), "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
+      {"duration_under_half_period", e("duration: 3.0", "duration: 0.004"), "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
+      {"event_at_end", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.0, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': never fires: events fire at the start of a control period, the last at t = 2.99 s"},
+      {"default_period_odd_step", [] {
+         std::string t = edited(kScene, "  period: 0.01\n", "");
+         return t.replace(t.find("time_step: 0.001"), 16, "time_step: 0.003");
+       }(), "{file}:7:14: key 'physics.time_step': control.period 0.01 s must be a whole number of physics steps (time_step 0.003 s); set control.period too"},
+      // YAML: one document, YAML 1.2 core scalars, messages a user can act on.
+      {"second_document", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n", "{file}:64:1: a second YAML document (after '---'): a file holds one"},
+      {"second_document_bad", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n", "YAML syntax error"},
+      {"yaml_1_1_bool", e("warm_start: true", "warm_start: yes"), "{file}:51:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
+      {"quoted_number", e("mass: 0.1", "mass: \"0.1\""), "{file}:15:9: key 'object.mass': expected a number, got the string '0.1'"},
+      {"deep_nesting", "name: " + std::string(600, '[') + std::string(600, ']') + "\n", "YAML nesting deeper than"},
+      {"long_value", edited(kScene, "mass: 0.1", "mass: " + std::string(100000, '7') + "x"), "key 'object.mass': expected a number, got '777777777777777777777777777777777777777777777777777777777777... (100001 characters)'"},
+      {"cr_only_error", [] {
+         std::string t = edited(kScene, "mass: 0.1", "mass: heavy");
+         std::replace(t.begin(), t.end(), '\n', '\r');
+         return t;
+       }(), "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
   };
 }
 
@@ -125,6 +155,7 @@ TEST(BadInput, ScenarioFilesExitTwoNamePositionAndKeyAndWriteNothing) {
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line, no trace: " << r.err;
+    EXPECT_LT(r.err.size(), 400u) << "a message a user can read";
     EXPECT_FALSE(fs::exists(out)) << "a rejected scenario created its output directory";
   }
 }
@@ -155,7 +186,7 @@ struct CommandCase {
 TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
   const std::vector<CommandCase> cases = {
       {"set_bad_value", "run scenes/screwing.yaml --set object.mass=heavy", 2, "--set object.mass: key 'object.mass': expected a number, got 'heavy'"},
-      {"set_negative", "run scenes/screwing.yaml --set object.mass=-1", 2, "--set object.mass: key 'object.mass': must be positive"},
+      {"set_negative", "run scenes/screwing.yaml --set object.mass=-1", 2, "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg"},
       {"set_unknown_key", "run scenes/screwing.yaml --set object.colour=red", 2, "--set object.colour: key 'object.colour': unknown key"},
       {"set_no_value", "run scenes/screwing.yaml --set object.mass", 2, "--set object.mass: expected KEY=VALUE"},
       {"set_period", "run scenes/screwing.yaml --set control.period=0.0015", 2, "--set control.period: key 'control.period': must be a whole number of physics steps"},
@@ -169,7 +200,13 @@ TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
       {"solve_bad_alpha", "solve scenes/grasps/paper_example1.yaml --alpha 1.5", 2, "alpha must be in (0, 1)"},
       {"solve_bad_method", "solve scenes/grasps/paper_example1.yaml --method best", 2, "--method"},
       {"compare_directory", "compare scenes scenes", 2, "scenes: cannot open file: it is a directory"},
-      {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2, "/nonexistent/a.csv"},
+      {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2, "/nonexistent/a.csv: cannot open file: No such file or directory"},
+      // --set indices: whole numbers from 1, one per name.
+      {"set_index_zero", "run scenes/screwing.yaml --set timeline[0].time=1", 2, "--set timeline[0].time: malformed index '[0]': one [N] per name, list items count from 1"},
+      {"set_index_negative", "run scenes/screwing.yaml --set timeline[-1].time=1", 2, "malformed index '[-1]'"},
+      {"set_index_trailing", "run scenes/screwing.yaml --set timeline[1x].time=1", 2, "malformed index '[1x]'"},
+      {"set_index_twice", "run scenes/screwing.yaml --set 'timeline[1][2].time=1'", 2, "malformed index '[1][2]'"},
+      {"set_odd_step_default_period", "run scenes/box_on_table.yaml --set control.period=0.01 --set physics.time_step=0.003", 2, "must be a whole number of physics steps (time_step 0.003 s)"},
   };
   for (const CommandCase& c : cases) {
     SCOPED_TRACE(c.name);
@@ -214,13 +251,45 @@ TEST(BadInput, UnusableOutputDirectories) {
   EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
   EXPECT_EQ(slurp((held / "log.csv").string()), log);
   EXPECT_EQ(slurp((held / "summary.json").string()), summary);
-  // A directory with other files but no run is fine, and they are left alone.
-  const fs::path other = fresh_path("other");
-  fs::create_directories(other);
-  std::ofstream(other / "notes.txt") << "mine\n";
-  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + other.string() + "'");
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(slurp((other / "notes.txt").string()), "mine\n");
+  // A directory that holds other files: safe_outputs_test.cpp.
+}
+
+// Every physical value at the ends of its accepted range, alone and in the harshest
+// combinations, reaches ODE and ends as completed, diverged, or a controller that cannot
+// work there: never an ODE assertion (exit 134) or another signal.
+TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
+  const std::vector<std::string> cases = {
+      "object.mass=1e-5", "object.mass=1e3", "object.size=[1e-4,1e-4,1e-4]", "object.size=[10,10,10]",
+      "object.friction=100", "support.size=[1e-4,1e-4,1e-4]", "support.friction=100",
+      "hand.finger.links[2].radius=1e-4", "hand.finger.links[2].radius=10", "hand.finger.links[3].mass=1e-5",
+      "hand.finger.links[3].mass=1e3", "hand.finger.tip.radius=1e-4", "hand.finger.tip.radius=10",
+      "hand.finger.tip.mass=1e-5", "hand.finger.tip.mass=1e3", "hand.finger.joints[2].torque_limit=1e4",
+      "physics.gravity=1000", "physics.gravity=-1000", "physics.contact_stiffness=1e9",
+      "physics.contact_damping=1e9", "physics.contact_damping=0", "physics.max_correcting_velocity=1e4",
+      "physics.max_speed=1e4", "physics.surface_layer=0.01",
+      "physics.time_step=1e-6 --set control.period=1e-5 --set duration=0.001 --set timeline=[]",
+      "physics.time_step=0.1 --set control.period=0.1",
+      "object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4 --set physics.max_correcting_velocity=1e4",
+      "object.mass=1e3 --set physics.gravity=1000 --set hand.finger.joints[1].torque_limit=1e4 --set physics.max_speed=1e4",
+      "physics.time_step=0.1 --set control.period=0.1 --set object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+      "hand.finger.tip.mass=1e-5 --set hand.finger.links[1].mass=1e-5 --set hand.finger.links[2].mass=1e-5 --set hand.finger.links[3].mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+      "physics.stepper=quickstep --set object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+  };
+  for (const std::string& c : cases) {
+    SCOPED_TRACE(c);
+    const fs::path out = fresh_path("extreme");
+    // 1 s: the grasp at 0.5 s puts the fingers on the box, the lift at 0.8 s moves it.
+    std::string sets = " --set duration=1 --set render.snapshots=[] --set " +
+                       handsim::testing::shell_quoted("timeline=[{time: 0.5, event: grasp}, {time: 0.8, event: lift}]");
+    for (std::size_t at = 0, next; at != std::string::npos; at = next) {
+      next = c.find(" --set ", at);
+      sets += " --set " + handsim::testing::shell_quoted(c.substr(at, next == std::string::npos ? next : next - at));
+      if (next != std::string::npos) next += 7;
+    }
+    const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render" + sets + " --out '" + out.string() + "'");
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 4) << r.exit_code << ": " << r.err;
+    if (r.exit_code == 2) EXPECT_NE(r.err.find("cannot reach"), std::string::npos) << r.err;
+  }
 }
 
 // A run that diverges stops with exit 4, a message, a complete log up to that point and a
@@ -230,6 +299,10 @@ TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
   const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.force_gain=3 --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.err;
   EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
+  // Which body, in words: "the object: speed" or "link 3 of finger 2: speed".
+  const bool names_body = r.err.find("s: the object: speed") != std::string::npos ||
+                          (r.err.find(" of finger ") != std::string::npos && r.err.find("s: link ") != std::string::npos);
+  EXPECT_TRUE(names_body) << r.err;
   ASSERT_TRUE(fs::exists(dir / "log.csv"));
   EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
   // The project's reader: it also throws on a row whose length differs from the header's.
@@ -259,32 +332,6 @@ TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
   EXPECT_EQ(summary["status"], "diverged");
   EXPECT_NE(summary["message"].get<std::string>().find("diverged"), std::string::npos);
   EXPECT_NEAR(summary["simulated_s"].get<double>(), last_t, 0.011);
-}
-
-// A run killed midway leaves no file that looks complete: the log is still .partial and
-// there is no summary.
-TEST(BadInput, AKilledRunLeavesNothingThatLooksComplete) {
-  const fs::path dir = fresh_path("killed");
-  // The rendered screwing run takes a second and a half or more: kill it as soon as its
-  // log exists. Waiting for the file, not a fixed time, keeps the test right on a loaded
-  // machine or under the sanitizers, where start-up alone can take longer than a second.
-  const std::string partial = (dir / "log.csv.partial").string();
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
-                          "' run scenes/screwing.yaml --quiet --out '" + dir.string() +
-                          "' >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e '" + partial +
-                          "' ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
-  std::system(cmd.c_str());
-  ASSERT_TRUE(fs::exists(dir / "log.csv.partial")) << "the run ended before it was killed?";
-  EXPECT_FALSE(fs::exists(dir / "log.csv"));
-  EXPECT_FALSE(fs::exists(dir / "summary.json"));
-  EXPECT_FALSE(fs::exists(dir / "snapshots.png"));
-  // A new run there needs --force, and then it replaces the remains.
-  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'");
-  EXPECT_EQ(r.exit_code, 2);
-  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --out '" + dir.string() + "'");
-  EXPECT_EQ(r.exit_code, 0);
-  EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));
-  EXPECT_TRUE(fs::exists(dir / "log.csv"));
 }
 
 }  // namespace

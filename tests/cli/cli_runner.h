@@ -33,13 +33,21 @@ inline std::filesystem::path fresh_path(const std::string& name) {
   return d;
 }
 
-// `args` is shell-quoted by the caller as needed.
-inline CliRun handsim(const std::string& args) {
+// `s` as one word for the shell, whatever it holds.
+inline std::string shell_quoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// `args` is shell-quoted by the caller as needed; `env` (e.g. "PATH=/x") is put before
+// the executable.
+inline CliRun handsim(const std::string& args, const std::string& env = "") {
   // CTest runs test processes in parallel: one capture file per process and call.
   static int calls = 0;
   const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) +
                           "_" + std::to_string(++calls);
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && '" + HANDSIM_EXE +
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && " + env + " '" + HANDSIM_EXE +
                           "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
   const int status = std::system(cmd.c_str());
   CliRun r;

@@ -5,9 +5,10 @@
 //   scenario.yaml  the scenario as run, every value resolved
 //   frames/        frame_00000.png ... at render.fps of simulated time (unless --no-render)
 //   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed
-// Files are written so that a crash or kill never leaves one that looks complete: the log
-// grows as log.csv.partial and is renamed when the run ends (completed or diverged), and
-// the summary is written last, through a temporary file and a rename.
+// Everything is written into a staging directory beside the output directory, which
+// replaces the output directory in one rename when the run ends, completed or diverged
+// (run_dir.h: the lock, what may be replaced, what is never deleted). A crash or kill
+// therefore leaves the output directory as it was.
 #pragma once
 
 #include <string>
@@ -34,7 +35,8 @@ struct RunSummary {
   double controller_s = 0;  // wall time inside Controller::update
   long frames = 0;
   double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
-  bool video = false;                          // run.mp4 written (ffmpeg found)
+  bool video = false;                          // run.mp4 written
+  std::string video_message;                   // why not, where rendering asked for it
   int dropped_contacts = 0;   // beyond the world's feedback capacity
   long capped_contacts = 0;   // contact-steps whose spring force the correcting-velocity cap cut
   std::string out_dir;
@@ -43,8 +45,9 @@ struct RunSummary {
 // The header of log.csv for `num_fingers` fingers.
 std::vector<std::string> log_columns(int num_fingers);
 
-// Throws LoadError-like std::runtime_error for output problems (unwritable directory, a
-// previous run without `force`); a divergence is a status, not an exception.
+// Throws OutputError (run_dir.h) when the outputs cannot be written: an unusable
+// directory, a previous run without `force`, a run holding the lock, a failed write. A
+// divergence is a status, not an exception.
 RunSummary run_scenario(const Scenario& scenario, const RunOptions& options);
 
 }  // namespace handsim::scenario

@@ -1,0 +1,72 @@
+// The output directory of a run, written so that nothing is lost or mixed:
+//   - A lock beside DIR (`.DIR.handsim-lock`, flock) lets one live run at a time write to
+//     DIR; a second one fails at once, naming the holder's pid.
+//   - The run writes into a staging directory beside DIR (`.DIR.handsim-staging`, the same
+//     file system), marked as handsim's own by a file `.handsim-run`.
+//   - commit() puts the staging directory in DIR's place in one rename (an exchange with
+//     the previous run under --force), then deletes the previous run.
+//   - Only files that handsim writes, in a directory that carries the marker, are ever
+//     deleted: a DIR with anything else in it is refused, with or without --force.
+// A run that is killed leaves DIR as it was and its staging directory, which the next
+// run into DIR removes (it holds the lock, so no live run owns it).
+#pragma once
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace handsim::scenario {
+
+// A run's outputs cannot go where they were asked to (a file there, a held lock, files
+// that are not handsim's, no permission). The message names the path and the reason.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+// A write that failed during the run (disk full, I/O error): the message gives the
+// system's reason.
+class WriteError : public OutputError {
+ public:
+  using OutputError::OutputError;
+};
+
+class RunDirectory {
+ public:
+  // Takes the lock and prepares an empty staging directory for `target`. Throws
+  // OutputError when `target` cannot receive a run (see above); `force` allows a
+  // previous handsim run there to be replaced by commit().
+  RunDirectory(const std::filesystem::path& target, bool force);
+  // Without commit(), removes the staging directory's files (they are this run's) and
+  // releases the lock; `target` is untouched.
+  ~RunDirectory();
+  RunDirectory(const RunDirectory&) = delete;
+  RunDirectory& operator=(const RunDirectory&) = delete;
+
+  const std::filesystem::path& staging() const { return staging_; }
+  const std::filesystem::path& target() const { return target_; }
+
+  // Moves the staging directory to `target` (atomically where the file system can
+  // exchange two directories) and deletes the run it replaced. Throws OutputError.
+  void commit();
+
+  // The marker file that makes a directory handsim's own.
+  static constexpr const char* kMarker = ".handsim-run";
+
+ private:
+  std::filesystem::path target_, staging_, lock_path_;
+  int lock_fd_ = -1;
+  bool committed_ = false;
+  bool keep_ = false;  // commit() failed after the run ended: its outputs stay in staging_
+};
+
+// What stands in `dir` that handsim did not write (up to `max` names, relative paths):
+// empty for a directory that carries the marker and holds only a run's files, or for an
+// empty directory.
+std::vector<std::string> foreign_entries(const std::filesystem::path& dir, std::size_t max = 3);
+
+// Deletes a run's files (only the names a run writes) from a directory that carries the
+// marker, then the directory itself if it is empty. Returns false if anything is left.
+bool remove_run_files(const std::filesystem::path& dir);
+
+}  // namespace handsim::scenario
