@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 
 namespace handsim::scenario {
 
@@ -91,6 +92,20 @@ std::optional<double> core_number(const std::string& s) {
 
 bool quoted(const YAML::Node& n) { return n.Tag() == "!"; }
 
+// Keeps where the last document started; ignores its content.
+struct DocumentStart : YAML::EventHandler {
+  YAML::Mark mark;
+  void OnDocumentStart(const YAML::Mark& m) override { mark = m; }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
+
 }  // namespace
 
 std::string format_number(double v) {
@@ -111,19 +126,25 @@ YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
   std::string text = text_in;
   for (std::size_t i = 0; i < text.size(); ++i)
     if (text[i] == '\r' && (i + 1 == text.size() || text[i + 1] != '\n')) text[i] = '\n';
-  std::vector<YAML::Node> docs;
+  YAML::Node root;
+  std::optional<YAML::Mark> second;
   try {
-    docs = YAML::LoadAll(text);
+    root = YAML::Load(text);
+    // yaml-cpp's LoadAll can loop for ever on a broken stream: look for a second document
+    // with exactly two calls of the parser.
+    std::istringstream stream(text);
+    YAML::Parser parser(stream);
+    DocumentStart start;
+    if (parser.HandleNextDocument(start) && parser.HandleNextDocument(start)) second = start.mark;
   } catch (const YAML::DeepRecursion& e) {
     throw LoadError(position(file, e.mark) + ": YAML nesting deeper than " + std::to_string(e.depth() - 1) +
                     " levels");
   } catch (const YAML::ParserException& e) {
     throw LoadError(position(file, e.mark) + ": YAML syntax error: " + e.msg);
   }
-  if (docs.size() > 1)
-    throw LoadError(position(file, docs[1].Mark()) + ": a second YAML document (after '---'): a file holds one");
-  if (docs.empty() || !docs[0] || docs[0].IsNull()) throw LoadError(file + ":1:1: the document is empty");
-  return YamlNode(docs[0], name, "", std::make_shared<std::vector<std::string>>());
+  if (second) throw LoadError(position(file, *second) + ": a second YAML document (after '---'): a file holds one");
+  if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
+  return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>());
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {

@@ -103,10 +103,13 @@ std::vector<FileCase> scenario_cases() {
          return t.replace(t.find("time_step: 0.001"), 16, "time_step: 0.003");
        }(), "{file}:7:14: key 'physics.time_step': control.period 0.01 s must be a whole number of physics steps (time_step 0.003 s); set control.period too"},
       // YAML: one document, YAML 1.2 core scalars, messages a user can act on.
-      {"second_document", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n", "{file}:64:1: a second YAML document (after '---'): a file holds one"},
+      {"second_document", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n", "{file}:63:1: a second YAML document (after '---'): a file holds one"},
       {"second_document_bad", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n", "YAML syntax error"},
       {"yaml_1_1_bool", e("warm_start: true", "warm_start: yes"), "{file}:51:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
       {"quoted_number", e("mass: 0.1", "mass: \"0.1\""), "{file}:15:9: key 'object.mass': expected a number, got the string '0.1'"},
+      // run_fuzz found it: yaml-cpp's LoadAll returns documents for ever on this stream.
+      {"endless_documents", slurp(std::string(HANDSIM_SOURCE_DIR) + "/tests/fuzz/corpus/scenario/regression-yaml-cpp-loadall-loop"),
+       "{file}:4:5: a second YAML document (after '---'): a file holds one"},
       {"deep_nesting", "name: " + std::string(600, '[') + std::string(600, ']') + "\n", "YAML nesting deeper than"},
       {"long_value", edited(kScene, "mass: 0.1", "mass: " + std::string(100000, '7') + "x"), "key 'object.mass': expected a number, got '777777777777777777777777777777777777777777777777777777777777... (100001 characters)'"},
       {"cr_only_error", [] {
