@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Builds everything with ASan + UBSan (clang 14) in build-asan/ and runs the whole suite.
+# Builds everything with ASan + UBSan (clang 14) in build-asan/ and runs the whole suite,
+# then each fuzz target for FUZZ_SECONDS (default 10) from its seeds. The libraries carry
+# the fuzzers' coverage instrumentation too, so that one build serves both.
 # Leaks inside Mesa's OSMesa are suppressed (tests/lsan.supp); nothing of ours is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CXX=clang++-14 cmake -S . -B build-asan -DHANDSIM_SANITIZE=ON -DHANDSIM_BUILD_BENCHMARKS=OFF \
+CXX=clang++-14 cmake -S . -B build-asan -DHANDSIM_SANITIZE=ON -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_BENCHMARKS=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j2
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure -j2
+FUZZ_BUILD_DIR=build-asan tools/fuzz.sh "${FUZZ_SECONDS:-10}"

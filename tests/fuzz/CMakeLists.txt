@@ -1,7 +1,9 @@
 # libFuzzer targets (clang): cmake -DHANDSIM_FUZZ=ON with CXX=clang++-14; see tools/fuzz.sh.
-foreach(target grasp_file_fuzz solver_fuzz scenario_fuzz)
+set(HANDSIM_FUZZ_TARGETS grasp_file_fuzz solver_fuzz scenario_fuzz run_fuzz compare_fuzz set_fuzz)
+foreach(target ${HANDSIM_FUZZ_TARGETS})
   add_executable(${target} ${target}.cpp)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(${target} PRIVATE handsim_scenario)
+  target_link_libraries(${target} PRIVATE handsim_scenario nlohmann_json::nlohmann_json)
+  target_compile_definitions(${target} PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
