@@ -22,13 +22,18 @@ add_executable(scenario_test scenario/grasp_file_test.cpp)
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main)
 gtest_discover_tests(scenario_test)
 
-# End-to-end tests of the executable; they run it from the source tree.
-add_executable(cli_test cli/solve_cli_test.cpp)
-target_link_libraries(cli_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(cli_test PRIVATE
-  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(cli_test handsim)
-gtest_discover_tests(cli_test)
+# End-to-end tests of the executable; they run it from the source tree. Extra arguments go
+# to gtest_discover_tests.
+function(handsim_cli_test name source)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE handsim_scenario GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_compile_definitions(${name} PRIVATE
+    HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} handsim)
+  gtest_discover_tests(${name} ${ARGN})
+endfunction()
+
+handsim_cli_test(cli_test cli/solve_cli_test.cpp)
 
 add_executable(sim_test sim/world_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
@@ -42,28 +47,14 @@ target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests
 target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(scenario_run_test)
 
-add_executable(run_cli_test cli/run_cli_test.cpp)
-target_link_libraries(run_cli_test PRIVATE GTest::gtest_main)
-target_compile_definitions(run_cli_test PRIVATE
-  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(run_cli_test handsim)
-gtest_discover_tests(run_cli_test)
+handsim_cli_test(run_cli_test cli/run_cli_test.cpp)
 
 # The bad-input suite: every rejected file or command line, and runs that fail midway.
-add_executable(bad_input_test cli/bad_input_test.cpp)
-target_link_libraries(bad_input_test PRIVATE handsim_scenario GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(bad_input_test PRIVATE
-  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(bad_input_test handsim)
-gtest_discover_tests(bad_input_test)
+# A time limit: some of its inputs once made the loader loop for ever.
+handsim_cli_test(bad_input_test cli/bad_input_test.cpp PROPERTIES TIMEOUT 300)
 
 # What a run may write, replace and delete; compare on hostile logs; limits.
-add_executable(safe_outputs_test cli/safe_outputs_test.cpp)
-target_link_libraries(safe_outputs_test PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-target_compile_definitions(safe_outputs_test PRIVATE
-  HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(safe_outputs_test handsim)
-gtest_discover_tests(safe_outputs_test)
+handsim_cli_test(safe_outputs_test cli/safe_outputs_test.cpp PROPERTIES TIMEOUT 300)
 
 # The exact solver against CVXOPT (python3-cvxopt, installed by tools/setup.sh) on 240
 # random grasps, feasible and infeasible.

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <stdexcept>
 #include <system_error>
 
@@ -132,7 +133,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                    "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
                        resolved_yaml(sc));
 
-  std::FILE* log = std::fopen(partial.c_str(), "wb");
+  // Closed on every path out, an exception included (the staging directory then goes).
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_file(std::fopen(partial.c_str(), "wb"), &std::fclose);
+  std::FILE* log = log_file.get();
   if (log == nullptr) throw WriteError(partial.string() + ": cannot write: " + std::strerror(errno));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
   {
@@ -256,7 +259,6 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   if (options.progress) std::fputc('\n', stderr);
   const bool write_ok = std::fflush(log) == 0 && !std::ferror(log);
   const int write_err = errno;
-  std::fclose(log);
   if (!write_ok) throw WriteError(partial.string() + ": cannot write: " + std::strerror(write_err));
   fs::rename(partial, dir / "log.csv");
   if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);

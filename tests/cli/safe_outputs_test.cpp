@@ -2,11 +2,14 @@
 // staged beside its directory and moved into place when it ends, never deletes a file it
 // did not write, holds a lock while it writes, and reaches no shell. Also `compare` on
 // logs that must not pass (NaN), and the commands' limits and last-resort errors.
+#include <cctype>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -226,11 +229,47 @@ TEST(SafeOutputs, OutputPathsThatCannotHoldARunSaySo) {
   EXPECT_EQ(r.err.find("cannot write\n"), std::string::npos) << "no reason: " << r.err;
 }
 
+// A small file system of its own (tmpfs; needs root and mount): a full disk is exit 5 with
+// the system's reason and leaves nothing behind, a read-only one says so.
+class SmallFileSystem {
+ public:
+  SmallFileSystem(const std::string& name, const std::string& options) : dir_(fresh_path(name)) {
+    fs::create_directories(dir_);
+    mounted_ = geteuid() == 0 &&
+               std::system(("mount -t tmpfs -o " + options + " tmpfs " + shell_quoted(dir_.string()) + " 2>/dev/null").c_str()) == 0;
+  }
+  ~SmallFileSystem() {
+    if (mounted_) std::system(("umount " + shell_quoted(dir_.string())).c_str());
+  }
+  bool mounted() const { return mounted_; }
+  const fs::path& dir() const { return dir_; }
+
+ private:
+  fs::path dir_;
+  bool mounted_ = false;
+};
+
+TEST(SafeOutputs, AFullOrReadOnlyFileSystemSaysWhy) {
+  const SmallFileSystem full("full_fs", "size=16k");
+  if (!full.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here";
+  CliRun r = handsim(std::string(kQuickRun) + " --out " + shell_quoted((full.dir() / "run").string()));
+  EXPECT_EQ(r.exit_code, 5) << r.err;
+  EXPECT_NE(r.err.find("cannot write: No space left on device"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(full.dir())) << "the staged run and the lock are gone";
+
+  const SmallFileSystem ro("ro_fs", "ro,size=16k");
+  ASSERT_TRUE(ro.mounted());
+  r = handsim(std::string(kQuickRun) + " --out " + shell_quoted((ro.dir() / "run").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("Read-only file system"), std::string::npos) << r.err;
+}
+
 // --- compare ---------------------------------------------------------------------------
 
 std::string golden_log() { return slurp(std::string(HANDSIM_SOURCE_DIR) + "/tests/golden/screwing_log.csv"); }
 
-// Every cell but the header and t replaced by `with`.
+// Every number but t replaced by `with`; blanks and text stay, so that only the numbers
+// can make a mismatch.
 std::string every_value(const std::string& log, const std::string& with) {
   std::string out;
   std::size_t pos = 0;
@@ -244,9 +283,15 @@ std::string every_value(const std::string& log, const std::string& with) {
       header = false;
       continue;
     }
-    const std::size_t t_end = line.find(',');
-    out += line.substr(0, t_end);
-    for (std::size_t c = t_end; c != std::string::npos; c = line.find(',', c + 1)) out += "," + with;
+    std::size_t at = line.find(',');
+    out += line.substr(0, at);
+    while (at != std::string::npos) {
+      const std::size_t next = line.find(',', at + 1);
+      const std::string cell = line.substr(at + 1, next == std::string::npos ? next : next - at - 1);
+      const bool number = !cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-');
+      out += "," + (number ? with : cell);
+      at = next;
+    }
     out += "\n";
   }
   return out;
