@@ -22,6 +22,7 @@ constexpr std::array<std::string_view, 12> kRunFiles = {
     "summary.json.tmp",    "scenario.yaml", "scenario.yaml.tmp", "snapshots.png",
     "snapshots.png.tmp",   "run.mp4",       "run.tmp.mp4",       "ffmpeg.log"};
 constexpr const char* kFrames = "frames";
+constexpr const char* kPlots = "plots";  // tools/plot_run.py's, part of the run it plots
 
 bool is_run_file(const std::string& name) {
   return std::find(kRunFiles.begin(), kRunFiles.end(), name) != kRunFiles.end();
@@ -33,6 +34,19 @@ bool is_frame_file(const std::string& name) {
   if (n.size() > 4 && n.substr(n.size() - 4) == ".tmp") n.remove_suffix(4);
   if (n.size() < 15 || n.substr(0, 6) != "frame_" || n.substr(n.size() - 4) != ".png") return false;
   const std::string_view digits = n.substr(6, n.size() - 10);
+  return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// What tools/plot_run.py writes: forces_finger<k>.png, iterations.png, pose.png, and
+// their temporaries (NAME.tmp.png).
+bool is_plot_file(const std::string& name) {
+  std::string_view n = name;
+  if (n.size() < 4 || n.substr(n.size() - 4) != ".png") return false;
+  n.remove_suffix(4);
+  if (n.size() > 4 && n.substr(n.size() - 4) == ".tmp") n.remove_suffix(4);
+  if (n == "iterations" || n == "pose") return true;
+  if (n.substr(0, 13) != "forces_finger" || n.size() == 13) return false;
+  const std::string_view digits = n.substr(13);
   return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
@@ -88,6 +102,14 @@ std::vector<std::string> foreign_entries(const fs::path& dir, std::size_t max) {
       if (ec2) add(std::string(kFrames) + " (unreadable)");
       continue;
     }
+    if (marked && name == kPlots && is_plain_dir(e)) {
+      std::error_code ec2;
+      for (const auto& f : fs::directory_iterator(e.path(), ec2))
+        if (!is_regular(f) || !is_plot_file(f.path().filename().string()))
+          add(std::string(kPlots) + "/" + f.path().filename().string());
+      if (ec2) add(std::string(kPlots) + " (unreadable)");
+      continue;
+    }
     add(name);
   }
   if (ec) add("(unreadable: " + ec.message() + ")");
@@ -104,6 +126,11 @@ bool remove_run_files(const fs::path& dir) {
       fs::remove(cam.path(), ec2);
     }
     fs::remove(dir / kFrames, ec);
+    for (const auto& f : fs::directory_iterator(dir / kPlots, ec)) {
+      std::error_code ec2;
+      fs::remove(f.path(), ec2);
+    }
+    fs::remove(dir / kPlots, ec);
     for (std::string_view name : kRunFiles)
       if (name != RunDirectory::kMarker) fs::remove(dir / std::string(name), ec);
     fs::remove(dir / RunDirectory::kMarker, ec);  // last: until here the directory is ours

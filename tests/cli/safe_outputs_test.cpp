@@ -114,6 +114,17 @@ TEST(SafeOutputs, FilesHandsimDidNotWriteAreNeverTouched) {
       EXPECT_FALSE(fs::exists(staging_of(dir)));
     }
   }
+  // The plots of tools/plot_run.py are the run's: --force replaces them with it.
+  const fs::path plotted = fresh_path("plotted");
+  ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(plotted.string())).exit_code, 0);
+  write(plotted / "plots" / "pose.png", "png\n");
+  write(plotted / "plots" / "forces_finger3.png", "png\n");
+  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string())).exit_code, 0);
+  EXPECT_FALSE(fs::exists(plotted / "plots"));
+  write(plotted / "plots" / "my_plot.png", "mine\n");
+  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string())).exit_code, 2);
+  EXPECT_EQ(slurp((plotted / "plots" / "my_plot.png").string()), "mine\n");
+
   // A file added to a run's directory makes it someone's: --force no longer replaces it.
   const fs::path dir = fresh_path("run_plus_notes");
   ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(dir.string())).exit_code, 0);

@@ -6,7 +6,8 @@
 //   - commit() puts the staging directory in DIR's place in one rename (an exchange with
 //     the previous run under --force), then deletes the previous run.
 //   - Only files that handsim writes, in a directory that carries the marker, are ever
-//     deleted: a DIR with anything else in it is refused, with or without --force.
+//     deleted: a DIR with anything else in it is refused, with or without --force. The
+//     plots that tools/plot_run.py adds (plots/*.png) count as the run's.
 // A run that is killed leaves DIR as it was and its staging directory, which the next
 // run into DIR removes (it holds the lock, so no live run owns it).
 #pragma once
