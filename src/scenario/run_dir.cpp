@@ -186,10 +186,9 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
       if (attempt > 100) fail(shown, "cannot take the lock " + lock_path_.string());
     }
   }
+  // The pid is only for a second run's message: the lock holds whether or not it is written.
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(lock_fd_, 0) != 0 || ::pwrite(lock_fd_, pid.data(), pid.size(), 0) < 0) {
-    // The pid is only for the message of a second run; the lock holds without it.
-  }
+  if (::ftruncate(lock_fd_, 0) == 0) static_cast<void>(::pwrite(lock_fd_, pid.data(), pid.size(), 0));
 
   try {
     if (fs::exists(fs::symlink_status(target_, ec))) {
