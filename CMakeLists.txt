@@ -27,76 +27,116 @@ if(HANDSIM_SANITIZE OR HANDSIM_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
+# Only the grasp-force library: Eigen is then the one dependency looked for.
+option(HANDSIM_GFO_ONLY "Build and install only the gfo library" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# The project's own code builds warning-free; -Werror keeps it so (HANDSIM_WERROR=OFF for
+# a compiler newer than the one CI uses).
+option(HANDSIM_WERROR "Treat the project's warnings as errors" ON)
+set(HANDSIM_WARNINGS -Wall -Wextra -Wpedantic $<$<BOOL:${HANDSIM_WERROR}>:-Werror>)
+
+# One version number: this project() call. The CLI and the package config read it.
+configure_file(tools/cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/handsim/version.h @ONLY)
+
+# Layers. Each layer's public headers are include/handsim/<layer>/; a target sees the
+# headers of the layers it links and no others, through a per-layer include root in the
+# build tree (a symbolic link to include/handsim/<layer>). tests/layers_test.py checks the
+# #include lines against the same rules.
+#   handsim_layer(NAME SOURCES ... [PUBLIC deps] [PRIVATE deps])
+function(handsim_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(handsim_${name} ${L_SOURCES})
+  add_library(handsim::${name} ALIAS handsim_${name})
+  set_target_properties(handsim_${name} PROPERTIES EXPORT_NAME ${name})
+  set(root ${PROJECT_BINARY_DIR}/layers/${name})
+  file(MAKE_DIRECTORY ${root}/handsim)
+  file(CREATE_LINK ${PROJECT_SOURCE_DIR}/include/handsim/${name} ${root}/handsim/${name} SYMBOLIC)
+  target_include_directories(handsim_${name} PUBLIC $<BUILD_INTERFACE:${root}>
+                             $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(handsim_${name} PRIVATE ${HANDSIM_WARNINGS})
+  target_link_libraries(handsim_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+endfunction()
+include(GNUInstallDirs)
 
 # gfo: grasp-force math. Eigen only, so a real hand's controller can link it alone.
-add_library(handsim_gfo
-  src/gfo/contact.cpp
-  src/gfo/exact_solver.cpp
-  src/gfo/grasp_matrix.cpp
-  src/gfo/margin.cpp
-  src/gfo/problem_check.cpp
-  src/gfo/sigma_solver.cpp)
-target_include_directories(handsim_gfo PUBLIC include)
-# The interior-point kernel is many tiny fixed-size products and solves: -O3 unrolls them
-# (about 25% fewer instructions per solve than -O2, measured with callgrind).
+handsim_layer(gfo
+  SOURCES src/gfo/contact.cpp src/gfo/exact_solver.cpp src/gfo/grasp_matrix.cpp
+          src/gfo/margin.cpp src/gfo/problem_check.cpp src/gfo/sigma_solver.cpp
+  PUBLIC Eigen3::Eigen)
+target_include_directories(handsim_gfo PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
+target_compile_features(handsim_gfo PUBLIC cxx_std_20)  # its headers use std::span
+# The interior-point kernel is many tiny fixed-size products and solves, which -O3 unrolls.
 set_source_files_properties(src/gfo/exact_solver.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
-target_link_libraries(handsim_gfo PUBLIC Eigen3::Eigen)
 
-# sim: the ODE world (bodies, joints, contacts, sensors) and finger kinematics.
+# cmake --install: gfo's headers, library and the package config (find_package(handsim
+# COMPONENTS gfo), target handsim::gfo).
+include(CMakePackageConfigHelpers)
+install(TARGETS handsim_gfo EXPORT handsim-gfo-targets COMPONENT gfo)
+install(DIRECTORY include/handsim/gfo DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/handsim COMPONENT gfo)
+install(FILES ${PROJECT_BINARY_DIR}/generated/handsim/version.h
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/handsim COMPONENT gfo)
+set(HANDSIM_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/handsim)
+install(EXPORT handsim-gfo-targets NAMESPACE handsim:: DESTINATION ${HANDSIM_CMAKE_DIR} COMPONENT gfo)
+configure_package_config_file(tools/cmake/handsim-config.cmake.in
+  ${PROJECT_BINARY_DIR}/handsim-config.cmake INSTALL_DESTINATION ${HANDSIM_CMAKE_DIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/handsim-config-version.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/handsim-config.cmake
+        ${PROJECT_BINARY_DIR}/handsim-config-version.cmake DESTINATION ${HANDSIM_CMAKE_DIR}
+        COMPONENT gfo)
+
+if(HANDSIM_GFO_ONLY)
+  return()
+endif()
+
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
-add_library(handsim_sim
-  src/sim/finger_kinematics.cpp
-  src/sim/hand_model.cpp
-  src/sim/world.cpp)
-target_include_directories(handsim_sim PUBLIC include)
-target_link_libraries(handsim_sim PUBLIC Eigen3::Eigen PRIVATE PkgConfig::ODE)
-
-# render: scene description to pixels, off screen (OSMesa), and PNG.
 find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
-add_library(handsim_render src/render/renderer.cpp src/render/gl_context.cpp)
-target_include_directories(handsim_render PUBLIC include)
-target_link_libraries(handsim_render PUBLIC Eigen3::Eigen PRIVATE PkgConfig::OSMESA PNG::PNG)
-
-# control: controllers called once per control period.
-add_library(handsim_control src/control/hold_press.cpp src/control/grasp_controller.cpp)
-target_include_directories(handsim_control PUBLIC include)
-target_link_libraries(handsim_control PUBLIC handsim_sim handsim_gfo)
-
 pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
-# scenario: YAML schema and loading (grasp files now; scenes later).
-add_library(handsim_scenario
-  src/scenario/yaml_reader.cpp
-  src/scenario/grasp_file.cpp
-  src/scenario/scene_file.cpp
-  src/scenario/runner.cpp
-  src/scenario/run_dir.cpp
-  src/scenario/video.cpp
-  src/scenario/csv.cpp
-  src/scenario/log_compare.cpp
-  src/scenario/scene_view.cpp)
-target_include_directories(handsim_scenario PUBLIC include PRIVATE src)
-target_link_libraries(handsim_scenario PUBLIC handsim_gfo handsim_sim handsim_control handsim_render yaml-cpp
-                      PRIVATE nlohmann_json::nlohmann_json PkgConfig::RE2)
 
-# cli: the handsim executable.
+# model: what describes the hand, the object and the world, finger kinematics, and what a
+# controller senses. Eigen only: shared by the simulator and the controllers.
+handsim_layer(model
+  SOURCES src/model/finger_kinematics.cpp src/model/hand_model.cpp
+  PUBLIC Eigen3::Eigen)
+
+# sim: the ODE world (bodies, joints, contacts, sensor readings).
+handsim_layer(sim SOURCES src/sim/world.cpp PUBLIC handsim_model PRIVATE PkgConfig::ODE)
+
+# render: scene description to pixels, off screen (OSMesa), and PNG.
+handsim_layer(render
+  SOURCES src/render/renderer.cpp src/render/gl_context.cpp
+  PUBLIC Eigen3::Eigen PRIVATE PkgConfig::OSMESA PNG::PNG)
+
+# control: controllers called once per control period. No ODE: they see the model layer.
+handsim_layer(control
+  SOURCES src/control/hold_press.cpp src/control/grasp_controller.cpp
+  PUBLIC handsim_model handsim_gfo)
+
+# scenario: scenario and grasp files, the runner, its outputs and log comparison.
+handsim_layer(scenario
+  SOURCES src/scenario/yaml_reader.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
+          src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp
+          src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
+  PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2)
+
+# cli: the handsim executable. Its headers are private (src/cli/).
 add_library(handsim_cli STATIC
-  src/cli/solve_command.cpp
-  src/cli/margin_command.cpp
-  src/cli/run_command.cpp
-  src/cli/compare_command.cpp
-  src/cli/args.cpp)
-target_include_directories(handsim_cli PUBLIC include src)
-target_link_libraries(handsim_cli PUBLIC handsim_scenario nlohmann_json::nlohmann_json)
+  src/cli/solve_command.cpp src/cli/margin_command.cpp src/cli/run_command.cpp
+  src/cli/compare_command.cpp src/cli/args.cpp)
+target_compile_options(handsim_cli PRIVATE ${HANDSIM_WARNINGS})
+target_link_libraries(handsim_cli PUBLIC handsim_scenario PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(handsim src/cli/main.cpp)
+target_compile_options(handsim PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim PRIVATE handsim_cli)
+install(TARGETS handsim COMPONENT cli)
 
 if(HANDSIM_BUILD_TESTS)
   enable_testing()

@@ -1,6 +1,20 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Labels, for running a tier: unit (one layer, in process), e2e (the executable on files),
+# oracle (against an independent solver), golden (against committed logs and images:
+# exact to the compiler), install (gfo built alone and used by another project).
+#   ctest -L unit      ctest -LE 'oracle|install'
+
+# The layer rules over every #include line (tests/layers_test.py).
+add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(layers PROPERTIES LABELS unit)
+
+# gfo configured with Eigen only, installed, and found by a separate project.
+add_test(NAME gfo_consumer COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer/consumer_test.sh
+         ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/consumer-scratch)
+set_tests_properties(gfo_consumer PROPERTIES LABELS install TIMEOUT 300)
+
 # One binary per layer; tests/<layer>/ mirrors src/<layer>/.
 add_executable(gfo_test
   gfo/sigma_solver_test.cpp
@@ -9,18 +23,17 @@ add_executable(gfo_test
   gfo/small_cholesky_test.cpp
   gfo/readme_example_test.cpp)
 target_link_libraries(gfo_test PRIVATE handsim_gfo GTest::gtest_main)
-target_include_directories(gfo_test PRIVATE ${PROJECT_SOURCE_DIR}/src)
-gtest_discover_tests(gfo_test)
+gtest_discover_tests(gfo_test PROPERTIES LABELS unit)
 
 # Separate binary: it replaces global operator new to count allocations.
 add_executable(gfo_alloc_test gfo/sigma_solver_alloc_test.cpp)
 target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
 target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
-gtest_discover_tests(gfo_alloc_test)
+gtest_discover_tests(gfo_alloc_test PROPERTIES LABELS unit)
 
 add_executable(scenario_test scenario/grasp_file_test.cpp)
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main)
-gtest_discover_tests(scenario_test)
+gtest_discover_tests(scenario_test PROPERTIES LABELS unit)
 
 # End-to-end tests of the executable; they run it from the source tree. Extra arguments go
 # to gtest_discover_tests.
@@ -33,56 +46,59 @@ function(handsim_cli_test name source)
   gtest_discover_tests(${name} ${ARGN})
 endfunction()
 
-handsim_cli_test(cli_test cli/solve_cli_test.cpp)
+handsim_cli_test(cli_test cli/solve_cli_test.cpp PROPERTIES LABELS e2e)
 
 add_executable(sim_test sim/world_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(sim_test)
+gtest_discover_tests(sim_test PROPERTIES LABELS unit)
 
 add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/runner_test.cpp)
 target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(scenario_run_test)
+gtest_discover_tests(scenario_run_test PROPERTIES LABELS unit)
 
-handsim_cli_test(run_cli_test cli/run_cli_test.cpp)
+handsim_cli_test(run_cli_test cli/run_cli_test.cpp PROPERTIES LABELS e2e)
 
 # The bad-input suite: every rejected file or command line, and runs that fail midway.
 # A time limit: some of its inputs once made the loader loop for ever.
-handsim_cli_test(bad_input_test cli/bad_input_test.cpp PROPERTIES TIMEOUT 300)
+handsim_cli_test(bad_input_test cli/bad_input_test.cpp PROPERTIES LABELS e2e TIMEOUT 300)
 
 # What a run may write, replace and delete; compare on hostile logs; limits.
-handsim_cli_test(safe_outputs_test cli/safe_outputs_test.cpp PROPERTIES TIMEOUT 300)
+handsim_cli_test(safe_outputs_test cli/safe_outputs_test.cpp PROPERTIES LABELS e2e TIMEOUT 300)
 
 # The exact solver against CVXOPT (python3-cvxopt, installed by tools/setup.sh) on 240
 # random grasps, feasible and infeasible.
 add_test(NAME exact_vs_cvxopt
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/gfo/exact_oracle_test.py $<TARGET_FILE:handsim>)
+set_tests_properties(exact_vs_cvxopt PROPERTIES LABELS oracle TIMEOUT 300)
 
 # The screwing task's criteria on the scene and its variants. Debian's interpreter: it has
 # python3-yaml whatever python3 comes first on PATH.
 add_test(NAME screwing_task
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/screwing_test.py
           $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 
 # The screwing run against its golden log (tests/golden/README.md: tolerance, regeneration).
 add_test(NAME screwing_golden
   COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(screwing_golden PROPERTIES LABELS golden TIMEOUT 300)
 
 add_executable(render_test render/renderer_test.cpp)
 target_link_libraries(render_test PRIVATE handsim_render GTest::gtest_main)
-gtest_discover_tests(render_test)
+gtest_discover_tests(render_test PROPERTIES LABELS unit)
 
 add_executable(render_golden_test render/golden_image_test.cpp)
 target_link_libraries(render_golden_test PRIVATE handsim_render PNG::PNG GTest::gtest_main)
 target_compile_definitions(render_golden_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(render_golden_test)
+gtest_discover_tests(render_golden_test PROPERTIES LABELS golden)
 
 # Separate binary: it replaces global operator new to count allocations.
 add_executable(step_alloc_test sim/world_alloc_test.cpp)
 target_link_libraries(step_alloc_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim ${PROJECT_SOURCE_DIR}/tests)
 target_compile_definitions(step_alloc_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(step_alloc_test)
+gtest_discover_tests(step_alloc_test PROPERTIES LABELS unit)

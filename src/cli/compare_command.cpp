@@ -5,8 +5,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "cli/args.h"
-#include "cli/commands.h"
+#include "args.h"
+#include "commands.h"
 #include "handsim/scenario/csv.h"
 #include "handsim/scenario/log_compare.h"
 

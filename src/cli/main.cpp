@@ -4,7 +4,8 @@
 #include <iostream>
 #include <new>
 
-#include "cli/commands.h"
+#include "commands.h"
+#include "handsim/version.h"
 
 namespace {
 
@@ -36,7 +37,7 @@ int dispatch(int argc, char** argv) {
     return kExitOk;
   }
   if (!std::strcmp(command, "--version")) {
-    std::cout << "handsim 0.1.0\n";
+    std::cout << "handsim " HANDSIM_VERSION "\n";
     return kExitOk;
   }
   if (!std::strcmp(command, "solve")) return solve_command(argc - 2, argv + 2, std::cout, std::cerr);

@@ -8,11 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.h"
-#include "cli/commands.h"
+#include "args.h"
+#include "commands.h"
 #include "handsim/gfo/margin.h"
 #include "handsim/scenario/grasp_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace handsim::cli {
 

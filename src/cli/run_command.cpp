@@ -4,12 +4,12 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "cli/args.h"
-#include "cli/commands.h"
+#include "args.h"
+#include "commands.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace handsim::cli {
 
@@ -67,12 +67,12 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     }
     if (!r.video_message.empty()) err << "handsim run: warning: no run.mp4: " << r.video_message << "\n";
     // The physics left its model: say so even when quiet.
-    if (r.capped_contacts > 0)
-      err << "handsim run: warning: in " << r.capped_contacts
+    if (r.counters.capped_contacts > 0)
+      err << "handsim run: warning: in " << r.counters.capped_contacts
           << " contact-steps ODE's correcting-velocity cap cut a contact's spring force "
              "(raise physics.max_correcting_velocity)\n";
-    if (r.dropped_contacts > 0)
-      err << "handsim run: warning: " << r.dropped_contacts << " contacts dropped beyond the feedback capacity\n";
+    if (r.counters.dropped_contacts > 0)
+      err << "handsim run: warning: " << r.counters.dropped_contacts << " contacts dropped beyond the feedback capacity\n";
     if (r.status != "completed") {
       err << "handsim run: " << file << ": " << r.message << "\n";
       return kExitDiverged;

@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "cli/args.h"
-#include "cli/commands.h"
+#include "args.h"
+#include "commands.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "handsim/gfo/sigma_solver.h"
 #include "handsim/scenario/grasp_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace handsim::cli {
 namespace {

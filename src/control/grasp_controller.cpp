@@ -39,7 +39,7 @@ enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn 
 
 class GraspController final : public Controller {
  public:
-  GraspController(const ControlConfig& config, const sim::WorldModel& world)
+  GraspController(const ControlConfig& config, const model::WorldModel& world)
       : config_(config), g_(config.grasp), world_(world) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
@@ -50,7 +50,7 @@ class GraspController final : public Controller {
     break_time_.assign(n, -1.0);
     last_force_.assign(n, Vector3d::Zero());
     for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
-    const sim::BoxModel& b = world.box;
+    const model::BoxModel& b = world.box;
     mass_ = b.mass;
     // Box inertia about its centre, body axes.
     inertia_B_ = Vector3d(b.size.y() * b.size.y() + b.size.z() * b.size.z(),
@@ -76,7 +76,7 @@ class GraspController final : public Controller {
     }
   }
 
-  void update(double t, const sim::Sensors& s, ControlOutput& out) override {
+  void update(double t, const model::Sensors& s, ControlOutput& out) override {
     const int n = static_cast<int>(kinematics_.size());
     // Object level: desired pose and the wrench Q the fingers must apply.
     const Blend b = lift_time_ >= 0 ? min_jerk(t - lift_time_, g_.lift_duration) : Blend{0, 0, 0};
@@ -102,7 +102,7 @@ class GraspController final : public Controller {
     std::array<double, gfo::kHandMaxContacts> sigma0{};
     gfo::Vector6d Q_rest = Q;  // minus what releasing fingers still apply
     for (int f = 0; f < n; ++f) {
-      const sim::FingerSensors& fs = s.fingers[f];
+      const model::FingerSensors& fs = s.fingers[f];
       if (state_[f] == FingerState::kClosing && fs.in_contact) {
         state_[f] = FingerState::kGrasping;
         contact_time_[f] = t;
@@ -170,7 +170,7 @@ class GraspController final : public Controller {
 
     // Finger level.
     for (int f = 0; f < n; ++f) {
-      const sim::FingerSensors& fs = s.fingers[f];
+      const model::FingerSensors& fs = s.fingers[f];
       FingerCommand& cmd = out.fingers[f];
       const Vector3d gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
       cmd.sigma = sigma_[f];
@@ -280,7 +280,7 @@ class GraspController final : public Controller {
     }
   }
 
-  void withdraw(int f, const sim::FingerSensors& fs, const Matrix3d& R) {
+  void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {
     if (state_[f] == FingerState::kWithdrawn) return;
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
     const Vector3d target = tip - face_normal_in(f, R) * g_.withdraw;
@@ -300,8 +300,8 @@ class GraspController final : public Controller {
 
   ControlConfig config_;
   GraspConfig g_;
-  sim::WorldModel world_;
-  std::vector<sim::FingerKinematics> kinematics_;
+  model::WorldModel world_;
+  std::vector<model::FingerKinematics> kinematics_;
   std::vector<FingerState> state_;
   std::vector<Vector3d> q_ref_;
   std::vector<double> sigma_;  // per finger: kept when it leaves the solve
@@ -323,7 +323,7 @@ class GraspController final : public Controller {
 }  // namespace
 
 std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
-                                                  const sim::WorldModel& world) {
+                                                  const model::WorldModel& world) {
   return std::make_unique<GraspController>(config, world);
 }
 

@@ -10,7 +10,7 @@ namespace {
 
 class HoldPressController final : public Controller {
  public:
-  HoldPressController(const ControlConfig& config, const sim::WorldModel& world)
+  HoldPressController(const ControlConfig& config, const model::WorldModel& world)
       : config_(config), gravity_(world.physics.gravity) {
     for (const auto& f : world.fingers) {
       kinematics_.emplace_back(f);
@@ -29,10 +29,10 @@ class HoldPressController final : public Controller {
     }
   }
 
-  void update(double t, const sim::Sensors& s, ControlOutput& out) override {
+  void update(double t, const model::Sensors& s, ControlOutput& out) override {
     bool pressing = false;
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
-      const sim::FingerSensors& fs = s.fingers[f];
+      const model::FingerSensors& fs = s.fingers[f];
       FingerCommand& cmd = out.fingers[f];
       const Eigen::Vector3d g = kinematics_[f].gravity_torques(fs.q, gravity_);
       const double scale = force_scale(f, t);
@@ -76,7 +76,7 @@ class HoldPressController final : public Controller {
 
   ControlConfig config_;
   double gravity_;
-  std::vector<sim::FingerKinematics> kinematics_;
+  std::vector<model::FingerKinematics> kinematics_;
   std::vector<Eigen::Vector3d> hold_q_;
   std::vector<double> press_start_, release_start_;
 };
@@ -84,10 +84,10 @@ class HoldPressController final : public Controller {
 }  // namespace
 
 std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
-                                                  const sim::WorldModel& world);  // grasp_controller.cpp
+                                                  const model::WorldModel& world);  // grasp_controller.cpp
 
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
-                                            const sim::WorldModel& world) {
+                                            const model::WorldModel& world) {
   if (config.controller == "hold" || config.controller == "press")
     return std::make_unique<HoldPressController>(config, world);
   if (config.controller == "grasp") return make_grasp_controller(config, world);

@@ -2,7 +2,7 @@
 
 #include <optional>
 
-#include "handsim/scenario/yaml_reader.h"
+#include "yaml_reader.h"
 
 namespace handsim::scenario {
 namespace {

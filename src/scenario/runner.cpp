@@ -19,7 +19,7 @@
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/scene_view.h"
 #include "handsim/sim/world.h"
-#include "scenario/video.h"
+#include "video.h"
 
 namespace handsim::scenario {
 namespace fs = std::filesystem;
@@ -159,7 +159,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   double controller_s = 0;
   summary.status = "completed";
 
-  const sim::Sensors* s = &world.sensors();
+  const model::Sensors* s = &world.sensors();
   for (long p = 0; p < periods; ++p) {
     const double t = p * sc.control.period;
     while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-12)
@@ -212,7 +212,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     row.number(s->support_force_W.z());
     row.number(s->link_contacts);
     for (int f = 0; f < num_fingers; ++f) {
-      const sim::FingerSensors& fsn = s->fingers[f];
+      const model::FingerSensors& fsn = s->fingers[f];
       const control::FingerCommand& cmd = out.fingers[f];
       row.number(fsn.in_contact ? 1 : 0);
       for (int i = 0; i < 3; ++i) {
@@ -274,9 +274,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.controller_s = controller_s;
-  const sim::Sensors& end_sensors = world.sensors();
-  summary.dropped_contacts = end_sensors.dropped_contacts;
-  summary.capped_contacts = end_sensors.capped_contacts;
+  summary.counters = world.counters();
 
   // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
   nlohmann::ordered_json j;
@@ -289,9 +287,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   j["wall_s"] = summary.wall_s;
   j["real_time_factor"] = summary.wall_s > 0 ? summary.simulated_s / summary.wall_s : 0.0;
   j["controller_s"] = summary.controller_s;
-  j["dropped_contacts"] = summary.dropped_contacts;
-  j["capped_contacts"] = summary.capped_contacts;
-  j["ode_messages"] = world.ode_messages();
+  j["dropped_contacts"] = summary.counters.dropped_contacts;
+  j["capped_contacts"] = summary.counters.capped_contacts;
+  j["ode_messages"] = summary.counters.ode_messages;
   j["frames"] = summary.frames;
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;

@@ -8,9 +8,9 @@
 #include <optional>
 
 #include "handsim/scenario/grasp_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "yaml_reader.h"
 #include "handsim/render/renderer.h"
-#include "handsim/sim/finger_kinematics.h"
+#include "handsim/model/finger_kinematics.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -64,7 +64,7 @@ double mass(const YamlNode& n) { return n.as_in(kMinMass, kMaxMass, false, false
 double friction(const YamlNode& n) { return n.as_in(0, kMaxFriction, true, false); }
 double gain(const YamlNode& n) { return n.as_in(0, kMaxGain, true, false); }
 
-void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
+void read_physics(const YamlNode& n, model::PhysicsModel& p) {
   n.check_keys({"time_step", "gravity", "contact_stiffness", "contact_damping", "surface_layer",
                 "max_correcting_velocity", "stepper", "quickstep_iterations",
                 "max_contacts_per_pair", "max_speed"});
@@ -75,8 +75,8 @@ void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
   if (auto d = n.find("surface_layer")) p.surface_layer = d->as_in(0, 0.01, false, false);
   if (auto v = n.find("max_correcting_velocity")) p.max_correcting_velocity = v->as_in(0, kMaxSpeed, true, false, "m/s");
   if (auto s = n.find("stepper"))
-    p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? sim::Stepper::kStep
-                                                              : sim::Stepper::kQuickStep;
+    p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? model::Stepper::kStep
+                                                              : model::Stepper::kQuickStep;
   if (auto q = n.find("quickstep_iterations")) {
     p.quickstep_iterations = q->as_int();
     if (p.quickstep_iterations < 1 || p.quickstep_iterations > 10000) q->error("must be in [1, 10000]");
@@ -88,14 +88,14 @@ void read_physics(const YamlNode& n, sim::PhysicsModel& p) {
   if (auto v = n.find("max_speed")) p.max_speed = v->as_in(0, kMaxSpeed, true, false, "m/s");
 }
 
-void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
+void read_finger_design(const YamlNode& n, model::FingerModel& f) {
   n.check_keys({"joints", "links", "tip", "knuckle"});
   const auto joints = n.at("joints").as_list();
-  if (joints.size() != sim::kJointsPerFinger) n.at("joints").error("expected 3 joints");
-  for (int k = 0; k < sim::kJointsPerFinger; ++k) {
+  if (joints.size() != model::kJointsPerFinger) n.at("joints").error("expected 3 joints");
+  for (int k = 0; k < model::kJointsPerFinger; ++k) {
     const YamlNode& j = joints[k];
     j.check_keys({"anchor", "axis", "limits_deg", "torque_limit"});
-    sim::JointModel& jm = f.joints[k];
+    model::JointModel& jm = f.joints[k];
     jm.anchor = position3(j.at("anchor"));
     const YamlNode axis = j.at("axis");
     jm.axis = vec3(axis);
@@ -109,8 +109,8 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
     jm.torque_limit = j.at("torque_limit").as_in(0, kMaxTorque, true, false, "N m");
   }
   const auto links = n.at("links").as_list();
-  if (links.size() != sim::kJointsPerFinger) n.at("links").error("expected 3 links");
-  for (int k = 0; k < sim::kJointsPerFinger; ++k) {
+  if (links.size() != model::kJointsPerFinger) n.at("links").error("expected 3 links");
+  for (int k = 0; k < model::kJointsPerFinger; ++k) {
     const YamlNode& l = links[k];
     l.check_keys({"from", "to", "radius", "mass"});
     f.links[k].from = position3(l.at("from"));
@@ -125,8 +125,8 @@ void read_finger_design(const YamlNode& n, sim::FingerModel& f) {
   f.tip_mass = mass(tip.at("mass"));
   if (auto k = n.find("knuckle")) {
     const std::string v = k->as_choice({"auto", "universal", "hinges"});
-    f.knuckle = v == "auto" ? sim::Knuckle::kAuto : v == "universal" ? sim::Knuckle::kUniversal : sim::Knuckle::kHinges;
-    if (f.knuckle == sim::Knuckle::kUniversal && !sim::universal_knuckle_fits(f))
+    f.knuckle = v == "auto" ? model::Knuckle::kAuto : v == "universal" ? model::Knuckle::kUniversal : model::Knuckle::kHinges;
+    if (f.knuckle == model::Knuckle::kUniversal && !model::universal_knuckle_fits(f))
       k->error("a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
                "and link 1 a sphere on it");
   }
@@ -160,15 +160,15 @@ void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   if (auto v = n.find("warm_start")) g.warm_start = v->as_bool();
 }
 
-void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
+void read_hand(const YamlNode& n, std::vector<model::FingerModel>& fingers) {
   n.check_keys({"finger", "fingers"});
-  sim::FingerModel design;
+  model::FingerModel design;
   read_finger_design(n.at("finger"), design);
   const auto list = n.at("fingers").as_list();
   if (list.empty() || list.size() > 8) n.at("fingers").error("expected 1 to 8 fingers");
   for (const YamlNode& item : list) {
     item.check_keys({"name", "base", "yaw_deg", "initial_joints_deg", "initial_tip"});
-    sim::FingerModel f = design;
+    model::FingerModel f = design;
     f.name = item.at("name").as_string();
     f.base_W = position3(item.at("base"));
     f.yaw = item.at("yaw_deg").as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
@@ -177,7 +177,7 @@ void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
     if (joints) {
       const YamlNode q = item.at("initial_joints_deg");
       f.initial_joints = q.as_vector(3) * kDeg;
-      for (int k = 0; k < sim::kJointsPerFinger; ++k)
+      for (int k = 0; k < model::kJointsPerFinger; ++k)
         if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
           q.error("joint " + std::to_string(k + 1) + " is outside its limits");
     } else {
@@ -185,7 +185,7 @@ void read_hand(const YamlNode& n, std::vector<sim::FingerModel>& fingers) {
       // Elbow up and out, away from the object: the branch the IK starts on.
       const Eigen::Vector3d q_start(0.0, -0.3, 1.8);
       Eigen::Vector3d q;
-      if (!sim::FingerKinematics(f).inverse(vec3(t), q_start, q, 1e-6))
+      if (!model::FingerKinematics(f).inverse(vec3(t), q_start, q, 1e-6))
         t.error("the fingertip cannot reach this point within the joint limits");
       f.initial_joints = q;
     }
@@ -249,7 +249,7 @@ Scenario read_scenario(YamlNode root, const std::string& path,
   check_plain_name(root.at("name"), s.name);
   const YamlNode duration = root.at("duration");
   s.duration = duration.as_positive();
-  sim::WorldModel& w = s.world;
+  model::WorldModel& w = s.world;
   const std::optional<YamlNode> physics = root.find("physics");
   if (physics) read_physics(*physics, w.physics);
 
@@ -391,8 +391,8 @@ void emit_vec(YAML::Emitter& out, const Eigen::Vector3d& v) {
 
 std::string resolved_yaml(const Scenario& s) {
   YAML::Emitter out;
-  const sim::WorldModel& w = s.world;
-  const sim::PhysicsModel& p = w.physics;
+  const model::WorldModel& w = s.world;
+  const model::PhysicsModel& p = w.physics;
   out << YAML::BeginMap;
   out << YAML::Key << "name" << YAML::Value << s.name;
   out << YAML::Key << "duration" << YAML::Value << num(s.duration);
@@ -404,7 +404,7 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "surface_layer" << YAML::Value << num(p.surface_layer);
   out << YAML::Key << "max_correcting_velocity" << YAML::Value << num(p.max_correcting_velocity);
   out << YAML::Key << "stepper" << YAML::Value
-      << (p.stepper == sim::Stepper::kStep ? "step" : "quickstep");
+      << (p.stepper == model::Stepper::kStep ? "step" : "quickstep");
   out << YAML::Key << "quickstep_iterations" << YAML::Value << p.quickstep_iterations;
   out << YAML::Key << "max_contacts_per_pair" << YAML::Value << p.max_contacts_per_pair;
   out << YAML::Key << "max_speed" << YAML::Value << num(p.max_speed);
@@ -425,7 +425,7 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "friction" << YAML::Value << num(w.box.friction) << YAML::EndMap;
 
   out << YAML::Key << "hand" << YAML::Value << YAML::BeginMap;
-  const sim::FingerModel& d = w.fingers.front();
+  const model::FingerModel& d = w.fingers.front();
   out << YAML::Key << "finger" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
   for (const auto& j : d.joints) {
@@ -452,7 +452,7 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "radius" << YAML::Value << num(d.tip_radius);
   out << YAML::Key << "mass" << YAML::Value << num(d.tip_mass) << YAML::EndMap;
   out << YAML::Key << "knuckle" << YAML::Value
-      << (d.knuckle == sim::Knuckle::kAuto ? "auto" : d.knuckle == sim::Knuckle::kUniversal ? "universal" : "hinges");
+      << (d.knuckle == model::Knuckle::kAuto ? "auto" : d.knuckle == model::Knuckle::kUniversal ? "universal" : "hinges");
   out << YAML::EndMap;  // finger
   out << YAML::Key << "fingers" << YAML::Value << YAML::BeginSeq;
   for (const auto& f : w.fingers) {

@@ -23,11 +23,11 @@ render::Color phase_color(const char* phase) {
 
 }  // namespace
 
-void describe(const sim::World& world, const sim::Sensors& s, const control::ControlOutput& out,
+void describe(const sim::World& world, const model::Sensors& s, const control::ControlOutput& out,
               double progress, double arrow_scale, render::Scene& scene) {
   scene.shapes.clear();
   scene.arrows.clear();
-  const sim::WorldModel& m = world.model();
+  const model::WorldModel& m = world.model();
   render::Shape shape;
   shape.kind = render::Shape::Kind::kBox;
   shape.pose_W = Eigen::Isometry3d(Eigen::Translation3d(m.support.position_W));
@@ -39,10 +39,10 @@ void describe(const sim::World& world, const sim::Sensors& s, const control::Con
   shape.color = kObject;
   scene.shapes.push_back(shape);
   for (int f = 0; f < static_cast<int>(m.fingers.size()); ++f) {
-    const sim::FingerModel& fm = m.fingers[f];
-    for (int k = 0; k < sim::kJointsPerFinger; ++k) {
+    const model::FingerModel& fm = m.fingers[f];
+    for (int k = 0; k < model::kJointsPerFinger; ++k) {
       const Eigen::Isometry3d T = world.link_pose(f, k);
-      const sim::LinkModel& l = fm.links[k];
+      const model::LinkModel& l = fm.links[k];
       const Eigen::Vector3d a = T * l.from, b = T * l.to;
       const double len = (b - a).norm();
       render::Shape link;
@@ -61,11 +61,11 @@ void describe(const sim::World& world, const sim::Sensors& s, const control::Con
     }
     render::Shape tip;
     tip.kind = render::Shape::Kind::kSphere;
-    tip.pose_W = Eigen::Isometry3d(Eigen::Translation3d(world.link_pose(f, sim::kJointsPerFinger - 1) * fm.tip_F));
+    tip.pose_W = Eigen::Isometry3d(Eigen::Translation3d(world.link_pose(f, model::kJointsPerFinger - 1) * fm.tip_F));
     tip.size = Eigen::Vector3d(fm.tip_radius, 0, 0);
     tip.color = kTip;
     scene.shapes.push_back(tip);
-    const sim::FingerSensors& fs = s.fingers[f];
+    const model::FingerSensors& fs = s.fingers[f];
     if (!fs.in_contact) continue;
     const control::FingerCommand& cmd = out.fingers[f];
     if (cmd.has_desired_force)

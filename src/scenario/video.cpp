@@ -1,4 +1,4 @@
-#include "scenario/video.h"
+#include "video.h"
 
 #include <cerrno>
 #include <charconv>

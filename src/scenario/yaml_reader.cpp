@@ -1,4 +1,4 @@
-#include "handsim/scenario/yaml_reader.h"
+#include "yaml_reader.h"
 
 #include <algorithm>
 #include <cerrno>

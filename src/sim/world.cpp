@@ -10,6 +10,21 @@
 #include <ode/ode.h>
 
 namespace handsim::sim {
+
+using model::BoxModel;
+using model::FingerKinematics;
+using model::FingerModel;
+using model::FingerSensors;
+using model::JointModel;
+using model::Knuckle;
+using model::LinkModel;
+using model::kJointsPerFinger;
+using model::PhysicsModel;
+using model::Sensors;
+using model::Stepper;
+using model::SupportModel;
+using model::WorldModel;
+
 namespace {
 
 // ODE's messages (warnings such as "LCP internal error, s <= 0", which its Dantzig solver
@@ -324,7 +339,9 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   begin_period();
 }
 
-long World::ode_messages() const { return g_ode_messages.load() - ode_messages_at_start_; }
+model::RunCounters World::counters() const {
+  return {impl_->dropped, impl_->capped, g_ode_messages.load() - ode_messages_at_start_};
+}
 
 World::~World() = default;
 
@@ -432,8 +449,6 @@ StepStatus World::step() {
       w.finger_sum[r.finger] += on_object;
     }
   }
-  sensors_.dropped_contacts = w.dropped;
-  sensors_.capped_contacts = w.capped;
   dJointGroupEmpty(w.contacts);
 
   // Divergence: every body's state finite and slower than max_speed.

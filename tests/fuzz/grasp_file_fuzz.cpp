@@ -11,7 +11,7 @@
 #include "handsim/gfo/grasp_matrix.h"
 #include "handsim/gfo/sigma_solver.h"
 #include "handsim/scenario/grasp_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace handsim;

@@ -17,7 +17,7 @@
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace {
 

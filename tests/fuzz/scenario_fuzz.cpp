@@ -6,7 +6,7 @@
 #include <string>
 
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace handsim::scenario;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 
 namespace handsim::scenario {
 namespace {

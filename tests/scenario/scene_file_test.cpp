@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "handsim/scenario/yaml_reader.h"
+#include "handsim/scenario/load_error.h"
 #include "scene_fixture.h"
 
 namespace handsim::scenario {
@@ -68,7 +68,7 @@ TEST(SceneFile, ShippedScenesLoadWithTheTaskGeometry) {
 TEST(SceneFile, InitialTipIsReachedByInverseKinematics) {
   const Scenario s = testing::load_scene("finger_press.yaml");
   const auto& f = s.world.fingers[0];
-  EXPECT_LT((sim::FingerKinematics(f).tip_W(f.initial_joints) - Eigen::Vector3d(0.024, 0, 0.035)).norm(), 1e-6);
+  EXPECT_LT((model::FingerKinematics(f).tip_W(f.initial_joints) - Eigen::Vector3d(0.024, 0, 0.035)).norm(), 1e-6);
 }
 
 TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
@@ -76,7 +76,7 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
       "box_on_table.yaml", {"object.mass=0.2", "hand.fingers[2].base=[0, 0.091, 0.1]", "physics.stepper=quickstep"});
   EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
   EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.091);
-  EXPECT_EQ(s.world.physics.stepper, sim::Stepper::kQuickStep);
+  EXPECT_EQ(s.world.physics.stepper, model::Stepper::kQuickStep);
   const std::string path = testing::scene_path("box_on_table.yaml");
   expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg, got -1");
   expect_error(path, {"object.colour=red"}, "--set object.colour: key 'object.colour': unknown key");

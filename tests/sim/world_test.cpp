@@ -11,6 +11,8 @@
 namespace handsim::sim {
 namespace {
 
+using namespace handsim::model;
+
 WorldModel hand(Knuckle knuckle = Knuckle::kAuto) {
   WorldModel m = testing::load_scene("box_on_table.yaml").world;
   for (FingerModel& f : m.fingers) f.knuckle = knuckle;
@@ -30,7 +32,7 @@ TEST(World, ShippedFingersUseTheUniversalKnuckle) {
   // every finger's yaw.
   for (const Knuckle k : {Knuckle::kAuto, Knuckle::kHinges}) {
     World w(hand(k));
-    EXPECT_EQ(w.ode_messages(), 0);
+    EXPECT_EQ(w.counters().ode_messages, 0);
   }
   FingerModel f = hand().fingers[0];
   f.joints[1].anchor.x() += 1e-3;  // joints 1 and 2 apart: link 1 is needed
@@ -221,10 +223,10 @@ TEST(World, ContactsCarryLoadsAsSpringsAndReportTheCap) {
       EXPECT_NEAR(sink, spring, 2e-5);
       EXPECT_LT(s.v_WO.norm(), 1e-5);
       EXPECT_NEAR(s.support_force_W.z(), 2.0 * 9.81, 1e-3);
-      EXPECT_EQ(s.capped_contacts, 0);
+      EXPECT_EQ(w.counters().capped_contacts, 0);
     } else {
       EXPECT_GT(sink, 10 * spring);
-      EXPECT_GT(s.capped_contacts, 0);
+      EXPECT_GT(w.counters().capped_contacts, 0);
     }
   }
 }

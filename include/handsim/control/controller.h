@@ -12,9 +12,9 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "handsim/sim/finger_kinematics.h"
-#include "handsim/sim/hand_model.h"
-#include "handsim/sim/world.h"
+#include "handsim/model/finger_kinematics.h"
+#include "handsim/model/hand_model.h"
+#include "handsim/model/sensors.h"
 
 namespace handsim::control {
 
@@ -90,7 +90,7 @@ class Controller {
   virtual void on_event(const TimelineEvent& event) = 0;
   // Once per control period at time t, with the sensors averaged over the period that
   // just ended; fills `out` (already sized). Must not allocate.
-  virtual void update(double t, const sim::Sensors& sensors, ControlOutput& out) = 0;
+  virtual void update(double t, const model::Sensors& sensors, ControlOutput& out) = 0;
 };
 
 // The joint torques of the finger servo at the physics rate: feed-forward plus a PD on
@@ -102,6 +102,6 @@ inline Eigen::Vector3d servo_torque(const FingerCommand& c, const Eigen::Vector3
 
 // The controller named by config.controller. Throws std::invalid_argument if unknown.
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
-                                            const sim::WorldModel& world);
+                                            const model::WorldModel& world);
 
 }  // namespace handsim::control

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "handsim/model/sensors.h"
 #include "handsim/scenario/scene_file.h"
 
 namespace handsim::scenario {
@@ -37,8 +38,7 @@ struct RunSummary {
   double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
   bool video = false;                          // run.mp4 written
   std::string video_message;                   // why not, where rendering asked for it
-  int dropped_contacts = 0;   // beyond the world's feedback capacity
-  long capped_contacts = 0;   // contact-steps whose spring force the correcting-velocity cap cut
+  model::RunCounters counters;  // dropped and capped contacts, physics-engine messages
   std::string out_dir;
 };
 

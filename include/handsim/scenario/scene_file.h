@@ -11,7 +11,7 @@
 
 #include "handsim/control/controller.h"
 #include "handsim/scenario/scene_view.h"
-#include "handsim/sim/hand_model.h"
+#include "handsim/model/hand_model.h"
 
 namespace handsim::scenario {
 
@@ -19,7 +19,7 @@ struct Scenario {
   std::string name;
   std::string file;
   double duration = 1.0;  // s
-  sim::WorldModel world;
+  model::WorldModel world;
   control::ControlConfig control;
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;               // default runs/<name>

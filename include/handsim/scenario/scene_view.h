@@ -29,7 +29,7 @@ void put_panel(const render::Image& frame, int panel, render::Image& sheet);
 
 // Fills `scene` (reused: no allocation once it has grown) from the world and the last
 // period's sensors and controller output. Desired forces in blue, measured in red.
-void describe(const sim::World& world, const sim::Sensors& sensors,
+void describe(const sim::World& world, const model::Sensors& sensors,
               const control::ControlOutput& out, double progress, double arrow_scale,
               render::Scene& scene);
 

@@ -14,33 +14,11 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "handsim/sim/finger_kinematics.h"
-#include "handsim/sim/hand_model.h"
+#include "handsim/model/finger_kinematics.h"
+#include "handsim/model/hand_model.h"
+#include "handsim/model/sensors.h"
 
 namespace handsim::sim {
-
-struct FingerSensors {
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();   // joint angles, rad
-  Eigen::Vector3d qd = Eigen::Vector3d::Zero();  // rad/s
-  bool in_contact = false;  // fingertip touches the object at the last step of the period
-  Eigen::Vector3d contact_point_W = Eigen::Vector3d::Zero();  // last step with contact
-  Eigen::Vector3d normal_W = Eigen::Vector3d::Zero();         // inward: into the object
-  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();  // on the object, period average, N
-  int contact_steps = 0;    // physics steps of the period with a fingertip contact
-};
-
-struct Sensors {
-  double time = 0;  // s, at the end of the last step
-  Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  // object centre
-  Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();  // m/s
-  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();  // rad/s, world axes
-  std::vector<FingerSensors> fingers;  // sized once
-  Eigen::Vector3d support_force_W = Eigen::Vector3d::Zero();  // support on object, average
-  int link_contacts = 0;     // contacts of finger links (not tips) with the object, last step
-  int dropped_contacts = 0;  // contacts beyond the feedback capacity, whole run
-  long capped_contacts = 0;  // contact-steps whose spring force the correcting-velocity cap cut, whole run
-};
 
 enum class StepStatus { kOk, kDiverged };
 
@@ -48,7 +26,7 @@ class World {
  public:
   // Builds the world. Throws std::runtime_error if ODE is not in double precision, and
   // std::invalid_argument for a Knuckle::kUniversal that does not fit the finger.
-  explicit World(const WorldModel& model);
+  explicit World(const model::WorldModel& model);
   ~World();
   World(const World&) = delete;
   World& operator=(const World&) = delete;
@@ -63,26 +41,27 @@ class World {
   StepStatus step();
   // Starts a control period: the sensors' averages restart from here.
   void begin_period();
-  // Sensors averaged over the steps since begin_period().
-  const Sensors& sensors();
+  // The readings averaged over the steps since begin_period().
+  const model::Sensors& sensors();
 
   double time() const { return time_; }
   long steps() const { return steps_; }
   const std::string& divergence_message() const { return divergence_; }
-  // Messages ODE printed (e.g. "LCP internal error") while this world stepped.
-  long ode_messages() const;
-  const WorldModel& model() const { return model_; }
-  const FingerKinematics& kinematics(int finger) const { return kinematics_[finger]; }
+  // Whole-run counters: dropped and capped contacts, and the messages ODE printed (e.g.
+  // "LCP internal error") while this world stepped.
+  model::RunCounters counters() const;
+  const model::WorldModel& model() const { return model_; }
+  const model::FingerKinematics& kinematics(int finger) const { return kinematics_[finger]; }
   // World pose of finger k's link j (body frame), for tests and rendering.
   Eigen::Isometry3d link_pose(int finger, int link) const;
 
   struct Impl;  // ODE handles; opaque so that no ODE header leaks out of sim/
 
  private:
-  WorldModel model_;
-  std::vector<FingerKinematics> kinematics_;
+  model::WorldModel model_;
+  std::vector<model::FingerKinematics> kinematics_;
   std::unique_ptr<Impl> impl_;
-  Sensors sensors_;
+  model::Sensors sensors_;
   double time_ = 0;
   long steps_ = 0;
   int period_steps_ = 0;

@@ -1,8 +1,8 @@
-#include "handsim/sim/hand_model.h"
+#include "handsim/model/hand_model.h"
 
 #include <cmath>
 
-namespace handsim::sim {
+namespace handsim::model {
 
 bool universal_knuckle_fits(const FingerModel& f) {
   constexpr double kTol = 1e-9;
@@ -14,4 +14,4 @@ bool universal_knuckle_fits(const FingerModel& f) {
          (l1.to - l1.from).norm() <= kTol && (l1.from - j1.anchor).norm() <= kTol;
 }
 
-}  // namespace handsim::sim
+}  // namespace handsim::model

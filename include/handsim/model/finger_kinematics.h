@@ -8,9 +8,9 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "handsim/sim/hand_model.h"
+#include "handsim/model/hand_model.h"
 
-namespace handsim::sim {
+namespace handsim::model {
 
 using Vector3 = Eigen::Vector3d;
 using Matrix3 = Eigen::Matrix3d;
@@ -44,4 +44,4 @@ class FingerKinematics {
   Eigen::Isometry3d base_;  // finger frame to world
 };
 
-}  // namespace handsim::sim
+}  // namespace handsim::model

@@ -1,3 +1,4 @@
+// Private to the scenario layer: yaml-cpp stays out of the public headers.
 // Strict reading of YAML configuration: every error names `file:line:col`, the key path
 // (e.g. `contacts[2].normal`) and what is wrong. Unknown and duplicate keys are errors,
 // not silently ignored; every number must be finite. Used for grasp files and scenes.
@@ -13,13 +14,9 @@
 #include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-namespace handsim::scenario {
+#include "handsim/scenario/load_error.h"
 
-// A configuration error, already formatted as `file:line:col: key 'path': what`.
-class LoadError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace handsim::scenario {
 
 // A node of a parsed document, with its file name and key path for error messages.
 // At most this many bytes are read of a file: a shipped scene is 3 kB, and yaml-cpp takes

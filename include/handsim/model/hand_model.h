@@ -10,7 +10,7 @@
 
 #include <Eigen/Core>
 
-namespace handsim::sim {
+namespace handsim::model {
 
 inline constexpr int kJointsPerFinger = 3;
 
@@ -107,4 +107,4 @@ struct WorldModel {
   std::vector<FingerModel> fingers;
 };
 
-}  // namespace handsim::sim
+}  // namespace handsim::model

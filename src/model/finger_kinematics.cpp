@@ -1,10 +1,10 @@
-#include "handsim/sim/finger_kinematics.h"
+#include "handsim/model/finger_kinematics.h"
 
 #include <algorithm>
 
 #include <Eigen/LU>
 
-namespace handsim::sim {
+namespace handsim::model {
 
 FingerKinematics::FingerKinematics(const FingerModel& model) : model_(model) {
   for (auto& j : model_.joints) j.axis.normalize();
@@ -83,4 +83,4 @@ bool FingerKinematics::inverse(const Vector3& target_W, const Vector3& q_start, 
   return (target_W - tip_W(q)).norm() < tolerance;
 }
 
-}  // namespace handsim::sim
+}  // namespace handsim::model
