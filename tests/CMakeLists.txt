@@ -23,6 +23,7 @@ add_executable(gfo_test
   gfo/small_cholesky_test.cpp
   gfo/readme_example_test.cpp)
 target_link_libraries(gfo_test PRIVATE handsim_gfo GTest::gtest_main)
+target_compile_definitions(gfo_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(gfo_test PROPERTIES LABELS unit)
 
 # Separate binary: it replaces global operator new to count allocations.

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Builds everything with ASan + UBSan (clang 14) in build-asan/ and runs the whole suite,
-# then each fuzz target for FUZZ_SECONDS (default 10) from its seeds. The libraries carry
+# Builds everything with ASan + UBSan (clang 14) in build-asan/ and runs the tests that
+# exercise the project's C++ (ctest labels unit and e2e; the oracle, golden and install
+# tiers add nothing under a sanitizer that the plain build has not checked), then each
+# fuzz target for FUZZ_SECONDS (default 10) from its seeds. The libraries carry
 # the fuzzers' coverage instrumentation too, so that one build serves both.
 # Leaks inside Mesa's OSMesa are suppressed (tests/lsan.supp); nothing of ours is.
 set -euo pipefail
@@ -9,5 +11,5 @@ CXX=clang++-14 cmake -S . -B build-asan -DHANDSIM_SANITIZE=ON -DHANDSIM_FUZZ=ON 
   -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j2
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j2
+  ctest --test-dir build-asan --output-on-failure -j2 -L 'unit|e2e'
 FUZZ_BUILD_DIR=build-asan tools/fuzz.sh "${FUZZ_SECONDS:-10}"
