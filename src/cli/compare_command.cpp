@@ -63,8 +63,9 @@ int compare_command(int argc, const char* const* argv, std::ostream& out, std::o
       const scenario::ColumnWorst& d = r.worst[k];
       if (d.excess == -INFINITY) break;
       auto cut = [](const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; };
-      std::snprintf(line, sizeof line, "  %-16s t=%-8s run=%-16s golden=%-16s %s\n", cut(d.column).c_str(),
-                    cut(d.time).c_str(), cut(d.run).c_str(), cut(d.golden).c_str(), d.excess > 0 ? "OUTSIDE" : "ok");
+      std::snprintf(line, sizeof line, "  %-16s t=%-8s run=%-16s golden=%-16s %s\n",
+                    cut(d.column).c_str(), cut(d.time).c_str(), cut(d.run).c_str(),
+                    cut(d.golden).c_str(), d.excess > 0 ? "OUTSIDE" : "ok");
       out << line;
     }
     return r.outside == 0 ? kExitOk : kExitCompareMismatch;

@@ -40,7 +40,8 @@ int dispatch(int argc, char** argv) {
     std::cout << "handsim " HANDSIM_VERSION "\n";
     return kExitOk;
   }
-  if (!std::strcmp(command, "solve")) return solve_command(argc - 2, argv + 2, std::cout, std::cerr);
+  if (!std::strcmp(command, "solve"))
+    return solve_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "margin"))
     return margin_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "run")) return run_command(argc - 2, argv + 2, std::cout, std::cerr);

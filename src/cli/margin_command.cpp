@@ -52,8 +52,10 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
     // Bounded in work: the largest accepted --repeat runs in seconds.
     constexpr long kMaxRepeatContacts = 20'000;
     if (repeat * static_cast<long>(g.contacts.size()) > kMaxRepeatContacts)
-      throw UsageError("--repeat " + std::to_string(repeat) + " with " + std::to_string(g.contacts.size()) +
-                       " contacts: --repeat times the contacts must be at most " + std::to_string(kMaxRepeatContacts));
+      throw UsageError("--repeat " + std::to_string(repeat) + " with " +
+                       std::to_string(g.contacts.size()) +
+                       " contacts: --repeat times the contacts must be at most " +
+                       std::to_string(kMaxRepeatContacts));
     const gfo::GraspProblem problem = g.problem();
     const gfo::MarginParams params;
     gfo::ExactSolver exact;
@@ -70,11 +72,13 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
       const auto a0 = std::chrono::steady_clock::now();
       const gfo::MarginResult x = gfo::exact_friction_margin(problem, params, fresh);
       const auto a1 = std::chrono::steady_clock::now();
-      if (x.mu_min_exact != e.mu_min_exact) throw std::logic_error("margin search is not deterministic");
+      if (x.mu_min_exact != e.mu_min_exact)
+        throw std::logic_error("margin search is not deterministic");
       again_us.push_back(std::chrono::duration<double, std::micro>(a1 - a0).count());
     }
     std::sort(again_us.begin(), again_us.end());
-    const double median_us = repeat ? again_us[again_us.size() / 2] : 0, min_us = repeat ? again_us.front() : 0;
+    const double median_us = repeat ? again_us[again_us.size() / 2] : 0,
+                 min_us = repeat ? again_us.front() : 0;
     const auto value = [](bool found, double v) {
       return found ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
     };
@@ -95,19 +99,23 @@ int margin_command(int argc, const char* const* argv, std::ostream& out, std::os
         j["exact_search_min_us"] = min_us;
       }
       j["sigma_solves"] = r.sigma_solves;
-      j["solver"] = {{"alpha", g.solver.alpha}, {"dead_band", g.solver.dead_band},
+      j["solver"] = {{"alpha", g.solver.alpha},
+                     {"dead_band", g.solver.dead_band},
                      {"max_iterations", g.solver.max_iterations}};
       out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     } else {
       char line[200];
       out << file << ": friction margin, every contact with the same mu\n";
-      if (e.exact_found) std::snprintf(line, sizeof line, "mu_min_exact = %.6f", e.mu_min_exact);
-      else std::snprintf(line, sizeof line, "mu_min_exact: none up to mu = %g", params.mu_high);
+      if (e.exact_found)
+        std::snprintf(line, sizeof line, "mu_min_exact = %.6f", e.mu_min_exact);
+      else
+        std::snprintf(line, sizeof line, "mu_min_exact: none up to mu = %g", params.mu_high);
       out << line << "  (" << e.exact_solves << " exact solves, " << e.exact_iterations
-          << " iterations, " << static_cast<long>(exact_us + 0.5)
-          << " us in all";
-      if (repeat) out << "; over " << repeat << " more searches: median " << static_cast<long>(median_us + 0.5)
-                      << " us, min " << static_cast<long>(min_us + 0.5) << " us";
+          << " iterations, " << static_cast<long>(exact_us + 0.5) << " us in all";
+      if (repeat)
+        out << "; over " << repeat << " more searches: median "
+            << static_cast<long>(median_us + 0.5) << " us, min " << static_cast<long>(min_us + 0.5)
+            << " us";
       out << ")\n";
       if (r.sigma_found)
         std::snprintf(line, sizeof line, "mu_min_sigma = %.6f  (alpha %g, dead band %g%s)\n",

@@ -1,15 +1,15 @@
-#include <cstdio>
-#include <ostream>
-#include <new>
-#include <stdexcept>
 #include <unistd.h>
+#include <cstdio>
+#include <new>
+#include <ostream>
+#include <stdexcept>
 
 #include "args.h"
 #include "commands.h"
+#include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/load_error.h"
 
 namespace handsim::cli {
 
@@ -60,19 +60,22 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     const scenario::RunSummary r = scenario::run_scenario(sc, options);
     if (!quiet) {
       char line[160];
-      std::snprintf(line, sizeof line, ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> ",
-                    r.status.c_str(), r.simulated_s, r.wall_s, r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0,
-                    r.physics_steps);
+      std::snprintf(line, sizeof line,
+                    ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> ",
+                    r.status.c_str(), r.simulated_s, r.wall_s,
+                    r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0, r.physics_steps);
       out << sc.name << line << r.out_dir << "\n";
     }
-    if (!r.video_message.empty()) err << "handsim run: warning: no run.mp4: " << r.video_message << "\n";
+    if (!r.video_message.empty())
+      err << "handsim run: warning: no run.mp4: " << r.video_message << "\n";
     // The physics left its model: say so even when quiet.
     if (r.counters.capped_contacts > 0)
       err << "handsim run: warning: in " << r.counters.capped_contacts
           << " contact-steps ODE's correcting-velocity cap cut a contact's spring force "
              "(raise physics.max_correcting_velocity)\n";
     if (r.counters.dropped_contacts > 0)
-      err << "handsim run: warning: " << r.counters.dropped_contacts << " contacts dropped beyond the feedback capacity\n";
+      err << "handsim run: warning: " << r.counters.dropped_contacts
+          << " contacts dropped beyond the feedback capacity\n";
     if (r.status != "completed") {
       err << "handsim run: " << file << ": " << r.message << "\n";
       return kExitDiverged;

@@ -53,8 +53,8 @@ Timing time_solves(Solver& solver, const gfo::GraspProblem& p, const Params& par
 }
 
 template <class Result>
-nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r,
-                               const Timing* timing, const std::string& file) {
+nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r, const Timing* timing,
+                               const std::string& file) {
   nlohmann::ordered_json j;
   j["file"] = file;
   j["model"] = gfo::to_string(g.model);
@@ -68,8 +68,10 @@ nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r,
     const Eigen::VectorXd f = r.force(i);
     forces.push_back(std::vector<double>(f.data(), f.data() + f.size()));
     // A contact that does not push has no friction ratio.
-    if (r.ratios(i) == gfo::kRatioNotPushing) ratios.push_back(nullptr);
-    else ratios.push_back(r.ratios(i));
+    if (r.ratios(i) == gfo::kRatioNotPushing)
+      ratios.push_back(nullptr);
+    else
+      ratios.push_back(r.ratios(i));
   }
   j["forces"] = forces;
   j["ratios"] = ratios;
@@ -98,8 +100,8 @@ nlohmann::ordered_json to_json(const scenario::GraspFile& g, const Result& r,
                    {"max_iterations", g.solver.max_iterations},
                    {"gravity", g.solver.gravity}};
   if (timing != nullptr)
-    j["time_us"] = {{"median", timing->median_us}, {"min", timing->min_us},
-                    {"repeat", timing->repeat}};
+    j["time_us"] = {
+        {"median", timing->median_us}, {"min", timing->min_us}, {"repeat", timing->repeat}};
   return j;
 }
 
@@ -111,7 +113,8 @@ void print_table(const scenario::GraspFile& g, const Result& r, const Timing* ti
   out << file << ": " << g.contacts.size() << " "
       << (soft ? "soft-finger contacts (elliptic cone)" : "point contacts with friction");
   if constexpr (requires { r.sigma; })
-    out << ", sigma method, alpha " << g.solver.alpha << ", dead band " << g.solver.dead_band << "\n";
+    out << ", sigma method, alpha " << g.solver.alpha << ", dead band " << g.solver.dead_band
+        << "\n";
   else
     out << ", exact optimum (interior point)\n";
   if (r.forces.size() > 0) {
@@ -121,12 +124,14 @@ void print_table(const scenario::GraspFile& g, const Result& r, const Timing* ti
     for (int i = 0; i < r.num_contacts(); ++i) {
       const Eigen::VectorXd f = r.force(i);
       char ratio[16];
-      if (r.ratios(i) == gfo::kRatioNotPushing) std::snprintf(ratio, sizeof ratio, "f_n<=0");
-      else std::snprintf(ratio, sizeof ratio, "%.4f", r.ratios(i));
+      if (r.ratios(i) == gfo::kRatioNotPushing)
+        std::snprintf(ratio, sizeof ratio, "f_n<=0");
+      else
+        std::snprintf(ratio, sizeof ratio, "%.4f", r.ratios(i));
       char moment[16] = "";
       if (soft) std::snprintf(moment, sizeof moment, " %10.4f", f(3));
-      std::snprintf(line, sizeof line, "%7d %10.4f %10.4f %10.4f%s %8s %6.3g\n", i + 1, f(0),
-                    f(1), f(2), moment, ratio, g.contacts[i].mu);
+      std::snprintf(line, sizeof line, "%7d %10.4f %10.4f %10.4f%s %8s %6.3g\n", i + 1, f(0), f(1),
+                    f(2), moment, ratio, g.contacts[i].mu);
       out << line;
     }
     std::snprintf(line, sizeof line, "sqrt(F^T F) = %.4f\n", r.norm);
@@ -150,8 +155,9 @@ void print_table(const scenario::GraspFile& g, const Result& r, const Timing* ti
       out << line;
     }
   if (timing != nullptr) {
-    std::snprintf(line, sizeof line, "time per solve over %ld solves: median %.3f us, min %.3f us\n",
-                  timing->repeat, timing->median_us, timing->min_us);
+    std::snprintf(line, sizeof line,
+                  "time per solve over %ld solves: median %.3f us, min %.3f us\n", timing->repeat,
+                  timing->median_us, timing->min_us);
     out << line;
   }
 }
@@ -189,10 +195,14 @@ Solved solve_one(Solver& solver, const Params& params, const scenario::GraspFile
     return s;
   }
   const Timing* t = o.repeat > 0 ? &s.timing : nullptr;
-  if (o.json) s.json = to_json(g, r, t, o.file);
-  else print_table(g, r, t, o.file, out);
-  if constexpr (requires { r.sigma; }) s.ok = r.converged();
-  else s.ok = r.optimal();
+  if (o.json)
+    s.json = to_json(g, r, t, o.file);
+  else
+    print_table(g, r, t, o.file, out);
+  if constexpr (requires { r.sigma; })
+    s.ok = r.converged();
+  else
+    s.ok = r.optimal();
   s.norm = r.norm;
   return s;
 }
@@ -227,7 +237,9 @@ int solve_and_print(const scenario::GraspFile& g, const SolveOptions& o, std::os
   const bool ratio = sigma && exact && rs.ok && re.ok && re.norm > 0;
   if (o.json) {
     if (!(sigma && exact)) {
-      out << (sigma ? rs.json : re.json).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
+      out << (sigma ? rs.json : re.json)
+                 .dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+          << "\n";
     } else {
       nlohmann::ordered_json j;
       j["sigma"] = rs.json;
@@ -240,8 +252,9 @@ int solve_and_print(const scenario::GraspFile& g, const SolveOptions& o, std::os
   } else if (sigma && exact) {
     char line[160];
     if (ratio) {
-      std::snprintf(line, sizeof line, "\nsub-optimality: sqrt(F^T F) sigma / exact = %.4f / %.4f = %.4f\n",
-                    rs.norm, re.norm, rs.norm / re.norm);
+      std::snprintf(line, sizeof line,
+                    "\nsub-optimality: sqrt(F^T F) sigma / exact = %.4f / %.4f = %.4f\n", rs.norm,
+                    re.norm, rs.norm / re.norm);
       out << line;
     }
     if (o.repeat > 0 && rs.timing.median_us > 0) {
@@ -291,7 +304,8 @@ int solve_command(int argc, const char* const* argv, std::ostream& out, std::ost
     const auto dead_band = args.number("--dead-band");
     const auto max_iterations = args.integer("--max-iterations", 1);
     if (max_iterations && *max_iterations > scenario::kMaxSigmaIterations)
-      throw UsageError("--max-iterations must be at most " + std::to_string(scenario::kMaxSigmaIterations));
+      throw UsageError("--max-iterations must be at most " +
+                       std::to_string(scenario::kMaxSigmaIterations));
     const auto friction = args.number("--friction");
     const auto repeat = args.integer("--repeat", 1);
     const bool json = args.flag("--json");
@@ -309,8 +323,10 @@ int solve_command(int argc, const char* const* argv, std::ostream& out, std::ost
     if (max_iterations) g.solver.max_iterations = static_cast<int>(*max_iterations);
     // Timing is bounded in work: the largest accepted --repeat runs in seconds.
     if (repeat && *repeat * static_cast<long>(g.contacts.size()) > kMaxRepeatContacts)
-      throw UsageError("--repeat " + std::to_string(*repeat) + " with " + std::to_string(g.contacts.size()) +
-                       " contacts: --repeat times the contacts must be at most " + std::to_string(kMaxRepeatContacts));
+      throw UsageError("--repeat " + std::to_string(*repeat) + " with " +
+                       std::to_string(g.contacts.size()) +
+                       " contacts: --repeat times the contacts must be at most " +
+                       std::to_string(kMaxRepeatContacts));
     if (friction)
       for (auto& c : g.contacts) c.mu = *friction;
 

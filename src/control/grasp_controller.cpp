@@ -84,7 +84,8 @@ class GraspController final : public Controller {
     const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
     const double dyaw = g_.target_yaw - yaw_start_;
     const double yaw_d = yaw_start_ + b.s * dyaw;
-    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw), dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
+    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw),
+                   dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
     const Quaterniond q_d(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
     const Matrix3d R = s.q_WO.toRotationMatrix();
     const Eigen::AngleAxisd err(q_d.toRotationMatrix() * R.transpose());
@@ -156,7 +157,8 @@ class GraspController final : public Controller {
         r = &solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
         out.iterations += r->iterations;
       }
-      out.solve_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      out.solve_us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
       out.solve_status = gfo::to_string(r->status);
       solved = r->status == gfo::SolveStatus::kConverged;
       if (solved) {
@@ -274,7 +276,8 @@ class GraspController final : public Controller {
         char clearance[32];
         std::snprintf(clearance, sizeof clearance, "%g", g_.clearance);
         throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
-                                    " cannot reach its pre-grasp point (clearance " + clearance + " m off its face)");
+                                    " cannot reach its pre-grasp point (clearance " + clearance +
+                                    " m off its face)");
       }
       q_ref_[f] = q;
     }

@@ -42,8 +42,9 @@ class HoldPressController final : public Controller {
         cmd.desired_force_W = scale * config_.press_force_W;
         cmd.has_desired_force = true;
         // The force acts at the contact point, not at the tip's centre.
-        const Eigen::Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
-                                                : kinematics_[f].tip_jacobian(fs.q);
+        const Eigen::Matrix3d J = fs.in_contact
+                                      ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
+                                      : kinematics_[f].tip_jacobian(fs.q);
         cmd.tau_ff = J.transpose() * cmd.desired_force_W + g;
         cmd.kp = 0;
         cmd.kd = config_.joint_kd;
@@ -83,8 +84,9 @@ class HoldPressController final : public Controller {
 
 }  // namespace
 
-std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
-                                                  const model::WorldModel& world);  // grasp_controller.cpp
+std::unique_ptr<Controller> make_grasp_controller(
+    const ControlConfig& config,
+    const model::WorldModel& world);  // grasp_controller.cpp
 
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
                                             const model::WorldModel& world) {

@@ -6,19 +6,24 @@
 #include <cstdio>
 #include <limits>
 
+#include "handsim/gfo/detail/small_cholesky.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "problem_check.h"
-#include "handsim/gfo/detail/small_cholesky.h"
 
 namespace handsim::gfo {
 
 const char* to_string(ExactStatus status) {
   switch (status) {
-    case ExactStatus::kOptimal: return "optimal";
-    case ExactStatus::kInfeasible: return "infeasible";
-    case ExactStatus::kNotConverged: return "not_converged";
-    case ExactStatus::kDegenerateGrasp: return "degenerate_grasp";
-    case ExactStatus::kInvalidInput: return "invalid_input";
+    case ExactStatus::kOptimal:
+      return "optimal";
+    case ExactStatus::kInfeasible:
+      return "infeasible";
+    case ExactStatus::kNotConverged:
+      return "not_converged";
+    case ExactStatus::kDegenerateGrasp:
+      return "degenerate_grasp";
+    case ExactStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
@@ -44,7 +49,8 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
   r.forces.resize(0);
   r.ratios.resize(0);
   if (!(params.gap_tolerance > 0 && params.gap_tolerance < 1)) {
-    fail(ExactStatus::kInvalidInput, "gap_tolerance must be in (0, 1), got %g", params.gap_tolerance);
+    fail(ExactStatus::kInvalidInput, "gap_tolerance must be in (0, 1), got %g",
+         params.gap_tolerance);
     return r;
   }
   if (!(params.feasibility_tolerance > 0 && params.feasibility_tolerance < 1)) {
@@ -203,8 +209,10 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       R.col(1) = c.n_W.unitOrthogonal();
       R.col(2) = c.n_W.cross(Eigen::Vector3d(R.col(1)));
       Eigen::Matrix<double, D, 1> scale;
-      if constexpr (D == 3) scale << 1.0 / c.mu, 1.0, 1.0;
-      else scale << 1.0, c.mu, c.mu, c.mu_torsion;
+      if constexpr (D == 3)
+        scale << 1.0 / c.mu, 1.0, 1.0;
+      else
+        scale << 1.0, c.mu, c.mu, c.mu_torsion;
       const Eigen::Vector3d s = c.p_OC_W * inv_l;
       for (int j = 0; j < 3; ++j) {
         const Eigen::Vector3d e = R.col(j);
@@ -346,8 +354,10 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
         x[rr] = vx;
         z[rr] = vz;
       }
-      if (k.any_bounded) k.*out_zb = k.bounded * ((x[0] - k.rhs_b) / k.h_b);
-      else (k.*out_zb).setZero();
+      if (k.any_bounded)
+        k.*out_zb = k.bounded * ((x[0] - k.rhs_b) / k.h_b);
+      else
+        (k.*out_zb).setZero();
     }
   };
 
@@ -558,8 +568,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
     // Stopping tests on the point divided by tau.
     const double pcost = 0.5 * xPx / (tau * tau);
     const double dcost = -pcost - btz / tau;
-    const double gap_rel = std::abs(pcost - dcost) /
-                           std::max({std::abs(pcost), std::abs(dcost), std::numeric_limits<double>::min()});
+    const double gap_rel = std::abs(pcost - dcost) / std::max({std::abs(pcost), std::abs(dcost),
+                                                               std::numeric_limits<double>::min()});
     r.gap = gap_rel;
     r.primal_residual = ry_max / tau / (1.0 + std::max({1.0, x_max / tau, s_max / tau}));
     r.dual_residual = rx_max / tau / (1.0 + std::max(px_max, z_max) / tau);
@@ -651,7 +661,8 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
       }
     }
     if (!ok) {
-      fail(ExactStatus::kNotConverged, "numerical failure (cone interior) after %d iterations", iter);
+      fail(ExactStatus::kNotConverged, "numerical failure (cone interior) after %d iterations",
+           iter);
       break;
     }
     if (!factor()) {
@@ -746,8 +757,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
           k.nt.apply_inverse(k.dz_scaled, k.dzc);
           k.nt.apply(k.ds_scaled, k.dsc);
         }
-        const Lane st = detail::soc_max_step<D>(k.lambda, k.ds_scaled, kStepCap, k.nt.lambda_det)
-                            .min(detail::soc_max_step<D>(k.lambda, k.dz_scaled, kStepCap, k.nt.lambda_det));
+        const Lane st =
+            detail::soc_max_step<D>(k.lambda, k.ds_scaled, kStepCap, k.nt.lambda_det)
+                .min(detail::soc_max_step<D>(k.lambda, k.dz_scaled, kStepCap, k.nt.lambda_det));
         step = lane_min(st, k.count, step);
         if (k.any_bounded) {
           const Lane wb = k.h_b.sqrt();

@@ -9,7 +9,8 @@ namespace {
 // The problem's contacts with a common friction coefficient mu.
 class ScaledFriction {
  public:
-  explicit ScaledFriction(const GraspProblem& p) : base_(p), contacts_(p.contacts.begin(), p.contacts.end()) {}
+  explicit ScaledFriction(const GraspProblem& p)
+      : base_(p), contacts_(p.contacts.begin(), p.contacts.end()) {}
   GraspProblem at(double mu) {
     for (std::size_t i = 0; i < contacts_.size(); ++i) {
       const Contact& c = base_.contacts[i];
@@ -35,7 +36,9 @@ MarginResult exact_friction_margin(const GraspProblem& problem, const MarginPara
   // Feasibility is all that is asked: a loose gap suffices. An unconverged solve counts as
   // infeasible, so the margin found is never below a certified feasible mu. Each solve
   // starts from the last optimal one (0.9 of it): a quarter fewer iterations on Example 1.
-  const ExactParams ep{.gap_tolerance = 1e-6, .feasibility_tolerance = 1e-9, .max_iterations = 60,
+  const ExactParams ep{.gap_tolerance = 1e-6,
+                       .feasibility_tolerance = 1e-9,
+                       .max_iterations = 60,
                        .warm_start = 0.9};
   auto feasible = [&](double mu) {
     ++r.exact_solves;

@@ -14,14 +14,17 @@ namespace handsim::gfo {
 
 const char* to_string(SolveStatus status) {
   switch (status) {
-    case SolveStatus::kConverged: return "converged";
-    case SolveStatus::kNotConverged: return "not_converged";
-    case SolveStatus::kDegenerateGrasp: return "degenerate_grasp";
-    case SolveStatus::kInvalidInput: return "invalid_input";
+    case SolveStatus::kConverged:
+      return "converged";
+    case SolveStatus::kNotConverged:
+      return "not_converged";
+    case SolveStatus::kDegenerateGrasp:
+      return "degenerate_grasp";
+    case SolveStatus::kInvalidInput:
+      return "invalid_input";
   }
   return "unknown";
 }
-
 
 template <int MaxContacts>
 void SigmaSolverT<MaxContacts>::fail(SolveStatus status, const char* format, ...) {
@@ -47,8 +50,8 @@ const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::sol
     result_.sigma.resize(0);
     result_.ratios.resize(0);
     result_.norm = 0;
-    fail(SolveStatus::kInvalidInput, "warm start has %zu weights for %zu contacts",
-         sigma0.size(), problem.contacts.size());
+    fail(SolveStatus::kInvalidInput, "warm start has %zu weights for %zu contacts", sigma0.size(),
+         problem.contacts.size());
     return result_;
   }
   return run(problem, params, sigma0.data());
@@ -75,13 +78,11 @@ bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const Sigm
     return false;
   }
   if (params.max_iterations < 1) {
-    fail(SolveStatus::kInvalidInput, "max_iterations must be >= 1, got %d",
-         params.max_iterations);
+    fail(SolveStatus::kInvalidInput, "max_iterations must be >= 1, got %d", params.max_iterations);
     return false;
   }
   if (!(params.gravity > 0 && std::isfinite(params.gravity))) {
-    fail(SolveStatus::kInvalidInput, "gravity must be positive and finite, got %g",
-         params.gravity);
+    fail(SolveStatus::kInvalidInput, "gravity must be positive and finite, got %g", params.gravity);
     return false;
   }
   if (!(problem.mass > 0 && std::isfinite(problem.mass))) {
@@ -195,18 +196,36 @@ void SigmaSolverT<MaxContacts>::iterate(const GraspProblem& problem, const Sigma
   Fc_.resize(vars_per_contact(problem.model) * m);
   if (problem.model == ContactModel::kPoint) {
     switch (m) {
-      case 3: iterate_sized<3, 3>(params); break;
-      case 4: iterate_sized<3, 4>(params); break;
-      case 5: iterate_sized<3, 5>(params); break;
-      default: iterate_sized<3, Eigen::Dynamic>(params); break;
+      case 3:
+        iterate_sized<3, 3>(params);
+        break;
+      case 4:
+        iterate_sized<3, 4>(params);
+        break;
+      case 5:
+        iterate_sized<3, 5>(params);
+        break;
+      default:
+        iterate_sized<3, Eigen::Dynamic>(params);
+        break;
     }
   } else {
     switch (m) {
-      case 2: iterate_sized<4, 2>(params); break;
-      case 3: iterate_sized<4, 3>(params); break;
-      case 4: iterate_sized<4, 4>(params); break;
-      case 5: iterate_sized<4, 5>(params); break;
-      default: iterate_sized<4, Eigen::Dynamic>(params); break;
+      case 2:
+        iterate_sized<4, 2>(params);
+        break;
+      case 3:
+        iterate_sized<4, 3>(params);
+        break;
+      case 4:
+        iterate_sized<4, 4>(params);
+        break;
+      case 5:
+        iterate_sized<4, 5>(params);
+        break;
+      default:
+        iterate_sized<4, Eigen::Dynamic>(params);
+        break;
     }
   }
   finish(problem.model);
@@ -328,10 +347,9 @@ const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::run
     c.n_W.normalize();
     contacts_[i] = c;
     sigma_init_(i) = problem.mass * params.gravity / (c.mu * m);
-    result_.sigma(i) = sigma0 == nullptr
-                           ? sigma_init_(i)
-                           : std::clamp(sigma_start_(i), kSigmaFloor * sigma_init_(i),
-                                        kSigmaCap * sigma_init_(i));
+    result_.sigma(i) = sigma0 == nullptr ? sigma_init_(i)
+                                         : std::clamp(sigma_start_(i), kSigmaFloor * sigma_init_(i),
+                                                      kSigmaCap * sigma_init_(i));
   }
 
   if constexpr (MaxContacts == Eigen::Dynamic) frames_.resize(m);

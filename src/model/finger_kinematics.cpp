@@ -29,8 +29,7 @@ Vector3 FingerKinematics::tip_W(const Vector3& q) const {
 
 namespace {
 // Jacobian of a point fixed to link k: column j <= k is w_j x (p - a_j).
-Matrix3 point_jacobian(const FingerKinematics& kin, const Vector3& q, int k,
-                       const Vector3& p_W) {
+Matrix3 point_jacobian(const FingerKinematics& kin, const Vector3& q, int k, const Vector3& p_W) {
   Matrix3 J = Matrix3::Zero();
   for (int j = 0; j <= k; ++j) {
     // Joint j's axis and anchor move with the links before it.
@@ -75,7 +74,8 @@ bool FingerKinematics::inverse(const Vector3& target_W, const Vector3& q_start, 
     const Vector3 e = target_W - tip_W(q);
     if (e.norm() < tolerance) return true;
     const Matrix3 J = tip_jacobian(q);
-    const Vector3 dq = J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
+    const Vector3 dq =
+        J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
     q += dq;
     for (int j = 0; j < kJointsPerFinger; ++j)
       q(j) = std::clamp(q(j), model_.joints[j].lower, model_.joints[j].upper);

@@ -47,7 +47,8 @@ void draw_box(const Eigen::Vector3d& size) {
 void draw_sphere(double r, double z0, int half) {
   const int first = half > 0 ? kStacks / 2 : 0, last = half < 0 ? kStacks / 2 : kStacks;
   for (int i = first; i < last; ++i) {
-    const double a0 = M_PI * (-0.5 + double(i) / kStacks), a1 = M_PI * (-0.5 + double(i + 1) / kStacks);
+    const double a0 = M_PI * (-0.5 + double(i) / kStacks),
+                 a1 = M_PI * (-0.5 + double(i + 1) / kStacks);
     glBegin(GL_QUAD_STRIP);
     for (int j = 0; j <= kSlices; ++j) {
       const double b = 2 * M_PI * j / kSlices;
@@ -79,7 +80,8 @@ void draw_arrow(const Arrow& a) {
   const double len = a.vector_W.norm();
   if (!(len > 1e-6)) return;
   glPushMatrix();
-  const Eigen::Quaterniond q = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);
+  const Eigen::Quaterniond q =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);
   multiply(Eigen::Translation3d(a.origin_W) * q);
   const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0012 * a.thickness,
                head_r = 0.0035 * a.thickness;
@@ -132,7 +134,8 @@ void Renderer::render(const Scene& scene, const Camera& camera, Image& out) {
   glEnable(GL_NORMALIZE);
   glEnable(GL_COLOR_MATERIAL);
   glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
-  const Eigen::Vector3d light = (camera.position_W - camera.target_W).normalized() + Eigen::Vector3d(0, 0, 1.5);
+  const Eigen::Vector3d light =
+      (camera.position_W - camera.target_W).normalized() + Eigen::Vector3d(0, 0, 1.5);
   const GLfloat dir[4] = {float(light.x()), float(light.y()), float(light.z()), 0.0f};
   const GLfloat diffuse[4] = {0.75f, 0.75f, 0.72f, 1}, ambient[4] = {0.35f, 0.35f, 0.38f, 1};
   glLightfv(GL_LIGHT0, GL_POSITION, dir);
@@ -144,8 +147,12 @@ void Renderer::render(const Scene& scene, const Camera& camera, Image& out) {
     multiply(s.pose_W);
     color(s.color);
     switch (s.kind) {
-      case Shape::Kind::kBox: draw_box(s.size); break;
-      case Shape::Kind::kSphere: draw_sphere(s.size.x(), 0, 0); break;
+      case Shape::Kind::kBox:
+        draw_box(s.size);
+        break;
+      case Shape::Kind::kSphere:
+        draw_sphere(s.size.x(), 0, 0);
+        break;
       case Shape::Kind::kCapsule: {
         const double r = s.size.x(), half = 0.5 * s.size.y();
         draw_cylinder(r, r, -half, half);
@@ -212,7 +219,7 @@ void write_png(const std::string& path, const Image& image) {
     throw std::runtime_error(path + ": PNG encoding failed");
   }
   png_init_io(png, f);
-  png_set_compression_level(png, 1);  // fast: frames are many, disks are large
+  png_set_compression_level(png, 1);        // fast: frames are many, disks are large
   png_set_filter(png, 0, PNG_FILTER_NONE);  // adaptive filtering costs more than it saves here
   png_set_IHDR(png, info, image.width, image.height, 8, PNG_COLOR_TYPE_RGB, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);

@@ -20,7 +20,8 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   std::size_t start = 0;
   for (;;) {
     const std::size_t comma = line.find(',', start);
-    cells.push_back(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
+    cells.push_back(
+        line.substr(start, comma == std::string::npos ? std::string::npos : comma - start));
     if (comma == std::string::npos) break;
     start = comma + 1;
   }
@@ -46,8 +47,9 @@ CsvTable parse_csv(const std::string& text, const std::string& name) {
     }
     auto cells = split_csv_line(line);
     if (cells.size() != t.columns.size())
-      throw std::runtime_error(name + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) +
-                               " cells, the header has " + std::to_string(t.columns.size()));
+      throw std::runtime_error(name + ":" + std::to_string(n) + ": " +
+                               std::to_string(cells.size()) + " cells, the header has " +
+                               std::to_string(t.columns.size()));
     t.rows.push_back(std::move(cells));
   }
   if (header) throw std::runtime_error(name + ": empty file");
@@ -56,13 +58,14 @@ CsvTable parse_csv(const std::string& text, const std::string& name) {
 
 CsvTable read_csv(const std::string& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw std::runtime_error(path + ": cannot open file: it is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    throw std::runtime_error(path + ": cannot open file: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(path + ": cannot open file: " + std::strerror(errno));
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxCsvBytes)
-    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes; at most " + std::to_string(kMaxCsvBytes) +
-                             " are read");
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes; at most " +
+                             std::to_string(kMaxCsvBytes) + " are read");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw std::runtime_error(path + ": read error: " + std::strerror(errno));

@@ -25,7 +25,8 @@ GraspFile read(const YamlNode& root) {
   const YamlNode list = root.at("contacts");
   const auto items = list.as_list();
   if (items.size() > kMaxGraspContacts)
-    list.error(std::to_string(items.size()) + " contacts; at most " + std::to_string(kMaxGraspContacts));
+    list.error(std::to_string(items.size()) + " contacts; at most " +
+               std::to_string(kMaxGraspContacts));
   for (const YamlNode& item : items) {
     item.check_keys({"position", "normal", "friction", "torsional_friction", "max_normal_force"});
     gfo::Contact c;

@@ -1,15 +1,15 @@
 #include "handsim/scenario/run_dir.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
 #include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
-#include <fcntl.h>
 #include <string_view>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace handsim::scenario {
@@ -78,7 +78,8 @@ std::string pid_in(int fd) {
 std::vector<std::string> foreign_entries(const fs::path& dir, std::size_t max) {
   std::vector<std::string> out;
   std::error_code ec;
-  const bool marked = fs::symlink_status(dir / RunDirectory::kMarker, ec).type() == fs::file_type::regular;
+  const bool marked =
+      fs::symlink_status(dir / RunDirectory::kMarker, ec).type() == fs::file_type::regular;
   auto add = [&](const std::string& name) {
     if (out.size() < max) out.push_back(name);
   };
@@ -148,7 +149,8 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
   const fs::file_status st = fs::symlink_status(target, ec);
   if (fs::is_symlink(st)) {
     const fs::path to = fs::read_symlink(target, ec);
-    if (!fs::exists(fs::status(target, ec))) fail(shown, "is a dangling symbolic link (to " + to.string() + ")");
+    if (!fs::exists(fs::status(target, ec)))
+      fail(shown, "is a dangling symbolic link (to " + to.string() + ")");
     target = fs::canonical(target, ec);
     if (ec) fail(shown, "cannot resolve the symbolic link: " + ec.message());
   }
@@ -174,12 +176,14 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
       const std::string pid = pid_in(fd);
       ::close(fd);
       if (err == EWOULDBLOCK)
-        fail(shown, "another handsim run (pid " + pid + ") is writing here; wait for it or choose another --out");
+        fail(shown, "another handsim run (pid " + pid +
+                        ") is writing here; wait for it or choose another --out");
       fail(shown, "cannot lock " + lock_path_.string() + ": " + reason(err));
     }
-    struct stat held {}, now {};
-    if (::fstat(fd, &held) == 0 && ::stat(lock_path_.c_str(), &now) == 0 && held.st_ino == now.st_ino &&
-        held.st_dev == now.st_dev) {
+    struct stat held {
+    }, now{};
+    if (::fstat(fd, &held) == 0 && ::stat(lock_path_.c_str(), &now) == 0 &&
+        held.st_ino == now.st_ino && held.st_dev == now.st_dev) {
       lock_fd_ = fd;
     } else {
       ::close(fd);
@@ -188,7 +192,8 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
   }
   // The pid is only for a second run's message: the lock holds whether or not it is written.
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(lock_fd_, 0) == 0) static_cast<void>(::pwrite(lock_fd_, pid.data(), pid.size(), 0));
+  if (::ftruncate(lock_fd_, 0) == 0)
+    static_cast<void>(::pwrite(lock_fd_, pid.data(), pid.size(), 0));
 
   try {
     if (fs::exists(fs::symlink_status(target_, ec))) {
@@ -199,7 +204,8 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
         fail(shown, "holds files that handsim did not write (" + list +
                         "); move them or choose another --out");
       }
-      if (!fs::is_empty(target_, ec) && !force) fail(shown, "holds a previous run (use --force to replace it)");
+      if (!fs::is_empty(target_, ec) && !force)
+        fail(shown, "holds a previous run (use --force to replace it)");
     }
     if (fs::exists(fs::symlink_status(staging_, ec)) && !remove_run_files(staging_))
       fail(staging_, "left by an earlier run, holds files that handsim did not write; move them");
@@ -207,7 +213,8 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
       fail(staging_, "cannot create directory: " + (ec ? ec.message() : std::string("it exists")));
     std::FILE* f = std::fopen((staging_ / kMarker).c_str(), "wb");
     if (f == nullptr) fail(staging_ / kMarker, "cannot write: " + reason(errno));
-    std::fputs("written by handsim run; handsim run --force replaces this directory as a whole\n", f);
+    std::fputs("written by handsim run; handsim run --force replaces this directory as a whole\n",
+               f);
     if (std::fclose(f) != 0) fail(staging_ / kMarker, "cannot write: " + reason(errno));
   } catch (...) {
     ::unlink(lock_path_.c_str());
@@ -230,15 +237,19 @@ void RunDirectory::commit() {
       const int err = errno;
       if (err != EINVAL && err != ENOSYS) {
         keep_ = true;
-        fail(target_, "cannot replace the previous run: " + reason(err) + "; the run is kept in " + staging_.string());
+        fail(target_, "cannot replace the previous run: " + reason(err) + "; the run is kept in " +
+                          staging_.string());
       }
       // No exchange on this file system: the previous run steps aside first.
-      const fs::path old = target_.parent_path() / ("." + target_.filename().string() + ".handsim-old");
+      const fs::path old =
+          target_.parent_path() / ("." + target_.filename().string() + ".handsim-old");
       if (fs::exists(fs::symlink_status(old, ec)) && !remove_run_files(old))
         fail(old, "holds files that handsim did not write; move them");
-      if (std::rename(target_.c_str(), old.c_str()) != 0 || std::rename(staging_.c_str(), target_.c_str()) != 0) {
+      if (std::rename(target_.c_str(), old.c_str()) != 0 ||
+          std::rename(staging_.c_str(), target_.c_str()) != 0) {
         keep_ = true;
-        fail(target_, "cannot replace the previous run: " + reason(errno) + "; the run is kept in " + staging_.string());
+        fail(target_, "cannot replace the previous run: " + reason(errno) +
+                          "; the run is kept in " + staging_.string());
       }
       remove_run_files(old);
     } else {
@@ -246,7 +257,8 @@ void RunDirectory::commit() {
     }
   } else if (std::rename(staging_.c_str(), target_.c_str()) != 0) {
     keep_ = true;
-    fail(target_, "cannot move the run into place: " + reason(errno) + "; the run is kept in " + staging_.string());
+    fail(target_, "cannot move the run into place: " + reason(errno) + "; the run is kept in " +
+                      staging_.string());
   }
   committed_ = true;
 }

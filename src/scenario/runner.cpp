@@ -51,7 +51,8 @@ class Row {
   void text(const char* s) {
     sep();
     const std::size_t len = std::strlen(s);
-    if (len > static_cast<std::size_t>(end() - (buf_ + n_))) throw std::length_error("log row longer than its buffer");
+    if (len > static_cast<std::size_t>(end() - (buf_ + n_)))
+      throw std::length_error("log row longer than its buffer");
     std::memcpy(buf_ + n_, s, len);
     n_ += static_cast<int>(len);
   }
@@ -87,10 +88,10 @@ void progress_bar(double fraction) {
 }  // namespace
 
 std::vector<std::string> log_columns(int num_fingers) {
-  std::vector<std::string> c = {"t",      "phase",  "obj_x",  "obj_y",  "obj_z",  "obj_qw",
-                                "obj_qx", "obj_qy", "obj_qz", "des_x",  "des_y",  "des_z",
-                                "des_qw", "des_qx", "des_qy", "des_qz", "iterations", "solve_us", "solve_status",
-                                "support_fz", "link_contacts"};
+  std::vector<std::string> c = {
+      "t",      "phase",  "obj_x",      "obj_y",    "obj_z",        "obj_qw",     "obj_qx",
+      "obj_qy", "obj_qz", "des_x",      "des_y",    "des_z",        "des_qw",     "des_qx",
+      "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
   for (int k = 1; k <= num_fingers; ++k) {
     const std::string f = "f" + std::to_string(k) + "_";
     for (const char* s : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
@@ -102,7 +103,8 @@ std::vector<std::string> log_columns(int num_fingers) {
 
 RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   RunSummary summary;
-  const fs::path requested = options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
+  const fs::path requested =
+      options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
   summary.out_dir = requested.string();
   // Everything is written into the staging directory and moved to `requested` at the end.
   RunDirectory out_dir(requested, options.force);
@@ -116,7 +118,9 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     for (const render::Camera& cam : sc.render.cameras) {
       std::error_code ec;
       fs::create_directories(frames_dir / cam.name, ec);
-      if (ec) throw OutputError((frames_dir / cam.name).string() + ": cannot create directory: " + ec.message());
+      if (ec)
+        throw OutputError((frames_dir / cam.name).string() +
+                          ": cannot create directory: " + ec.message());
       renderers.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
     }
   }
@@ -134,9 +138,11 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                        resolved_yaml(sc));
 
   // Closed on every path out, an exception included (the staging directory then goes).
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_file(std::fopen(partial.c_str(), "wb"), &std::fclose);
+  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_file(std::fopen(partial.c_str(), "wb"),
+                                                                 &std::fclose);
   std::FILE* log = log_file.get();
-  if (log == nullptr) throw WriteError(partial.string() + ": cannot write: " + std::strerror(errno));
+  if (log == nullptr)
+    throw WriteError(partial.string() + ": cannot write: " + std::strerror(errno));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
   {
     std::string header;
@@ -216,8 +222,10 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       const control::FingerCommand& cmd = out.fingers[f];
       row.number(fsn.in_contact ? 1 : 0);
       for (int i = 0; i < 3; ++i) {
-        if (cmd.has_desired_force) row.number(cmd.desired_force_W(i));
-        else row.blank();
+        if (cmd.has_desired_force)
+          row.number(cmd.desired_force_W(i));
+        else
+          row.blank();
       }
       for (int i = 0; i < 3; ++i) row.number(fsn.force_W(i));
       row.number(cmd.sigma);
@@ -226,7 +234,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     row.write(log);
     const bool snapshot = rendering && next_snapshot < sc.render.snapshots.size() &&
-                          next_snapshot < 4 && world.time() + 1e-9 >= sc.render.snapshots[next_snapshot];
+                          next_snapshot < 4 &&
+                          world.time() + 1e-9 >= sc.render.snapshots[next_snapshot];
     if (rendering && (world.time() + 1e-9 >= next_frame_t || snapshot)) {
       const auto r0 = Clock::now();
       describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
@@ -264,7 +273,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);
   std::string video = "off";
   if (rendering && summary.frames > 0) {
-    const VideoResult v = encode_video(frames_dir / sc.render.cameras.front().name, sc.render.fps, dir);
+    const VideoResult v =
+        encode_video(frames_dir / sc.render.cameras.front().name, sc.render.fps, dir);
     video = to_string(v.status);
     summary.video = v.status == VideoResult::Status::kWritten;
     summary.video_message = v.message;
@@ -294,7 +304,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;
   if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
-  write_atomically(dir / "summary.json", j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  write_atomically(dir / "summary.json",
+                   j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
   out_dir.commit();
   return summary;
 }

@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <optional>
 
+#include "handsim/model/finger_kinematics.h"
+#include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
 #include "yaml_reader.h"
-#include "handsim/render/renderer.h"
-#include "handsim/model/finger_kinematics.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -22,15 +22,16 @@ constexpr double kDeg = M_PI / 180.0;
 // Physical ranges. Wide enough for any real hand and object, narrow enough that nothing
 // reaching ODE trips its assertions (a 1e-9 kg box or a 1e-300 m radius does, in its LCP
 // or its quaternion normalisation) and that no run takes more than minutes.
-constexpr double kMinLength = 1e-4, kMaxLength = 10;      // m: sizes and radii
-constexpr double kMinMass = 1e-5, kMaxMass = 1e3;         // kg
-constexpr double kMaxCoordinate = 100;                    // m: any position
+constexpr double kMinLength = 1e-4, kMaxLength = 10;  // m: sizes and radii
+constexpr double kMinMass = 1e-5, kMaxMass = 1e3;     // kg
+constexpr double kMaxCoordinate = 100;                // m: any position
 constexpr double kMaxFriction = 100;
 constexpr double kMinTimeStep = 1e-6, kMaxTimeStep = 0.1;  // s
 constexpr double kMaxGravity = 1e3;                        // m/s^2
 constexpr double kMaxGain = 1e9;                           // contact stiffness and damping
-constexpr double kMaxSpeed = 1e4;  // m/s: the divergence check must stop a run long before ODE's state overflows
-constexpr double kMaxTorque = 1e4;                         // N m
+constexpr double kMaxSpeed =
+    1e4;  // m/s: the divergence check must stop a run long before ODE's state overflows
+constexpr double kMaxTorque = 1e4;  // N m
 constexpr double kMaxYawDeg = 360;
 
 // Name of a scenario or a camera: it names a directory, so letters, digits, '.', '_' and
@@ -42,8 +43,9 @@ void check_plain_name(const YamlNode& n, const std::string& name) {
            c == '_' || c == '-';
   });
   if (name.empty() || name.size() > kMaxNameLength || !chars_ok || name[0] == '.' || name[0] == '-')
-    n.error("must be a plain name of 1 to " + std::to_string(kMaxNameLength) +
-            " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names a directory)");
+    n.error(
+        "must be a plain name of 1 to " + std::to_string(kMaxNameLength) +
+        " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names a directory)");
 }
 
 Eigen::Vector3d vec3(const YamlNode& n) { return n.as_vector(3); }
@@ -56,7 +58,8 @@ Eigen::Vector3d position3(const YamlNode& n) {
 Eigen::Vector3d size3(const YamlNode& n) {
   const Eigen::Vector3d v = n.as_vector(3);
   if (!(v.minCoeff() >= kMinLength && v.maxCoeff() <= kMaxLength))
-    n.error("every component must be in [" + format_number(kMinLength) + ", " + format_number(kMaxLength) + "] m");
+    n.error("every component must be in [" + format_number(kMinLength) + ", " +
+            format_number(kMaxLength) + "] m");
   return v;
 }
 double length(const YamlNode& n) { return n.as_in(kMinLength, kMaxLength, false, false, "m"); }
@@ -68,18 +71,22 @@ void read_physics(const YamlNode& n, model::PhysicsModel& p) {
   n.check_keys({"time_step", "gravity", "contact_stiffness", "contact_damping", "surface_layer",
                 "max_correcting_velocity", "stepper", "quickstep_iterations",
                 "max_contacts_per_pair", "max_speed"});
-  if (auto v = n.find("time_step")) p.time_step = v->as_in(kMinTimeStep, kMaxTimeStep, false, false, "s");
-  if (auto v = n.find("gravity")) p.gravity = v->as_in(-kMaxGravity, kMaxGravity, false, false, "m/s^2");
+  if (auto v = n.find("time_step"))
+    p.time_step = v->as_in(kMinTimeStep, kMaxTimeStep, false, false, "s");
+  if (auto v = n.find("gravity"))
+    p.gravity = v->as_in(-kMaxGravity, kMaxGravity, false, false, "m/s^2");
   if (auto v = n.find("contact_stiffness")) p.contact_stiffness = gain(*v);
   if (auto d = n.find("contact_damping")) p.contact_damping = d->as_in(0, kMaxGain, false, false);
   if (auto d = n.find("surface_layer")) p.surface_layer = d->as_in(0, 0.01, false, false);
-  if (auto v = n.find("max_correcting_velocity")) p.max_correcting_velocity = v->as_in(0, kMaxSpeed, true, false, "m/s");
+  if (auto v = n.find("max_correcting_velocity"))
+    p.max_correcting_velocity = v->as_in(0, kMaxSpeed, true, false, "m/s");
   if (auto s = n.find("stepper"))
     p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? model::Stepper::kStep
                                                               : model::Stepper::kQuickStep;
   if (auto q = n.find("quickstep_iterations")) {
     p.quickstep_iterations = q->as_int();
-    if (p.quickstep_iterations < 1 || p.quickstep_iterations > 10000) q->error("must be in [1, 10000]");
+    if (p.quickstep_iterations < 1 || p.quickstep_iterations > 10000)
+      q->error("must be in [1, 10000]");
   }
   if (auto c = n.find("max_contacts_per_pair")) {
     p.max_contacts_per_pair = c->as_int();
@@ -103,7 +110,8 @@ void read_finger_design(const YamlNode& n, model::FingerModel& f) {
     jm.axis.normalize();
     const YamlNode lim = j.at("limits_deg");
     const Eigen::VectorXd l = lim.as_vector(2);
-    if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180) lim.error("expected [lower, upper] within [-180, 180]");
+    if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180)
+      lim.error("expected [lower, upper] within [-180, 180]");
     jm.lower = l(0) * kDeg;
     jm.upper = l(1) * kDeg;
     jm.torque_limit = j.at("torque_limit").as_in(0, kMaxTorque, true, false, "N m");
@@ -125,10 +133,13 @@ void read_finger_design(const YamlNode& n, model::FingerModel& f) {
   f.tip_mass = mass(tip.at("mass"));
   if (auto k = n.find("knuckle")) {
     const std::string v = k->as_choice({"auto", "universal", "hinges"});
-    f.knuckle = v == "auto" ? model::Knuckle::kAuto : v == "universal" ? model::Knuckle::kUniversal : model::Knuckle::kHinges;
+    f.knuckle = v == "auto"        ? model::Knuckle::kAuto
+                : v == "universal" ? model::Knuckle::kUniversal
+                                   : model::Knuckle::kHinges;
     if (f.knuckle == model::Knuckle::kUniversal && !model::universal_knuckle_fits(f))
-      k->error("a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
-               "and link 1 a sphere on it");
+      k->error(
+          "a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
+          "and link 1 a sphere on it");
   }
 }
 
@@ -140,7 +151,8 @@ void read_grasp(const YamlNode& n, control::GraspConfig& g) {
   g.close_force = n.get_positive("close_force", g.close_force);
   g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
   if (auto v = n.find("target_position")) g.target_position_W = position3(*v);
-  if (auto v = n.find("target_yaw_deg")) g.target_yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
+  if (auto v = n.find("target_yaw_deg"))
+    g.target_yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
   g.lift_duration = n.get_positive("lift_duration", g.lift_duration);
   g.kp = n.get_positive("kp", g.kp);
   g.kv = n.get_positive("kv", g.kv);
@@ -197,7 +209,7 @@ void read_hand(const YamlNode& n, std::vector<model::FingerModel>& fingers) {
 
 namespace {
 
-constexpr double kTimeTolerance = 1e-9;  // s: times are sums of periods
+constexpr double kTimeTolerance = 1e-9;        // s: times are sums of periods
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
 constexpr std::size_t kMaxCameras = 8;
 constexpr double kMaxFps = 1000;
@@ -208,21 +220,25 @@ bool whole(double x) { return std::abs(x - std::round(x)) <= 1e-9 * std::max(1.0
 // After defaults: the period is a whole number of physics steps, the duration a whole
 // number of periods, and the run within kMaxPhysicsSteps. The error names the key that
 // the file set (the period, else the time step), or the duration.
-void check_timing(const Scenario& s, const YamlNode& duration, const std::optional<YamlNode>& time_step,
-                  const std::optional<YamlNode>& period) {
+void check_timing(const Scenario& s, const YamlNode& duration,
+                  const std::optional<YamlNode>& time_step, const std::optional<YamlNode>& period) {
   const double h = s.world.physics.time_step, T = s.control.period;
   const double steps = T / h;
   if (!whole(steps) || std::round(steps) < 1) {
-    const std::string why = "control.period " + format_number(T) + " s must be a whole number of physics steps (time_step " +
+    const std::string why = "control.period " + format_number(T) +
+                            " s must be a whole number of physics steps (time_step " +
                             format_number(h) + " s)";
-    if (period) period->error("must be a whole number of physics steps (time_step " + format_number(h) + " s)");
+    if (period)
+      period->error("must be a whole number of physics steps (time_step " + format_number(h) +
+                    " s)");
     if (time_step) time_step->error(why + "; set control.period too");
     duration.error(why);
   }
   const double periods = s.duration / T;
   if (periods > static_cast<double>(kMaxPhysicsSteps) / std::round(steps))
     duration.error("at most " + std::to_string(kMaxPhysicsSteps) + " physics steps (" +
-                   format_number(kMaxPhysicsSteps * h) + " s at time_step " + format_number(h) + " s)");
+                   format_number(kMaxPhysicsSteps * h) + " s at time_step " + format_number(h) +
+                   " s)");
   if (!whole(periods) || std::round(periods) < 1)
     duration.error("must be a whole number of control periods (" + format_number(T) + " s)");
 }
@@ -264,7 +280,8 @@ Scenario read_scenario(YamlNode root, const std::string& path,
   w.box.size = size3(obj.at("size"));
   w.box.mass = mass(obj.at("mass"));
   w.box.position_W = position3(obj.at("position"));
-  if (auto v = obj.find("yaw_deg")) w.box.yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
+  if (auto v = obj.find("yaw_deg"))
+    w.box.yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
   if (auto v = obj.find("friction")) w.box.friction = friction(*v);
 
   read_hand(root.at("hand"), w.fingers);
@@ -272,7 +289,8 @@ Scenario read_scenario(YamlNode root, const std::string& path,
 
   const std::optional<YamlNode> control = root.find("control");
   if (const auto& c = control) {
-    c->check_keys({"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
+    c->check_keys(
+        {"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
     control::ControlConfig& cc = s.control;
     if (auto p = c->find("period")) cc.period = p->as_positive();
     if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press", "grasp"});
@@ -320,7 +338,8 @@ Scenario read_scenario(YamlNode root, const std::string& path,
       s.render.snapshots.clear();
       for (const YamlNode& t : sn->as_list()) {
         s.render.snapshots.push_back(t.as_in(0, s.duration, false, false));
-        if (s.render.snapshots.size() > 1 && s.render.snapshots.back() < s.render.snapshots[s.render.snapshots.size() - 2])
+        if (s.render.snapshots.size() > 1 &&
+            s.render.snapshots.back() < s.render.snapshots[s.render.snapshots.size() - 2])
           t.error("snapshot times must be in order");
       }
       if (s.render.snapshots.size() > 4) sn->error("at most 4 snapshots (one per panel)");
@@ -331,11 +350,13 @@ Scenario read_scenario(YamlNode root, const std::string& path,
       if (s.render.enabled && s.duration * s.render.fps > kMaxFrames)
         f->error("at most " + format_number(kMaxFrames) + " frames per camera (duration x fps)");
     }
-    if (auto a = r->find("arrow_scale")) s.render.arrow_scale = a->as_in(0, kMaxLength, true, false);
+    if (auto a = r->find("arrow_scale"))
+      s.render.arrow_scale = a->as_in(0, kMaxLength, true, false);
     if (auto list = r->find("cameras")) {
       s.render.cameras.clear();
       const auto cameras = list->as_list();
-      if (cameras.size() > kMaxCameras) list->error("at most " + std::to_string(kMaxCameras) + " cameras");
+      if (cameras.size() > kMaxCameras)
+        list->error("at most " + std::to_string(kMaxCameras) + " cameras");
       for (const YamlNode& c : cameras) {
         c.check_keys({"name", "position", "target", "fov_deg", "width", "height"});
         render::Camera cam;
@@ -452,7 +473,9 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "radius" << YAML::Value << num(d.tip_radius);
   out << YAML::Key << "mass" << YAML::Value << num(d.tip_mass) << YAML::EndMap;
   out << YAML::Key << "knuckle" << YAML::Value
-      << (d.knuckle == model::Knuckle::kAuto ? "auto" : d.knuckle == model::Knuckle::kUniversal ? "universal" : "hinges");
+      << (d.knuckle == model::Knuckle::kAuto        ? "auto"
+          : d.knuckle == model::Knuckle::kUniversal ? "universal"
+                                                    : "hinges");
   out << YAML::EndMap;  // finger
   out << YAML::Key << "fingers" << YAML::Value << YAML::BeginSeq;
   for (const auto& f : w.fingers) {
@@ -505,8 +528,8 @@ std::string resolved_yaml(const Scenario& s) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir"
-      << YAML::Value << s.output_dir << YAML::EndMap;
+  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir" << YAML::Value
+      << s.output_dir << YAML::EndMap;
   const RenderConfig& rc = s.render;
   out << YAML::Key << "render" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "enabled" << YAML::Value << rc.enabled;

@@ -61,7 +61,8 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
     }
     render::Shape tip;
     tip.kind = render::Shape::Kind::kSphere;
-    tip.pose_W = Eigen::Isometry3d(Eigen::Translation3d(world.link_pose(f, model::kJointsPerFinger - 1) * fm.tip_F));
+    tip.pose_W = Eigen::Isometry3d(
+        Eigen::Translation3d(world.link_pose(f, model::kJointsPerFinger - 1) * fm.tip_F));
     tip.size = Eigen::Vector3d(fm.tip_radius, 0, 0);
     tip.color = kTip;
     scene.shapes.push_back(tip);
@@ -69,7 +70,8 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
     if (!fs.in_contact) continue;
     const control::FingerCommand& cmd = out.fingers[f];
     if (cmd.has_desired_force)
-      scene.arrows.push_back({fs.contact_point_W, arrow_scale * cmd.desired_force_W, kDesired, 2.2});
+      scene.arrows.push_back(
+          {fs.contact_point_W, arrow_scale * cmd.desired_force_W, kDesired, 2.2});
     scene.arrows.push_back({fs.contact_point_W, arrow_scale * fs.force_W, kMeasured, 1.0});
   }
   scene.progress = progress;
@@ -84,7 +86,8 @@ void put_panel(const render::Image& frame, int panel, render::Image& sheet) {
       for (int c = 0; c < 3; ++c) {
         const int sum = frame.pixel(2 * x, 2 * y)[c] + frame.pixel(2 * x + 1, 2 * y)[c] +
                         frame.pixel(2 * x, 2 * y + 1)[c] + frame.pixel(2 * x + 1, 2 * y + 1)[c];
-        sheet.rgb[3 * ((y0 + y) * sheet.width + x0 + x) + c] = static_cast<unsigned char>((sum + 2) / 4);
+        sheet.rgb[3 * ((y0 + y) * sheet.width + x0 + x) + c] =
+            static_cast<unsigned char>((sum + 2) / 4);
       }
   // A thin white frame line between the panels.
   for (int x = 0; x < sheet.width; ++x)

@@ -1,12 +1,12 @@
 #include "video.h"
 
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <cerrno>
 #include <charconv>
 #include <cstring>
-#include <fcntl.h>
 #include <fstream>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <vector>
 
 extern char** environ;
@@ -39,9 +39,12 @@ std::string last_line(const fs::path& file) {
 
 const char* to_string(VideoResult::Status status) {
   switch (status) {
-    case VideoResult::Status::kWritten: return "written";
-    case VideoResult::Status::kNotInstalled: return "ffmpeg not installed";
-    case VideoResult::Status::kFailed: return "failed";
+    case VideoResult::Status::kWritten:
+      return "written";
+    case VideoResult::Status::kNotInstalled:
+      return "ffmpeg not installed";
+    case VideoResult::Status::kFailed:
+      return "failed";
   }
   return "failed";
 }
@@ -56,9 +59,20 @@ VideoResult encode_video(const fs::path& frames_dir, double fps, const fs::path&
   const auto r = std::to_chars(rate, rate + sizeof rate - 1, fps);
   *r.ptr = '\0';
   const std::string input = escape_percent(frames.string()) + "/frame_%05d.png";
-  std::vector<std::string> args = {"ffmpeg", "-nostdin", "-y", "-loglevel", "error", "-framerate", rate,
-                                   "-i", input, "-pix_fmt", "yuv420p", "-vf",
-                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2", tmp.string()};
+  std::vector<std::string> args = {"ffmpeg",
+                                   "-nostdin",
+                                   "-y",
+                                   "-loglevel",
+                                   "error",
+                                   "-framerate",
+                                   rate,
+                                   "-i",
+                                   input,
+                                   "-pix_fmt",
+                                   "yuv420p",
+                                   "-vf",
+                                   "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                   tmp.string()};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -73,8 +87,11 @@ VideoResult encode_video(const fs::path& frames_dir, double fps, const fs::path&
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
     fs::remove(diag, ec);
-    result.status = spawned == ENOENT ? VideoResult::Status::kNotInstalled : VideoResult::Status::kFailed;
-    result.message = spawned == ENOENT ? "ffmpeg is not on PATH" : std::string("cannot start ffmpeg: ") + std::strerror(spawned);
+    result.status =
+        spawned == ENOENT ? VideoResult::Status::kNotInstalled : VideoResult::Status::kFailed;
+    result.message = spawned == ENOENT
+                         ? "ffmpeg is not on PATH"
+                         : std::string("cannot start ffmpeg: ") + std::strerror(spawned);
     return result;
   }
   int status = 0;
@@ -92,7 +109,8 @@ VideoResult encode_video(const fs::path& frames_dir, double fps, const fs::path&
   } else if (WIFEXITED(status) && WEXITSTATUS(status) == 127) {
     result.message = "ffmpeg could not be run";
   } else if (WIFEXITED(status)) {
-    result.message = "ffmpeg exited with status " + std::to_string(WEXITSTATUS(status)) + (said.empty() ? "" : ": " + said);
+    result.message = "ffmpeg exited with status " + std::to_string(WEXITSTATUS(status)) +
+                     (said.empty() ? "" : ": " + said);
   } else {
     result.message = "ffmpeg was killed by signal " + std::to_string(WTERMSIG(status));
   }

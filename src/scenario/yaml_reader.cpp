@@ -47,7 +47,8 @@ std::optional<long long> core_integer(const std::string& s) {
   unsigned long long u = 0;
   const auto r = std::from_chars(v.data(), v.data() + v.size(), u, base);
   if (r.ec != std::errc() || r.ptr != v.data() + v.size()) return std::nullopt;
-  if (u > static_cast<unsigned long long>(std::numeric_limits<long long>::max())) return std::nullopt;
+  if (u > static_cast<unsigned long long>(std::numeric_limits<long long>::max()))
+    return std::nullopt;
   return negative ? -static_cast<long long>(u) : static_cast<long long>(u);
 }
 
@@ -99,10 +100,13 @@ struct DocumentStart : YAML::EventHandler {
   void OnDocumentEnd() override {}
   void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
   void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                       YAML::EmitterStyle::value) override {}
   void OnSequenceEnd() override {}
-  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t,
+                  YAML::EmitterStyle::value) override {}
   void OnMapEnd() override {}
 };
 
@@ -137,12 +141,14 @@ YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
     DocumentStart start;
     if (parser.HandleNextDocument(start) && parser.HandleNextDocument(start)) second = start.mark;
   } catch (const YAML::DeepRecursion& e) {
-    throw LoadError(position(file, e.mark) + ": YAML nesting deeper than " + std::to_string(e.depth() - 1) +
-                    " levels");
+    throw LoadError(position(file, e.mark) + ": YAML nesting deeper than " +
+                    std::to_string(e.depth() - 1) + " levels");
   } catch (const YAML::ParserException& e) {
     throw LoadError(position(file, e.mark) + ": YAML syntax error: " + e.msg);
   }
-  if (second) throw LoadError(position(file, *second) + ": a second YAML document (after '---'): a file holds one");
+  if (second)
+    throw LoadError(position(file, *second) +
+                    ": a second YAML document (after '---'): a file holds one");
   if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
   return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>());
 }
@@ -150,13 +156,14 @@ YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
 YamlNode YamlNode::load_file(const std::string& path) {
   // A directory opens as an empty stream on Linux: it would read as an empty document.
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) throw LoadError(path + ": cannot open file: it is a directory");
+  if (std::filesystem::is_directory(path, ec))
+    throw LoadError(path + ": cannot open file: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw LoadError(path + ": cannot open file: " + std::strerror(errno));
   const auto size = std::filesystem::file_size(path, ec);
   if (!ec && size > kMaxFileBytes)
-    throw LoadError(path + ": " + std::to_string(size) + " bytes; at most " + std::to_string(kMaxFileBytes) +
-                    " are read");
+    throw LoadError(path + ": " + std::to_string(size) + " bytes; at most " +
+                    std::to_string(kMaxFileBytes) + " are read");
   std::ostringstream text;
   text << in.rdbuf();
   if (in.bad()) throw LoadError(path + ": read error: " + std::strerror(errno));
@@ -186,7 +193,8 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
   for (const std::string& o : overrides) {
     const auto eq = o.find('=');
     if (eq == std::string::npos || eq == 0)
-      throw LoadError("--set " + cut_for_message(o) + ": expected KEY=VALUE, e.g. physics.time_step=0.002");
+      throw LoadError("--set " + cut_for_message(o) +
+                      ": expected KEY=VALUE, e.g. physics.time_step=0.002");
     const std::string path = o.substr(0, eq);
     YAML::Node value;
     try {
@@ -206,10 +214,12 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
         // One index, [N] with N a whole number from 1, closing the part.
         const std::string digits = part.substr(br + 1, part.size() - br - 2);
         const bool ok = part.back() == ']' && !digits.empty() && digits.size() <= 6 &&
-                        std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }) &&
+                        std::all_of(digits.begin(), digits.end(),
+                                    [](char c) { return c >= '0' && c <= '9'; }) &&
                         digits[0] != '0';
         if (!ok)
-          throw LoadError("--set " + cut_for_message(path) + ": malformed index '" + cut_for_message(part.substr(br)) +
+          throw LoadError("--set " + cut_for_message(path) + ": malformed index '" +
+                          cut_for_message(part.substr(br)) +
                           "': one [N] per name, list items count from 1");
         index = std::stoi(digits);
         part = part.substr(0, br);
@@ -217,7 +227,8 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
       if (part.empty()) throw LoadError("--set " + cut_for_message(path) + ": empty key");
       YAML::Node parent = chain.back();
       if (!parent.IsMap())
-        throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) + "' is not a mapping");
+        throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) +
+                        "' is not a mapping");
       canonical += (canonical.empty() ? "" : ".") + part;
       // A key the file lacks, with more of the path to come, becomes a mapping (the strict
       // reader still rejects it if it is not a known key).
@@ -229,8 +240,8 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
       const YAML::Node child = parent[part];
       if (index > 0) {
         if (!child.IsSequence() || index > static_cast<int>(child.size()))
-          throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) + "' has no item " +
-                          std::to_string(index));
+          throw LoadError("--set " + cut_for_message(path) + ": '" + cut_for_message(canonical) +
+                          "' has no item " + std::to_string(index));
         canonical += "[" + std::to_string(index) + "]";
         chain.push_back(child[index - 1]);
       } else {
@@ -264,7 +275,8 @@ void YamlNode::check_keys(std::initializer_list<const char*> allowed) const {
     const YamlNode key(it->first, file_, path_, overridden_);
     if (!it->first.IsScalar()) key.error("a key must be a plain name");
     const std::string name = it->first.Scalar();
-    if (name.size() > kMaxKeyLength) key.error("a key of " + std::to_string(name.size()) + " characters is no known key");
+    if (name.size() > kMaxKeyLength)
+      key.error("a key of " + std::to_string(name.size()) + " characters is no known key");
     bool ok = false;
     for (const char* a : allowed) ok = ok || name == a;
     const YamlNode at_key(it->first, file_, child_path(name), overridden_);
@@ -346,7 +358,8 @@ std::vector<YamlNode> YamlNode::as_list() const {
   if (!node_.IsSequence()) error("expected a list");
   std::vector<YamlNode> items;
   for (std::size_t i = 0; i < node_.size(); ++i)
-    items.emplace_back(YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]", overridden_));
+    items.emplace_back(
+        YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]", overridden_));
   return items;
 }
 
@@ -370,7 +383,8 @@ double YamlNode::as_in(double lo, double hi, bool lo_open, bool hi_open, const c
   const bool ok = (lo_open ? v > lo : v >= lo) && (hi_open ? v < hi : v <= hi);
   if (!ok) {
     std::ostringstream range;
-    range << (lo_open ? "(" : "[") << format_number(lo) << ", " << format_number(hi) << (hi_open ? ")" : "]");
+    range << (lo_open ? "(" : "[") << format_number(lo) << ", " << format_number(hi)
+          << (hi_open ? ")" : "]");
     if (unit != nullptr) range << " " << unit;
     error("must be in " + range.str() + ", got " + cut_for_message(node_.Scalar()));
   }

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Core>
 
 #include "handsim/scenario/load_error.h"
 
@@ -63,7 +63,7 @@ class YamlNode {
   Eigen::VectorXd as_vector(int size) const;  // a list of exactly `size` finite numbers
 
   // Range checks that report at this node.
-  double as_positive() const;                            // > 0
+  double as_positive() const;  // > 0
   // `unit`, if given, follows the range in the message ("must be in [1e-05, 1000] kg").
   double as_in(double lo, double hi, bool lo_open, bool hi_open, const char* unit = nullptr) const;
 

@@ -1,8 +1,8 @@
 #include "handsim/sim/world.h"
 
 #include <algorithm>
-#include <cmath>
 #include <atomic>
+#include <cmath>
 #include <cstdarg>
 #include <mutex>
 #include <stdexcept>
@@ -16,9 +16,9 @@ using model::FingerKinematics;
 using model::FingerModel;
 using model::FingerSensors;
 using model::JointModel;
+using model::kJointsPerFinger;
 using model::Knuckle;
 using model::LinkModel;
-using model::kJointsPerFinger;
 using model::PhysicsModel;
 using model::Sensors;
 using model::Stepper;
@@ -142,8 +142,8 @@ struct World::Impl {
     // Only the object meets anything: fingers pass through each other and the support.
     if (ta->kind != GeomKind::kObject && tb->kind != GeomKind::kObject) return;
     const GeomTag* other = ta->kind == GeomKind::kObject ? tb : ta;
-    const double mu = other->kind == GeomKind::kSupport ? model->support.friction
-                                                        : model->box.friction;
+    const double mu =
+        other->kind == GeomKind::kSupport ? model->support.friction : model->box.friction;
     std::array<dContactGeom, 8> geoms{};
     const int wanted = std::min<int>(model->physics.max_contacts_per_pair, geoms.size());
     const int n = dCollide(a, b, wanted, geoms.data(), sizeof(dContactGeom));
@@ -189,7 +189,8 @@ struct World::Impl {
 World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
   for (const FingerModel& fm : model_.fingers)
     if (fm.knuckle == Knuckle::kUniversal && !universal_knuckle_fits(fm))
-      throw std::invalid_argument("finger " + fm.name + ": a universal knuckle does not fit its joints 1 and 2");
+      throw std::invalid_argument("finger " + fm.name +
+                                  ": a universal knuckle does not fit its joints 1 and 2");
   ensure_ode();
   ode_messages_at_start_ = g_ode_messages.load();
   // QuickStep reorders constraints with ODE's process-wide dRandInt: seed it per world so
@@ -405,8 +406,9 @@ StepStatus World::step() {
   Impl& w = *impl_;
   if (bad_command_ >= 0) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "diverged at t = %.4f s: non-finite torque command for finger %d",
-                  time_, bad_command_ + 1);
+    std::snprintf(buf, sizeof buf,
+                  "diverged at t = %.4f s: non-finite torque command for finger %d", time_,
+                  bad_command_ + 1);
     divergence_ = buf;
     return StepStatus::kDiverged;
   }
@@ -420,8 +422,10 @@ StepStatus World::step() {
   }
   w.num_contacts = 0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
-  if (model_.physics.stepper == Stepper::kStep) dWorldStep(w.world, model_.physics.time_step);
-  else dWorldQuickStep(w.world, model_.physics.time_step);
+  if (model_.physics.stepper == Stepper::kStep)
+    dWorldStep(w.world, model_.physics.time_step);
+  else
+    dWorldQuickStep(w.world, model_.physics.time_step);
   time_ += model_.physics.time_step;
   ++steps_;
   ++period_steps_;
@@ -460,11 +464,14 @@ StepStatus World::step() {
     if (p.allFinite() && v.allFinite() && om.allFinite() && v.norm() < vmax && om.norm() < vmax)
       return true;
     char body[64];
-    if (finger >= 0) std::snprintf(body, sizeof body, "%s %d of finger %d", what, link + 1, finger + 1);
-    else std::snprintf(body, sizeof body, "%s", what);
+    if (finger >= 0)
+      std::snprintf(body, sizeof body, "%s %d of finger %d", what, link + 1, finger + 1);
+    else
+      std::snprintf(body, sizeof body, "%s", what);
     char buf[200];
-    std::snprintf(buf, sizeof buf, "diverged at t = %.4g s: %s: speed %.3g m/s, %.3g rad/s (limit %g)", time_,
-                  body, v.norm(), om.norm(), vmax);
+    std::snprintf(buf, sizeof buf,
+                  "diverged at t = %.4g s: %s: speed %.3g m/s, %.3g rad/s (limit %g)", time_, body,
+                  v.norm(), om.norm(), vmax);
     divergence_ = buf;
     return false;
   };

@@ -23,7 +23,8 @@ void solve_loop(benchmark::State& state, ContactModel model, const std::vector<C
   Solver solver;
   solver.solve(p, kParams);  // the warm start's converged sigma
   for (auto _ : state) {
-    const auto& r = start == Start::kCold ? solver.solve(p, kParams) : solver.solve_warm(p, kParams);
+    const auto& r =
+        start == Start::kCold ? solver.solve(p, kParams) : solver.solve_warm(p, kParams);
     benchmark::DoNotOptimize(r.norm);
   }
   state.counters["iterations"] = solver.last().iterations;

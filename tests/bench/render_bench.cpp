@@ -14,7 +14,8 @@ namespace {
 
 // The screwing scene at its start, described once, with a renderer for its main camera.
 struct Fixture {
-  scenario::Scenario sc = scenario::load_scenario(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml");
+  scenario::Scenario sc =
+      scenario::load_scenario(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml");
   sim::World world{sc.world};
   control::ControlOutput out;
   render::Scene scene;
@@ -31,7 +32,7 @@ struct Fixture {
 void BM_SceneUpdate(benchmark::State& state) {
   Fixture fx;
   render::Scene scene;
-  const sim::Sensors& s = fx.world.sensors();
+  const model::Sensors& s = fx.world.sensors();
   for (auto _ : state) {
     scenario::describe(fx.world, s, fx.out, 0.5, 0.05, scene);
     benchmark::DoNotOptimize(scene.shapes.data());
@@ -51,7 +52,8 @@ BENCHMARK(BM_DrawAndReadBack)->Unit(benchmark::kMillisecond);
 void BM_PngEncode(benchmark::State& state) {
   Fixture fx;
   fx.renderer.render(fx.scene, fx.camera, fx.img);
-  const std::string path = (std::filesystem::temp_directory_path() / "handsim_bench_frame.png").string();
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "handsim_bench_frame.png").string();
   for (auto _ : state) render::write_png(path, fx.img);
 }
 BENCHMARK(BM_PngEncode)->Unit(benchmark::kMillisecond);

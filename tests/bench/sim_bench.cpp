@@ -38,23 +38,25 @@ void BM_FingerPressRun(benchmark::State& state) {
     const auto s = scenario::run_scenario(sc, {dir, true, false, false});
     benchmark::DoNotOptimize(s.physics_steps);
   }
-  state.counters["real_time_factor"] = benchmark::Counter(
-      sc.duration * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(sc.duration * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_FingerPressRun)->Unit(benchmark::kMillisecond);
 
 // The screwing task headless (3 s simulated): the real-time factor. Argument 1:
 // the shipped scene (universal knuckles); 0: joints 1 and 2 as two hinges, as a baseline.
 void BM_ScrewingRun(benchmark::State& state) {
-  const auto sc = scenario::load_scenario(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml",
-                                          {state.range(0) ? "hand.finger.knuckle=auto" : "hand.finger.knuckle=hinges"});
-  const std::string dir = (std::filesystem::temp_directory_path() / "handsim_bench_screwing").string();
+  const auto sc = scenario::load_scenario(
+      std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml",
+      {state.range(0) ? "hand.finger.knuckle=auto" : "hand.finger.knuckle=hinges"});
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / "handsim_bench_screwing").string();
   for (auto _ : state) {
     const auto s = scenario::run_scenario(sc, {dir, true, false, false});
     benchmark::DoNotOptimize(s.physics_steps);
   }
-  state.counters["real_time_factor"] = benchmark::Counter(
-      sc.duration * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["real_time_factor"] =
+      benchmark::Counter(sc.duration * state.iterations(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ScrewingRun)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond);
 

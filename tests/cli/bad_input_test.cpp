@@ -10,8 +10,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "cli_runner.h"
 #include "handsim/scenario/csv.h"
@@ -39,8 +39,8 @@ void replace_all(std::string& s, const std::string& what, const std::string& wit
 
 struct FileCase {
   const char* name;
-  std::string text;      // the whole file
-  const char* message;   // "{file}" stands for its path
+  std::string text;     // the whole file
+  const char* message;  // "{file}" stands for its path
 };
 
 const char* kScene = "scenes/screwing.yaml";
@@ -52,71 +52,140 @@ std::vector<FileCase> scenario_cases() {
       {"empty", "", "{file}:1:1: the document is empty"},
       {"only_comments", "# nothing here\n", "{file}:1:1: the document is empty"},
       {"not_yaml", "name: [screwing\nduration: 3\n", "{file}:2:9: YAML syntax error"},
-      {"binary", std::string("\x7f" "ELF\x02\x01\x01\x00\x00", 9), "{file}:1:10: YAML syntax error"},
+      {"binary",
+       std::string("\x7f"
+                   "ELF\x02\x01\x01\x00\x00",
+                   9),
+       "{file}:1:10: YAML syntax error"},
       {"a_list", "- name\n- duration\n", "{file}:1:1: expected a mapping of keys to values"},
       {"tabs", "name: x\n\tduration: 3\n", "{file}:"},
-      {"wrong_type_number", e("mass: 0.1", "mass: heavy"), "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
-      {"wrong_type_list", e("size: [0.03, 0.03, 0.06]", "size: 0.03"), "{file}:14:9: key 'object.size': expected a list of 3 numbers"},
-      {"wrong_type_map", e("physics:\n  time_step: 0.001\n  gravity: 9.81\n  contact_stiffness: 2000     # N/m\n  contact_damping: 20         # N s/m\n  stepper: step\n", "physics: fast\n"),
+      {"wrong_type_number", e("mass: 0.1", "mass: heavy"),
+       "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
+      {"wrong_type_list", e("size: [0.03, 0.03, 0.06]", "size: 0.03"),
+       "{file}:14:9: key 'object.size': expected a list of 3 numbers"},
+      {"wrong_type_map",
+       e("physics:\n  time_step: 0.001\n  gravity: 9.81\n  contact_stiffness: 2000     # N/m\n  "
+         "contact_damping: 20         # N s/m\n  stepper: step\n",
+         "physics: fast\n"),
        "{file}:6:10: key 'physics': expected a mapping"},
-      {"wrong_type_bool", e("warm_start: true", "warm_start: sometimes"), "{file}:51:17: key 'control.grasp.warm_start': expected true or false"},
-      {"wrong_type_integer", e("width: 640", "width: 640.5"), "{file}:61:91: key 'render.cameras[1].width': expected an integer"},
-      {"not_finite", e("gravity: 9.81", "gravity: .inf"), "{file}:8:12: key 'physics.gravity': expected a finite number"},
-      {"unknown_key_top", e("duration: 3.0", "duration: 3.0\nwind: 3"), "{file}:6:1: key 'wind': unknown key"},
-      {"unknown_key_nested", e("  friction: 1.0\nhand:", "  friction: 1.0\n  colour: red\nhand:"), "{file}:18:3: key 'object.colour': unknown key"},
-      {"unknown_key_in_list", e("target: [0, 0, 0.06], fov_deg: 35", "target: [0, 0, 0.06], fov: 35"), "{file}:61:71: key 'render.cameras[1].fov': unknown key"},
-      {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"), "{file}:16:3: key 'object.mass': duplicate key"},
+      {"wrong_type_bool", e("warm_start: true", "warm_start: sometimes"),
+       "{file}:51:17: key 'control.grasp.warm_start': expected true or false"},
+      {"wrong_type_integer", e("width: 640", "width: 640.5"),
+       "{file}:61:91: key 'render.cameras[1].width': expected an integer"},
+      {"not_finite", e("gravity: 9.81", "gravity: .inf"),
+       "{file}:8:12: key 'physics.gravity': expected a finite number"},
+      {"unknown_key_top", e("duration: 3.0", "duration: 3.0\nwind: 3"),
+       "{file}:6:1: key 'wind': unknown key"},
+      {"unknown_key_nested", e("  friction: 1.0\nhand:", "  friction: 1.0\n  colour: red\nhand:"),
+       "{file}:18:3: key 'object.colour': unknown key"},
+      {"unknown_key_in_list",
+       e("target: [0, 0, 0.06], fov_deg: 35", "target: [0, 0, 0.06], fov: 35"),
+       "{file}:61:71: key 'render.cameras[1].fov': unknown key"},
+      {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"),
+       "{file}:16:3: key 'object.mass': duplicate key"},
       {"missing_name", e("name: screwing\n", ""), "{file}:4:1: missing required key 'name'"},
-      {"missing_nested", e("  mass: 0.1\n", ""), "{file}:14:3: key 'object': missing required key 'mass'"},
-      {"negative_mass", e("mass: 0.1", "mass: -0.1"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1"},
-      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"), "{file}:26:66: key 'hand.finger.links[2].mass': must be in [1e-05, 1000] kg"},
-      {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
-      {"negative_radius", e("tip: {position: [0.1, 0, 0], radius: 0.008", "tip: {position: [0.1, 0, 0], radius: -0.008"), "{file}:28:42: key 'hand.finger.tip.radius': must be in [0.0001, 10] m"},
-      {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"), "{file}:7:14: key 'physics.time_step': must be in [1e-06, 0.1] s"},
-      {"zero_duration", e("duration: 3.0", "duration: 0"), "{file}:5:11: key 'duration': must be positive"},
-      {"period_not_multiple", e("period: 0.01", "period: 0.0105"), "{file}:35:11: key 'control.period': must be a whole number of physics steps"},
-      {"period_below_step", e("period: 0.01", "period: 0.0005"), "{file}:35:11: key 'control.period'"},
-      {"events_out_of_order", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 0.7, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': events must be in time order"},
-      {"event_after_end", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.5, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': must be in [0, 3]"},
-      {"event_before_start", e("  - {time: 0.5, event: grasp}", "  - {time: -0.5, event: grasp}"), "{file}:53:12: key 'timeline[1].time': must be in [0, 3]"},
-      {"finger_out_of_range", e("event: break, finger: 1}", "event: break, finger: 5}"), "{file}:55:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
-      {"finger_zero", e("event: break, finger: 1}", "event: break, finger: 0}"), "{file}:55:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
-      {"finger_missing", e("event: break, finger: 1}", "event: break}"), "{file}:55:5: key 'timeline[3]': missing required key 'finger'"},
-      {"unknown_event", e("event: break,", "event: snap,"), "{file}:55:24: key 'timeline[3].event': expected one of"},
-      {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
-      {"bad_stepper", e("stepper: step", "stepper: euler"), "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
+      {"missing_nested", e("  mass: 0.1\n", ""),
+       "{file}:14:3: key 'object': missing required key 'mass'"},
+      {"negative_mass", e("mass: 0.1", "mass: -0.1"),
+       "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1"},
+      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"),
+       "{file}:26:66: key 'hand.finger.links[2].mass': must be in [1e-05, 1000] kg"},
+      {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"),
+       "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"negative_radius",
+       e("tip: {position: [0.1, 0, 0], radius: 0.008",
+         "tip: {position: [0.1, 0, 0], radius: -0.008"),
+       "{file}:28:42: key 'hand.finger.tip.radius': must be in [0.0001, 10] m"},
+      {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"),
+       "{file}:7:14: key 'physics.time_step': must be in [1e-06, 0.1] s"},
+      {"zero_duration", e("duration: 3.0", "duration: 0"),
+       "{file}:5:11: key 'duration': must be positive"},
+      {"period_not_multiple", e("period: 0.01", "period: 0.0105"),
+       "{file}:35:11: key 'control.period': must be a whole number of physics steps"},
+      {"period_below_step", e("period: 0.01", "period: 0.0005"),
+       "{file}:35:11: key 'control.period'"},
+      {"events_out_of_order",
+       e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 0.7, event: break, finger: 1}"),
+       "{file}:55:12: key 'timeline[3].time': events must be in time order"},
+      {"event_after_end",
+       e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.5, event: break, finger: 1}"),
+       "{file}:55:12: key 'timeline[3].time': must be in [0, 3]"},
+      {"event_before_start", e("  - {time: 0.5, event: grasp}", "  - {time: -0.5, event: grasp}"),
+       "{file}:53:12: key 'timeline[1].time': must be in [0, 3]"},
+      {"finger_out_of_range", e("event: break, finger: 1}", "event: break, finger: 5}"),
+       "{file}:55:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
+      {"finger_zero", e("event: break, finger: 1}", "event: break, finger: 0}"),
+       "{file}:55:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
+      {"finger_missing", e("event: break, finger: 1}", "event: break}"),
+       "{file}:55:5: key 'timeline[3]': missing required key 'finger'"},
+      {"unknown_event", e("event: break,", "event: snap,"),
+       "{file}:55:24: key 'timeline[3].event': expected one of"},
+      {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
+       "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
+      {"bad_stepper", e("stepper: step", "stepper: euler"),
+       "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
       // Finite values that used to reach ODE and abort inside it.
-      {"tiny_mass", e("mass: 0.1", "mass: 1e-9"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e-9"},
-      {"huge_mass", e("mass: 0.1", "mass: 1e300"), "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e300"},
-      {"tiny_size", e("size: [0.03, 0.03, 0.06]", "size: [1e-300, 0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
-      {"huge_size", e("size: [0.03, 0.03, 0.06]", "size: [1e300, 0.03, 0.06]"), "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
-      {"tiny_link_radius", e("radius: 0.006, mass: 0.015", "radius: 1e-300, mass: 0.015"), "{file}:27:57: key 'hand.finger.links[3].radius': must be in [0.0001, 10] m, got 1e-300"},
-      {"far_object", e("position: [0, 0, 0.047]", "position: [0, 0, 1e200]"), "{file}:16:13: key 'object.position': every coordinate must be within +-100 m"},
+      {"tiny_mass", e("mass: 0.1", "mass: 1e-9"),
+       "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e-9"},
+      {"huge_mass", e("mass: 0.1", "mass: 1e300"),
+       "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e300"},
+      {"tiny_size", e("size: [0.03, 0.03, 0.06]", "size: [1e-300, 0.03, 0.06]"),
+       "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"huge_size", e("size: [0.03, 0.03, 0.06]", "size: [1e300, 0.03, 0.06]"),
+       "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
+      {"tiny_link_radius", e("radius: 0.006, mass: 0.015", "radius: 1e-300, mass: 0.015"),
+       "{file}:27:57: key 'hand.finger.links[3].radius': must be in [0.0001, 10] m, got 1e-300"},
+      {"far_object", e("position: [0, 0, 0.047]", "position: [0, 0, 1e200]"),
+       "{file}:16:13: key 'object.position': every coordinate must be within +-100 m"},
       // Durations, periods and events, validated after the defaults.
-      {"duration_huge", e("duration: 3.0", "duration: 1e20"), "{file}:5:11: key 'duration': at most 10000000 physics steps (10000 s at time_step 0.001 s)"},
-      {"duration_1e300", e("duration: 3.0", "duration: 1e300"), "{file}:5:11: key 'duration': at most 10000000 physics steps"},
-      {"duration_not_whole", e("duration: 3.0", "duration: 3.015"), "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
-      {"duration_under_half_period", e("duration: 3.0", "duration: 0.004"), "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
-      {"event_at_end", e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.0, event: break, finger: 1}"), "{file}:55:12: key 'timeline[3].time': never fires: events fire at the start of a control period, the last at t = 2.99 s"},
-      {"default_period_odd_step", [] {
+      {"duration_huge", e("duration: 3.0", "duration: 1e20"),
+       "{file}:5:11: key 'duration': at most 10000000 physics steps (10000 s at time_step 0.001 "
+       "s)"},
+      {"duration_1e300", e("duration: 3.0", "duration: 1e300"),
+       "{file}:5:11: key 'duration': at most 10000000 physics steps"},
+      {"duration_not_whole", e("duration: 3.0", "duration: 3.015"),
+       "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
+      {"duration_under_half_period", e("duration: 3.0", "duration: 0.004"),
+       "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
+      {"event_at_end",
+       e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.0, event: break, finger: 1}"),
+       "{file}:55:12: key 'timeline[3].time': never fires: events fire at the start of a control "
+       "period, the last at t = 2.99 s"},
+      {"default_period_odd_step",
+       [] {
          std::string t = edited(kScene, "  period: 0.01\n", "");
          return t.replace(t.find("time_step: 0.001"), 16, "time_step: 0.003");
-       }(), "{file}:7:14: key 'physics.time_step': control.period 0.01 s must be a whole number of physics steps (time_step 0.003 s); set control.period too"},
+       }(),
+       "{file}:7:14: key 'physics.time_step': control.period 0.01 s must be a whole number of "
+       "physics steps (time_step 0.003 s); set control.period too"},
       // YAML: one document, YAML 1.2 core scalars, messages a user can act on.
-      {"second_document", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n", "{file}:63:1: a second YAML document (after '---'): a file holds one"},
-      {"second_document_bad", edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n", "YAML syntax error"},
-      {"yaml_1_1_bool", e("warm_start: true", "warm_start: yes"), "{file}:51:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
-      {"quoted_number", e("mass: 0.1", "mass: \"0.1\""), "{file}:15:9: key 'object.mass': expected a number, got the string '0.1'"},
+      {"second_document",
+       edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n",
+       "{file}:63:1: a second YAML document (after '---'): a file holds one"},
+      {"second_document_bad",
+       edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n",
+       "YAML syntax error"},
+      {"yaml_1_1_bool", e("warm_start: true", "warm_start: yes"),
+       "{file}:51:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
+      {"quoted_number", e("mass: 0.1", "mass: \"0.1\""),
+       "{file}:15:9: key 'object.mass': expected a number, got the string '0.1'"},
       // run_fuzz found it: yaml-cpp's LoadAll returns documents for ever on this stream.
-      {"endless_documents", slurp(std::string(HANDSIM_SOURCE_DIR) + "/tests/fuzz/corpus/scenario/regression-yaml-cpp-loadall-loop"),
+      {"endless_documents",
+       slurp(std::string(HANDSIM_SOURCE_DIR) +
+             "/tests/fuzz/corpus/scenario/regression-yaml-cpp-loadall-loop"),
        "{file}:4:5: a second YAML document (after '---'): a file holds one"},
-      {"deep_nesting", "name: " + std::string(600, '[') + std::string(600, ']') + "\n", "YAML nesting deeper than"},
-      {"long_value", edited(kScene, "mass: 0.1", "mass: " + std::string(100000, '7') + "x"), "key 'object.mass': expected a number, got '777777777777777777777777777777777777777777777777777777777777... (100001 characters)'"},
-      {"cr_only_error", [] {
+      {"deep_nesting", "name: " + std::string(600, '[') + std::string(600, ']') + "\n",
+       "YAML nesting deeper than"},
+      {"long_value", edited(kScene, "mass: 0.1", "mass: " + std::string(100000, '7') + "x"),
+       "key 'object.mass': expected a number, got "
+       "'777777777777777777777777777777777777777777777777777777777777... (100001 characters)'"},
+      {"cr_only_error",
+       [] {
          std::string t = edited(kScene, "mass: 0.1", "mass: heavy");
          std::replace(t.begin(), t.end(), '\n', '\r');
          return t;
-       }(), "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
+       }(),
+       "{file}:15:9: key 'object.mass': expected a number, got 'heavy'"},
   };
 }
 
@@ -126,14 +195,19 @@ std::vector<FileCase> grasp_cases() {
       {"empty", "", "{file}:1:1: the document is empty"},
       {"not_yaml", "model: [point\n", "{file}:2:1: YAML syntax error"},
       {"a_list", "- 1\n- 2\n", "{file}:1:1: expected a mapping"},
-      {"wrong_type", e("mass: 1.0", "mass: heavy"), "{file}:6:7: key 'mass': expected a number, got 'heavy'"},
+      {"wrong_type", e("mass: 1.0", "mass: heavy"),
+       "{file}:6:7: key 'mass': expected a number, got 'heavy'"},
       {"unknown_key", e("mass: 1.0", "mas: 1.0"), "{file}:6:1: key 'mas': unknown key"},
-      {"missing_mass", e("mass: 1.0                      # kg\n", ""), "{file}:5:1: missing required key 'mass'"},
+      {"missing_mass", e("mass: 1.0                      # kg\n", ""),
+       "{file}:5:1: missing required key 'mass'"},
       {"negative_mass", e("mass: 1.0", "mass: -1.0"), "{file}:6:7: key 'mass': must be positive"},
       {"nan", e("mass: 1.0", "mass: .nan"), "{file}:6:7: key 'mass': expected a finite number"},
-      {"zero_normal", e("normal: [-1, 0, 0]", "normal: [0, 0, 0]"), "{file}:12:38: key 'contacts[3].normal': normal must not be zero"},
-      {"negative_friction", e("friction: 0.6", "friction: -0.6"), "{file}:8:11: key 'friction': must be positive"},
-      {"bad_alpha", e("alpha: 0.9", "alpha: 1.5"), "{file}:14:17: key 'solver.alpha': must be in (0, 1)"},
+      {"zero_normal", e("normal: [-1, 0, 0]", "normal: [0, 0, 0]"),
+       "{file}:12:38: key 'contacts[3].normal': normal must not be zero"},
+      {"negative_friction", e("friction: 0.6", "friction: -0.6"),
+       "{file}:8:11: key 'friction': must be positive"},
+      {"bad_alpha", e("alpha: 0.9", "alpha: 1.5"),
+       "{file}:14:17: key 'solver.alpha': must be in (0, 1)"},
   };
 }
 
@@ -156,7 +230,8 @@ TEST(BadInput, ScenarioFilesExitTwoNamePositionAndKeyAndWriteNothing) {
     const fs::path out = fresh_path(std::string("scene_out_") + c.name);
     const CliRun r = handsim("run '" + file + "' --quiet --out '" + out.string() + "'");
     EXPECT_EQ(r.exit_code, 2) << r.err;
-    EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
+    EXPECT_NE(r.err.find(expected(c, file)), std::string::npos)
+        << "got: " << r.err << "expected: " << expected(c, file);
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line, no trace: " << r.err;
     EXPECT_LT(r.err.size(), 400u) << "a message a user can read";
     EXPECT_FALSE(fs::exists(out)) << "a rejected scenario created its output directory";
@@ -170,10 +245,12 @@ TEST(BadInput, GraspFilesExitTwoForSolveAndMarginAndPrintNoResult) {
     for (const char* cmd : {"solve", "solve --method exact --json", "margin --json"}) {
       SCOPED_TRACE(cmd);
       const std::string verb = std::string(cmd).substr(0, std::string(cmd).find(' '));
-      const std::string rest = std::string(cmd).size() > verb.size() ? std::string(cmd).substr(verb.size()) : "";
+      const std::string rest =
+          std::string(cmd).size() > verb.size() ? std::string(cmd).substr(verb.size()) : "";
       const CliRun r = handsim(verb + " '" + file + "'" + rest);
       EXPECT_EQ(r.exit_code, 2) << r.err;
-      EXPECT_NE(r.err.find(expected(c, file)), std::string::npos) << "got: " << r.err << "expected: " << expected(c, file);
+      EXPECT_NE(r.err.find(expected(c, file)), std::string::npos)
+          << "got: " << r.err << "expected: " << expected(c, file);
       EXPECT_TRUE(r.out.empty()) << "a rejected file printed a result: " << r.out;
     }
   }
@@ -188,36 +265,56 @@ struct CommandCase {
 
 TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
   const std::vector<CommandCase> cases = {
-      {"set_bad_value", "run scenes/screwing.yaml --set object.mass=heavy", 2, "--set object.mass: key 'object.mass': expected a number, got 'heavy'"},
-      {"set_negative", "run scenes/screwing.yaml --set object.mass=-1", 2, "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg"},
-      {"set_unknown_key", "run scenes/screwing.yaml --set object.colour=red", 2, "--set object.colour: key 'object.colour': unknown key"},
-      {"set_no_value", "run scenes/screwing.yaml --set object.mass", 2, "--set object.mass: expected KEY=VALUE"},
-      {"set_period", "run scenes/screwing.yaml --set control.period=0.0015", 2, "--set control.period: key 'control.period': must be a whole number of physics steps"},
-      {"set_event_late", "run scenes/screwing.yaml --set timeline[3].time=9", 2, "--set timeline[3].time: key 'timeline[3].time': must be in [0, 3]"},
-      {"set_finger", "run scenes/screwing.yaml --set timeline[3].finger=7", 2, "key 'timeline[3].finger': no finger 7 (the hand has 4)"},
-      {"missing_file", "run /nonexistent/scene.yaml", 2, "/nonexistent/scene.yaml: cannot open file"},
+      {"set_bad_value", "run scenes/screwing.yaml --set object.mass=heavy", 2,
+       "--set object.mass: key 'object.mass': expected a number, got 'heavy'"},
+      {"set_negative", "run scenes/screwing.yaml --set object.mass=-1", 2,
+       "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg"},
+      {"set_unknown_key", "run scenes/screwing.yaml --set object.colour=red", 2,
+       "--set object.colour: key 'object.colour': unknown key"},
+      {"set_no_value", "run scenes/screwing.yaml --set object.mass", 2,
+       "--set object.mass: expected KEY=VALUE"},
+      {"set_period", "run scenes/screwing.yaml --set control.period=0.0015", 2,
+       "--set control.period: key 'control.period': must be a whole number of physics steps"},
+      {"set_event_late", "run scenes/screwing.yaml --set timeline[3].time=9", 2,
+       "--set timeline[3].time: key 'timeline[3].time': must be in [0, 3]"},
+      {"set_finger", "run scenes/screwing.yaml --set timeline[3].finger=7", 2,
+       "key 'timeline[3].finger': no finger 7 (the hand has 4)"},
+      {"missing_file", "run /nonexistent/scene.yaml", 2,
+       "/nonexistent/scene.yaml: cannot open file"},
       {"directory_as_file", "run scenes", 2, "scenes: cannot open file: it is a directory"},
       {"no_file", "run", 2, "handsim run: missing argument"},
       {"unknown_option", "run scenes/screwing.yaml --frobnicate", 2, "unknown option --frobnicate"},
       {"unknown_command", "transmogrify", 2, "unknown command 'transmogrify'"},
-      {"solve_bad_alpha", "solve scenes/grasps/paper_example1.yaml --alpha 1.5", 2, "alpha must be in (0, 1)"},
+      {"solve_bad_alpha", "solve scenes/grasps/paper_example1.yaml --alpha 1.5", 2,
+       "alpha must be in (0, 1)"},
       {"solve_bad_method", "solve scenes/grasps/paper_example1.yaml --method best", 2, "--method"},
-      {"compare_directory", "compare scenes scenes", 2, "scenes: cannot open file: it is a directory"},
-      {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2, "/nonexistent/a.csv: cannot open file: No such file or directory"},
+      {"compare_directory", "compare scenes scenes", 2,
+       "scenes: cannot open file: it is a directory"},
+      {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2,
+       "/nonexistent/a.csv: cannot open file: No such file or directory"},
       // --set indices: whole numbers from 1, one per name.
-      {"set_index_zero", "run scenes/screwing.yaml --set timeline[0].time=1", 2, "--set timeline[0].time: malformed index '[0]': one [N] per name, list items count from 1"},
-      {"set_index_negative", "run scenes/screwing.yaml --set timeline[-1].time=1", 2, "malformed index '[-1]'"},
-      {"set_index_trailing", "run scenes/screwing.yaml --set timeline[1x].time=1", 2, "malformed index '[1x]'"},
-      {"set_index_twice", "run scenes/screwing.yaml --set 'timeline[1][2].time=1'", 2, "malformed index '[1][2]'"},
-      {"set_odd_step_default_period", "run scenes/box_on_table.yaml --set control.period=0.01 --set physics.time_step=0.003", 2, "must be a whole number of physics steps (time_step 0.003 s)"},
+      {"set_index_zero", "run scenes/screwing.yaml --set timeline[0].time=1", 2,
+       "--set timeline[0].time: malformed index '[0]': one [N] per name, list items count from 1"},
+      {"set_index_negative", "run scenes/screwing.yaml --set timeline[-1].time=1", 2,
+       "malformed index '[-1]'"},
+      {"set_index_trailing", "run scenes/screwing.yaml --set timeline[1x].time=1", 2,
+       "malformed index '[1x]'"},
+      {"set_index_twice", "run scenes/screwing.yaml --set 'timeline[1][2].time=1'", 2,
+       "malformed index '[1][2]'"},
+      {"set_odd_step_default_period",
+       "run scenes/box_on_table.yaml --set control.period=0.01 --set physics.time_step=0.003", 2,
+       "must be a whole number of physics steps (time_step 0.003 s)"},
   };
   for (const CommandCase& c : cases) {
     SCOPED_TRACE(c.name);
     const fs::path out = fresh_path(std::string("cmd_out_") + c.name);
-    const std::string args = std::string(c.args) + (std::string(c.args).rfind("run ", 0) == 0 ? " --quiet --out '" + out.string() + "'" : "");
+    const std::string args =
+        std::string(c.args) +
+        (std::string(c.args).rfind("run ", 0) == 0 ? " --quiet --out '" + out.string() + "'" : "");
     const CliRun r = handsim(args);
     EXPECT_EQ(r.exit_code, c.exit_code) << r.err;
-    EXPECT_NE(r.err.find(c.message), std::string::npos) << "got: " << r.err << "expected: " << c.message;
+    EXPECT_NE(r.err.find(c.message), std::string::npos)
+        << "got: " << r.err << "expected: " << c.message;
     EXPECT_FALSE(fs::exists(out));
   }
 }
@@ -239,7 +336,8 @@ TEST(BadInput, UnusableOutputDirectories) {
     const fs::path ro = fresh_path("read_only");
     fs::create_directories(ro);
     fs::permissions(ro, fs::perms::owner_read | fs::perms::owner_exec);
-    r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + (ro / "run").string() + "'");
+    r = handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + (ro / "run").string() +
+                "'");
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.err.find((ro / "run").string()), std::string::npos) << r.err;
     fs::permissions(ro, fs::perms::owner_all);
@@ -247,8 +345,12 @@ TEST(BadInput, UnusableOutputDirectories) {
 
   // A directory that holds a run: refused without --force, and the run there is intact.
   const fs::path held = fresh_path("held");
-  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + held.string() + "'").exit_code, 0);
-  const std::string log = slurp((held / "log.csv").string()), summary = slurp((held / "summary.json").string());
+  ASSERT_EQ(
+      handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + held.string() + "'")
+          .exit_code,
+      0);
+  const std::string log = slurp((held / "log.csv").string()),
+                    summary = slurp((held / "summary.json").string());
   r = handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + held.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
@@ -262,35 +364,61 @@ TEST(BadInput, UnusableOutputDirectories) {
 // work there: never an ODE assertion (exit 134) or another signal.
 TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
   const std::vector<std::string> cases = {
-      "object.mass=1e-5", "object.mass=1e3", "object.size=[1e-4,1e-4,1e-4]", "object.size=[10,10,10]",
-      "object.friction=100", "support.size=[1e-4,1e-4,1e-4]", "support.friction=100",
-      "hand.finger.links[2].radius=1e-4", "hand.finger.links[2].radius=10", "hand.finger.links[3].mass=1e-5",
-      "hand.finger.links[3].mass=1e3", "hand.finger.tip.radius=1e-4", "hand.finger.tip.radius=10",
-      "hand.finger.tip.mass=1e-5", "hand.finger.tip.mass=1e3", "hand.finger.joints[2].torque_limit=1e4",
-      "physics.gravity=1000", "physics.gravity=-1000", "physics.contact_stiffness=1e9",
-      "physics.contact_damping=1e9", "physics.contact_damping=0", "physics.max_correcting_velocity=1e4",
-      "physics.max_speed=1e4", "physics.surface_layer=0.01",
+      "object.mass=1e-5",
+      "object.mass=1e3",
+      "object.size=[1e-4,1e-4,1e-4]",
+      "object.size=[10,10,10]",
+      "object.friction=100",
+      "support.size=[1e-4,1e-4,1e-4]",
+      "support.friction=100",
+      "hand.finger.links[2].radius=1e-4",
+      "hand.finger.links[2].radius=10",
+      "hand.finger.links[3].mass=1e-5",
+      "hand.finger.links[3].mass=1e3",
+      "hand.finger.tip.radius=1e-4",
+      "hand.finger.tip.radius=10",
+      "hand.finger.tip.mass=1e-5",
+      "hand.finger.tip.mass=1e3",
+      "hand.finger.joints[2].torque_limit=1e4",
+      "physics.gravity=1000",
+      "physics.gravity=-1000",
+      "physics.contact_stiffness=1e9",
+      "physics.contact_damping=1e9",
+      "physics.contact_damping=0",
+      "physics.max_correcting_velocity=1e4",
+      "physics.max_speed=1e4",
+      "physics.surface_layer=0.01",
       "physics.time_step=1e-6 --set control.period=1e-5 --set duration=0.001 --set timeline=[]",
       "physics.time_step=0.1 --set control.period=0.1",
-      "object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4 --set physics.max_correcting_velocity=1e4",
-      "object.mass=1e3 --set physics.gravity=1000 --set hand.finger.joints[1].torque_limit=1e4 --set physics.max_speed=1e4",
-      "physics.time_step=0.1 --set control.period=0.1 --set object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
-      "hand.finger.tip.mass=1e-5 --set hand.finger.links[1].mass=1e-5 --set hand.finger.links[2].mass=1e-5 --set hand.finger.links[3].mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
-      "physics.stepper=quickstep --set object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+      "object.mass=1e-5 --set physics.contact_stiffness=1e9 --set physics.max_speed=1e4 --set "
+      "physics.max_correcting_velocity=1e4",
+      "object.mass=1e3 --set physics.gravity=1000 --set hand.finger.joints[1].torque_limit=1e4 "
+      "--set physics.max_speed=1e4",
+      "physics.time_step=0.1 --set control.period=0.1 --set object.mass=1e-5 --set "
+      "physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+      "hand.finger.tip.mass=1e-5 --set hand.finger.links[1].mass=1e-5 --set "
+      "hand.finger.links[2].mass=1e-5 --set hand.finger.links[3].mass=1e-5 --set "
+      "physics.contact_stiffness=1e9 --set physics.max_speed=1e4",
+      "physics.stepper=quickstep --set object.mass=1e-5 --set physics.contact_stiffness=1e9 --set "
+      "physics.max_speed=1e4",
   };
   for (const std::string& c : cases) {
     SCOPED_TRACE(c);
     const fs::path out = fresh_path("extreme");
     // 1 s: the grasp at 0.5 s puts the fingers on the box, the lift at 0.8 s moves it.
     std::string sets = " --set duration=1 --set render.snapshots=[] --set " +
-                       handsim::testing::shell_quoted("timeline=[{time: 0.5, event: grasp}, {time: 0.8, event: lift}]");
+                       handsim::testing::shell_quoted(
+                           "timeline=[{time: 0.5, event: grasp}, {time: 0.8, event: lift}]");
     for (std::size_t at = 0, next; at != std::string::npos; at = next) {
       next = c.find(" --set ", at);
-      sets += " --set " + handsim::testing::shell_quoted(c.substr(at, next == std::string::npos ? next : next - at));
+      sets += " --set " + handsim::testing::shell_quoted(
+                              c.substr(at, next == std::string::npos ? next : next - at));
       if (next != std::string::npos) next += 7;
     }
-    const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render" + sets + " --out '" + out.string() + "'");
-    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 4) << r.exit_code << ": " << r.err;
+    const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render" + sets + " --out '" +
+                             out.string() + "'");
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 4)
+        << r.exit_code << ": " << r.err;
     if (r.exit_code == 2) EXPECT_NE(r.err.find("cannot reach"), std::string::npos) << r.err;
   }
 }
@@ -299,12 +427,15 @@ TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
 // summary that says so.
 TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
   const fs::path dir = fresh_path("diverged");
-  const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.force_gain=3 --out '" + dir.string() + "'");
+  const CliRun r = handsim(
+      "run scenes/screwing.yaml --quiet --no-render --set control.grasp.force_gain=3 --out '" +
+      dir.string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.err;
   EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;
   // Which body, in words: "the object: speed" or "link 3 of finger 2: speed".
   const bool names_body = r.err.find("s: the object: speed") != std::string::npos ||
-                          (r.err.find(" of finger ") != std::string::npos && r.err.find("s: link ") != std::string::npos);
+                          (r.err.find(" of finger ") != std::string::npos &&
+                           r.err.find("s: link ") != std::string::npos);
   EXPECT_TRUE(names_body) << r.err;
   ASSERT_TRUE(fs::exists(dir / "log.csv"));
   EXPECT_FALSE(fs::exists(dir / "log.csv.partial"));

@@ -45,10 +45,10 @@ inline std::string shell_quoted(const std::string& s) {
 inline CliRun handsim(const std::string& args, const std::string& env = "") {
   // CTest runs test processes in parallel: one capture file per process and call.
   static int calls = 0;
-  const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) +
-                          "_" + std::to_string(++calls);
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && " + env + " '" + HANDSIM_EXE +
-                          "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
+  const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) + "_" +
+                          std::to_string(++calls);
+  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && " + env + " '" +
+                          HANDSIM_EXE + "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
   const int status = std::system(cmd.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_runner.h"
 #include <sys/wait.h>
 #include <unistd.h>
+#include "cli_runner.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -22,37 +22,48 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   const fs::path dir = fresh_path("cli_run");
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* f : {"log.csv", "summary.json", "scenario.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  for (const char* f : {"log.csv", "summary.json", "scenario.yaml"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
   // 1 s at 30 frames per simulated second.
   int frames = 0;
-  for (const auto& e : fs::directory_iterator(dir / "frames" / "main")) frames += e.path().extension() == ".png";
+  for (const auto& e : fs::directory_iterator(dir / "frames" / "main"))
+    frames += e.path().extension() == ".png";
   EXPECT_GE(frames, 29);
   EXPECT_LE(frames, 31);
   EXPECT_NE(slurp(dir / "summary.json").find("\"status\": \"completed\""), std::string::npos);
   r = handsim("run scenes/box_on_table.yaml --quiet --out '" + dir.string() + "'");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("holds a previous run (use --force"), std::string::npos) << r.err;
-  r = handsim("run scenes/box_on_table.yaml --quiet --force --no-render --set object.mass=0.2 --out '" + dir.string() + "'");
+  r = handsim(
+      "run scenes/box_on_table.yaml --quiet --force --no-render --set object.mass=0.2 --out '" +
+      dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "frames"));  // the previous run's frames are gone too
   EXPECT_NE(slurp(dir / "scenario.yaml").find("mass: 0.2"), std::string::npos);
   // Replaying the resolved scenario reproduces the log.
   const fs::path again = fresh_path("cli_replay");
-  r = handsim("run '" + (dir / "scenario.yaml").string() + "' --quiet --out '" + again.string() + "'");
+  r = handsim("run '" + (dir / "scenario.yaml").string() + "' --quiet --out '" + again.string() +
+              "'");
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  r = handsim("compare '" + (again / "log.csv").string() + "' '" + (dir / "log.csv").string() + "' --atol 1e-12 --rtol 1e-9");
+  r = handsim("compare '" + (again / "log.csv").string() + "' '" + (dir / "log.csv").string() +
+              "' --atol 1e-12 --rtol 1e-9");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
 // A run whose contacts left the spring model says so on stderr and in summary.json.
 TEST(RunCli, CappedContactsAreAWarning) {
   const fs::path dir = fresh_path("cli_capped");
-  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --set object.mass=2 "
-                     "--set physics.max_correcting_velocity=0.1 --out '" + dir.string() + "'");
+  CliRun r = handsim(
+      "run scenes/box_on_table.yaml --quiet --no-render --set object.mass=2 "
+      "--set physics.max_correcting_velocity=0.1 --out '" +
+      dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("correcting-velocity cap cut a contact's spring force"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("correcting-velocity cap cut a contact's spring force"), std::string::npos)
+      << r.err;
   EXPECT_EQ(slurp(dir / "summary.json").find("\"capped_contacts\": 0,"), std::string::npos);
-  r = handsim("run scenes/box_on_table.yaml --quiet --no-render --force --set object.mass=2 --out '" + dir.string() + "'");
+  r = handsim(
+      "run scenes/box_on_table.yaml --quiet --no-render --force --set object.mass=2 --out '" +
+      dir.string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
   EXPECT_TRUE(r.err.empty()) << r.err;
   EXPECT_NE(slurp(dir / "summary.json").find("\"capped_contacts\": 0,"), std::string::npos);
@@ -60,8 +71,14 @@ TEST(RunCli, CappedContactsAreAWarning) {
 
 TEST(CompareCli, WithinAndOutsideToleranceAndBadInput) {
   const fs::path a = fresh_path("cmp_a"), b = fresh_path("cmp_b");
-  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'").exit_code, 0);
-  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --set object.mass=0.12 --out '" + b.string() + "'").exit_code, 0);
+  ASSERT_EQ(handsim("run scenes/finger_press.yaml --quiet --no-render --out '" + a.string() + "'")
+                .exit_code,
+            0);
+  ASSERT_EQ(
+      handsim("run scenes/finger_press.yaml --quiet --no-render --set object.mass=0.12 --out '" +
+              b.string() + "'")
+          .exit_code,
+      0);
   const std::string la = (a / "log.csv").string(), lb = (b / "log.csv").string();
   CliRun r = handsim("compare '" + la + "' '" + la + "'");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;

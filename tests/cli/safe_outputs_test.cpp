@@ -31,7 +31,9 @@ fs::path staging_of(const fs::path& dir) {
   return dir.parent_path() / ("." + dir.filename().string() + ".handsim-staging");
 }
 
-nlohmann::json summary_of(const fs::path& dir) { return nlohmann::json::parse(slurp((dir / "summary.json").string())); }
+nlohmann::json summary_of(const fs::path& dir) {
+  return nlohmann::json::parse(slurp((dir / "summary.json").string()));
+}
 
 void write(const fs::path& p, const std::string& text) {
   fs::create_directories(p.parent_path());
@@ -43,8 +45,10 @@ void write(const fs::path& p, const std::string& text) {
 TEST(SafeOutputs, PathsWithShellCharactersReachNoShell) {
   const fs::path base = fresh_path("shell");
   const fs::path canary = base / "PWNED";
-  const fs::path dir = base / ("bob's run $(touch " + canary.string() + ") `touch " + canary.string() + "` 100%d");
-  const CliRun r = handsim("run scenes/box_on_table.yaml --quiet --set render.fps=10 --out " + shell_quoted(dir.string()));
+  const fs::path dir =
+      base / ("bob's run $(touch " + canary.string() + ") `touch " + canary.string() + "` 100%d");
+  const CliRun r = handsim("run scenes/box_on_table.yaml --quiet --set render.fps=10 --out " +
+                           shell_quoted(dir.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(canary));
   EXPECT_TRUE(fs::exists(dir / "run.mp4")) << r.err;
@@ -58,17 +62,22 @@ TEST(SafeOutputs, AFailedVideoIsReported) {
   write(bin / "ffmpeg", "#!/bin/sh\necho 'encoder exploded' >&2\nexit 3\n");
   fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
   const fs::path dir = fresh_path("video_failed");
-  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " + shell_quoted(dir.string()),
-                     "PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin"));
+  CliRun r = handsim(
+      "run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " + shell_quoted(dir.string()),
+      "PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.err.find("no run.mp4: ffmpeg exited with status 3: encoder exploded"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("no run.mp4: ffmpeg exited with status 3: encoder exploded"),
+            std::string::npos)
+      << r.err;
   EXPECT_EQ(summary_of(dir)["video"], "failed");
-  EXPECT_NE(summary_of(dir)["video_message"].get<std::string>().find("encoder exploded"), std::string::npos);
+  EXPECT_NE(summary_of(dir)["video_message"].get<std::string>().find("encoder exploded"),
+            std::string::npos);
   EXPECT_FALSE(fs::exists(dir / "run.mp4"));
   EXPECT_FALSE(fs::exists(dir / "run.tmp.mp4"));
 
   const fs::path none = fresh_path("video_none");
-  r = handsim("run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " + shell_quoted(none.string()),
+  r = handsim("run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " +
+                  shell_quoted(none.string()),
               "PATH=" + shell_quoted(fresh_path("empty_bin").string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("ffmpeg is not on PATH"), std::string::npos) << r.err;
@@ -77,11 +86,13 @@ TEST(SafeOutputs, AFailedVideoIsReported) {
 
 // Names that would escape their directory, or carry a shell's quote, do not load.
 TEST(SafeOutputs, ScenarioAndCameraNamesAreSafe) {
-  for (const char* set : {"name=..", "name=.", "name=a/b", "name=\"bob's\"", "name=-rf", "name=\"a b\"",
-                          "render.cameras=[{name: \"x'y\"}]", "render.cameras=[{name: ..}]"}) {
+  for (const char* set :
+       {"name=..", "name=.", "name=a/b", "name=\"bob's\"", "name=-rf", "name=\"a b\"",
+        "render.cameras=[{name: \"x'y\"}]", "render.cameras=[{name: ..}]"}) {
     SCOPED_TRACE(set);
     const fs::path dir = fresh_path("bad_name");
-    const CliRun r = handsim(std::string(kQuickRun) + " --set " + shell_quoted(set) + " --out " + shell_quoted(dir.string()));
+    const CliRun r = handsim(std::string(kQuickRun) + " --set " + shell_quoted(set) + " --out " +
+                             shell_quoted(dir.string()));
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find("must be a plain name"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir));
@@ -100,29 +111,38 @@ TEST(SafeOutputs, FilesHandsimDidNotWriteAreNeverTouched) {
     const char* name;
     const char* file;
   };
-  for (const Case& c : {Case{"notes", "notes.txt"}, Case{"own_log", "log.csv"}, Case{"own_frames", "frames/main/x.png"},
-                        Case{"own_scenario", "scenario.yaml"}}) {
+  for (const Case& c :
+       {Case{"notes", "notes.txt"}, Case{"own_log", "log.csv"},
+        Case{"own_frames", "frames/main/x.png"}, Case{"own_scenario", "scenario.yaml"}}) {
     for (const char* force : {"", " --force"}) {
       SCOPED_TRACE(std::string(c.name) + force);
       const fs::path dir = fresh_path(std::string("foreign_") + c.name);
       write(dir / c.file, "mine\n");
-      const CliRun r = handsim(std::string(kQuickRun) + force + " --out " + shell_quoted(dir.string()));
+      const CliRun r =
+          handsim(std::string(kQuickRun) + force + " --out " + shell_quoted(dir.string()));
       EXPECT_EQ(r.exit_code, 2) << r.err;
       const std::string top = fs::path(c.file).begin()->string();  // the directory has no marker
-      EXPECT_NE(r.err.find("holds files that handsim did not write (" + top + ")"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find("holds files that handsim did not write (" + top + ")"),
+                std::string::npos)
+          << r.err;
       EXPECT_EQ(slurp((dir / c.file).string()), "mine\n");
       EXPECT_FALSE(fs::exists(staging_of(dir)));
     }
   }
   // The plots of tools/plot_run.py are the run's: --force replaces them with it.
   const fs::path plotted = fresh_path("plotted");
-  ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(plotted.string())).exit_code, 0);
+  ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(plotted.string())).exit_code,
+            0);
   write(plotted / "plots" / "pose.png", "png\n");
   write(plotted / "plots" / "forces_finger3.png", "png\n");
-  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string())).exit_code, 0);
+  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string()))
+                .exit_code,
+            0);
   EXPECT_FALSE(fs::exists(plotted / "plots"));
   write(plotted / "plots" / "my_plot.png", "mine\n");
-  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string())).exit_code, 2);
+  EXPECT_EQ(handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(plotted.string()))
+                .exit_code,
+            2);
   EXPECT_EQ(slurp((plotted / "plots" / "my_plot.png").string()), "mine\n");
 
   // A file added to a run's directory makes it someone's: --force no longer replaces it.
@@ -139,13 +159,18 @@ TEST(SafeOutputs, FilesHandsimDidNotWriteAreNeverTouched) {
 // midway leaves the previous run as it was, and one that ends replaces all of it.
 TEST(SafeOutputs, ForceReplacesThePreviousRunOnlyWhenTheNewOneEnds) {
   const fs::path dir = fresh_path("forced");
-  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " + shell_quoted(dir.string())).exit_code, 0);
+  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --set render.fps=5 --out " +
+                    shell_quoted(dir.string()))
+                .exit_code,
+            0);
   const std::string log = slurp((dir / "log.csv").string());
   ASSERT_TRUE(fs::exists(dir / "frames" / "main" / "frame_00000.png"));
   // No finger reaches a pre-grasp point 0.5 m off the box: the controller stops the run at
   // the grasp, 0.5 s in.
-  CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render --force --set control.grasp.clearance=0.5 --out " +
-                     shell_quoted(dir.string()));
+  CliRun r = handsim(
+      "run scenes/screwing.yaml --quiet --no-render --force --set control.grasp.clearance=0.5 "
+      "--out " +
+      shell_quoted(dir.string()));
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("cannot reach its pre-grasp point"), std::string::npos) << r.err;
   EXPECT_EQ(slurp((dir / "log.csv").string()), log);
@@ -153,7 +178,8 @@ TEST(SafeOutputs, ForceReplacesThePreviousRunOnlyWhenTheNewOneEnds) {
   EXPECT_TRUE(fs::exists(dir / "frames" / "main" / "frame_00000.png"));
   EXPECT_FALSE(fs::exists(staging_of(dir)));
 
-  r = handsim("run scenes/finger_press.yaml --quiet --no-render --force --out " + shell_quoted(dir.string()));
+  r = handsim("run scenes/finger_press.yaml --quiet --no-render --force --out " +
+              shell_quoted(dir.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(summary_of(dir)["scenario"], "finger_press");
   EXPECT_FALSE(fs::exists(dir / "frames")) << "the previous run's frames are gone with it";
@@ -173,10 +199,11 @@ TEST(SafeOutputs, AKilledRunLeavesTheDirectoryAsItWas) {
   // staged log exists. Waiting for the file, not a fixed time, keeps the test right on a
   // loaded machine or under the sanitizers.
   const std::string partial = (staging_of(dir) / "log.csv.partial").string();
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
-                          "' run scenes/screwing.yaml --quiet --force --out " + shell_quoted(dir.string()) +
-                          " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e " + shell_quoted(partial) +
-                          " ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
+  const std::string cmd =
+      std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
+      "' run scenes/screwing.yaml --quiet --force --out " + shell_quoted(dir.string()) +
+      " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e " + shell_quoted(partial) +
+      " ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
   std::system(cmd.c_str());
   ASSERT_TRUE(fs::exists(partial)) << "the run ended before it was killed?";
   EXPECT_EQ(slurp((dir / "log.csv").string()), log);
@@ -184,7 +211,8 @@ TEST(SafeOutputs, AKilledRunLeavesTheDirectoryAsItWas) {
   EXPECT_FALSE(fs::exists(staging_of(dir) / "log.csv"));
   EXPECT_FALSE(fs::exists(staging_of(dir) / "summary.json"));
   // The next run holds the lock, so the staging directory is a dead run's: it goes.
-  const CliRun r = handsim("run scenes/finger_press.yaml --quiet --no-render --force --out " + shell_quoted(dir.string()));
+  const CliRun r = handsim("run scenes/finger_press.yaml --quiet --no-render --force --out " +
+                           shell_quoted(dir.string()));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(staging_of(dir)));
   EXPECT_EQ(summary_of(dir)["scenario"], "finger_press");
@@ -197,18 +225,22 @@ TEST(SafeOutputs, ASecondRunIntoALiveRunsDirectoryFailsAtOnce) {
   const fs::path done = fresh_path("locked_done");
   const std::string partial = (staging_of(dir) / "log.csv.partial").string();
   const std::string first = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
-                            "' run scenes/screwing.yaml --quiet --out " + shell_quoted(dir.string()) +
-                            " >/dev/null 2>&1; touch " + shell_quoted(done.string()) + " ) &";
+                            "' run scenes/screwing.yaml --quiet --out " +
+                            shell_quoted(dir.string()) + " >/dev/null 2>&1; touch " +
+                            shell_quoted(done.string()) + " ) &";
   std::system(first.c_str());
-  for (int i = 0; i < 600 && !fs::exists(partial); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 600 && !fs::exists(partial); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(partial));
   const auto t0 = std::chrono::steady_clock::now();
   const CliRun r = handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(dir.string()));
-  const double waited = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("another handsim run (pid "), std::string::npos) << r.err;
   EXPECT_LT(waited, 30.0) << "it waited for the lock instead of failing";
-  for (int i = 0; i < 1200 && !fs::exists(done); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  for (int i = 0; i < 1200 && !fs::exists(done); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(done));
   EXPECT_EQ(summary_of(dir)["scenario"], "screwing");
   EXPECT_NE(slurp((dir / "log.csv").string()).find("f4_q3"), std::string::npos);
@@ -220,7 +252,8 @@ TEST(SafeOutputs, OutputPathsThatCannotHoldARunSaySo) {
   fs::create_symlink("/nonexistent/target", link);
   CliRun r = handsim(std::string(kQuickRun) + " --out " + shell_quoted(link.string()));
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find(link.string() + ": is a dangling symbolic link (to /nonexistent/target)"), std::string::npos)
+  EXPECT_NE(r.err.find(link.string() + ": is a dangling symbolic link (to /nonexistent/target)"),
+            std::string::npos)
       << r.err;
   EXPECT_TRUE(fs::is_symlink(fs::symlink_status(link)));
 
@@ -246,8 +279,9 @@ class SmallFileSystem {
  public:
   SmallFileSystem(const std::string& name, const std::string& options) : dir_(fresh_path(name)) {
     fs::create_directories(dir_);
-    mounted_ = geteuid() == 0 &&
-               std::system(("mount -t tmpfs -o " + options + " tmpfs " + shell_quoted(dir_.string()) + " 2>/dev/null").c_str()) == 0;
+    mounted_ = geteuid() == 0 && std::system(("mount -t tmpfs -o " + options + " tmpfs " +
+                                              shell_quoted(dir_.string()) + " 2>/dev/null")
+                                                 .c_str()) == 0;
   }
   ~SmallFileSystem() {
     if (mounted_) std::system(("umount " + shell_quoted(dir_.string())).c_str());
@@ -263,7 +297,8 @@ class SmallFileSystem {
 TEST(SafeOutputs, AFullOrReadOnlyFileSystemSaysWhy) {
   const SmallFileSystem full("full_fs", "size=16k");
   if (!full.mounted()) GTEST_SKIP() << "cannot mount a tmpfs here";
-  CliRun r = handsim(std::string(kQuickRun) + " --out " + shell_quoted((full.dir() / "run").string()));
+  CliRun r =
+      handsim(std::string(kQuickRun) + " --out " + shell_quoted((full.dir() / "run").string()));
   EXPECT_EQ(r.exit_code, 5) << r.err;
   EXPECT_NE(r.err.find("cannot write: No space left on device"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(full.dir())) << "the staged run and the lock are gone";
@@ -277,7 +312,9 @@ TEST(SafeOutputs, AFullOrReadOnlyFileSystemSaysWhy) {
 
 // --- compare ---------------------------------------------------------------------------
 
-std::string golden_log() { return slurp(std::string(HANDSIM_SOURCE_DIR) + "/tests/golden/screwing_log.csv"); }
+std::string golden_log() {
+  return slurp(std::string(HANDSIM_SOURCE_DIR) + "/tests/golden/screwing_log.csv");
+}
 
 // Every number but t replaced by `with`; blanks and text stay, so that only the numbers
 // can make a mismatch.
@@ -298,8 +335,10 @@ std::string every_value(const std::string& log, const std::string& with) {
     out += line.substr(0, at);
     while (at != std::string::npos) {
       const std::size_t next = line.find(',', at + 1);
-      const std::string cell = line.substr(at + 1, next == std::string::npos ? next : next - at - 1);
-      const bool number = !cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-');
+      const std::string cell =
+          line.substr(at + 1, next == std::string::npos ? next : next - at - 1);
+      const bool number =
+          !cell.empty() && (std::isdigit(static_cast<unsigned char>(cell[0])) || cell[0] == '-');
       out += "," + (number ? with : cell);
       at = next;
     }
@@ -325,7 +364,8 @@ TEST(Compare, NanAgainstANumberIsAMismatchBothWays) {
   r = compare(every_value(golden, "inf"), golden, "--atol 1e300");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   // The golden gate's own columns and tolerance.
-  r = compare(nan, golden, "--columns '^(obj_[xyz]|f[0-9]_(des|meas)_[xyz])$' --atol 1e-4 --rtol 0");
+  r = compare(nan, golden,
+              "--columns '^(obj_[xyz]|f[0-9]_(des|meas)_[xyz])$' --atol 1e-4 --rtol 0");
   EXPECT_EQ(r.exit_code, 1) << r.out << r.err;
   EXPECT_EQ(compare(golden, golden).exit_code, 0);
 }
@@ -335,7 +375,8 @@ TEST(Compare, NanInTimeIsAnotherTimeBase) {
   run.replace(run.find("\n0.01,") + 1, 4, "nan");
   const CliRun r = compare(run, golden);
   EXPECT_EQ(r.exit_code, 2) << r.out;
-  EXPECT_NE(r.err.find("different time bases at row 1: t = nan vs 0.01"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("different time bases at row 1: t = nan vs 0.01"), std::string::npos)
+      << r.err;
 }
 
 TEST(Compare, CrlfLogsAreAccepted) {
@@ -383,18 +424,22 @@ TEST(Limits, InvalidUtf8InAPathStillGivesValidJson) {
 TEST(Limits, WorkIsBoundedBeforeItStarts) {
   CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --repeat 100000000000000");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--repeat times the contacts must be at most 2000000"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--repeat times the contacts must be at most 2000000"), std::string::npos)
+      << r.err;
   r = handsim("margin scenes/grasps/paper_example1.yaml --repeat 100000");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("--repeat times the contacts must be at most 20000"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--repeat times the contacts must be at most 20000"), std::string::npos)
+      << r.err;
   r = handsim("solve scenes/grasps/paper_example1.yaml --max-iterations 1000000");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("--max-iterations must be at most 10000"), std::string::npos) << r.err;
 
   std::string contacts;
-  for (int i = 0; i < 65; ++i) contacts += "  - {position: [" + std::to_string(i * 0.01) + ", 0, -1], normal: [0, 0, 1]}\n";
+  for (int i = 0; i < 65; ++i)
+    contacts += "  - {position: [" + std::to_string(i * 0.01) + ", 0, -1], normal: [0, 0, 1]}\n";
   const fs::path many = fresh_path("many.yaml");
-  write(many, "model: point\nmass: 1\nwrench: [0, 0, 9.81, 0, 0, 0]\nfriction: 0.5\ncontacts:\n" + contacts);
+  write(many, "model: point\nmass: 1\nwrench: [0, 0, 9.81, 0, 0, 0]\nfriction: 0.5\ncontacts:\n" +
+                  contacts);
   r = handsim("solve " + many.string());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("key 'contacts': 65 contacts; at most 64"), std::string::npos) << r.err;
@@ -416,10 +461,12 @@ TEST(Limits, OutOfMemoryIsExitFive) {
   const fs::path dir = fresh_path("oom");
   // 8 cameras of 4096 x 4096 need about 1 GB of images; the address space is held to 700 MB.
   std::string cameras = "render.cameras=[";
-  for (int c = 0; c < 8; ++c) cameras += std::string(c ? ", " : "") + "{name: c" + std::to_string(c) + ", width: 4096, height: 4096}";
+  for (int c = 0; c < 8; ++c)
+    cameras += std::string(c ? ", " : "") + "{name: c" + std::to_string(c) +
+               ", width: 4096, height: 4096}";
   cameras += "]";
-  const CliRun r = handsim("run scenes/box_on_table.yaml --quiet --set " + shell_quoted(cameras) + " --out " +
-                               shell_quoted(dir.string()),
+  const CliRun r = handsim("run scenes/box_on_table.yaml --quiet --set " + shell_quoted(cameras) +
+                               " --out " + shell_quoted(dir.string()),
                            "ulimit -v 700000;");
   EXPECT_EQ(r.exit_code, 5) << r.err;
   EXPECT_NE(r.err.find("out of memory"), std::string::npos) << r.err;

@@ -6,10 +6,10 @@
 
 #include <gtest/gtest.h>
 
-#include "cli_runner.h"
-#include <nlohmann/json.hpp>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
+#include "cli_runner.h"
 
 namespace {
 
@@ -30,8 +30,10 @@ TEST(SolveCli, Example1JsonReproducesThePaper) {
   EXPECT_EQ(j["status"], "converged");
   EXPECT_EQ(j["iterations"], 32);
   EXPECT_NEAR(j["norm"].get<double>(), 19.57, 0.005);
-  const double published[4][3] = {{-0.0189, -0.9005, 1.5392}, {0.7673, 3.4715, 1.2974},
-                                  {-12.0835, 3.9651, 5.5229}, {11.3351, -6.5361, 1.4505}};
+  const double published[4][3] = {{-0.0189, -0.9005, 1.5392},
+                                  {0.7673, 3.4715, 1.2974},
+                                  {-12.0835, 3.9651, 5.5229},
+                                  {11.3351, -6.5361, 1.4505}};
   ASSERT_EQ(j["forces"].size(), 4u);
   for (int i = 0; i < 4; ++i)
     for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["forces"][i][k].get<double>(), published[i][k], 1e-3);
@@ -77,7 +79,8 @@ TEST(SolveCli, ExactAndBothGiveTheOptimumAndTheSubOptimality) {
 }
 
 TEST(SolveCli, ExactInfeasibleExitsThreeWithACertificate) {
-  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --method exact --friction 0.3 --json");
+  const CliRun r =
+      handsim("solve scenes/grasps/paper_example1.yaml --method exact --friction 0.3 --json");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "infeasible");
@@ -120,8 +123,9 @@ TEST(MarginCli, PaperExample1Margins) {
   // Just above each margin the problem is solved, just below it is not.
   auto solve = [](const char* method, double mu) {
     char cmd[200];
-    std::snprintf(cmd, sizeof cmd, "solve scenes/grasps/paper_example1.yaml --method %s --friction %.6f",
-                  method, mu);
+    std::snprintf(cmd, sizeof cmd,
+                  "solve scenes/grasps/paper_example1.yaml --method %s --friction %.6f", method,
+                  mu);
     return handsim(cmd).exit_code;
   };
   EXPECT_EQ(solve("exact", exact + 1e-4), 0);
@@ -152,12 +156,14 @@ TEST(SolveCli, Example2SoftConverges) {
 
 TEST(SolveCli, OptionsOverrideTheFile) {
   // b = 1 is the literal rule of the paper's text: it never converges on Example 1.
-  const CliRun r = handsim("solve scenes/grasps/paper_example1.yaml --dead-band 1 --max-iterations 300 --json");
+  const CliRun r =
+      handsim("solve scenes/grasps/paper_example1.yaml --dead-band 1 --max-iterations 300 --json");
   EXPECT_EQ(r.exit_code, 3);
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["status"], "not_converged");
   EXPECT_EQ(j["iterations"], 300);
-  const CliRun a = handsim("solve scenes/grasps/paper_example1.yaml --alpha 0.95 --friction 0.8 --json");
+  const CliRun a =
+      handsim("solve scenes/grasps/paper_example1.yaml --alpha 0.95 --friction 0.8 --json");
   ASSERT_EQ(a.exit_code, 0);
   const auto ja = nlohmann::json::parse(a.out);
   EXPECT_EQ(ja["solver"]["alpha"], 0.95);
@@ -183,7 +189,9 @@ TEST(SolveCli, BadInputExitsTwoWithAPosition) {
   const std::string f = write_temp("bad.yaml", "model: point\nmass: 1\nwrench: [1, 2]\n");
   CliRun r = handsim("solve '" + f + "'");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("bad.yaml:3:9: key 'wrench': expected a list of 6 numbers"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.yaml:3:9: key 'wrench': expected a list of 6 numbers"),
+            std::string::npos)
+      << r.err;
   EXPECT_TRUE(r.out.empty());
   r = handsim("solve scenes/grasps/paper_example1.yaml --alpha 1.5");
   EXPECT_EQ(r.exit_code, 2);

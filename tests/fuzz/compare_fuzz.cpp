@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (eol == std::string::npos) return 0;
   const std::size_t sep = in.find("\n--\n", eol);
   const std::string pattern = in.substr(0, eol);
-  const std::string a = in.substr(eol + 1, sep == std::string::npos ? std::string::npos : sep - eol - 1);
+  const std::string a =
+      in.substr(eol + 1, sep == std::string::npos ? std::string::npos : sep - eol - 1);
   const std::string b = sep == std::string::npos ? a : in.substr(sep + 4);
   CsvTable run, golden;
   try {

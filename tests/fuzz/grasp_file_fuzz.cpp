@@ -17,7 +17,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace handsim;
   scenario::GraspFile g;
   try {
-    g = scenario::parse_grasp_file(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml");
+    g = scenario::parse_grasp_file(std::string(reinterpret_cast<const char*>(data), size),
+                                   "fuzz.yaml");
   } catch (const scenario::LoadError&) {
     return 0;
   }
@@ -25,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   gfo::SigmaSolver solver;
   const auto& r = solver.solve(g.problem(), g.solver);
   if (r.status == gfo::SolveStatus::kConverged) {
-    if (!r.forces.allFinite() || !r.sigma.allFinite() || !r.ratios.allFinite() || !std::isfinite(r.norm))
+    if (!r.forces.allFinite() || !r.sigma.allFinite() || !r.ratios.allFinite() ||
+        !std::isfinite(r.norm))
       std::abort();
     for (int i = 0; i < r.num_contacts(); ++i)
       if (!(r.ratios(i) < g.contacts[i].mu)) std::abort();  // converged means inside every cone

@@ -14,10 +14,10 @@
 #include <nlohmann/json.hpp>
 
 #include "handsim/scenario/csv.h"
+#include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
-#include "handsim/scenario/load_error.h"
 
 namespace {
 
@@ -43,7 +43,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;
   }
   // A few hundred steps: whole periods, at least one.
-  const long periods = std::max(1L, std::min(s.control_periods(), kMaxSteps / s.steps_per_period()));
+  const long periods =
+      std::max(1L, std::min(s.control_periods(), kMaxSteps / s.steps_per_period()));
   s.duration = periods * s.control.period;
   RunOptions options;
   options.out_dir = out_dir().string();

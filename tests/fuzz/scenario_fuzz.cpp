@@ -5,8 +5,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "handsim/scenario/scene_file.h"
 #include "handsim/scenario/load_error.h"
+#include "handsim/scenario/scene_file.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace handsim::scenario;

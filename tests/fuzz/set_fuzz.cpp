@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "handsim/scenario/scene_file.h"
 #include "handsim/scenario/load_error.h"
+#include "handsim/scenario/scene_file.h"
 
 namespace {
 

@@ -41,8 +41,8 @@ void expect_admissible(ContactModel model, const std::vector<Contact>& contacts,
 // admissible F. Without bounds the second part is that g_i = W_i^T y lies in the dual cone
 // of every contact: for PCWF ||g_t|| <= g_n / mu; for SFCE sqrt(mu^2 ||g_t||^2 + mut^2 g_m^2)
 // <= g_n.
-void expect_certificate(ContactModel model, const std::vector<Contact>& contacts,
-                        const Vector6d& Q, const Vector6d& y, double bound) {
+void expect_certificate(ContactModel model, const std::vector<Contact>& contacts, const Vector6d& Q,
+                        const Vector6d& y, double bound) {
   EXPECT_NEAR(y.norm(), 1.0, 1e-12);
   EXPECT_LT(y.dot(Q), -bound);
   const Eigen::MatrixXd W = grasp_matrix(model, contacts);
@@ -86,7 +86,8 @@ TEST(ExactSolver, PaperExamplesReachTheOptimumOfTheOracle) {
   ASSERT_EQ(r1.status, ExactStatus::kOptimal) << r1.message.data();
   EXPECT_NEAR(r1.norm, 14.6539, 5e-5);
   EXPECT_LE(r1.gap, 1e-9);
-  EXPECT_LT(equilibrium_error(ContactModel::kPoint, c1, r1.forces, testing::example1_wrench()), 1e-9);
+  EXPECT_LT(equilibrium_error(ContactModel::kPoint, c1, r1.forces, testing::example1_wrench()),
+            1e-9);
   expect_admissible(ContactModel::kPoint, c1, r1.forces, 1e-7);
 
   const auto c2 = testing::example2_contacts();
@@ -114,7 +115,8 @@ TEST(ExactSolver, NoAdmissibleNullSpaceStepLowersTheNorm) {
     for (int j = 0; j < dir.size(); ++j) dir(j) = g(rng);
     const Eigen::VectorXd G = F + 1e-3 * N * dir;
     bool inside = true;
-    for (int i = 0; i < 4; ++i) inside &= friction_ratio(ContactModel::kPoint, c[i], G.segment<3>(3 * i)) <= c[i].mu;
+    for (int i = 0; i < 4; ++i)
+      inside &= friction_ratio(ContactModel::kPoint, c[i], G.segment<3>(3 * i)) <= c[i].mu;
     if (!inside) continue;
     ++admissible;
     EXPECT_GE(G.norm(), F.norm() - 1e-9);
@@ -242,8 +244,8 @@ TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
   EXPECT_EQ(zero.status, ExactStatus::kOptimal);
   EXPECT_EQ(zero.norm, 0.0);
 
-  std::vector<Contact> line = {{{0, 0, -1}, {0, 0, 1}, 1, 1}, {{0, 0, 0}, {0, 0, 1}, 1, 1},
-                               {{0, 0, 1}, {0, 0, -1}, 1, 1}};
+  std::vector<Contact> line = {
+      {{0, 0, -1}, {0, 0, 1}, 1, 1}, {{0, 0, 0}, {0, 0, 1}, 1, 1}, {{0, 0, 1}, {0, 0, -1}, 1, 1}};
   EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, line, testing::example1_wrench())).status,
             ExactStatus::kDegenerateGrasp);
 
@@ -256,11 +258,15 @@ TEST(ExactSolver, ZeroWrenchDegenerateAndInvalidInputs) {
   EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench())).status,
             ExactStatus::kInvalidInput);
   c[1].max_normal_force = INFINITY;
-  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
-                         {.gap_tolerance = 0}).status,
+  EXPECT_EQ(solver
+                .solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
+                       {.gap_tolerance = 0})
+                .status,
             ExactStatus::kInvalidInput);
-  EXPECT_EQ(solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
-                         {.warm_start = 1.0}).status,
+  EXPECT_EQ(solver
+                .solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
+                       {.warm_start = 1.0})
+                .status,
             ExactStatus::kInvalidInput);
   const auto& capped = solver.solve(problem_of(ContactModel::kPoint, c, testing::example1_wrench()),
                                     {.max_iterations = 2});
@@ -283,7 +289,8 @@ TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
       HandExactSolver cold, warm;
       const int d = vars_per_contact(model);
       Eigen::VectorXd N = Eigen::VectorXd::Zero(d * static_cast<int>(grasp.contacts.size()));
-      for (std::size_t i = 0; i < grasp.contacts.size(); ++i) N.segment<3>(d * i) = grasp.contacts[i].n_W;
+      for (std::size_t i = 0; i < grasp.contacts.size(); ++i)
+        N.segment<3>(d * i) = grasp.contacts[i].n_W;
       const Vector6d push = grasp_matrix(model, grasp.contacts) * N;
       for (int k = 0; k < 10; ++k) {
         const Vector6d Q = grasp.Q + 0.02 * k * push;  // the wrench drifts as a controller's would
@@ -318,10 +325,14 @@ TEST(ExactSolver, ExtremeMagnitudesGiveAValidCertificateOrNone) {
   std::vector<Contact> c(2);
   c[0] = {{0x0.000000000008dp-1022, 0x0.0000000000002p-1022, -0x0.000000002p-1022},
           {0x0.02e00007bp-1022, 0x1.fff8982898989p-912, 0x1.55d55555555d6p+342},
-          0x0.3010000000155p-1022, 0x1.f3f3f3f06p-12, 0x1.03f3f3f2a3f3fp+5};
+          0x0.3010000000155p-1022,
+          0x1.f3f3f3f06p-12,
+          0x1.03f3f3f2a3f3fp+5};
   c[1] = {{0x0.7d1404040404p-1022, 0x1.0404040404p+5, 0x1.040404040404p+5},
           {0x1.040404040404p+5, 0x1.000014040404p-1007, 0x1.040404040404p+5},
-          0x1.040404040404p-491, 0x1.a3a3a3a40404p-92, 0x1.04040403a3a3ap+5};
+          0x1.040404040404p-491,
+          0x1.a3a3a3a40404p-92,
+          0x1.04040403a3a3ap+5};
   Vector6d Q;
   Q << 0x1.0404040404003p+5, 0x1.040404040404p+5, 0x1.040404040404p+5, 0x1.040404440404p+5,
       0x1.040404040404p-1019, 0x1.545454545p+85;
@@ -359,7 +370,8 @@ using SocVector = Eigen::Matrix<double, D, 1>;
 // Two standard normal D-vectors, drawn entry by entry in turn; then u is lifted into the
 // cone's interior, u0 = |u1| + |N(0, 1)| + margin.
 template <int D>
-void random_point_and_vector(std::mt19937_64& rng, double margin, SocVector<D>& u, SocVector<D>& v) {
+void random_point_and_vector(std::mt19937_64& rng, double margin, SocVector<D>& u,
+                             SocVector<D>& v) {
   std::normal_distribution<double> g;
   for (int j = 0; j < D; ++j) u(j) = g(rng), v(j) = g(rng);
   u(0) = u.template tail<D - 1>().norm() + std::abs(g(rng)) + margin;
@@ -407,8 +419,10 @@ struct LaneNt {
   SocVector<D> apply(const SocVector<D>& v, bool inverse = false) const {
     detail::Lane vl[D], out[D];
     to_lanes<D>(v, lane, 1.0, vl);
-    if (inverse) nt.apply_inverse(vl, out);
-    else nt.apply(vl, out);
+    if (inverse)
+      nt.apply_inverse(vl, out);
+    else
+      nt.apply(vl, out);
     return from_lane<D>(out, lane);
   }
   void eigen(Eigen::Matrix<double, D, D>& V, SocVector<D>& values, SocVector<D>& inv_values) const {
@@ -559,7 +573,8 @@ TEST(SecondOrderCone, MaxStepStopsOnTheBoundary) {
     const double free = lane_max_step<4>(v, dv, std::numeric_limits<double>::infinity(), lane);
     const double bound = std::abs(g(rng)) * (std::isfinite(free) ? free : 1.0) * 2;
     EXPECT_NEAR(lane_max_step<4>(v, dv, bound, lane), std::min(free, bound),
-                1e-9 * std::min(free, bound)) << k;
+                1e-9 * std::min(free, bound))
+        << k;
   }
 }
 

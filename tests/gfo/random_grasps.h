@@ -49,8 +49,8 @@ inline RandomGrasp random_grasp(std::mt19937_64& rng, ContactModel model) {
     } else {
       // Split the elliptic budget between sliding and torsion.
       const double b = angle(rng);
-      F.segment<3>(4 * i) = f_n * c.n_W + k * c.mu * f_n * std::cos(b) *
-                                              (std::cos(a) * t1 + std::sin(a) * t2);
+      F.segment<3>(4 * i) =
+          f_n * c.n_W + k * c.mu * f_n * std::cos(b) * (std::cos(a) * t1 + std::sin(a) * t2);
       F(4 * i + 3) = k * c.mu_torsion * f_n * std::sin(b);
     }
   }

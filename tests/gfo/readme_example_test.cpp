@@ -19,15 +19,15 @@ double grip_three_fingers() {
       {{-0.015, 0.005, 0.0}, {1, 0, 0}, 1.0},
       {{-0.015, -0.005, 0.0}, {1, 0, 0}, 1.0},
   };
-  Vector6d Q;                    // what the fingers must apply: hold 0.1 kg against gravity
+  Vector6d Q;  // what the fingers must apply: hold 0.1 kg against gravity
   Q << 0, 0, 0.981, 0, 0, 0;
-  HandSigmaSolver solver;        // keep it across control periods: no allocation per solve
+  HandSigmaSolver solver;  // keep it across control periods: no allocation per solve
   const GraspProblem problem{ContactModel::kPoint, contacts, Q, /*mass=*/0.1};
   const SigmaParams params{.alpha = 0.95};
   const auto& r = solver.solve(problem, params);          // cold: sigma_i = M g / (mu m)
   if (!r.converged()) return 0;                           // r.message says why
   const auto& next = solver.solve_warm(problem, params);  // next period: warm start
-  return next.force(0).x();      // N, world frame, applied by finger 1 to the box
+  return next.force(0).x();  // N, world frame, applied by finger 1 to the box
 }
 // --- README example ends ---
 

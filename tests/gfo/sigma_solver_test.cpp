@@ -69,8 +69,7 @@ TEST(SigmaSolver, Example2SoftFingersConvergeInsideTheSoftCones) {
   const Vector6d Q = example2_wrench();
   for (double alpha : {0.5, 0.9, 0.95}) {
     HandSigmaSolver solver;
-    const auto& r = solver.solve(problem_of(ContactModel::kSoft, contacts, Q),
-                                 {.alpha = alpha});
+    const auto& r = solver.solve(problem_of(ContactModel::kSoft, contacts, Q), {.alpha = alpha});
     ASSERT_EQ(r.status, SolveStatus::kConverged) << alpha;
     ASSERT_EQ(r.forces.size(), 16);
     EXPECT_LT(equilibrium_error(ContactModel::kSoft, contacts, r.forces, Q), 1e-12);
@@ -113,7 +112,6 @@ TEST(SigmaSolver, ResultIsIndependentOfTheUnitOfLength) {
   EXPECT_EQ(r.iterations, 32);
   EXPECT_LT((Eigen::VectorXd(r.forces) - F_m).norm(), 1e-9 * F_m.norm());
 }
-
 
 TEST(SigmaSolver, RandomGraspsSatisfyEquilibriumConesBoundsAndWarmStart) {
   std::mt19937_64 rng(20051);
@@ -208,19 +206,38 @@ struct BadCase {
 
 TEST(SigmaSolver, InvalidInputsNameTheContactAndField) {
   const BadCase cases[] = {
-      {"alpha 0", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.alpha = 0; }, "alpha"},
-      {"alpha 1", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.alpha = 1; }, "alpha"},
-      {"b 0", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.dead_band = 0; }, "dead_band"},
-      {"b > 1", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.dead_band = 1.5; }, "dead_band"},
-      {"iterations", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.max_iterations = 0; }, "max_iterations"},
+      {"alpha 0", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.alpha = 0; },
+       "alpha"},
+      {"alpha 1", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.alpha = 1; },
+       "alpha"},
+      {"b 0", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.dead_band = 0; },
+       "dead_band"},
+      {"b > 1", [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.dead_band = 1.5; },
+       "dead_band"},
+      {"iterations",
+       [](GraspProblem&, SigmaParams& s, std::vector<Contact>&) { s.max_iterations = 0; },
+       "max_iterations"},
       {"mass", [](GraspProblem& p, SigmaParams&, std::vector<Contact>&) { p.mass = -1; }, "mass"},
-      {"wrench nan", [](GraspProblem& p, SigmaParams&, std::vector<Contact>&) { p.wrench_W(4) = std::nan(""); }, "wrench"},
-      {"zero normal", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[2].n_W.setZero(); }, "contact 3: normal is zero"},
-      {"nan normal", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[1].n_W(0) = std::nan(""); }, "contact 2: normal"},
-      {"inf position", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[0].p_OC_W(2) = std::numeric_limits<double>::infinity(); }, "contact 1: position"},
-      {"mu 0", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[3].mu = 0; }, "contact 4: friction"},
-      {"mu < 0", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[3].mu = -0.5; }, "contact 4: friction"},
-      {"too few", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c.resize(2); }, "needs at least 3"},
+      {"wrench nan",
+       [](GraspProblem& p, SigmaParams&, std::vector<Contact>&) { p.wrench_W(4) = std::nan(""); },
+       "wrench"},
+      {"zero normal",
+       [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[2].n_W.setZero(); },
+       "contact 3: normal is zero"},
+      {"nan normal",
+       [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[1].n_W(0) = std::nan(""); },
+       "contact 2: normal"},
+      {"inf position",
+       [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) {
+         c[0].p_OC_W(2) = std::numeric_limits<double>::infinity();
+       },
+       "contact 1: position"},
+      {"mu 0", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[3].mu = 0; },
+       "contact 4: friction"},
+      {"mu < 0", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c[3].mu = -0.5; },
+       "contact 4: friction"},
+      {"too few", [](GraspProblem&, SigmaParams&, std::vector<Contact>& c) { c.resize(2); },
+       "needs at least 3"},
   };
   for (const BadCase& bad : cases) {
     std::vector<Contact> contacts = example1_contacts();
@@ -310,8 +327,10 @@ TEST(SigmaSolver, RankTestAgreesWithTheSingularValues) {
     for (auto& k : mm) k.p_OC_W *= 1000;
     SigmaSolver solver_mm;
     Vector6d Q_mm = Q;
-    EXPECT_EQ(solver_mm.solve({ContactModel::kPoint, mm, Q_mm, 0.1}, {}).status == SolveStatus::kDegenerateGrasp,
-              r.status == SolveStatus::kDegenerateGrasp) << offset;
+    EXPECT_EQ(solver_mm.solve({ContactModel::kPoint, mm, Q_mm, 0.1}, {}).status ==
+                  SolveStatus::kDegenerateGrasp,
+              r.status == SolveStatus::kDegenerateGrasp)
+        << offset;
   }
 }
 

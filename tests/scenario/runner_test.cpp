@@ -74,14 +74,16 @@ TEST(Runner, FingerPressAppliesTheCommandedForceWithoutSlidingTheBox) {
   const Eigen::Vector3d x0(log.at(first, "obj_x"), log.at(first, "obj_y"), log.at(first, "obj_z"));
   for (std::size_t r = first; r < log.rows.size(); ++r) {
     const Eigen::Vector3d des(log.at(r, "f1_des_x"), log.at(r, "f1_des_y"), log.at(r, "f1_des_z"));
-    const Eigen::Vector3d meas(log.at(r, "f1_meas_x"), log.at(r, "f1_meas_y"), log.at(r, "f1_meas_z"));
+    const Eigen::Vector3d meas(log.at(r, "f1_meas_x"), log.at(r, "f1_meas_y"),
+                               log.at(r, "f1_meas_z"));
     EXPECT_LT((meas - des).norm(), 0.05 * des.norm()) << "t = " << log.at(r, "t");
     EXPECT_EQ(log.at(r, "f1_contact"), 1);
     const Eigen::Vector3d x(log.at(r, "obj_x"), log.at(r, "obj_y"), log.at(r, "obj_z"));
     EXPECT_LT((x - x0).norm(), 1e-6) << "the box slides at t = " << log.at(r, "t");  // m
   }
   // The push only loads the support's contact compliance: well under a millimetre.
-  EXPECT_LT(std::hypot(log.at(log.rows.size() - 1, "obj_x"), log.at(log.rows.size() - 1, "obj_y")), 5e-4);
+  EXPECT_LT(std::hypot(log.at(log.rows.size() - 1, "obj_x"), log.at(log.rows.size() - 1, "obj_y")),
+            5e-4);
 }
 
 TEST(Runner, TwoRunsGiveIdenticalLogs) {
@@ -117,14 +119,17 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
   const fs::path dir = fresh_dir("twice");
   run("box_on_table.yaml", dir);
   EXPECT_THROW(run("box_on_table.yaml", dir), std::runtime_error);
-  EXPECT_EQ(run_scenario(testing::load_scene("box_on_table.yaml"), {dir.string(), true, false, false}).status,
-            "completed");
+  EXPECT_EQ(
+      run_scenario(testing::load_scene("box_on_table.yaml"), {dir.string(), true, false, false})
+          .status,
+      "completed");
 }
 
 TEST(Runner, LogHasTheDocumentedColumns) {
   const auto c = log_columns(4);
-  for (const char* name : {"t", "phase", "obj_x", "obj_qz", "des_x", "des_qz", "iterations", "solve_us",
-                           "f1_contact", "f1_des_x", "f1_meas_z", "f1_sigma", "f4_sigma"})
+  for (const char* name :
+       {"t", "phase", "obj_x", "obj_qz", "des_x", "des_qz", "iterations", "solve_us", "f1_contact",
+        "f1_des_x", "f1_meas_z", "f1_sigma", "f4_sigma"})
     EXPECT_NE(std::find(c.begin(), c.end(), name), c.end()) << name;
 }
 

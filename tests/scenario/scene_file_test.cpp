@@ -68,24 +68,33 @@ TEST(SceneFile, ShippedScenesLoadWithTheTaskGeometry) {
 TEST(SceneFile, InitialTipIsReachedByInverseKinematics) {
   const Scenario s = testing::load_scene("finger_press.yaml");
   const auto& f = s.world.fingers[0];
-  EXPECT_LT((model::FingerKinematics(f).tip_W(f.initial_joints) - Eigen::Vector3d(0.024, 0, 0.035)).norm(), 1e-6);
+  EXPECT_LT((model::FingerKinematics(f).tip_W(f.initial_joints) - Eigen::Vector3d(0.024, 0, 0.035))
+                .norm(),
+            1e-6);
 }
 
 TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   const Scenario s = testing::load_scene(
-      "box_on_table.yaml", {"object.mass=0.2", "hand.fingers[2].base=[0, 0.091, 0.1]", "physics.stepper=quickstep"});
+      "box_on_table.yaml",
+      {"object.mass=0.2", "hand.fingers[2].base=[0, 0.091, 0.1]", "physics.stepper=quickstep"});
   EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
   EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.091);
   EXPECT_EQ(s.world.physics.stepper, model::Stepper::kQuickStep);
   const std::string path = testing::scene_path("box_on_table.yaml");
-  expect_error(path, {"object.mass=-1"}, "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg, got -1");
-  expect_error(path, {"object.colour=red"}, "--set object.colour: key 'object.colour': unknown key");
-  expect_error(path, {"hand.fingers[9].yaw_deg=1"}, "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
+  expect_error(path, {"object.mass=-1"},
+               "--set object.mass: key 'object.mass': must be in [1e-05, 1000] kg, got -1");
+  expect_error(path, {"object.colour=red"},
+               "--set object.colour: key 'object.colour': unknown key");
+  expect_error(path, {"hand.fingers[9].yaw_deg=1"},
+               "--set hand.fingers[9].yaw_deg: 'hand.fingers' has no item 9");
   expect_error(path, {"object.mass"}, "expected KEY=VALUE");
   expect_error(path, {"duration.x=1"}, "'duration' is not a mapping");
-  expect_error(path, {"render.cameras=[{name: a, width: 0}]"}, "--set render.cameras: key 'render.cameras[1]': image size");
-  expect_error(path, {"render.cameras=[{name: a, target: [0.25, -0.3, 0.2]}]"}, "key 'render.cameras[1]': target must differ from position");
-  expect_error(path, {"render.cameras=[{name: a, fov_deg: .nan}]"}, "key 'render.cameras[1].fov_deg': expected a finite number");
+  expect_error(path, {"render.cameras=[{name: a, width: 0}]"},
+               "--set render.cameras: key 'render.cameras[1]': image size");
+  expect_error(path, {"render.cameras=[{name: a, target: [0.25, -0.3, 0.2]}]"},
+               "key 'render.cameras[1]': target must differ from position");
+  expect_error(path, {"render.cameras=[{name: a, fov_deg: .nan}]"},
+               "key 'render.cameras[1].fov_deg': expected a finite number");
   expect_error(path, {"render.cameras=[{name: a}, {name: a}]"}, "two cameras named 'a'");
   expect_error(path, {"render.cameras=[]"}, "at least one camera");
 }
@@ -102,7 +111,8 @@ TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
     EXPECT_DOUBLE_EQ(b.world.physics.surface_layer, a.world.physics.surface_layer);  // a default
     ASSERT_EQ(b.world.fingers.size(), a.world.fingers.size());
     for (std::size_t f = 0; f < a.world.fingers.size(); ++f)
-      EXPECT_LT((b.world.fingers[f].initial_joints - a.world.fingers[f].initial_joints).norm(), 1e-14);
+      EXPECT_LT((b.world.fingers[f].initial_joints - a.world.fingers[f].initial_joints).norm(),
+                1e-14);
     EXPECT_EQ(b.timeline.size(), a.timeline.size());
   }
 }
@@ -116,7 +126,8 @@ TEST(SceneFile, EachSetOfOverridesHasItsOwnDefaultDirectory) {
   EXPECT_EQ(plain, "runs/box_on_table");
   EXPECT_EQ(a.rfind("runs/box_on_table-set-", 0), 0u) << a;
   EXPECT_NE(a, b);
-  EXPECT_EQ(a, load_scenario(path, {"object.mass=0.2"}).output_dir) << "the same overrides, the same directory";
+  EXPECT_EQ(a, load_scenario(path, {"object.mass=0.2"}).output_dir)
+      << "the same overrides, the same directory";
   EXPECT_EQ(load_scenario(path, {"output.dir=mine"}).output_dir, "mine");
 }
 
@@ -125,7 +136,9 @@ TEST(SceneFile, EachSetOfOverridesHasItsOwnDefaultDirectory) {
 TEST(SceneFile, ResolvedScenariosAlwaysLoadBack) {
   const std::string path = testing::scene_path("box_on_table.yaml");
   for (const std::vector<std::string>& o : std::vector<std::vector<std::string>>{
-           {}, {"physics.time_step=0.002"}, {"physics.time_step=0.003", "control.period=0.009", "duration=0.999"}}) {
+           {},
+           {"physics.time_step=0.002"},
+           {"physics.time_step=0.003", "control.period=0.009", "duration=0.999"}}) {
     const Scenario s = load_scenario(path, o);
     const std::string yaml = resolved_yaml(s);
     EXPECT_EQ(resolved_yaml(parse_scenario(yaml, "resolved.yaml")), yaml);
@@ -134,25 +147,34 @@ TEST(SceneFile, ResolvedScenariosAlwaysLoadBack) {
 }
 
 TEST(SceneFile, BadValuesNameFileLineAndKey) {
-  expect_error(edited("mass: 0.1", "mass: -0.1"), {}, "_scene.yaml:14:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1");
-  expect_error(edited("time_step: 0.001", "time_step: fast"), {}, "key 'physics.time_step': expected a number, got 'fast'");
-  expect_error(edited("time_step: 0.001", "time_step: -0.001"), {}, "key 'physics.time_step': must be in [1e-06, 0.1] s, got -0.001");
-  expect_error(edited("  period: 0.01", "  period: 0.0105"), {}, "key 'control.period': must be a whole number of physics steps");
-  expect_error(edited("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), {}, "key 'object.size': every component must be in [0.0001, 10] m");
+  expect_error(edited("mass: 0.1", "mass: -0.1"), {},
+               "_scene.yaml:14:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1");
+  expect_error(edited("time_step: 0.001", "time_step: fast"), {},
+               "key 'physics.time_step': expected a number, got 'fast'");
+  expect_error(edited("time_step: 0.001", "time_step: -0.001"), {},
+               "key 'physics.time_step': must be in [1e-06, 0.1] s, got -0.001");
+  expect_error(edited("  period: 0.01", "  period: 0.0105"), {},
+               "key 'control.period': must be a whole number of physics steps");
+  expect_error(edited("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"), {},
+               "key 'object.size': every component must be in [0.0001, 10] m");
   expect_error(edited("duration: 1.0", "duration: 1.0\nwind: 3"), {}, "key 'wind': unknown key");
   expect_error(edited("name: box_on_table\n", ""), {}, "missing required key 'name'");
-  expect_error(edited("stepper: step", "stepper: euler"), {}, "key 'physics.stepper': expected one of step, quickstep");
+  expect_error(edited("stepper: step", "stepper: euler"), {},
+               "key 'physics.stepper': expected one of step, quickstep");
   expect_error(edited("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"), {},
                "key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point");
   expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 5}\n"), {},
                "key 'timeline[1].finger': no finger 5 (the hand has 4)");
-  expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 1}\n  - {time: 0.2, event: release, finger: 1}\n"), {},
-               "key 'timeline[2].time': events must be in time order");
+  expect_error(appended("timeline:\n  - {time: 0.5, event: press, finger: 1}\n  - {time: 0.2, "
+                        "event: release, finger: 1}\n"),
+               {}, "key 'timeline[2].time': events must be in time order");
   expect_error(appended("timeline:\n  - {time: 5, event: press, finger: 1}\n"), {},
                "key 'timeline[1].time': must be in [0, 1]");
   expect_error("/nonexistent/scene.yaml", {}, "/nonexistent/scene.yaml: cannot open file");
-  expect_error(edited("knuckle: auto", "knuckle: elbow"), {}, "key 'hand.finger.knuckle': expected one of auto, universal, hinges");
-  expect_error(edited("knuckle: auto", "knuckle: universal"), {"hand.finger.links[1].to=[0.01, 0, 0]"},
+  expect_error(edited("knuckle: auto", "knuckle: elbow"), {},
+               "key 'hand.finger.knuckle': expected one of auto, universal, hinges");
+  expect_error(edited("knuckle: auto", "knuckle: universal"),
+               {"hand.finger.links[1].to=[0.01, 0, 0]"},
                "key 'hand.finger.knuckle': a universal knuckle needs joints 1 and 2 on one anchor");
 }
 

@@ -22,12 +22,15 @@ WorldModel hand(Knuckle knuckle = Knuckle::kAuto) {
 // The kinematic tests run on both ways of building joints 1 and 2: the shipped fingers'
 // universal knuckle and two hinges.
 class WorldKnuckle : public ::testing::TestWithParam<Knuckle> {};
-INSTANTIATE_TEST_SUITE_P(Knuckles, WorldKnuckle, ::testing::Values(Knuckle::kAuto, Knuckle::kHinges),
-                         [](const auto& info) { return info.param == Knuckle::kAuto ? "Universal" : "Hinges"; });
+INSTANTIATE_TEST_SUITE_P(Knuckles, WorldKnuckle,
+                         ::testing::Values(Knuckle::kAuto, Knuckle::kHinges), [](const auto& info) {
+                           return info.param == Knuckle::kAuto ? "Universal" : "Hinges";
+                         });
 
 TEST(World, ShippedFingersUseTheUniversalKnuckle) {
   for (const FingerModel& f : hand().fingers) EXPECT_TRUE(uses_universal_knuckle(f));
-  for (const FingerModel& f : hand(Knuckle::kHinges).fingers) EXPECT_FALSE(uses_universal_knuckle(f));
+  for (const FingerModel& f : hand(Knuckle::kHinges).fingers)
+    EXPECT_FALSE(uses_universal_knuckle(f));
   // Built without a word from ODE (an axis set in the wrong order makes it warn), for
   // every finger's yaw.
   for (const Knuckle k : {Knuckle::kAuto, Knuckle::kHinges}) {
@@ -70,12 +73,14 @@ TEST_P(WorldKnuckle, TipJacobianMatchesFiniteDifferencesOfTheSimulatedBodies) {
   const WorldModel m = hand(GetParam());
   const double delta = 1e-6;  // rad: truncation ~delta^2, rounding ~1e-16/delta
   for (int f : {0, 2}) {
-    const Eigen::Matrix3d J = FingerKinematics(m.fingers[f]).tip_jacobian(m.fingers[f].initial_joints);
+    const Eigen::Matrix3d J =
+        FingerKinematics(m.fingers[f]).tip_jacobian(m.fingers[f].initial_joints);
     for (int j = 0; j < kJointsPerFinger; ++j) {
       WorldModel plus = m, minus = m;
       plus.fingers[f].initial_joints(j) += delta;
       minus.fingers[f].initial_joints(j) -= delta;
-      const Eigen::Vector3d column = (ode_tip(World(plus), f) - ode_tip(World(minus), f)) / (2 * delta);
+      const Eigen::Vector3d column =
+          (ode_tip(World(plus), f) - ode_tip(World(minus), f)) / (2 * delta);
       EXPECT_LT((column - J.col(j)).norm(), 1e-7) << "finger " << f << " joint " << j;
     }
   }
@@ -155,7 +160,8 @@ TEST(World, UniversalKnuckleMovesLikeTwoHinges) {
     mu.fingers[0].links[0].mass = mh.fingers[0].links[0].mass = link1_mass;
     World u(mu), h(mh);
     for (int step = 0; step < 200; ++step) {
-      const Eigen::Vector3d pattern(0.003 * std::sin(0.02 * step), -0.004, 0.002 * std::cos(0.03 * step));
+      const Eigen::Vector3d pattern(0.003 * std::sin(0.02 * step), -0.004,
+                                    0.002 * std::cos(0.03 * step));
       for (World* w : {&u, &h}) {
         Eigen::Vector3d q, qd;
         w->joint_state(0, q, qd);
@@ -168,7 +174,8 @@ TEST(World, UniversalKnuckleMovesLikeTwoHinges) {
     h.joint_state(0, qh, qdh);
     const double motion = (qh - mh.fingers[0].initial_joints).norm();
     EXPECT_GT(motion, 0.5);
-    EXPECT_LT((qu - qh).norm(), (link1_mass < 1e-6 ? 1e-3 : 1e-2) * motion) << qu.transpose() << " / " << qh.transpose();
+    EXPECT_LT((qu - qh).norm(), (link1_mass < 1e-6 ? 1e-3 : 1e-2) * motion)
+        << qu.transpose() << " / " << qh.transpose();
   }
 }
 

@@ -27,9 +27,9 @@ struct TimelineEvent {
 
 // The grasp controller of the screwing task (controller: grasp).
 struct GraspConfig {
-  double clearance = 0.01;       // m: fingertip surface off its face before the grasp
-  double close_force = 0.1;      // N: along the face normal while closing in
-  double squeeze_ramp = 0.1;     // s: from first contact to the solver's forces
+  double clearance = 0.01;    // m: fingertip surface off its face before the grasp
+  double close_force = 0.1;   // N: along the face normal while closing in
+  double squeeze_ramp = 0.1;  // s: from first contact to the solver's forces
   Eigen::Vector3d target_position_W = Eigen::Vector3d(0, 0, 0.08);
   double target_yaw = M_PI / 8;  // rad, about z
   double lift_duration = 1.5;    // s: minimum-jerk path from the pose at `lift`
@@ -41,10 +41,10 @@ struct GraspConfig {
   // The solver plans with friction_margin x mu: forces it accepts right at the cone's edge
   // would leave the contacts no room for force-tracking error.
   double friction_margin = 0.8;
-  double alpha = 0.95;           // sigma method
+  double alpha = 0.95;  // sigma method
   double dead_band = 0.7;
   int max_iterations = 2000;
-  bool warm_start = true;        // false: weights re-initialised every period
+  bool warm_start = true;  // false: weights re-initialised every period
 };
 
 struct ControlConfig {
@@ -69,7 +69,7 @@ struct FingerCommand {
   double kd = 0;  // N m s/rad on qd_ref - qd
   bool has_desired_force = false;
   Eigen::Vector3d desired_force_W = Eigen::Vector3d::Zero();  // on the object, N
-  double sigma = 0;  // the grasp-force weight, 0 if none
+  double sigma = 0;                                           // the grasp-force weight, 0 if none
 };
 
 struct ControlOutput {
@@ -77,9 +77,9 @@ struct ControlOutput {
   bool has_desired_pose = false;
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
-  int iterations = 0;   // grasp-force evaluations this period
+  int iterations = 0;             // grasp-force evaluations this period
   const char* solve_status = "";  // the solver's status this period, "" if none ran
-  double solve_us = 0;  // time of the grasp-force solve (timing: not deterministic)
+  double solve_us = 0;            // time of the grasp-force solve (timing: not deterministic)
   std::vector<FingerCommand> fingers;
 };
 

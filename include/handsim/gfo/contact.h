@@ -19,16 +19,12 @@ enum class ContactModel {
 };
 
 // Unknowns per contact: 3 for PCWF, 4 for SFCE (force, then moment about n).
-constexpr int vars_per_contact(ContactModel model) {
-  return model == ContactModel::kPoint ? 3 : 4;
-}
+constexpr int vars_per_contact(ContactModel model) { return model == ContactModel::kPoint ? 3 : 4; }
 
 // Fewest contacts that can apply an arbitrary wrench: three non-collinear points for
 // PCWF; two soft fingers (their torsional moments supply the moment about the line
 // joining them).
-constexpr int min_contacts(ContactModel model) {
-  return model == ContactModel::kPoint ? 3 : 2;
-}
+constexpr int min_contacts(ContactModel model) { return model == ContactModel::kPoint ? 3 : 2; }
 
 const char* to_string(ContactModel model);
 

@@ -43,11 +43,11 @@ struct ExactParams {
 };
 
 enum class ExactStatus {
-  kOptimal,         // gap and residuals within the tolerances
-  kInfeasible,      // no admissible forces apply Q; `certificate` proves it
-  kNotConverged,    // iteration bound or numerical trouble; the last point is returned
-  kDegenerateGrasp, // W has no full row rank (the same test as the sigma method's)
-  kInvalidInput,    // see message
+  kOptimal,          // gap and residuals within the tolerances
+  kInfeasible,       // no admissible forces apply Q; `certificate` proves it
+  kNotConverged,     // iteration bound or numerical trouble; the last point is returned
+  kDegenerateGrasp,  // W has no full row rank (the same test as the sigma method's)
+  kInvalidInput,     // see message
 };
 
 const char* to_string(ExactStatus status);
@@ -60,42 +60,42 @@ namespace detail {
 // second-order cone. Internal: public only so that the solver object holds it inline.
 template <int D>
 struct ExactPack {
-  using Vec = Lane[D];       // a D-vector per lane
-  int count = 0;            // contacts in this pack
+  using Vec = Lane[D];  // a D-vector per lane
+  int count = 0;        // contacts in this pack
   bool any_bounded = false;
-  Lane E[6][D];             // E[a][j]: row a of the scaled wrench of coordinate j
-  Lane R[3][3];             // world <- contact frame (n, t1, t2)
-  Vec scale;                  // physical component = scale * u
-  Vec p;                      // diagonal of P (objective 1/2 u^T P u = F^T F)
-  Lane bounded, ub;         // 1 where u0 has a bound ub (scaled units), else 0 and 0
-  Lane active;              // 1 for a contact, 0 for padding
+  Lane E[6][D];      // E[a][j]: row a of the scaled wrench of coordinate j
+  Lane R[3][3];      // world <- contact frame (n, t1, t2)
+  Vec scale;         // physical component = scale * u
+  Vec p;             // diagonal of P (objective 1/2 u^T P u = F^T F)
+  Lane bounded, ub;  // 1 where u0 has a bound ub (scaled units), else 0 and 0
+  Lane active;       // 1 for a contact, 0 for padding
   // Iterate: u (primal), s = u (slack), z (dual of the cone); sb, zb for the bound.
   Vec x, s, z;
   Lane sb, zb;
   // Scaling, KKT factors, directions.
-  NtScaling<D> nt;          // W, and its eigenbasis below
-  Vec lambda;                 // W z
+  NtScaling<D> nt;  // W, and its eigenbasis below
+  Vec lambda;       // W z
   Lane inv_lambda0;
-  Lane lambda_b, h_b;       // bound: sqrt(sb zb), sb / zb
+  Lane lambda_b, h_b;  // bound: sqrt(sb zb), sb / zb
   // The KKT systems are solved in W's eigenbasis V (W = V diag(1 / w_eig_inv) V^T),
   // where W^-2 is diagonal: see ExactSolverT::run.
   Lane v_mat[D][D];
   Vec w_eig_inv, w_eig_inv2;  // inverse eigenvalues of W, and their squares
-  Cholesky<D, Lane> chol;   // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
-  Lane g[6][D];             // E V L^-T
+  Cholesky<D, Lane> chol;     // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
+  Lane g[6][D];               // E V L^-T
   Vec rx, rc;                 // residuals
   Lane rb;
-  Vec rhs_x, rhs_c, kkt_v;    // a KKT right-hand side, and L^-1 of its reduced x part
-  Vec rc_eig;                 // V^T rhs_c
+  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and L^-1 of its reduced x part
+  Vec rc_eig;               // V^T rhs_c
   Lane rhs_b;
   Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
   Lane orig_b, fix_zb;
-  Vec x1, zs1, x2, zs2,       // zs: scaled duals W z
+  Vec x1, zs1, x2, zs2,  // zs: scaled duals W z
       dx, dzc, dsc, ds_scaled, dz_scaled;
-  Vec kkt_v_saved;            // lambda \ r_s of the current pass
+  Vec kkt_v_saved;  // lambda \ r_s of the current pass
   Lane vb_saved;
   Lane zb1, zb2, dzb, dsb, dsb_scaled, dzb_scaled;
-  Vec wx, ws, wz;             // the last optimal point, divided by tau: a warm start
+  Vec wx, ws, wz;  // the last optimal point, divided by tau: a warm start
   Lane wsb, wzb;
 };
 
@@ -110,11 +110,11 @@ class ExactSolverT {
 
   struct Result {
     ExactStatus status = ExactStatus::kInvalidInput;
-    int iterations = 0;    // interior-point iterations
-    VarVector forces;      // stacked per contact, world axes, as SigmaSolverT's
-    ContactVector ratios;  // friction ratio per contact
-    double norm = 0;       // sqrt(F^T F)
-    double gap = 0;        // relative duality gap of F^T F at the returned point
+    int iterations = 0;          // interior-point iterations
+    VarVector forces;            // stacked per contact, world axes, as SigmaSolverT's
+    ContactVector ratios;        // friction ratio per contact
+    double norm = 0;             // sqrt(F^T F)
+    double gap = 0;              // relative duality gap of F^T F at the returned point
     double primal_residual = 0;  // relative, of W F = Q and the cones
     double dual_residual = 0;
     // kInfeasible: a unit vector y (force part, then moment part) with y . Q < -bound
@@ -137,8 +137,9 @@ class ExactSolverT {
 
  private:
   template <class T>
-  using PerContact = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
-                                        std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
+  using PerContact =
+      std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
+                         std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
 
   static constexpr int kMaxPacks =
       MaxContacts == Eigen::Dynamic ? 0 : detail::num_packs(MaxContacts);

@@ -7,8 +7,8 @@
 // independent of the unit of length.
 #pragma once
 
-#include <span>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -24,8 +24,8 @@ inline constexpr double kRatioNotPushing = std::numeric_limits<double>::max();
 // Writes W (6 x vars_per_contact*m) into `W`, moment rows divided by `length_scale`.
 // `W` must already have that size. Normals are used as given (unit normals expected).
 template <class Derived>
-void fill_grasp_matrix(ContactModel model, std::span<const Contact> contacts,
-                       double length_scale, Eigen::MatrixBase<Derived>& W) {
+void fill_grasp_matrix(ContactModel model, std::span<const Contact> contacts, double length_scale,
+                       Eigen::MatrixBase<Derived>& W) {
   const int d = vars_per_contact(model);
   const double inv_l = 1.0 / length_scale;
   W.setZero();
@@ -72,10 +72,10 @@ double equilibrium_error(ContactModel model, std::span<const Contact> contacts,
 
 // Rank and conditioning of a grasp (from the singular values of the scaled W).
 struct GraspAnalysis {
-  int rank = 0;                     // numerical rank, tolerance kRankTolerance
-  double condition_number = 0;      // sigma_max / sigma_min of scaled W (inf if rank < 6)
+  int rank = 0;                 // numerical rank, tolerance kRankTolerance
+  double condition_number = 0;  // sigma_max / sigma_min of scaled W (inf if rank < 6)
   Eigen::Matrix<double, 6, 1> singular_values = Eigen::Matrix<double, 6, 1>::Zero();
-  double length_scale = 1;          // m, used to scale the moment rows
+  double length_scale = 1;  // m, used to scale the moment rows
 };
 
 // Relative singular-value threshold below which W counts as rank deficient.

@@ -27,10 +27,10 @@ struct SigmaParams {
 };
 
 enum class SolveStatus {
-  kConverged,       // every contact strictly inside its cone
-  kNotConverged,    // iteration bound reached, or the weights stalled at their bounds
-  kDegenerateGrasp, // W has no full row rank (e.g. collinear contacts)
-  kInvalidInput,    // a number or a parameter is out of its domain; see message
+  kConverged,        // every contact strictly inside its cone
+  kNotConverged,     // iteration bound reached, or the weights stalled at their bounds
+  kDegenerateGrasp,  // W has no full row rank (e.g. collinear contacts)
+  kInvalidInput,     // a number or a parameter is out of its domain; see message
 };
 
 const char* to_string(SolveStatus status);
@@ -51,11 +51,11 @@ class SigmaSolverT {
 
   struct Result {
     SolveStatus status = SolveStatus::kInvalidInput;
-    int iterations = 0;   // evaluations of F(sigma), the first one included
-    VarVector forces;     // stacked per contact: (fx, fy, fz) or (fx, fy, fz, m), world
-    ContactVector sigma;  // final weights (the warm start for the next solve)
-    ContactVector ratios; // friction ratio per contact (kRatioNotPushing if f_n <= 0)
-    double norm = 0;      // sqrt(F^T F)
+    int iterations = 0;               // evaluations of F(sigma), the first one included
+    VarVector forces;                 // stacked per contact: (fx, fy, fz) or (fx, fy, fz, m), world
+    ContactVector sigma;              // final weights (the warm start for the next solve)
+    ContactVector ratios;             // friction ratio per contact (kRatioNotPushing if f_n <= 0)
+    double norm = 0;                  // sqrt(F^T F)
     std::array<char, 160> message{};  // why, when status is not converged; "" otherwise
 
     int num_contacts() const { return static_cast<int>(sigma.size()); }
@@ -82,11 +82,13 @@ class SigmaSolverT {
 
  private:
   using MatrixXC = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxVars, MaxContacts>;
-  using Matrix6C1 = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, MaxContacts == Eigen::Dynamic ? Eigen::Dynamic : MaxContacts + 1>;
+  using Matrix6C1 = Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6,
+                                  MaxContacts == Eigen::Dynamic ? Eigen::Dynamic : MaxContacts + 1>;
   // Inline storage when MaxContacts is fixed, a reused vector otherwise.
   template <class T>
-  using PerContact = std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
-                                        std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
+  using PerContact =
+      std::conditional_t<MaxContacts == Eigen::Dynamic, std::vector<T>,
+                         std::array<T, static_cast<size_t>(MaxContacts < 0 ? 0 : MaxContacts)>>;
 
   // Contact frame: the cone test needs f_n and the tangential (and torsional) parts.
   struct Frame {
@@ -94,8 +96,7 @@ class SigmaSolverT {
     double torsion_scale;    // mu / mut: SFCE moment in the units of tangential force
   };
 
-  const Result& run(const GraspProblem& problem, const SigmaParams& params,
-                    const double* sigma0);
+  const Result& run(const GraspProblem& problem, const SigmaParams& params, const double* sigma0);
   bool validate(const GraspProblem& problem, const SigmaParams& params, const double* sigma0);
   bool build(const GraspProblem& problem, const SigmaParams& params);  // false: degenerate
   void iterate(const GraspProblem& problem, const SigmaParams& params);
@@ -111,16 +112,16 @@ class SigmaSolverT {
   PerContact<Contact> contacts_;  // the problem's contacts, unit normals
   PerContact<Frame> frames_;
   int num_contacts_ = 0;
-  ContactVector sigma_init_;   // M g / (mu_i m)
-  ContactVector sigma_start_;  // copy of the warm start
-  ContactVector mu2_, band2_;  // mu^2 and (b mu)^2 per contact
+  ContactVector sigma_init_;           // M g / (mu_i m)
+  ContactVector sigma_start_;          // copy of the warm start
+  ContactVector mu2_, band2_;          // mu^2 and (b mu)^2 per contact
   ContactVector sigma_lo_, sigma_hi_;  // bounds of sigma per contact
-  Matrix6C1 rhs_;              // [Q, W N] (scaled), then A^-1 [Q, W N]
-  VarVector Fc0_;              // W+ Q
+  Matrix6C1 rhs_;                      // [Q, W N] (scaled), then A^-1 [Q, W N]
+  VarVector Fc0_;                      // W+ Q
   // Contact-frame quantities, rows grouped by component: f_n of every contact, then t1,
   // then t2 (then the SFCE moment scaled by mu/mut).
-  MatrixXC Pc_;                // 1/2 (I - W+ W) N
-  VarVector Fc_;               // F(sigma)
+  MatrixXC Pc_;   // 1/2 (I - W+ W) N
+  VarVector Fc_;  // F(sigma)
   Result result_;
 };
 

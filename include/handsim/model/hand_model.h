@@ -19,9 +19,9 @@ inline constexpr int kJointsPerFinger = 3;
 struct JointModel {
   Eigen::Vector3d anchor = Eigen::Vector3d::Zero();  // m
   Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();   // unit
-  double lower = -3.0;         // rad, joint limit
-  double upper = 3.0;          // rad
-  double torque_limit = 0.5;   // N m, the actuator saturates here
+  double lower = -3.0;                               // rad, joint limit
+  double upper = 3.0;                                // rad
+  double torque_limit = 0.5;                         // N m, the actuator saturates here
 };
 
 // The body moved by joint k: a capsule from `from` to `to` (a sphere of `radius` at `from`
@@ -48,12 +48,12 @@ enum class Knuckle {
 struct FingerModel {
   std::string name;
   Eigen::Vector3d base_W = Eigen::Vector3d::Zero();  // finger frame origin, world (m)
-  double yaw = 0;                                     // rad: finger frame = Rz(yaw)
+  double yaw = 0;                                    // rad: finger frame = Rz(yaw)
   std::array<JointModel, kJointsPerFinger> joints;
   std::array<LinkModel, kJointsPerFinger> links;
-  Eigen::Vector3d tip_F = Eigen::Vector3d::Zero();  // fingertip centre, finger frame
-  double tip_radius = 0.008;                        // m
-  double tip_mass = 0.005;                          // kg (part of link 3)
+  Eigen::Vector3d tip_F = Eigen::Vector3d::Zero();           // fingertip centre, finger frame
+  double tip_radius = 0.008;                                 // m
+  double tip_mass = 0.005;                                   // kg (part of link 3)
   Eigen::Vector3d initial_joints = Eigen::Vector3d::Zero();  // rad
   Knuckle knuckle = Knuckle::kAuto;
 };
@@ -67,25 +67,25 @@ inline bool uses_universal_knuckle(const FingerModel& f) {
 }
 
 struct BoxModel {
-  Eigen::Vector3d size = Eigen::Vector3d(0.03, 0.03, 0.06);  // m, full edge lengths
-  double mass = 0.1;                                           // kg
+  Eigen::Vector3d size = Eigen::Vector3d(0.03, 0.03, 0.06);   // m, full edge lengths
+  double mass = 0.1;                                          // kg
   Eigen::Vector3d position_W = Eigen::Vector3d(0, 0, 0.047);  // centre at start
-  double yaw = 0;                                              // rad, about z at start
-  double friction = 1.0;                                       // with the fingertips
+  double yaw = 0;                                             // rad, about z at start
+  double friction = 1.0;                                      // with the fingertips
 };
 
 // A static block whose top face supports the object.
 struct SupportModel {
   Eigen::Vector3d size = Eigen::Vector3d(0.2, 0.2, 0.017);
   Eigen::Vector3d position_W = Eigen::Vector3d(0, 0, 0.0085);  // centre
-  double friction = 1.0;  // with the object
+  double friction = 1.0;                                       // with the object
 };
 
 enum class Stepper { kStep, kQuickStep };
 
 struct PhysicsModel {
-  double time_step = 0.001;   // s
-  double gravity = 9.81;      // m/s^2, along -z
+  double time_step = 0.001;           // s
+  double gravity = 9.81;              // m/s^2, along -z
   double contact_stiffness = 2000.0;  // N/m: contact spring kp (ERP/CFM from kp, kd, h)
   double contact_damping = 20.0;      // N s/m: kd
   double surface_layer = 0.0002;      // m, dWorldSetContactSurfaceLayer

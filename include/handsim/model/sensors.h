@@ -17,18 +17,18 @@ struct FingerSensors {
   bool in_contact = false;  // fingertip touches the object at the last step of the period
   Eigen::Vector3d contact_point_W = Eigen::Vector3d::Zero();  // last step with contact, m
   Eigen::Vector3d normal_W = Eigen::Vector3d::Zero();         // inward: into the object
-  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();  // on the object, period average, N
-  int contact_steps = 0;    // physics steps of the period with a fingertip contact
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();          // on the object, period average, N
+  int contact_steps = 0;  // physics steps of the period with a fingertip contact
 };
 
 // The readings of one control period: state at its end, forces averaged over its steps.
 struct Sensors {
-  double time = 0;  // s, at the end of the last step
+  double time = 0;                                 // s, at the end of the last step
   Eigen::Vector3d p_WO = Eigen::Vector3d::Zero();  // object centre, m
   Eigen::Quaterniond q_WO = Eigen::Quaterniond::Identity();
-  Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();  // m/s
-  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();  // rad/s, world axes
-  std::vector<FingerSensors> fingers;  // sized once
+  Eigen::Vector3d v_WO = Eigen::Vector3d::Zero();             // m/s
+  Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();             // rad/s, world axes
+  std::vector<FingerSensors> fingers;                         // sized once
   Eigen::Vector3d support_force_W = Eigen::Vector3d::Zero();  // support on object, average, N
   int link_contacts = 0;  // contacts of finger links (not tips) with the object, last step
 };

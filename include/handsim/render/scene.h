@@ -20,7 +20,7 @@ struct Shape {
   Kind kind = Kind::kBox;
   Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  // box/sphere centre; capsule:
                                                              // centre, axis along local z
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: edges; sphere: (radius);
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();            // box: edges; sphere: (radius);
                                                    // capsule: (radius, length between caps)
   Color color;
 };

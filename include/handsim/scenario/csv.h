@@ -10,7 +10,7 @@ namespace handsim::scenario {
 struct CsvTable {
   std::vector<std::string> columns;
   std::vector<std::vector<std::string>> rows;  // each as long as `columns`
-  int column(const std::string& name) const;  // -1 if absent
+  int column(const std::string& name) const;   // -1 if absent
 };
 
 // At most this many bytes of a log are read (a run's log is about 1 kB per period).

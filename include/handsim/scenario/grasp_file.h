@@ -17,7 +17,7 @@ inline constexpr int kMaxSigmaIterations = 10'000;
 
 struct GraspFile {
   gfo::ContactModel model = gfo::ContactModel::kPoint;
-  double mass = 0;      // kg
+  double mass = 0;                               // kg
   gfo::Vector6d wrench = gfo::Vector6d::Zero();  // Q: force (N), then moment (N m)
   std::vector<gfo::Contact> contacts;
   gfo::SigmaParams solver;  // includes gravity

@@ -33,6 +33,7 @@ struct CompareResult {
 // anything else is a mismatch. Throws std::invalid_argument on bad input: a pattern that
 // is not RE2, no column selected, columns missing from the run, another time base (row
 // count, or a `t` that differs or is not a finite number).
-CompareResult compare_logs(const CsvTable& run, const CsvTable& golden, const CompareOptions& options);
+CompareResult compare_logs(const CsvTable& run, const CsvTable& golden,
+                           const CompareOptions& options);
 
 }  // namespace handsim::scenario

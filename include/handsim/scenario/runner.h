@@ -36,8 +36,8 @@ struct RunSummary {
   double controller_s = 0;  // wall time inside Controller::update
   long frames = 0;
   double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
-  bool video = false;                          // run.mp4 written
-  std::string video_message;                   // why not, where rendering asked for it
+  bool video = false;                         // run.mp4 written
+  std::string video_message;                  // why not, where rendering asked for it
   model::RunCounters counters;  // dropped and capped contacts, physics-engine messages
   std::string out_dir;
 };

@@ -10,8 +10,8 @@
 #include <Eigen/Core>
 
 #include "handsim/control/controller.h"
-#include "handsim/scenario/scene_view.h"
 #include "handsim/model/hand_model.h"
+#include "handsim/scenario/scene_view.h"
 
 namespace handsim::scenario {
 
@@ -22,7 +22,7 @@ struct Scenario {
   model::WorldModel world;
   control::ControlConfig control;
   std::vector<control::TimelineEvent> timeline;  // sorted by time
-  std::string output_dir;               // default runs/<name>
+  std::string output_dir;                        // default runs/<name>
   RenderConfig render;
 
   // Whole numbers: the loader rejects a period that is not a whole number of physics

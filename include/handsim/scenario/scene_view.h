@@ -13,8 +13,8 @@ namespace handsim::scenario {
 
 struct RenderConfig {
   bool enabled = true;
-  double fps = 30;             // frames per simulated second
-  double arrow_scale = 0.05;   // m of arrow per N of force
+  double fps = 30;            // frames per simulated second
+  double arrow_scale = 0.05;  // m of arrow per N of force
   // One or more; the first one also gives snapshots.png and run.mp4.
   std::vector<render::Camera> cameras = {render::Camera{}};
   // Simulated times of the (up to four) panels of snapshots.png, e.g. the paper's Fig. 5:

@@ -1,7 +1,7 @@
 // Pivoted Cholesky of a small symmetric positive semi-definite matrix, N fixed (3 for the
-// Schur complement of W W^T), with plain loops that the compiler unrolls: for such sizes Eigen's general
-// triangular solves cost several times the arithmetic. Internal to gfo (public only so
-// that solver objects can hold it inline).
+// Schur complement of W W^T), with plain loops that the compiler unrolls: for such sizes Eigen's
+// general triangular solves cost several times the arithmetic. Internal to gfo (public only so that
+// solver objects can hold it inline).
 #pragma once
 
 #include <algorithm>

@@ -68,8 +68,8 @@ template <int D>
 struct NtScaling {
   Lane eta, inv_eta;
   Lane w[D];
-  Lane w1_norm;     // |w1|
-  Lane w1_dir[D - 1];  // w1 / |w1| (e1 where w1 = 0)
+  Lane w1_norm;                     // |w1|
+  Lane w1_dir[D - 1];               // w1 / |w1| (e1 where w1 = 0)
   Lane lambda_det, inv_lambda_det;  // det(lambda) = sqrt(det s det z), and 1 / it
 
   // The scaling of the cone's identity with itself: W = I.
@@ -152,8 +152,10 @@ struct NtScaling {
       // t1 orthogonal to u, as Eigen's unitOrthogonal() picks it; t2 = u x t1.
       const Lane eps = u[2].abs() * Eigen::NumTraits<double>::dummy_precision();
       const auto xy = (u[0].abs() > eps) || (u[1].abs() > eps);
-      const Lane inv_xy = 1.0 / (u[0] * u[0] + u[1] * u[1]).max(std::numeric_limits<double>::min()).sqrt();
-      const Lane inv_yz = 1.0 / (u[1] * u[1] + u[2] * u[2]).max(std::numeric_limits<double>::min()).sqrt();
+      const Lane inv_xy =
+          1.0 / (u[0] * u[0] + u[1] * u[1]).max(std::numeric_limits<double>::min()).sqrt();
+      const Lane inv_yz =
+          1.0 / (u[1] * u[1] + u[2] * u[2]).max(std::numeric_limits<double>::min()).sqrt();
       const Lane t1[3] = {xy.select(-u[1] * inv_xy, Lane::Zero()),
                           xy.select(u[0] * inv_xy, -u[2] * inv_yz),
                           xy.select(Lane::Zero(), u[1] * inv_yz)};
