@@ -62,7 +62,7 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
       char line[160];
       std::snprintf(line, sizeof line,
                     ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> ",
-                    r.status.c_str(), r.simulated_s, r.wall_s,
+                    to_string(r.status), r.simulated_s, r.wall_s,
                     r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0, r.physics_steps);
       out << sc.name << line << r.out_dir << "\n";
     }
@@ -76,7 +76,7 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     if (r.counters.dropped_contacts > 0)
       err << "handsim run: warning: " << r.counters.dropped_contacts
           << " contacts dropped beyond the feedback capacity\n";
-    if (r.status != "completed") {
+    if (r.status != scenario::RunStatus::kCompleted) {
       err << "handsim run: " << file << ": " << r.message << "\n";
       return kExitDiverged;
     }

@@ -64,13 +64,13 @@ class GraspController final : public Controller {
   }
 
   void on_event(const TimelineEvent& e) override {
-    if (e.name == "grasp") {
+    if (e.event == Event::kGrasp) {
       grasping_ = true;
       for (auto& s : state_)
         if (s == FingerState::kApproach) s = FingerState::kClosing;
-    } else if (e.name == "lift") {
+    } else if (e.event == Event::kLift) {
       lift_time_ = e.time;
-    } else if (e.name == "break" && e.finger >= 0) {
+    } else if (e.event == Event::kBreak && e.finger >= 0) {
       state_[e.finger] = FingerState::kReleasing;
       break_time_[e.finger] = e.time;
     }
@@ -239,7 +239,7 @@ class GraspController final : public Controller {
         cmd.qd_ref.setZero();
       }
     }
-    out.phase = phase_name(t);
+    out.phase = phase_at(t);
     out.has_desired_pose = true;
     out.p_des_W = p_d;
     out.q_des_W = q_d;
@@ -293,12 +293,12 @@ class GraspController final : public Controller {
     state_[f] = FingerState::kWithdrawn;
   }
 
-  const char* phase_name(double t) const {
+  Phase phase_at(double t) const {
     for (auto s : state_)
-      if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return "broken";
-    if (lift_time_ >= 0) return t - lift_time_ < g_.lift_duration ? "lift" : "hold";
-    if (grasping_) return "grasp";
-    return "approach";
+      if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return Phase::kBroken;
+    if (lift_time_ >= 0) return t - lift_time_ < g_.lift_duration ? Phase::kLift : Phase::kHold;
+    if (grasping_) return Phase::kGrasp;
+    return Phase::kApproach;
   }
 
   ControlConfig config_;

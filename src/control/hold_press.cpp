@@ -21,10 +21,10 @@ class HoldPressController final : public Controller {
   }
 
   void on_event(const TimelineEvent& e) override {
-    if (e.name == "press") {
+    if (e.event == Event::kPress) {
       press_start_[e.finger] = e.time;
       release_start_[e.finger] = -1;
-    } else if (e.name == "release") {
+    } else if (e.event == Event::kRelease) {
       release_start_[e.finger] = e.time;
     }
   }
@@ -59,7 +59,7 @@ class HoldPressController final : public Controller {
       }
       cmd.sigma = 0;
     }
-    out.phase = pressing ? "press" : "hold";
+    out.phase = pressing ? Phase::kPress : Phase::kHold;
     out.has_desired_pose = false;
     out.iterations = 0;
     out.solve_us = 0;
@@ -69,7 +69,8 @@ class HoldPressController final : public Controller {
  private:
   // 0..1: ramps in over force_ramp from the press, out over force_ramp from the release.
   double force_scale(std::size_t f, double t) const {
-    if (config_.controller != "press" || press_start_[f] < 0 || t < press_start_[f]) return 0;
+    if (config_.controller != ControllerKind::kPress || press_start_[f] < 0 || t < press_start_[f])
+      return 0;
     const double in = std::min(1.0, (t - press_start_[f]) / config_.force_ramp);
     if (release_start_[f] < 0) return in;
     return in * std::max(0.0, 1.0 - (t - release_start_[f]) / config_.force_ramp);
@@ -90,10 +91,14 @@ std::unique_ptr<Controller> make_grasp_controller(
 
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
                                             const model::WorldModel& world) {
-  if (config.controller == "hold" || config.controller == "press")
-    return std::make_unique<HoldPressController>(config, world);
-  if (config.controller == "grasp") return make_grasp_controller(config, world);
-  throw std::invalid_argument("unknown controller '" + config.controller + "'");
+  switch (config.controller) {
+    case ControllerKind::kHold:
+    case ControllerKind::kPress:
+      return std::make_unique<HoldPressController>(config, world);
+    case ControllerKind::kGrasp:
+      return make_grasp_controller(config, world);
+  }
+  throw std::invalid_argument("unknown controller kind");
 }
 
 }  // namespace handsim::control

@@ -163,7 +163,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto wall0 = Clock::now();
   double controller_s = 0;
-  summary.status = "completed";
+  summary.status = RunStatus::kCompleted;
 
   const model::Sensors* s = &world.sensors();
   for (long p = 0; p < periods; ++p) {
@@ -185,7 +185,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       diverged = world.step() == sim::StepStatus::kDiverged;
     }
     if (diverged) {
-      summary.status = "diverged";
+      summary.status = RunStatus::kDiverged;
       summary.message = world.divergence_message();
       break;  // the rows so far are complete; this period's is not written
     }
@@ -195,7 +195,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     // One row: the command held over the period, what was measured over it, the pose at
     // its end.
     row.number(world.time());
-    row.text(out.phase);
+    row.text(to_string(out.phase));
     row.number(s->p_WO.x());
     row.number(s->p_WO.y());
     row.number(s->p_WO.z());
@@ -288,7 +288,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
 
   // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
   nlohmann::ordered_json j;
-  j["status"] = summary.status;
+  j["status"] = to_string(summary.status);
   j["message"] = summary.message;
   j["scenario"] = sc.name;
   j["simulated_s"] = summary.simulated_s;

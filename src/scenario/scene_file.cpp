@@ -293,7 +293,8 @@ Scenario read_scenario(YamlNode root, const std::string& path,
         {"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
     control::ControlConfig& cc = s.control;
     if (auto p = c->find("period")) cc.period = p->as_positive();
-    if (auto k = c->find("controller")) cc.controller = k->as_choice({"hold", "press", "grasp"});
+    if (auto k = c->find("controller"))
+      cc.controller = k->as_enum<control::ControllerKind>(control::kControllerNames);
     cc.joint_kp = c->get_positive("joint_kp", cc.joint_kp);
     if (auto k = c->find("joint_kd")) cc.joint_kd = k->as_in(0, 1e6, false, false);
     if (auto f = c->find("press_force")) cc.press_force_W = vec3(*f);
@@ -317,16 +318,16 @@ Scenario read_scenario(YamlNode root, const std::string& path,
         time.error("never fires: events fire at the start of a control period, the last at t = " +
                    format_number(last_period_start) + " s");
       last = ev.time;
-      ev.name = e.at("event").as_choice({"press", "release", "grasp", "lift", "break"});
-      const bool per_finger = ev.name == "press" || ev.name == "release" || ev.name == "break";
-      if (per_finger) {
+      ev.event = e.at("event").as_enum<control::Event>(control::kEventNames);
+      if (control::event_has_finger(ev.event)) {
         const YamlNode finger = e.at("finger");
         ev.finger = finger.as_int() - 1;
         if (ev.finger < 0 || ev.finger >= num_fingers)
           finger.error("no finger " + std::to_string(ev.finger + 1) + " (the hand has " +
                        std::to_string(num_fingers) + ")");
       } else if (e.has("finger")) {
-        e.at("finger").error("'" + ev.name + "' concerns the whole hand, not a finger");
+        e.at("finger").error(std::string("'") + to_string(ev.event) +
+                             "' concerns the whole hand, not a finger");
       }
       s.timeline.push_back(ev);
     }
@@ -492,7 +493,7 @@ std::string resolved_yaml(const Scenario& s) {
   const control::ControlConfig& c = s.control;
   out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "period" << YAML::Value << num(c.period);
-  out << YAML::Key << "controller" << YAML::Value << c.controller;
+  out << YAML::Key << "controller" << YAML::Value << to_string(c.controller);
   out << YAML::Key << "joint_kp" << YAML::Value << num(c.joint_kp);
   out << YAML::Key << "joint_kd" << YAML::Value << num(c.joint_kd);
   out << YAML::Key << "press_force" << YAML::Value;
@@ -523,7 +524,7 @@ std::string resolved_yaml(const Scenario& s) {
   out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
   for (const auto& e : s.timeline) {
     out << YAML::Flow << YAML::BeginMap << YAML::Key << "time" << YAML::Value << num(e.time)
-        << YAML::Key << "event" << YAML::Value << e.name;
+        << YAML::Key << "event" << YAML::Value << to_string(e.event);
     if (e.finger >= 0) out << YAML::Key << "finger" << YAML::Value << e.finger + 1;
     out << YAML::EndMap;
   }

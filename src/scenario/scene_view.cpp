@@ -13,12 +13,21 @@ constexpr render::Color kTip{0.2f, 0.25f, 0.32f};
 constexpr render::Color kDesired{0.1f, 0.35f, 0.95f};
 constexpr render::Color kMeasured{0.9f, 0.1f, 0.1f};
 
-render::Color phase_color(const char* phase) {
-  if (!std::strcmp(phase, "approach")) return {0.6f, 0.6f, 0.6f};
-  if (!std::strcmp(phase, "grasp")) return {0.95f, 0.75f, 0.1f};
-  if (!std::strcmp(phase, "lift")) return {0.2f, 0.7f, 0.3f};
-  if (!std::strcmp(phase, "broken")) return {0.85f, 0.2f, 0.2f};
-  return {0.2f, 0.55f, 0.9f};  // hold, press, other
+render::Color phase_color(control::Phase phase) {
+  switch (phase) {
+    case control::Phase::kApproach:
+      return {0.6f, 0.6f, 0.6f};
+    case control::Phase::kGrasp:
+      return {0.95f, 0.75f, 0.1f};
+    case control::Phase::kLift:
+      return {0.2f, 0.7f, 0.3f};
+    case control::Phase::kBroken:
+      return {0.85f, 0.2f, 0.2f};
+    case control::Phase::kHold:
+    case control::Phase::kPress:
+      break;
+  }
+  return {0.2f, 0.55f, 0.9f};
 }
 
 }  // namespace

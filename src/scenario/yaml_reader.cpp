@@ -345,11 +345,15 @@ std::string YamlNode::as_string() const {
 }
 
 std::string YamlNode::as_choice(std::initializer_list<const char*> choices) const {
+  return std::data(choices)[choice_index(std::data(choices), choices.size())];
+}
+
+int YamlNode::choice_index(const char* const* names, std::size_t count) const {
   const std::string v = as_string();
   std::string list;
-  for (const char* c : choices) {
-    if (v == c) return v;
-    list += std::string(list.empty() ? "" : ", ") + c;
+  for (std::size_t i = 0; i < count; ++i) {
+    if (v == names[i]) return static_cast<int>(i);
+    list += std::string(list.empty() ? "" : ", ") + names[i];
   }
   error("expected one of " + list + ", got " + shown());
 }

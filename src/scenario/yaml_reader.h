@@ -4,6 +4,7 @@
 // not silently ignored; every number must be finite. Used for grasp files and scenes.
 #pragma once
 
+#include <array>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -59,6 +60,11 @@ class YamlNode {
   bool as_bool() const;
   std::string as_string() const;
   std::string as_choice(std::initializer_list<const char*> choices) const;
+  // The enum whose name (names[value]) the scalar is; an error lists the names.
+  template <typename Enum, std::size_t N>
+  Enum as_enum(const std::array<const char*, N>& names) const {
+    return static_cast<Enum>(choice_index(names.data(), N));
+  }
   std::vector<YamlNode> as_list() const;
   Eigen::VectorXd as_vector(int size) const;  // a list of exactly `size` finite numbers
 
@@ -76,6 +82,7 @@ class YamlNode {
  private:
   YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
            std::shared_ptr<std::vector<std::string>> overridden);
+  int choice_index(const char* const* names, std::size_t count) const;
   std::string where() const;  // file:line:col
   std::string shown() const;  // the scalar, quoted and cut, for messages
   std::string child_path(const std::string& key) const;

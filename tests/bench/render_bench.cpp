@@ -24,7 +24,7 @@ struct Fixture {
   render::Image img;
   Fixture() {
     out.fingers.resize(sc.world.fingers.size());
-    out.phase = "lift";
+    out.phase = control::Phase::kLift;
     scenario::describe(world, world.sensors(), out, 0.5, 0.05, scene);
   }
 };

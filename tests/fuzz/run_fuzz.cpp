@@ -58,13 +58,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const std::invalid_argument&) {
     return 0;  // e.g. a grasp whose pre-grasp points no finger reaches
   }
-  if (r.status != "completed" && r.status != "diverged") std::abort();
   const CsvTable log = read_csv((out_dir() / "log.csv").string());
-  if (r.status == "completed" && static_cast<long>(log.rows.size()) != periods) std::abort();
+  if (r.status == handsim::scenario::RunStatus::kCompleted &&
+      static_cast<long>(log.rows.size()) != periods)
+    std::abort();
   std::ifstream in(out_dir() / "summary.json");
   std::stringstream text;
   text << in.rdbuf();
   const auto summary = nlohmann::json::parse(text.str());  // throws, and so fails, if invalid
-  if (summary.at("status") != r.status) std::abort();
+  if (summary.at("status") != to_string(r.status)) std::abort();
   return 0;
 }

@@ -46,7 +46,7 @@ RunSummary run(const std::string& scene, const fs::path& dir,
 TEST(Runner, BoxOnTableCarriesItsWeightAndDoesNotDrift) {
   const fs::path dir = fresh_dir("box");
   const RunSummary s = run("box_on_table.yaml", dir);
-  ASSERT_EQ(s.status, "completed") << s.message;
+  ASSERT_EQ(s.status, RunStatus::kCompleted) << s.message;
   EXPECT_EQ(s.physics_steps, 1000);
   EXPECT_EQ(s.control_periods, 100);
   const Log log = read_log(dir / "log.csv");
@@ -66,7 +66,7 @@ TEST(Runner, BoxOnTableCarriesItsWeightAndDoesNotDrift) {
 
 TEST(Runner, FingerPressAppliesTheCommandedForceWithoutSlidingTheBox) {
   const fs::path dir = fresh_dir("press");
-  ASSERT_EQ(run("finger_press.yaml", dir).status, "completed");
+  ASSERT_EQ(run("finger_press.yaml", dir).status, RunStatus::kCompleted);
   const Log log = read_log(dir / "log.csv");
   // Steady state: from 0.5 s (press at 0.2 s, ramp 0.1 s).
   std::size_t first = 0;
@@ -106,7 +106,7 @@ TEST(Runner, DivergenceStopsWithACompleteLogAndItsStatus) {
   const fs::path dir = fresh_dir("diverge");
   // An absurdly low speed limit: the first motion of the fingers counts as divergence.
   const RunSummary s = run("finger_press.yaml", dir, {"physics.max_speed=0.001"});
-  EXPECT_EQ(s.status, "diverged");
+  EXPECT_EQ(s.status, RunStatus::kDiverged);
   EXPECT_NE(s.message.find("diverged at t ="), std::string::npos) << s.message;
   EXPECT_LT(s.physics_steps, 1500);
   const Log log = read_log(dir / "log.csv");
@@ -122,7 +122,7 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
   EXPECT_EQ(
       run_scenario(testing::load_scene("box_on_table.yaml"), {dir.string(), true, false, false})
           .status,
-      "completed");
+      RunStatus::kCompleted);
 }
 
 TEST(Runner, LogHasTheDocumentedColumns) {

@@ -1,9 +1,11 @@
 // The controller interface the scenario runner calls once per control period, the
-// settings and scripted events it receives, and the controllers that exist so far:
-// `hold` (every finger holds its pose) and `press` (a finger pushes the object with a
-// commanded force through J^T F, the others hold).
+// settings and scripted events it receives, and the controllers: `hold` (every finger
+// holds its pose), `press` (a finger pushes the object with a commanded force through
+// J^T F, the others hold) and `grasp` (the screwing task's hybrid position/force
+// controller, grasp_controller.cpp).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -18,11 +20,35 @@
 
 namespace handsim::control {
 
-// A scripted event: at `time`, `name` happens (to `finger`, 0-based, where it applies).
+// The words of the scenario files and the log for each enum below, indexed by its value:
+// parsed once at load, written back by to_string().
+enum class ControllerKind { kHold, kPress, kGrasp };
+inline constexpr std::array<const char*, 3> kControllerNames = {"hold", "press", "grasp"};
+
+// press and release drive the press controller; grasp, lift and break the grasp
+// controller.
+enum class Event { kPress, kRelease, kGrasp, kLift, kBreak };
+inline constexpr std::array<const char*, 5> kEventNames = {"press", "release", "grasp", "lift",
+                                                           "break"};
+// Whether an event names a finger (press, release, break) or concerns the whole hand.
+constexpr bool event_has_finger(Event e) {
+  return e == Event::kPress || e == Event::kRelease || e == Event::kBreak;
+}
+
+// What the controller is doing, for the log and the colour of the frames' time bar.
+enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken };
+inline constexpr std::array<const char*, 6> kPhaseNames = {"hold",  "press", "approach",
+                                                           "grasp", "lift",  "broken"};
+
+inline const char* to_string(ControllerKind k) { return kControllerNames[static_cast<int>(k)]; }
+inline const char* to_string(Event e) { return kEventNames[static_cast<int>(e)]; }
+inline const char* to_string(Phase p) { return kPhaseNames[static_cast<int>(p)]; }
+
+// A scripted event: at `time`, `event` happens (to `finger`, 0-based, where it applies).
 struct TimelineEvent {
-  double time = 0;
-  std::string name;  // press | release (press); grasp | lift | break (grasp)
-  int finger = -1;
+  double time = 0;  // s
+  Event event = Event::kGrasp;
+  int finger = -1;  // -1 where the event concerns the whole hand
 };
 
 // The grasp controller of the screwing task (controller: grasp).
@@ -48,10 +74,10 @@ struct GraspConfig {
 };
 
 struct ControlConfig {
-  double period = 0.01;             // s, a whole number of physics steps
-  std::string controller = "hold";  // hold | press
-  double joint_kp = 0.5;            // N m/rad, joint position servo
-  double joint_kd = 0.005;          // N m s/rad, joint damping (also while pressing)
+  double period = 0.01;  // s, a whole number of physics steps
+  ControllerKind controller = ControllerKind::kHold;
+  double joint_kp = 0.5;    // N m/rad, joint position servo
+  double joint_kd = 0.005;  // N m s/rad, joint damping (also while pressing)
   // press: from its `press` event, a finger pushes the object with this force (world, N),
   // ramped in over `force_ramp` s; `release` ramps it out and the finger holds again.
   Eigen::Vector3d press_force_W = Eigen::Vector3d::Zero();
@@ -73,7 +99,7 @@ struct FingerCommand {
 };
 
 struct ControlOutput {
-  const char* phase = "";  // a word for the log
+  Phase phase = Phase::kHold;
   bool has_desired_pose = false;
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
@@ -100,7 +126,7 @@ inline Eigen::Vector3d servo_torque(const FingerCommand& c, const Eigen::Vector3
   return c.tau_ff + c.kp * (c.q_ref - q) + c.kd * (c.qd_ref - qd);
 }
 
-// The controller named by config.controller. Throws std::invalid_argument if unknown.
+// The controller of config.controller.
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
                                             const model::WorldModel& world);
 

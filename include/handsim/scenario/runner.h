@@ -26,8 +26,13 @@ struct RunOptions {
   bool render = true;     // frames when the scenario's render.enabled; false: --no-render
 };
 
+enum class RunStatus { kCompleted, kDiverged };
+inline const char* to_string(RunStatus s) {
+  return s == RunStatus::kCompleted ? "completed" : "diverged";
+}
+
 struct RunSummary {
-  std::string status;  // completed | diverged
+  RunStatus status = RunStatus::kCompleted;
   std::string message;
   double simulated_s = 0;
   long physics_steps = 0;
