@@ -48,7 +48,7 @@ def layer_of(rel: pathlib.PurePosixPath):
     if parts[:2] == ("include", "handsim") and len(parts) > 3:
         return parts[2], True
     if parts[:2] == ("include", "handsim") and len(parts) == 3:
-        return None, True  # include/handsim/*.h: none today
+        return None, True  # include/handsim/*.h: only the generated version.h
     return None, False
 
 

@@ -19,7 +19,7 @@ import sys
 
 import yaml
 
-# The thresholds.
+# The task's thresholds (docs/screwing-task.md).
 TRACK_POS_M, TRACK_ROT_RAD = 3e-3, 0.03      # after the grasp
 END_POS_M, END_ROT_RAD = 1e-3, 0.01          # at the end, after a hold >= 0.5 s
 SLIP_WINDOW_S = 0.02                          # friction ratio checked outside this after events

@@ -16,6 +16,10 @@
 #include <Eigen/LU>
 
 namespace handsim::control {
+
+// m: how close inverse kinematics must bring a fingertip to its approach or withdrawal
+// target (a micrometre: far below the contact clearance).
+constexpr double kTargetTolerance = 1e-6;
 namespace {
 
 using Eigen::Matrix3d;
@@ -40,7 +44,7 @@ enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn 
 class GraspController final : public Controller {
  public:
   GraspController(const ControlConfig& config, const model::WorldModel& world)
-      : config_(config), g_(config.grasp), world_(world) {
+      : config_(config), grasp_(config.grasp), world_(world) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
     state_.assign(n, FingerState::kApproach);
@@ -79,10 +83,11 @@ class GraspController final : public Controller {
   void update(double t, const model::Sensors& s, ControlOutput& out) override {
     const int n = static_cast<int>(kinematics_.size());
     // Object level: desired pose and the wrench Q the fingers must apply.
-    const Blend b = lift_time_ >= 0 ? min_jerk(t - lift_time_, g_.lift_duration) : Blend{0, 0, 0};
-    const Vector3d dp = g_.target_position_W - p_start_;
+    const Blend b =
+        lift_time_ >= 0 ? min_jerk(t - lift_time_, grasp_.lift_duration) : Blend{0, 0, 0};
+    const Vector3d dp = grasp_.target_position_W - p_start_;
     const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
-    const double dyaw = g_.target_yaw - yaw_start_;
+    const double dyaw = grasp_.target_yaw - yaw_start_;
     const double yaw_d = yaw_start_ + b.s * dyaw;
     const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw),
                    dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
@@ -92,9 +97,10 @@ class GraspController final : public Controller {
     const Vector3d e_R = err.angle() * err.axis();
     const Matrix3d I_W = R * inertia_B_ * R.transpose();
     gfo::Vector6d Q;
-    Q.head<3>() = mass_ * (a_d + g_.kv * (v_d - s.v_WO) + g_.kp * (p_d - s.p_WO)) +
+    Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO)) +
                   mass_ * world_.physics.gravity * Vector3d::UnitZ();
-    Q.tail<3>() = I_W * (dw_d + g_.kw * (w_d - s.w_WO) + g_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
+    Q.tail<3>() =
+        I_W * (dw_d + grasp_.kw * (w_d - s.w_WO) + grasp_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
 
     // Contact events and the fingers that take part in the solve.
     int m = 0;
@@ -109,16 +115,16 @@ class GraspController final : public Controller {
         contact_time_[f] = t;
       }
       if (state_[f] == FingerState::kReleasing) {
-        const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / g_.break_ramp);
+        const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
         const Vector3d F = k * last_force_[f];
         Q_rest.head<3>() -= F;
         Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
       }
       if (state_[f] == FingerState::kGrasping && fs.in_contact && m < gfo::kHandMaxContacts) {
         ids[m] = f;
-        const double mu = g_.friction_margin * world_.box.friction;  // see use_margin_
+        const double mu = grasp_.friction_margin * world_.box.friction;  // see use_margin_
         contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
-        sigma0[m] = g_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
+        sigma0[m] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
         ++m;
       }
     }
@@ -134,7 +140,7 @@ class GraspController final : public Controller {
     out.solve_status = "";
     bool solved = false;
     if (m >= gfo::min_contacts(gfo::ContactModel::kPoint)) {
-      const gfo::SigmaParams params{g_.alpha, g_.dead_band, g_.max_iterations,
+      const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
                                     world_.physics.gravity};
       const auto t0 = std::chrono::steady_clock::now();
       const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
@@ -145,7 +151,7 @@ class GraspController final : public Controller {
       for (int i = 0; i < m; ++i) set |= 1u << ids[i];
       if (set != contact_set_) {
         contact_set_ = set;
-        use_margin_ = g_.friction_margin < 1;
+        use_margin_ = grasp_.friction_margin < 1;
       }
       if (!use_margin_)
         for (int i = 0; i < m; ++i) contacts[i].mu = world_.box.friction;
@@ -187,18 +193,18 @@ class GraspController final : public Controller {
           break;
         case FingerState::kClosing:
           // Close in along the face's inward normal until the simulator reports contact.
-          F_d = g_.close_force * face_normal_in(f, R);
+          F_d = grasp_.close_force * face_normal_in(f, R);
           force_control = true;
           break;
         case FingerState::kGrasping: {
-          F_d = g_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
+          F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
           if (!solved && m >= gfo::min_contacts(gfo::ContactModel::kPoint) && had_solution_)
             F_d = last_force_[f];  // the solver failed this period: hold the last forces
           if (solved) {
             for (int i = 0; i < m; ++i)
               if (ids[i] == f) {
                 // Ramp from the closing force to the solver's over squeeze_ramp.
-                const double k = std::min(1.0, (t - contact_time_[f]) / g_.squeeze_ramp);
+                const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
                 F_d = (1 - k) * F_d + k * solved_force_[i];
               }
           }
@@ -207,7 +213,7 @@ class GraspController final : public Controller {
           break;
         }
         case FingerState::kReleasing: {
-          const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / g_.break_ramp);
+          const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
           F_d = k * last_force_[f];
           force_control = k > 0;
           if (!force_control) withdraw(f, fs, R);
@@ -215,7 +221,7 @@ class GraspController final : public Controller {
         }
       }
       if (force_control) {
-        const Vector3d F_cmd = F_d + g_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
+        const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
         const Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
                                          : kinematics_[f].tip_jacobian(fs.q);
         cmd.tau_ff = J.transpose() * F_cmd + gq;
@@ -270,11 +276,11 @@ class GraspController final : public Controller {
       const Vector3d n_in = face_normal_in(static_cast<int>(f), R);
       const double half = 0.5 * std::abs(world_.box.size.dot(R.transpose() * n_in));
       const Vector3d target =
-          p_start_ - n_in * (half + world_.fingers[f].tip_radius + g_.clearance);
+          p_start_ - n_in * (half + world_.fingers[f].tip_radius + grasp_.clearance);
       Vector3d q;
-      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, 1e-6)) {
+      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, kTargetTolerance)) {
         char clearance[32];
-        std::snprintf(clearance, sizeof clearance, "%g", g_.clearance);
+        std::snprintf(clearance, sizeof clearance, "%g", grasp_.clearance);
         throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
                                     " cannot reach its pre-grasp point (clearance " + clearance +
                                     " m off its face)");
@@ -286,9 +292,9 @@ class GraspController final : public Controller {
   void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {
     if (state_[f] == FingerState::kWithdrawn) return;
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
-    const Vector3d target = tip - face_normal_in(f, R) * g_.withdraw;
+    const Vector3d target = tip - face_normal_in(f, R) * grasp_.withdraw;
     Vector3d q;
-    kinematics_[f].inverse(target, fs.q, q, 1e-6);
+    kinematics_[f].inverse(target, fs.q, q, kTargetTolerance);
     q_ref_[f] = q;
     state_[f] = FingerState::kWithdrawn;
   }
@@ -296,13 +302,13 @@ class GraspController final : public Controller {
   Phase phase_at(double t) const {
     for (auto s : state_)
       if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return Phase::kBroken;
-    if (lift_time_ >= 0) return t - lift_time_ < g_.lift_duration ? Phase::kLift : Phase::kHold;
+    if (lift_time_ >= 0) return t - lift_time_ < grasp_.lift_duration ? Phase::kLift : Phase::kHold;
     if (grasping_) return Phase::kGrasp;
     return Phase::kApproach;
   }
 
   ControlConfig config_;
-  GraspConfig g_;
+  GraspConfig grasp_;
   model::WorldModel world_;
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<FingerState> state_;

@@ -1,5 +1,5 @@
 // `hold` and `press`: joint servos with gravity compensation, and a fingertip force
-// through the Jacobian transpose. The screwing task's hybrid controller comes later.
+// through the Jacobian transpose. The grasp controller is in grasp_controller.cpp.
 #include <algorithm>
 #include <stdexcept>
 

@@ -1,4 +1,4 @@
-// The off-screen GL context: OSMesa today. The only file that knows how the context is made.
+// The off-screen GL context (OSMesa). The only file that knows how the context is made.
 #pragma once
 
 #include <vector>

@@ -168,7 +168,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   const model::Sensors* s = &world.sensors();
   for (long p = 0; p < periods; ++p) {
     const double t = p * sc.control.period;
-    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-12)
+    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance)
       controller->on_event(sc.timeline[next_event++]);
     const auto c0 = Clock::now();
     controller->update(t, *s, out);
@@ -235,12 +235,12 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     row.write(log);
     const bool snapshot = rendering && next_snapshot < sc.render.snapshots.size() &&
                           next_snapshot < 4 &&
-                          world.time() + 1e-9 >= sc.render.snapshots[next_snapshot];
-    if (rendering && (world.time() + 1e-9 >= next_frame_t || snapshot)) {
+                          world.time() + kTimeTolerance >= sc.render.snapshots[next_snapshot];
+    if (rendering && (world.time() + kTimeTolerance >= next_frame_t || snapshot)) {
       const auto r0 = Clock::now();
       describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
       const auto r1 = Clock::now();
-      const bool frame = world.time() + 1e-9 >= next_frame_t;
+      const bool frame = world.time() + kTimeTolerance >= next_frame_t;
       double png_s = 0;
       for (std::size_t c = 0; c < renderers.size(); ++c) {
         if (c > 0 && !frame) break;  // snapshots come from the first camera only

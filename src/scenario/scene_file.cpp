@@ -209,7 +209,6 @@ void read_hand(const YamlNode& n, std::vector<model::FingerModel>& fingers) {
 
 namespace {
 
-constexpr double kTimeTolerance = 1e-9;        // s: times are sums of periods
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
 constexpr std::size_t kMaxCameras = 8;
 constexpr double kMaxFps = 1000;

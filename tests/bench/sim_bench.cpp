@@ -43,7 +43,7 @@ void BM_FingerPressRun(benchmark::State& state) {
 }
 BENCHMARK(BM_FingerPressRun)->Unit(benchmark::kMillisecond);
 
-// The screwing task headless (3 s simulated): the real-time factor. Argument 1:
+// The screwing task headless (3 s simulated): its real-time factor. Argument 1:
 // the shipped scene (universal knuckles); 0: joints 1 and 2 as two hinges, as a baseline.
 void BM_ScrewingRun(benchmark::State& state) {
   const auto sc = scenario::load_scenario(

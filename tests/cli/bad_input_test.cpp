@@ -124,7 +124,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
       {"bad_stepper", e("stepper: step", "stepper: euler"),
        "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
-      // Finite values that used to reach ODE and abort inside it.
+      // Finite values outside the physical ranges, which would make ODE abort.
       {"tiny_mass", e("mass: 0.1", "mass: 1e-9"),
        "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got 1e-9"},
       {"huge_mass", e("mass: 0.1", "mass: 1e300"),

@@ -210,9 +210,8 @@ TEST(ExactSolver, NormalForceBoundsAreHonouredOrProvedImpossible) {
 // Bounds on three of five contacts, and an unbounded squeezing pair (opposite normals
 // along x) beside them: infeasible, as CVXOPT's conelp also finds with 10% more friction
 // or bounds of 0.9 N. Near the certificate the bounded contacts drop out of the 6 x 6
-// Schur complement, which lost rank: the solve ended not_converged after 20 iterations
-// until that factorisation was regularised where it fails (a random grasp of the scratch
-// harness, one of 7 such in 1,000).
+// Schur complement, which loses rank: the factorisation must be regularised there, or the
+// solve ends not_converged.
 TEST(ExactSolver, UnboundedSqueezeBesideBoundedContactsIsCertifiedInfeasible) {
   const double inf = std::numeric_limits<double>::infinity();
   const struct {
@@ -317,10 +316,9 @@ TEST(ExactSolver, WarmStartReachesTheSameOptimumInFewerIterations) {
   expect_certificate(ContactModel::kPoint, c, Q, r.certificate, 0.0);
 }
 
-// Found by solver_fuzz: subnormal positions and friction next to a 5e25 moment. The
-// certificate's norm underflowed and a zero vector was returned as the proof. A
-// certificate is now normalised by its largest entry first and must prove y.Q < -bound in
-// the units it is reported in.
+// From solver_fuzz: subnormal positions and friction next to a 5e25 moment, where the
+// certificate's norm underflows. A certificate must be a unit vector that proves
+// y.Q < -bound in the units it is reported in, never a zero vector.
 TEST(ExactSolver, ExtremeMagnitudesGiveAValidCertificateOrNone) {
   std::vector<Contact> c(2);
   c[0] = {{0x0.000000000008dp-1022, 0x0.0000000000002p-1022, -0x0.000000002p-1022},

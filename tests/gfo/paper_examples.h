@@ -1,5 +1,5 @@
-// The two worked examples of the IROS 2005 paper, as restated in
-// shared/reference/grasp-force-method.md (Example 1 with the moment about y).
+// The two worked examples of the IROS 2005 paper (Example 1's wrench has a moment of 2 N m
+// about y).
 #pragma once
 
 #include <vector>

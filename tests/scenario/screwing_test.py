@@ -68,7 +68,7 @@ class Screwing(unittest.TestCase):
                 self.check(f"object.friction={mu}")
 
     # The corners of the mass and friction ranges together, with other breaks: criteria 1-3
-    # (the test of generality). The solver criterion is left out here: with finger
+    # (criterion 7, generality). The solver criterion is left out here: with finger
     # 3 or 4 broken at 0.2 kg and mu 0.6 the three remaining contacts are close to the
     # friction limit, and the paper's method takes ~440 evaluations and 0.38 s to settle.
     def test_mass_and_friction_together(self):

@@ -1,7 +1,7 @@
 // The online grasp-force method of the IROS 2005 paper ("sigma method"): the minimiser of
 // F^T F - sum_i sigma_i f_n,i subject to W F = Q is F(sigma) = W+ Q + 1/2 (I - W+ W) N
 // sigma, and the m weights sigma_i are tuned (Jacobi, factor alpha, dead band b) until
-// every force is inside its friction cone. See ../shared/reference/grasp-force-method.md.
+// every force is inside its friction cone. docs/library.md describes the method.
 //
 // SigmaSolverT<MaxContacts> keeps its workspace and its last result, so that a control
 // loop solves without heap allocation: with a fixed MaxContacts all storage is inline;

@@ -15,6 +15,11 @@
 
 namespace handsim::scenario {
 
+// s: two times closer than this are the same instant. A run's times are sums of periods
+// and steps, so an event, frame or snapshot time that the file gives as a multiple of
+// the period can come out a few ulps off it.
+inline constexpr double kTimeTolerance = 1e-9;
+
 struct Scenario {
   std::string name;
   std::string file;

@@ -9,10 +9,9 @@
 
 namespace handsim::gfo::detail {
 
-// Two doubles fill an SSE2 register, the x86-64 baseline. Four lanes (two registers)
-// were slower: against the one-contact-at-a-time solver, in one scratch binary, the
-// same code took 0.72-0.79 of its time on the paper's Example 1 with four lanes and
-// 0.66-0.70 with two (medians of three and of two runs).
+// Two doubles fill an SSE2 register, the x86-64 baseline. Two lanes rather than four
+// (two registers): the per-contact work is short, and four lanes pad small grasps more
+// than they gain.
 inline constexpr int kLanes = 2;
 using Lane = Eigen::Array<double, kLanes, 1>;
 

@@ -193,8 +193,7 @@ struct NtScaling {
 
 // The largest step a <= a_max with u + a du in the cone, u in the interior with
 // det_u = soc_det(u): the first positive root of det(u + a du) = c + 2 b a + a' a^2.
-// Lane by lane, in scalar code: most lanes leave by the first test (a vector form that
-// leaves when every lane passes it measured no faster).
+// Lane by lane, in scalar code: most lanes leave by the first test.
 template <int D>
 Lane soc_max_step(const Lane (&u)[D], const Lane (&du)[D], double a_max, const Lane& det_u) {
   constexpr double kInf = std::numeric_limits<double>::infinity();
