@@ -89,7 +89,7 @@ add_test(NAME screwing_golden
 set_tests_properties(screwing_golden PROPERTIES LABELS golden TIMEOUT 300)
 
 add_executable(render_test render/renderer_test.cpp)
-target_link_libraries(render_test PRIVATE handsim_render GTest::gtest_main)
+target_link_libraries(render_test PRIVATE handsim_render PNG::PNG GTest::gtest_main)
 gtest_discover_tests(render_test PROPERTIES LABELS unit)
 
 add_executable(render_golden_test render/golden_image_test.cpp)

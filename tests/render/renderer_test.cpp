@@ -1,4 +1,5 @@
 #include "handsim/render/renderer.h"
+#include "png_reader.h"
 
 #include <filesystem>
 #include <fstream>
@@ -63,10 +64,12 @@ TEST(Renderer, NotBlankAndWritesAPng) {
   EXPECT_GT(distinct, 100);
   const std::string path = ::testing::TempDir() + std::to_string(getpid()) + "_frame.png";
   write_png(path, img);
-  std::ifstream in(path, std::ios::binary);
-  char sig[8];
-  in.read(sig, 8);
-  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+  // The file decodes to the very image: same size, every byte.
+  Image back;
+  ASSERT_TRUE(read_png(path, back)) << path;
+  EXPECT_EQ(back.width, img.width);
+  EXPECT_EQ(back.height, img.height);
+  EXPECT_TRUE(back.rgb == img.rgb);
   EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
 }
 

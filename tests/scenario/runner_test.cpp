@@ -86,12 +86,29 @@ TEST(Runner, FingerPressAppliesTheCommandedForceWithoutSlidingTheBox) {
             5e-4);
 }
 
-TEST(Runner, TwoRunsGiveIdenticalLogs) {
+// The screwing task, whose solver times every solve: two runs agree in every cell but
+// solve_us, and solve_us is measured (not 0), so the comparison does leave a column out.
+TEST(Runner, TwoRunsGiveIdenticalLogsApartFromTiming) {
   const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b");
-  run("finger_press.yaml", a);
-  run("finger_press.yaml", b);
-  // solve_us is the only timing column; these controllers leave it 0.
-  EXPECT_EQ(slurp(a / "log.csv"), slurp(b / "log.csv"));
+  const RunOptions headless{"", false, false, false};
+  RunOptions to_a = headless, to_b = headless;
+  to_a.out_dir = a.string();
+  to_b.out_dir = b.string();
+  ASSERT_EQ(run_scenario(testing::load_scene("screwing.yaml"), to_a).status, RunStatus::kCompleted);
+  ASSERT_EQ(run_scenario(testing::load_scene("screwing.yaml"), to_b).status, RunStatus::kCompleted);
+  const Log la = read_log(a / "log.csv"), lb = read_log(b / "log.csv");
+  ASSERT_EQ(la.columns, lb.columns);
+  ASSERT_EQ(la.rows.size(), lb.rows.size());
+  ASSERT_GT(la.rows.size(), 100u);
+  const int timing = la.column("solve_us");
+  ASSERT_GE(timing, 0);
+  int timed = 0;
+  for (std::size_t r = 0; r < la.rows.size(); ++r) {
+    for (int c = 0; c < static_cast<int>(la.columns.size()); ++c)
+      if (c != timing) ASSERT_EQ(la.rows[r][c], lb.rows[r][c]) << la.columns[c] << " row " << r;
+    timed += !la.rows[r][timing].empty() && std::stod(la.rows[r][timing]) > 0;
+  }
+  EXPECT_GT(timed, 0) << "no solve was timed: the run did not exercise the timing column";
 }
 
 // QuickStep draws random numbers: the same in every run, whatever ran before.
@@ -125,12 +142,28 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
       RunStatus::kCompleted);
 }
 
+// The documented columns (docs/scenario-format.md), exactly: names, order and count, in
+// log_columns() and in the header a run writes; the time column steps by the period.
 TEST(Runner, LogHasTheDocumentedColumns) {
-  const auto c = log_columns(4);
-  for (const char* name :
-       {"t", "phase", "obj_x", "obj_qz", "des_x", "des_qz", "iterations", "solve_us", "f1_contact",
-        "f1_des_x", "f1_meas_z", "f1_sigma", "f4_sigma"})
-    EXPECT_NE(std::find(c.begin(), c.end(), name), c.end()) << name;
+  std::vector<std::string> expected = {
+      "t",      "phase",  "obj_x",      "obj_y",    "obj_z",        "obj_qw",     "obj_qx",
+      "obj_qy", "obj_qz", "des_x",      "des_y",    "des_z",        "des_qw",     "des_qx",
+      "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
+  for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
+    for (const char* c : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
+                          "sigma", "n_x", "n_y", "n_z", "q1", "q2", "q3"})
+      expected.push_back(std::string(f) + c);
+  ASSERT_EQ(expected.size(), 21u + 4 * 14u);
+  EXPECT_EQ(log_columns(4), expected);
+  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 14u);
+
+  const fs::path dir = fresh_dir("columns");
+  ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);
+  const Log log = read_log(dir / "log.csv");
+  EXPECT_EQ(log.columns, expected);
+  const double period = testing::load_scene("box_on_table.yaml").control.period;
+  for (std::size_t r = 0; r < log.rows.size(); ++r)
+    EXPECT_NEAR(log.at(r, "t"), (r + 1) * period, 1e-9) << "row " << r;
 }
 
 }  // namespace
