@@ -21,7 +21,8 @@ add_executable(gfo_test
   gfo/exact_solver_test.cpp
   gfo/grasp_matrix_test.cpp
   gfo/small_cholesky_test.cpp
-  gfo/readme_example_test.cpp)
+  gfo/readme_example_test.cpp
+  gfo/margin_test.cpp)
 target_link_libraries(gfo_test PRIVATE handsim_gfo GTest::gtest_main)
 target_compile_definitions(gfo_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(gfo_test PROPERTIES LABELS unit)
@@ -32,7 +33,7 @@ target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
 target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(gfo_alloc_test PROPERTIES LABELS unit)
 
-add_executable(scenario_test scenario/grasp_file_test.cpp)
+add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp)
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main)
 gtest_discover_tests(scenario_test PROPERTIES LABELS unit)
 
@@ -48,6 +49,12 @@ function(handsim_cli_test name source)
 endfunction()
 
 handsim_cli_test(cli_test cli/solve_cli_test.cpp PROPERTIES LABELS e2e)
+
+# The argument reader of the CLI, in process (its header is private to src/cli/).
+add_executable(args_test cli/args_test.cpp)
+target_link_libraries(args_test PRIVATE handsim_cli GTest::gtest_main)
+target_include_directories(args_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
+gtest_discover_tests(args_test PROPERTIES LABELS unit)
 
 add_executable(sim_test sim/world_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
