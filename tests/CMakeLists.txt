@@ -56,6 +56,13 @@ target_link_libraries(args_test PRIVATE handsim_cli GTest::gtest_main)
 target_include_directories(args_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 gtest_discover_tests(args_test PROPERTIES LABELS unit)
 
+# Controllers on made-up sensor readings (no ODE in the loop); scenes give the models.
+add_executable(control_test control/grasp_controller_test.cpp)
+target_link_libraries(control_test PRIVATE handsim_control handsim_scenario GTest::gtest_main)
+target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(control_test PROPERTIES LABELS unit)
+
 add_executable(sim_test sim/world_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)

@@ -7,7 +7,9 @@
 namespace handsim::cli {
 namespace {
 
-Args make(std::vector<const char*> argv) { return Args(static_cast<int>(argv.size()), argv.data()); }
+Args make(std::vector<const char*> argv) {
+  return Args(static_cast<int>(argv.size()), argv.data());
+}
 
 TEST(Args, ValuesInBothSpellingsTheLastWins) {
   Args a = make({"--alpha", "0.9", "file.yaml", "--alpha=0.5"});

@@ -16,7 +16,8 @@ TEST(Csv, SplitsEveryCellIncludingEmptyOnes) {
 }
 
 TEST(Csv, ReadsAHeaderAndRowsWithLfOrCrlf) {
-  for (const char* text : {"t,x\n0.01,1\n0.02,2\n", "t,x\r\n0.01,1\r\n0.02,2\r\n", "t,x\n0.01,1\n0.02,2"}) {
+  for (const char* text :
+       {"t,x\n0.01,1\n0.02,2\n", "t,x\r\n0.01,1\r\n0.02,2\r\n", "t,x\n0.01,1\n0.02,2"}) {
     const CsvTable t = parse_csv(text, "log.csv");
     EXPECT_EQ(t.columns, (std::vector<std::string>{"t", "x"})) << text;
     ASSERT_EQ(t.rows.size(), 2u) << text;

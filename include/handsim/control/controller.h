@@ -51,7 +51,16 @@ struct TimelineEvent {
   int finger = -1;  // -1 where the event concerns the whole hand
 };
 
-// The grasp controller of the screwing task (controller: grasp).
+// The grasp controller of the screwing task (controller: grasp). Its law, every period:
+//   object:  Q_f = M (a_d + kv (v_d - v) + kp (p_d - p) + g e_z)                   [N]
+//            Q_m = I_W (dw_d + kw (w_d - w) + kr e_R) + w x I_W w                   [N m]
+//            with (p_d, R_d) a minimum-jerk path from the pose at `lift` to the target,
+//            e_R the rotation vector of R_d R^T, I_W the box's inertia in world axes;
+//   forces:  F_d from the sigma method on the sensed contacts with friction_margin x mu,
+//            ramped in over squeeze_ramp after first contact, out over break_ramp;
+//   fingers: tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q)                        [N m]
+//            with J_c the Jacobian at the contact point and g(q) gravity compensation;
+//            out of contact a joint PD (joint_kp, joint_kd) to inverse-kinematics targets.
 struct GraspConfig {
   double clearance = 0.01;    // m: fingertip surface off its face before the grasp
   double close_force = 0.1;   // N: along the face normal while closing in

@@ -1,0 +1,129 @@
+// The grasp controller in process, on sensor readings made up for the test (no ODE):
+// the box where the scene puts it, at rest, four fingertips on its side faces. After the
+// squeeze ramp the desired forces must be the solver's: balancing the wrench the pose
+// loop asks for (here gravity alone), inside the planning cones, and mapped to torques
+// by the law the header states.
+#include <cmath>
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "handsim/control/controller.h"
+#include "scene_fixture.h"
+
+namespace handsim::control {
+namespace {
+
+struct Grasp {
+  scenario::Scenario sc = testing::load_scene("screwing.yaml");
+  model::Sensors sensors;
+
+  Grasp() {
+    const model::BoxModel& box = sc.world.box;
+    sensors.p_WO = box.position_W;
+    const double hx = 0.5 * box.size.x(), hy = 0.5 * box.size.y();
+    // Fingers 1-4 sit at +x, +y, -x and -y of the box (scenes/screwing.yaml).
+    const Eigen::Vector3d offsets[4] = {{hx, 0, 0}, {0, hy, 0}, {-hx, 0, 0}, {0, -hy, 0}};
+    for (int f = 0; f < 4; ++f) {
+      model::FingerSensors fs;
+      fs.q = sc.world.fingers[f].initial_joints;
+      fs.in_contact = true;
+      fs.contact_steps = 10;
+      fs.contact_point_W = box.position_W + offsets[f];
+      fs.normal_W = -offsets[f].normalized();
+      sensors.fingers.push_back(fs);
+    }
+  }
+};
+
+TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones) {
+  Grasp g;
+  ASSERT_EQ(g.sc.control.controller, ControllerKind::kGrasp);
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  out.fingers.resize(4);
+  controller->on_event({0.5, Event::kGrasp, -1});
+  controller->update(0.5, g.sensors, out);  // contact made in this period
+  const GraspConfig& cfg = g.sc.control.grasp;
+  const double t = 0.5 + cfg.squeeze_ramp + 0.05;
+  // The measured forces equal the desired ones, so the force feedback adds nothing.
+  for (int f = 0; f < 4; ++f) g.sensors.fingers[f].force_W = out.fingers[f].desired_force_W;
+  controller->update(t, g.sensors, out);
+  for (int f = 0; f < 4; ++f) g.sensors.fingers[f].force_W = out.fingers[f].desired_force_W;
+  controller->update(t + g.sc.control.period, g.sensors, out);
+  EXPECT_EQ(std::string(out.solve_status), "converged");
+  EXPECT_EQ(out.phase, Phase::kGrasp);
+
+  const double m = g.sc.world.box.mass, gravity = g.sc.world.physics.gravity;
+  const double mu = cfg.friction_margin * g.sc.world.box.friction;
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
+  for (int f = 0; f < 4; ++f) {
+    const FingerCommand& c = out.fingers[f];
+    const model::FingerSensors& fs = g.sensors.fingers[f];
+    ASSERT_TRUE(c.has_desired_force) << "finger " << f + 1;
+    const Eigen::Vector3d F = c.desired_force_W;
+    force += F;
+    moment += (fs.contact_point_W - g.sensors.p_WO).cross(F);
+    const double fn = F.dot(fs.normal_W);
+    EXPECT_GT(fn, 0) << "finger " << f + 1 << " pulls";
+    EXPECT_LE((F - fn * fs.normal_W).norm(), mu * fn * (1 + 1e-9)) << "finger " << f + 1;
+    EXPECT_GT(c.sigma, 0);
+    // tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q), here with F_meas = F_d.
+    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const Eigen::Vector3d expected = kin.jacobian_at(fs.q, fs.contact_point_W).transpose() * F +
+                                     kin.gravity_torques(fs.q, gravity);
+    EXPECT_LT((c.tau_ff - expected).norm(), 1e-12) << "finger " << f + 1;
+    EXPECT_EQ(c.kp, 0);
+  }
+  EXPECT_LT((force - Eigen::Vector3d(0, 0, m * gravity)).norm(), 1e-9);
+  EXPECT_LT(moment.norm(), 1e-9);
+}
+
+TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
+  Grasp g;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  out.fingers.resize(4);
+  controller->on_event({0.5, Event::kGrasp, -1});
+  controller->update(0.5, g.sensors, out);
+  controller->update(0.7, g.sensors, out);
+  const GraspConfig& cfg = g.sc.control.grasp;
+  controller->on_event({0.8, Event::kBreak, 0});
+  const double after = 0.8 + cfg.break_ramp + 0.01;
+  g.sensors.fingers[0].in_contact = false;  // the finger has let go
+  controller->update(after, g.sensors, out);
+  EXPECT_EQ(out.phase, Phase::kBroken);
+  EXPECT_FALSE(out.fingers[0].has_desired_force);
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  for (int f = 1; f < 4; ++f) force += out.fingers[f].desired_force_W;
+  EXPECT_EQ(std::string(out.solve_status), "converged");
+  EXPECT_LT((force - Eigen::Vector3d(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity)).norm(),
+            1e-9);
+}
+
+TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
+  const scenario::Scenario sc = testing::load_scene("box_on_table.yaml");
+  ASSERT_EQ(sc.control.controller, ControllerKind::kHold);
+  const auto controller = make_controller(sc.control, sc.world);
+  model::Sensors s;
+  s.fingers.resize(sc.world.fingers.size());
+  for (std::size_t f = 0; f < s.fingers.size(); ++f) s.fingers[f].q = sc.world.fingers[f].initial_joints;
+  ControlOutput out;
+  out.fingers.resize(s.fingers.size());
+  controller->update(0, s, out);
+  EXPECT_EQ(out.phase, Phase::kHold);
+  for (std::size_t f = 0; f < s.fingers.size(); ++f) {
+    const model::FingerKinematics kin(sc.world.fingers[f]);
+    const FingerCommand& c = out.fingers[f];
+    EXPECT_LT((c.tau_ff - kin.gravity_torques(s.fingers[f].q, sc.world.physics.gravity)).norm(),
+              1e-12);
+    EXPECT_EQ(c.q_ref, sc.world.fingers[f].initial_joints);
+    EXPECT_EQ(c.kp, sc.control.joint_kp);
+    EXPECT_FALSE(c.has_desired_force);
+    // At the reference and at rest the servo adds nothing to the feed-forward.
+    EXPECT_EQ(servo_torque(c, c.q_ref, Eigen::Vector3d::Zero()), c.tau_ff);
+  }
+}
+
+}  // namespace
+}  // namespace handsim::control
