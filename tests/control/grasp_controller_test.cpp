@@ -97,8 +97,9 @@ TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   for (int f = 1; f < 4; ++f) force += out.fingers[f].desired_force_W;
   EXPECT_EQ(std::string(out.solve_status), "converged");
-  EXPECT_LT((force - Eigen::Vector3d(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity)).norm(),
-            1e-9);
+  EXPECT_LT(
+      (force - Eigen::Vector3d(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity)).norm(),
+      1e-9);
 }
 
 TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
@@ -107,7 +108,8 @@ TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
   const auto controller = make_controller(sc.control, sc.world);
   model::Sensors s;
   s.fingers.resize(sc.world.fingers.size());
-  for (std::size_t f = 0; f < s.fingers.size(); ++f) s.fingers[f].q = sc.world.fingers[f].initial_joints;
+  for (std::size_t f = 0; f < s.fingers.size(); ++f)
+    s.fingers[f].q = sc.world.fingers[f].initial_joints;
   ControlOutput out;
   out.fingers.resize(s.fingers.size());
   controller->update(0, s, out);
