@@ -2,22 +2,18 @@
 // W F = Q, every force in its cone, and the header's version equal to the package's.
 #include <cstdio>
 #include <cstring>
+#include <vector>
 
 #include <handsim/gfo/grasp_matrix.h>
 #include <handsim/gfo/sigma_solver.h>
 #include <handsim/version.h>
 
+#include "../gfo/paper_examples.h"  // the paper's data; it uses the public API only
+
 int main() {
   using namespace handsim::gfo;
-  const double mu = 0.6;
-  const Contact contacts[] = {
-      {{-0.5, -0.5, -1}, {0, 0, 1}, mu, 1.0},
-      {{0, -1, -0.5}, {0, 1, 0}, mu, 1.0},
-      {{1, -0.5, 0}, {-1, 0, 0}, mu, 1.0},
-      {{-1, 0.5, 0.5}, {1, 0, 0}, mu, 1.0},
-  };
-  Vector6d Q;
-  Q << 0, 0, 9.81, 0, 2, 0;
+  const std::vector<Contact> contacts = testing::example1_contacts();
+  const Vector6d Q = testing::example1_wrench();
   HandSigmaSolver solver;
   const GraspProblem problem{ContactModel::kPoint, contacts, Q, /*mass=*/1.0};
   const auto& r = solver.solve(problem, SigmaParams{});
@@ -28,12 +24,8 @@ int main() {
   const Eigen::MatrixXd W = grasp_matrix(ContactModel::kPoint, contacts);
   const double residual = (W * r.forces - Q).norm();
   bool in_cones = true;
-  for (int i = 0; i < 4; ++i) {
-    const Eigen::Vector3d f = r.force(i);
-    const Eigen::Vector3d n = contacts[i].n_W;
-    const double fn = f.dot(n);
-    in_cones = in_cones && fn > 0 && (f - fn * n).norm() <= mu * fn * (1 + 1e-9);
-  }
+  for (int i = 0; i < static_cast<int>(contacts.size()); ++i)
+    in_cones = in_cones && inside_cone(ContactModel::kPoint, contacts[i], r.force(i));
   if (residual > 1e-9 || !in_cones) {
     std::fprintf(stderr, "consumer: |W F - Q| = %g, in cones: %d\n", residual, in_cones);
     return 1;
