@@ -120,7 +120,7 @@ handsim_layer(control
 
 # scenario: scenario and grasp files, the runner, its outputs and log comparison.
 handsim_layer(scenario
-  SOURCES src/scenario/yaml_reader.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
+  SOURCES src/scenario/yaml_reader.cpp src/scenario/fields.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render

@@ -2,8 +2,6 @@
 
 namespace handsim::gfo {
 
-const char* to_string(ContactModel model) {
-  return model == ContactModel::kPoint ? "point" : "soft";
-}
+const char* to_string(ContactModel model) { return kContactModelNames[static_cast<int>(model)]; }
 
 }  // namespace handsim::gfo

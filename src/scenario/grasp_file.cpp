@@ -1,73 +1,76 @@
 #include "handsim/scenario/grasp_file.h"
 
-#include <optional>
+#include <cmath>
 
+#include "fields.h"
 #include "yaml_reader.h"
 
 namespace handsim::scenario {
 namespace {
 
+// Top-level values that every contact takes unless it gives its own.
+struct ContactDefaults {
+  double mu = NAN, mu_torsion = NAN;
+  double max_normal_force = gfo::Contact{}.max_normal_force;
+  bool has_mu = false, has_mu_torsion = false;
+};
+
+template <typename A>
+void contact_fields(A& a, gfo::Contact& c, gfo::ContactModel model, const ContactDefaults& d) {
+  a.field("position", c.p_OC_W, Vector3{}, Presence::kRequired);
+  a.field("normal", c.n_W, Direction{.what = "normal", .normalise = false}, Presence::kRequired);
+  a.field("friction", c.mu, Positive{});
+  a.field("torsional_friction", c.mu_torsion, Positive{"m"});
+  a.field("max_normal_force", c.max_normal_force, Positive{"N"});
+  a.check(nullptr, [&]() -> std::string {
+    if (!a.has("friction") && !d.has_mu)
+      return "no friction: give 'friction' here or at the top level";
+    if (model == gfo::ContactModel::kSoft && !a.has("torsional_friction") && !d.has_mu_torsion)
+      return "no torsional_friction for a soft contact: give it here or at the top level";
+    return "";
+  });
+}
+
+template <typename A>
+void grasp_fields(A& a, GraspFile& g) {
+  a.field("model", g.model, choice<gfo::ContactModel>(gfo::kContactModelNames),
+          Presence::kRequired);
+  a.field("mass", g.mass, Positive{"kg"}, Presence::kRequired);
+  a.field("gravity", g.solver.gravity, Positive{"m/s^2"});
+  a.field("wrench", g.wrench, Vector6{}, Presence::kRequired);
+  ContactDefaults d;
+  a.field("friction", d.mu, Positive{});
+  a.field("torsional_friction", d.mu_torsion, Positive{"m"});
+  a.field("max_normal_force", d.max_normal_force, Positive{"N"});
+  d.has_mu = a.has("friction");
+  d.has_mu_torsion = a.has("torsional_friction");
+  a.list(
+      "contacts", g.contacts, Count{0, kMaxGraspContacts, "contacts"},
+      [&](auto& item, gfo::Contact& c) { contact_fields(item, c, g.model, d); },
+      Presence::kRequired,
+      [&] {
+        gfo::Contact c;
+        if (d.has_mu) c.mu = d.mu;
+        if (d.has_mu_torsion) c.mu_torsion = d.mu_torsion;
+        c.max_normal_force = d.max_normal_force;
+        return c;
+      });
+  a.check("contacts", [&]() -> std::string {
+    const int m = static_cast<int>(g.contacts.size());
+    if (m >= gfo::min_contacts(g.model)) return "";
+    return std::to_string(m) + " contact(s): the " + gfo::to_string(g.model) +
+           " model needs at least " + std::to_string(gfo::min_contacts(g.model));
+  });
+  a.section("solver", [&](auto& s) {
+    s.field("alpha", g.solver.alpha, Number{.lo = 0, .hi = 1, .lo_open = true, .hi_open = true});
+    s.field("dead_band", g.solver.dead_band, Number{.lo = 0, .hi = 1, .lo_open = true});
+    s.field("max_iterations", g.solver.max_iterations, Integer{.lo = 1, .hi = kMaxSigmaIterations});
+  });
+}
+
 GraspFile read(const YamlNode& root) {
-  root.check_keys({"model", "mass", "gravity", "wrench", "friction", "torsional_friction",
-                   "max_normal_force", "contacts", "solver"});
   GraspFile g;
-  g.model = root.at("model").as_choice({"point", "soft"}) == "point" ? gfo::ContactModel::kPoint
-                                                                     : gfo::ContactModel::kSoft;
-  g.mass = root.at("mass").as_positive();
-  g.solver.gravity = root.get_positive("gravity", g.solver.gravity);
-  g.wrench = root.at("wrench").as_vector(6);
-
-  std::optional<double> mu, mut;
-  if (auto f = root.find("friction")) mu = f->as_positive();
-  if (auto f = root.find("torsional_friction")) mut = f->as_positive();
-  const double f_max = root.get_positive("max_normal_force", gfo::Contact{}.max_normal_force);
-
-  const YamlNode list = root.at("contacts");
-  const auto items = list.as_list();
-  if (items.size() > kMaxGraspContacts)
-    list.error(std::to_string(items.size()) + " contacts; at most " +
-               std::to_string(kMaxGraspContacts));
-  for (const YamlNode& item : items) {
-    item.check_keys({"position", "normal", "friction", "torsional_friction", "max_normal_force"});
-    gfo::Contact c;
-    c.max_normal_force = item.get_positive("max_normal_force", f_max);
-    c.p_OC_W = item.at("position").as_vector(3);
-    const YamlNode normal = item.at("normal");
-    c.n_W = normal.as_vector(3);
-    // Below this the normal has no direction (the solver normalises the others).
-    constexpr double kMinNormalNorm = 1e-9;
-    if (!(c.n_W.norm() > kMinNormalNorm)) normal.error("normal must not be zero");
-    if (auto f = item.find("friction")) {
-      c.mu = f->as_positive();
-    } else if (mu) {
-      c.mu = *mu;
-    } else {
-      item.error("no friction: give 'friction' here or at the top level");
-    }
-    if (auto f = item.find("torsional_friction")) {
-      c.mu_torsion = f->as_positive();
-    } else if (mut) {
-      c.mu_torsion = *mut;
-    } else if (g.model == gfo::ContactModel::kSoft) {
-      item.error("no torsional_friction for a soft contact: give it here or at the top level");
-    }
-    g.contacts.push_back(c);
-  }
-  const int m = static_cast<int>(g.contacts.size());
-  if (m < gfo::min_contacts(g.model))
-    list.error(std::to_string(m) + " contact(s): the " + gfo::to_string(g.model) +
-               " model needs at least " + std::to_string(gfo::min_contacts(g.model)));
-
-  if (auto s = root.find("solver")) {
-    s->check_keys({"alpha", "dead_band", "max_iterations"});
-    if (auto a = s->find("alpha")) g.solver.alpha = a->as_in(0, 1, true, true);
-    if (auto b = s->find("dead_band")) g.solver.dead_band = b->as_in(0, 1, true, false);
-    if (auto n = s->find("max_iterations")) {
-      g.solver.max_iterations = n->as_int();
-      if (g.solver.max_iterations < 1 || g.solver.max_iterations > kMaxSigmaIterations)
-        n->error("must be in [1, " + std::to_string(kMaxSigmaIterations) + "]");
-    }
-  }
+  Reader::map(root, [&](auto& a) { grasp_fields(a, g); });
   return g;
 }
 

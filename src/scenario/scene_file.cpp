@@ -1,12 +1,12 @@
 #include "handsim/scenario/scene_file.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <optional>
 
+#include "fields.h"
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
@@ -29,185 +29,11 @@ constexpr double kMaxFriction = 100;
 constexpr double kMinTimeStep = 1e-6, kMaxTimeStep = 0.1;  // s
 constexpr double kMaxGravity = 1e3;                        // m/s^2
 constexpr double kMaxGain = 1e9;                           // contact stiffness and damping
-constexpr double kMaxSpeed =
-    1e4;  // m/s: the divergence check must stop a run long before ODE's state overflows
+// m/s: the divergence check must stop a run long before ODE's state overflows.
+constexpr double kMaxSpeed = 1e4;
 constexpr double kMaxTorque = 1e4;  // N m
 constexpr double kMaxYawDeg = 360;
-
-// Name of a scenario or a camera: it names a directory, so letters, digits, '.', '_' and
-// '-' only, not starting with '.' or '-'.
-constexpr std::size_t kMaxNameLength = 64;
-void check_plain_name(const YamlNode& n, const std::string& name) {
-  const bool chars_ok = std::all_of(name.begin(), name.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
-           c == '_' || c == '-';
-  });
-  if (name.empty() || name.size() > kMaxNameLength || !chars_ok || name[0] == '.' || name[0] == '-')
-    n.error(
-        "must be a plain name of 1 to " + std::to_string(kMaxNameLength) +
-        " letters, digits, '.', '_' or '-', not starting with '.' or '-' (it names a directory)");
-}
-
-Eigen::Vector3d vec3(const YamlNode& n) { return n.as_vector(3); }
-Eigen::Vector3d position3(const YamlNode& n) {
-  const Eigen::Vector3d v = n.as_vector(3);
-  if (!(v.cwiseAbs().maxCoeff() <= kMaxCoordinate))
-    n.error("every coordinate must be within +-" + format_number(kMaxCoordinate) + " m");
-  return v;
-}
-Eigen::Vector3d size3(const YamlNode& n) {
-  const Eigen::Vector3d v = n.as_vector(3);
-  if (!(v.minCoeff() >= kMinLength && v.maxCoeff() <= kMaxLength))
-    n.error("every component must be in [" + format_number(kMinLength) + ", " +
-            format_number(kMaxLength) + "] m");
-  return v;
-}
-double length(const YamlNode& n) { return n.as_in(kMinLength, kMaxLength, false, false, "m"); }
-double mass(const YamlNode& n) { return n.as_in(kMinMass, kMaxMass, false, false, "kg"); }
-double friction(const YamlNode& n) { return n.as_in(0, kMaxFriction, true, false); }
-double gain(const YamlNode& n) { return n.as_in(0, kMaxGain, true, false); }
-
-void read_physics(const YamlNode& n, model::PhysicsModel& p) {
-  n.check_keys({"time_step", "gravity", "contact_stiffness", "contact_damping", "surface_layer",
-                "max_correcting_velocity", "stepper", "quickstep_iterations",
-                "max_contacts_per_pair", "max_speed"});
-  if (auto v = n.find("time_step"))
-    p.time_step = v->as_in(kMinTimeStep, kMaxTimeStep, false, false, "s");
-  if (auto v = n.find("gravity"))
-    p.gravity = v->as_in(-kMaxGravity, kMaxGravity, false, false, "m/s^2");
-  if (auto v = n.find("contact_stiffness")) p.contact_stiffness = gain(*v);
-  if (auto d = n.find("contact_damping")) p.contact_damping = d->as_in(0, kMaxGain, false, false);
-  if (auto d = n.find("surface_layer")) p.surface_layer = d->as_in(0, 0.01, false, false);
-  if (auto v = n.find("max_correcting_velocity"))
-    p.max_correcting_velocity = v->as_in(0, kMaxSpeed, true, false, "m/s");
-  if (auto s = n.find("stepper"))
-    p.stepper = s->as_choice({"step", "quickstep"}) == "step" ? model::Stepper::kStep
-                                                              : model::Stepper::kQuickStep;
-  if (auto q = n.find("quickstep_iterations")) {
-    p.quickstep_iterations = q->as_int();
-    if (p.quickstep_iterations < 1 || p.quickstep_iterations > 10000)
-      q->error("must be in [1, 10000]");
-  }
-  if (auto c = n.find("max_contacts_per_pair")) {
-    p.max_contacts_per_pair = c->as_int();
-    if (p.max_contacts_per_pair < 1 || p.max_contacts_per_pair > 8) c->error("must be in [1, 8]");
-  }
-  if (auto v = n.find("max_speed")) p.max_speed = v->as_in(0, kMaxSpeed, true, false, "m/s");
-}
-
-void read_finger_design(const YamlNode& n, model::FingerModel& f) {
-  n.check_keys({"joints", "links", "tip", "knuckle"});
-  const auto joints = n.at("joints").as_list();
-  if (joints.size() != model::kJointsPerFinger) n.at("joints").error("expected 3 joints");
-  for (int k = 0; k < model::kJointsPerFinger; ++k) {
-    const YamlNode& j = joints[k];
-    j.check_keys({"anchor", "axis", "limits_deg", "torque_limit"});
-    model::JointModel& jm = f.joints[k];
-    jm.anchor = position3(j.at("anchor"));
-    const YamlNode axis = j.at("axis");
-    jm.axis = vec3(axis);
-    if (!(jm.axis.norm() > 1e-9)) axis.error("axis must not be zero");
-    jm.axis.normalize();
-    const YamlNode lim = j.at("limits_deg");
-    const Eigen::VectorXd l = lim.as_vector(2);
-    if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180)
-      lim.error("expected [lower, upper] within [-180, 180]");
-    jm.lower = l(0) * kDeg;
-    jm.upper = l(1) * kDeg;
-    jm.torque_limit = j.at("torque_limit").as_in(0, kMaxTorque, true, false, "N m");
-  }
-  const auto links = n.at("links").as_list();
-  if (links.size() != model::kJointsPerFinger) n.at("links").error("expected 3 links");
-  for (int k = 0; k < model::kJointsPerFinger; ++k) {
-    const YamlNode& l = links[k];
-    l.check_keys({"from", "to", "radius", "mass"});
-    f.links[k].from = position3(l.at("from"));
-    f.links[k].to = position3(l.at("to"));
-    f.links[k].radius = length(l.at("radius"));
-    f.links[k].mass = mass(l.at("mass"));
-  }
-  const YamlNode tip = n.at("tip");
-  tip.check_keys({"position", "radius", "mass"});
-  f.tip_F = position3(tip.at("position"));
-  f.tip_radius = length(tip.at("radius"));
-  f.tip_mass = mass(tip.at("mass"));
-  if (auto k = n.find("knuckle")) {
-    const std::string v = k->as_choice({"auto", "universal", "hinges"});
-    f.knuckle = v == "auto"        ? model::Knuckle::kAuto
-                : v == "universal" ? model::Knuckle::kUniversal
-                                   : model::Knuckle::kHinges;
-    if (f.knuckle == model::Knuckle::kUniversal && !model::universal_knuckle_fits(f))
-      k->error(
-          "a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
-          "and link 1 a sphere on it");
-  }
-}
-
-void read_grasp(const YamlNode& n, control::GraspConfig& g) {
-  n.check_keys({"clearance", "close_force", "squeeze_ramp", "target_position", "target_yaw_deg",
-                "lift_duration", "kp", "kv", "kr", "kw", "force_gain", "break_ramp", "withdraw",
-                "friction_margin", "alpha", "dead_band", "max_iterations", "warm_start"});
-  g.clearance = n.get_positive("clearance", g.clearance);
-  g.close_force = n.get_positive("close_force", g.close_force);
-  g.squeeze_ramp = n.get_positive("squeeze_ramp", g.squeeze_ramp);
-  if (auto v = n.find("target_position")) g.target_position_W = position3(*v);
-  if (auto v = n.find("target_yaw_deg"))
-    g.target_yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
-  g.lift_duration = n.get_positive("lift_duration", g.lift_duration);
-  g.kp = n.get_positive("kp", g.kp);
-  g.kv = n.get_positive("kv", g.kv);
-  g.kr = n.get_positive("kr", g.kr);
-  g.kw = n.get_positive("kw", g.kw);
-  if (auto v = n.find("force_gain")) g.force_gain = v->as_in(0, 10, false, false);
-  g.break_ramp = n.get_positive("break_ramp", g.break_ramp);
-  g.withdraw = n.get_positive("withdraw", g.withdraw);
-  if (auto v = n.find("friction_margin")) g.friction_margin = v->as_in(0, 1, true, false);
-  if (auto v = n.find("alpha")) g.alpha = v->as_in(0, 1, true, true);
-  if (auto v = n.find("dead_band")) g.dead_band = v->as_in(0, 1, true, false);
-  if (auto v = n.find("max_iterations")) {
-    g.max_iterations = v->as_int();
-    if (g.max_iterations < 1 || g.max_iterations > kMaxSigmaIterations)
-      v->error("must be in [1, " + std::to_string(kMaxSigmaIterations) + "]");
-  }
-  if (auto v = n.find("warm_start")) g.warm_start = v->as_bool();
-}
-
-void read_hand(const YamlNode& n, std::vector<model::FingerModel>& fingers) {
-  n.check_keys({"finger", "fingers"});
-  model::FingerModel design;
-  read_finger_design(n.at("finger"), design);
-  const auto list = n.at("fingers").as_list();
-  if (list.empty() || list.size() > 8) n.at("fingers").error("expected 1 to 8 fingers");
-  for (const YamlNode& item : list) {
-    item.check_keys({"name", "base", "yaw_deg", "initial_joints_deg", "initial_tip"});
-    model::FingerModel f = design;
-    f.name = item.at("name").as_string();
-    f.base_W = position3(item.at("base"));
-    f.yaw = item.at("yaw_deg").as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
-    const bool joints = item.has("initial_joints_deg"), tip = item.has("initial_tip");
-    if (joints == tip) item.error("give exactly one of initial_joints_deg and initial_tip");
-    if (joints) {
-      const YamlNode q = item.at("initial_joints_deg");
-      f.initial_joints = q.as_vector(3) * kDeg;
-      for (int k = 0; k < model::kJointsPerFinger; ++k)
-        if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
-          q.error("joint " + std::to_string(k + 1) + " is outside its limits");
-    } else {
-      const YamlNode t = item.at("initial_tip");
-      // Elbow up and out, away from the object: the branch the IK starts on.
-      const Eigen::Vector3d q_start(0.0, -0.3, 1.8);
-      Eigen::Vector3d q;
-      if (!model::FingerKinematics(f).inverse(vec3(t), q_start, q, 1e-6))
-        t.error("the fingertip cannot reach this point within the joint limits");
-      f.initial_joints = q;
-    }
-    fingers.push_back(f);
-  }
-}
-
-}  // namespace
-
-namespace {
+constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
 
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
 constexpr std::size_t kMaxCameras = 8;
@@ -252,135 +78,305 @@ std::string overrides_tag(const std::vector<std::string>& overrides) {
   return buf;
 }
 
+// ---- Rules shared by the field lists below. ----
+
+constexpr Vector3 kPosition{.bound = kMaxCoordinate, .unit = "m"};
+constexpr Vector3 kAnyVector{};
+constexpr Extent kSize{.lo = kMinLength, .hi = kMaxLength, .unit = "m"};
+constexpr Number kLength{.lo = kMinLength, .hi = kMaxLength, .unit = "m"};
+constexpr Number kMass{.lo = kMinMass, .hi = kMaxMass, .unit = "kg"};
+constexpr Number kFriction{.lo = 0, .hi = kMaxFriction, .lo_open = true};
+constexpr Number kYaw{.lo = -kMaxYawDeg, .hi = kMaxYawDeg, .unit = "deg", .scale = kDeg};
+constexpr Positive kSeconds{.unit = "s"};
+constexpr Integer kSigmaIterations{.lo = 1, .hi = kMaxSigmaIterations};
+
+// A joint's [lower, upper] in degrees, stored in rad.
+struct JointLimits {
+  void read(const YamlNode& n, model::JointModel& j) const {
+    const Eigen::VectorXd l = n.as_vector(2);
+    if (!(l(0) < l(1)) || l(0) < -180 || l(1) > 180)
+      n.error("expected [lower, upper] within [-180, 180]");
+    j.lower = l(0) * kDeg;
+    j.upper = l(1) * kDeg;
+  }
+  void write(YAML::Emitter& out, const model::JointModel& j) const {
+    emit_vector(out, Eigen::Vector2d(j.lower / kDeg, j.upper / kDeg));
+  }
+  std::string describe() const { return "[lower, upper] within [-180, 180] deg"; }
+};
+
+// A finger, numbered from 1 in the file and from 0 in memory; -1 (none) is not written.
+struct FingerNumber {
+  int fingers;
+  void read(const YamlNode& n, int& finger) const {
+    finger = n.as_int() - 1;
+    if (finger < 0 || finger >= fingers)
+      n.error("no finger " + std::to_string(finger + 1) + " (the hand has " +
+              std::to_string(fingers) + ")");
+  }
+  void write(YAML::Emitter& out, int finger) const { out << finger + 1; }
+  bool omit(int finger) const { return finger < 0; }
+  std::string describe() const { return "1 to the number of fingers"; }
+};
+
+// ---- One field list per configuration struct. ----
+
+template <typename A>
+void fields(A& a, model::PhysicsModel& p) {
+  a.field("time_step", p.time_step, Number{.lo = kMinTimeStep, .hi = kMaxTimeStep, .unit = "s"});
+  a.field("gravity", p.gravity, Number{.lo = -kMaxGravity, .hi = kMaxGravity, .unit = "m/s^2"});
+  a.field("contact_stiffness", p.contact_stiffness,
+          Number{.lo = 0, .hi = kMaxGain, .lo_open = true, .unit = "N/m"});
+  a.field("contact_damping", p.contact_damping, Number{.lo = 0, .hi = kMaxGain, .unit = "N s/m"});
+  a.field("surface_layer", p.surface_layer, Number{.lo = 0, .hi = 0.01, .unit = "m"});
+  a.field("max_correcting_velocity", p.max_correcting_velocity,
+          Number{.lo = 0, .hi = kMaxSpeed, .lo_open = true, .unit = "m/s"});
+  a.field("stepper", p.stepper, choice<model::Stepper>(model::kStepperNames));
+  a.field("quickstep_iterations", p.quickstep_iterations, Integer{.lo = 1, .hi = 10000});
+  a.field("max_contacts_per_pair", p.max_contacts_per_pair, Integer{.lo = 1, .hi = 8});
+  a.field("max_speed", p.max_speed,
+          Number{.lo = 0, .hi = kMaxSpeed, .lo_open = true, .unit = "m/s"});
+}
+
+template <typename A>
+void fields(A& a, model::SupportModel& support) {
+  a.field("size", support.size, kSize);
+  a.field("position", support.position_W, kPosition);
+  a.field("friction", support.friction, kFriction);
+}
+
+template <typename A>
+void fields(A& a, model::BoxModel& box) {
+  a.field("size", box.size, kSize, Presence::kRequired);
+  a.field("mass", box.mass, kMass, Presence::kRequired);
+  a.field("position", box.position_W, kPosition, Presence::kRequired);
+  a.field("yaw_deg", box.yaw, kYaw);
+  a.field("friction", box.friction, kFriction);
+}
+
+template <typename A>
+void fields(A& a, model::JointModel& j) {
+  a.field("anchor", j.anchor, kPosition, Presence::kRequired);
+  a.field("axis", j.axis, Direction{}, Presence::kRequired);
+  a.field("limits_deg", j, JointLimits{}, Presence::kRequired);
+  a.field("torque_limit", j.torque_limit,
+          Number{.lo = 0, .hi = kMaxTorque, .lo_open = true, .unit = "N m"}, Presence::kRequired);
+}
+
+template <typename A>
+void fields(A& a, model::LinkModel& l) {
+  a.field("from", l.from, kPosition, Presence::kRequired);
+  a.field("to", l.to, kPosition, Presence::kRequired);
+  a.field("radius", l.radius, kLength, Presence::kRequired);
+  a.field("mass", l.mass, kMass, Presence::kRequired);
+}
+
+// The design every finger shares (hand.finger).
+template <typename A>
+void design_fields(A& a, model::FingerModel& f) {
+  constexpr std::size_t kJoints = model::kJointsPerFinger;
+  a.list(
+      "joints", f.joints, Count{kJoints, kJoints, "joints"},
+      [](auto& j, model::JointModel& joint) { fields(j, joint); }, Presence::kRequired);
+  a.list(
+      "links", f.links, Count{kJoints, kJoints, "links"},
+      [](auto& l, model::LinkModel& link) { fields(l, link); }, Presence::kRequired);
+  a.section(
+      "tip",
+      [&](auto& t) {
+        t.field("position", f.tip_F, kPosition, Presence::kRequired);
+        t.field("radius", f.tip_radius, kLength, Presence::kRequired);
+        t.field("mass", f.tip_mass, kMass, Presence::kRequired);
+      },
+      Presence::kRequired);
+  a.field("knuckle", f.knuckle, choice<model::Knuckle>(model::kKnuckleNames));
+  a.check("knuckle", [&]() -> std::string {
+    if (f.knuckle != model::Knuckle::kUniversal || model::universal_knuckle_fits(f)) return "";
+    return "a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
+           "and link 1 a sphere on it";
+  });
+}
+
+// One finger of hand.fingers: where it is and its initial pose, as joint angles or as a
+// fingertip position (solved by inverse kinematics; the resolved file has the angles).
+template <typename A>
+void finger_fields(A& a, model::FingerModel& f) {
+  a.field("name", f.name, Text{}, Presence::kRequired);
+  a.field("base", f.base_W, kPosition, Presence::kRequired);
+  a.field("yaw_deg", f.yaw, kYaw, Presence::kRequired);
+  a.field("initial_joints_deg", f.initial_joints, Vector3{.unit = "deg", .scale = kDeg});
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();
+  a.field("initial_tip", tip, Vector3{.unit = "m"}, Presence::kInputOnly);
+  a.check(nullptr, [&]() -> std::string {
+    if (a.has("initial_joints_deg") != a.has("initial_tip")) return "";
+    return "give exactly one of initial_joints_deg and initial_tip";
+  });
+  a.check("initial_joints_deg", [&]() -> std::string {
+    for (int k = 0; k < model::kJointsPerFinger; ++k)
+      if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
+        return "joint " + std::to_string(k + 1) + " is outside its limits";
+    return "";
+  });
+  a.check("initial_tip", [&]() -> std::string {
+    if (!a.has("initial_tip")) return "";
+    // Elbow up and out, away from the object: the branch the IK starts on.
+    const Eigen::Vector3d q_start(0.0, -0.3, 1.8);
+    if (!model::FingerKinematics(f).inverse(tip, q_start, f.initial_joints, kIkTolerance))
+      return "the fingertip cannot reach this point within the joint limits";
+    return "";
+  });
+}
+
+template <typename A>
+void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
+  // Read: every finger starts as the design. Written: finger 1's design stands for all.
+  model::FingerModel design = fingers.empty() ? model::FingerModel{} : fingers.front();
+  a.section(
+      "finger", [&](auto& d) { design_fields(d, design); }, Presence::kRequired);
+  a.list(
+      "fingers", fingers, Count{1, 8, "fingers"},
+      [](auto& item, model::FingerModel& f) { finger_fields(item, f); }, Presence::kRequired,
+      [&] { return design; });
+}
+
+template <typename A>
+void fields(A& a, control::GraspConfig& g) {
+  a.field("clearance", g.clearance, Positive{"m"});
+  a.field("close_force", g.close_force, Positive{"N"});
+  a.field("squeeze_ramp", g.squeeze_ramp, kSeconds);
+  a.field("target_position", g.target_position_W, kPosition);
+  a.field("target_yaw_deg", g.target_yaw, kYaw);
+  a.field("lift_duration", g.lift_duration, kSeconds);
+  a.field("kp", g.kp, Positive{"1/s^2"});
+  a.field("kv", g.kv, Positive{"1/s"});
+  a.field("kr", g.kr, Positive{"1/s^2"});
+  a.field("kw", g.kw, Positive{"1/s"});
+  a.field("force_gain", g.force_gain, Number{.lo = 0, .hi = 10});
+  a.field("break_ramp", g.break_ramp, kSeconds);
+  a.field("withdraw", g.withdraw, Positive{"m"});
+  a.field("friction_margin", g.friction_margin, Number{.lo = 0, .hi = 1, .lo_open = true});
+  a.field("alpha", g.alpha, Number{.lo = 0, .hi = 1, .lo_open = true, .hi_open = true});
+  a.field("dead_band", g.dead_band, Number{.lo = 0, .hi = 1, .lo_open = true});
+  a.field("max_iterations", g.max_iterations, kSigmaIterations);
+  a.field("warm_start", g.warm_start, Boolean{});
+}
+
+template <typename A>
+void fields(A& a, control::ControlConfig& c) {
+  a.field("period", c.period, kSeconds);
+  a.field("controller", c.controller, choice<control::ControllerKind>(control::kControllerNames));
+  a.field("joint_kp", c.joint_kp, Positive{"N m/rad"});
+  a.field("joint_kd", c.joint_kd, Number{.lo = 0, .hi = 1e6, .unit = "N m s/rad"});
+  a.field("press_force", c.press_force_W, Vector3{.unit = "N"});
+  a.field("force_ramp", c.force_ramp, kSeconds);
+  a.section("grasp", [&](auto& g) { fields(g, c.grasp); });
+}
+
+// Events fire at the start of a control period; the last one starts at `last_start`.
+template <typename A>
+void event_fields(A& a, control::TimelineEvent& e,
+                  const std::vector<control::TimelineEvent>& before, double duration,
+                  double last_start, int fingers) {
+  a.field("time", e.time, Number{.lo = 0, .hi = duration, .unit = "s", .hi_name = "duration"},
+          Presence::kRequired);
+  a.check("time", [&]() -> std::string {
+    if (!before.empty() && e.time < before.back().time) return "events must be in time order";
+    if (e.time > last_start + kTimeTolerance)
+      return "never fires: events fire at the start of a control period, the last at t = " +
+             format_number(last_start) + " s";
+    return "";
+  });
+  a.field("event", e.event, choice<control::Event>(control::kEventNames), Presence::kRequired);
+  a.check("finger", [&]() -> std::string {
+    if (control::event_has_finger(e.event) && !a.has("finger"))
+      return "missing required key 'finger'";
+    if (!control::event_has_finger(e.event) && a.has("finger"))
+      return std::string("'") + to_string(e.event) + "' concerns the whole hand, not a finger";
+    return "";
+  });
+  a.field("finger", e.finger, FingerNumber{fingers});
+}
+
+template <typename A>
+void camera_fields(A& a, render::Camera& cam, const std::vector<render::Camera>& before) {
+  a.field("name", cam.name, PlainName{}, Presence::kRequired);
+  a.check("name", [&]() -> std::string {
+    for (const auto& other : before)
+      if (other.name == cam.name) return "two cameras named '" + cam.name + "'";
+    return "";
+  });
+  a.field("position", cam.position_W, kAnyVector);
+  a.field("target", cam.target_W, kAnyVector);
+  a.field("fov_deg", cam.fov_deg,
+          Number{.lo = 0, .hi = 180, .lo_open = true, .hi_open = true, .unit = "deg"});
+  a.field("width", cam.width, Integer{.lo = 1, .hi = render::kMaxImageSide});
+  a.field("height", cam.height, Integer{.lo = 1, .hi = render::kMaxImageSide});
+  a.check(nullptr, [&] { return render::camera_problem(cam); });
+}
+
+template <typename A>
+void render_fields(A& a, RenderConfig& r, double duration) {
+  a.field("enabled", r.enabled, Boolean{});
+  a.field("fps", r.fps, Number{.lo = 0, .hi = kMaxFps, .lo_open = true});
+  a.check("fps", [&]() -> std::string {
+    if (!r.enabled || duration * r.fps <= kMaxFrames) return "";
+    return "at most " + format_number(kMaxFrames) + " frames per camera (duration x fps)";
+  });
+  a.field("arrow_scale", r.arrow_scale,
+          Number{.lo = 0, .hi = kMaxLength, .lo_open = true, .unit = "m/N"});
+  a.list("cameras", r.cameras, Count{1, kMaxCameras, "cameras"},
+         [&](auto& c, render::Camera& cam) { camera_fields(c, cam, r.cameras); });
+  a.list("snapshots", r.snapshots, Count{0, 4, "snapshots", "one per panel"},
+         [&](auto& item, double& t) {
+           item.value(t, Number{.lo = 0, .hi = duration, .unit = "s", .hi_name = "duration"});
+           item.check(nullptr, [&]() -> std::string {
+             return !r.snapshots.empty() && t < r.snapshots.back()
+                        ? "snapshot times must be in order"
+                        : "";
+           });
+         });
+}
+
+template <typename A>
+void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& overrides) {
+  a.field("name", s.name, PlainName{}, Presence::kRequired);
+  a.field("duration", s.duration, kSeconds, Presence::kRequired);
+  model::WorldModel& w = s.world;
+  a.section("physics", [&](auto& p) { fields(p, w.physics); });
+  a.section("support", [&](auto& p) { fields(p, w.support); });
+  a.section(
+      "object", [&](auto& o) { fields(o, w.box); }, Presence::kRequired);
+  a.section(
+      "hand", [&](auto& h) { hand_fields(h, w.fingers); }, Presence::kRequired);
+  a.section("control", [&](auto& c) { fields(c, s.control); });
+  if constexpr (A::kReading) {
+    const YamlNode& root = a.node();
+    const auto physics = root.find("physics");
+    const auto control = root.find("control");
+    check_timing(s, root.at("duration"), physics ? physics->find("time_step") : std::nullopt,
+                 control ? control->find("period") : std::nullopt);
+    // Defaults that depend on the values read so far.
+    for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
+    // Each set of overrides has its own default directory, so variants never share one.
+    s.output_dir = "runs/" + s.name + (overrides.empty() ? "" : "-set-" + overrides_tag(overrides));
+  }
+  const int fingers = static_cast<int>(w.fingers.size());
+  const double last_start = (s.control_periods() - 1) * s.control.period;
+  a.list("timeline", s.timeline, Count{.noun = "events"},
+         [&](auto& e, control::TimelineEvent& event) {
+           event_fields(e, event, s.timeline, s.duration, last_start, fingers);
+         });
+  a.section("output", [&](auto& o) { o.field("dir", s.output_dir, Text{}); });
+  a.section("render", [&](auto& r) { render_fields(r, s.render, s.duration); });
+}
+
 Scenario read_scenario(YamlNode root, const std::string& path,
                        const std::vector<std::string>& overrides) {
   root.require_map();
   root.apply_overrides(overrides);
-  root.check_keys({"name", "duration", "physics", "support", "object", "hand", "control",
-                   "timeline", "output", "render"});
   Scenario s;
   s.file = path;
-  s.name = root.at("name").as_string();
-  check_plain_name(root.at("name"), s.name);
-  const YamlNode duration = root.at("duration");
-  s.duration = duration.as_positive();
-  model::WorldModel& w = s.world;
-  const std::optional<YamlNode> physics = root.find("physics");
-  if (physics) read_physics(*physics, w.physics);
-
-  if (auto n = root.find("support")) {
-    n->check_keys({"size", "position", "friction"});
-    if (auto v = n->find("size")) w.support.size = size3(*v);
-    if (auto v = n->find("position")) w.support.position_W = position3(*v);
-    if (auto v = n->find("friction")) w.support.friction = friction(*v);
-  }
-  const YamlNode obj = root.at("object");
-  obj.check_keys({"size", "mass", "position", "yaw_deg", "friction"});
-  w.box.size = size3(obj.at("size"));
-  w.box.mass = mass(obj.at("mass"));
-  w.box.position_W = position3(obj.at("position"));
-  if (auto v = obj.find("yaw_deg"))
-    w.box.yaw = v->as_in(-kMaxYawDeg, kMaxYawDeg, false, false, "deg") * kDeg;
-  if (auto v = obj.find("friction")) w.box.friction = friction(*v);
-
-  read_hand(root.at("hand"), w.fingers);
-  const int num_fingers = static_cast<int>(w.fingers.size());
-
-  const std::optional<YamlNode> control = root.find("control");
-  if (const auto& c = control) {
-    c->check_keys(
-        {"period", "controller", "joint_kp", "joint_kd", "press_force", "force_ramp", "grasp"});
-    control::ControlConfig& cc = s.control;
-    if (auto p = c->find("period")) cc.period = p->as_positive();
-    if (auto k = c->find("controller"))
-      cc.controller = k->as_enum<control::ControllerKind>(control::kControllerNames);
-    cc.joint_kp = c->get_positive("joint_kp", cc.joint_kp);
-    if (auto k = c->find("joint_kd")) cc.joint_kd = k->as_in(0, 1e6, false, false);
-    if (auto f = c->find("press_force")) cc.press_force_W = vec3(*f);
-    cc.force_ramp = c->get_positive("force_ramp", cc.force_ramp);
-    if (auto g = c->find("grasp")) read_grasp(*g, cc.grasp);
-  }
-  check_timing(s, duration, physics ? physics->find("time_step") : std::nullopt,
-               control ? control->find("period") : std::nullopt);
-  // Events fire at the start of a control period: the last one starts here.
-  const double last_period_start = (s.control_periods() - 1) * s.control.period;
-
-  if (auto t = root.find("timeline")) {
-    double last = 0;
-    for (const YamlNode& e : t->as_list()) {
-      e.check_keys({"time", "event", "finger"});
-      control::TimelineEvent ev;
-      const YamlNode time = e.at("time");
-      ev.time = time.as_in(0, s.duration, false, false);
-      if (ev.time < last) time.error("events must be in time order");
-      if (ev.time > last_period_start + kTimeTolerance)
-        time.error("never fires: events fire at the start of a control period, the last at t = " +
-                   format_number(last_period_start) + " s");
-      last = ev.time;
-      ev.event = e.at("event").as_enum<control::Event>(control::kEventNames);
-      if (control::event_has_finger(ev.event)) {
-        const YamlNode finger = e.at("finger");
-        ev.finger = finger.as_int() - 1;
-        if (ev.finger < 0 || ev.finger >= num_fingers)
-          finger.error("no finger " + std::to_string(ev.finger + 1) + " (the hand has " +
-                       std::to_string(num_fingers) + ")");
-      } else if (e.has("finger")) {
-        e.at("finger").error(std::string("'") + to_string(ev.event) +
-                             "' concerns the whole hand, not a finger");
-      }
-      s.timeline.push_back(ev);
-    }
-  }
-  for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
-  if (auto r = root.find("render")) {
-    r->check_keys({"enabled", "fps", "arrow_scale", "cameras", "snapshots"});
-    if (auto sn = r->find("snapshots")) {
-      s.render.snapshots.clear();
-      for (const YamlNode& t : sn->as_list()) {
-        s.render.snapshots.push_back(t.as_in(0, s.duration, false, false));
-        if (s.render.snapshots.size() > 1 &&
-            s.render.snapshots.back() < s.render.snapshots[s.render.snapshots.size() - 2])
-          t.error("snapshot times must be in order");
-      }
-      if (s.render.snapshots.size() > 4) sn->error("at most 4 snapshots (one per panel)");
-    }
-    if (auto e = r->find("enabled")) s.render.enabled = e->as_bool();
-    if (auto f = r->find("fps")) {
-      s.render.fps = f->as_in(0, kMaxFps, true, false);
-      if (s.render.enabled && s.duration * s.render.fps > kMaxFrames)
-        f->error("at most " + format_number(kMaxFrames) + " frames per camera (duration x fps)");
-    }
-    if (auto a = r->find("arrow_scale"))
-      s.render.arrow_scale = a->as_in(0, kMaxLength, true, false);
-    if (auto list = r->find("cameras")) {
-      s.render.cameras.clear();
-      const auto cameras = list->as_list();
-      if (cameras.size() > kMaxCameras)
-        list->error("at most " + std::to_string(kMaxCameras) + " cameras");
-      for (const YamlNode& c : cameras) {
-        c.check_keys({"name", "position", "target", "fov_deg", "width", "height"});
-        render::Camera cam;
-        cam.name = c.at("name").as_string();
-        check_plain_name(c.at("name"), cam.name);
-        for (const auto& other : s.render.cameras)
-          if (other.name == cam.name) c.at("name").error("two cameras named '" + cam.name + "'");
-        if (auto v = c.find("position")) cam.position_W = vec3(*v);
-        if (auto v = c.find("target")) cam.target_W = vec3(*v);
-        if (auto v = c.find("fov_deg")) cam.fov_deg = v->as_double();
-        if (auto v = c.find("width")) cam.width = v->as_int();
-        if (auto v = c.find("height")) cam.height = v->as_int();
-        if (const std::string why = render::camera_problem(cam); !why.empty()) c.error(why);
-        s.render.cameras.push_back(cam);
-      }
-      if (s.render.cameras.empty()) list->error("at least one camera");
-    }
-  }
-  // Each set of overrides has its own default directory, so variants never share one.
-  s.output_dir = "runs/" + s.name + (overrides.empty() ? "" : "-set-" + overrides_tag(overrides));
-  if (auto o = root.find("output")) {
-    o->check_keys({"dir"});
-    if (auto d = o->find("dir")) s.output_dir = d->as_string();
-  }
+  Reader::map(root, [&](auto& a) { scenario_fields(a, s, overrides); });
   return s;
 }
 
@@ -395,163 +391,22 @@ Scenario parse_scenario(const std::string& text, const std::string& name,
   return read_scenario(YamlNode::parse(text, name), name, overrides);
 }
 
-namespace {
-
-// The shortest text that reads back as the same double.
-std::string num(double v) {
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-void emit_vec(YAML::Emitter& out, const Eigen::Vector3d& v) {
-  out << YAML::Flow << YAML::BeginSeq << num(v.x()) << num(v.y()) << num(v.z()) << YAML::EndSeq;
-}
-
-}  // namespace
-
-std::string resolved_yaml(const Scenario& s) {
+std::string resolved_yaml(const Scenario& scenario) {
+  Scenario s = scenario;
   YAML::Emitter out;
-  const model::WorldModel& w = s.world;
-  const model::PhysicsModel& p = w.physics;
-  out << YAML::BeginMap;
-  out << YAML::Key << "name" << YAML::Value << s.name;
-  out << YAML::Key << "duration" << YAML::Value << num(s.duration);
-  out << YAML::Key << "physics" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "time_step" << YAML::Value << num(p.time_step);
-  out << YAML::Key << "gravity" << YAML::Value << num(p.gravity);
-  out << YAML::Key << "contact_stiffness" << YAML::Value << num(p.contact_stiffness);
-  out << YAML::Key << "contact_damping" << YAML::Value << num(p.contact_damping);
-  out << YAML::Key << "surface_layer" << YAML::Value << num(p.surface_layer);
-  out << YAML::Key << "max_correcting_velocity" << YAML::Value << num(p.max_correcting_velocity);
-  out << YAML::Key << "stepper" << YAML::Value
-      << (p.stepper == model::Stepper::kStep ? "step" : "quickstep");
-  out << YAML::Key << "quickstep_iterations" << YAML::Value << p.quickstep_iterations;
-  out << YAML::Key << "max_contacts_per_pair" << YAML::Value << p.max_contacts_per_pair;
-  out << YAML::Key << "max_speed" << YAML::Value << num(p.max_speed);
-  out << YAML::EndMap;
-  out << YAML::Key << "support" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "size" << YAML::Value;
-  emit_vec(out, w.support.size);
-  out << YAML::Key << "position" << YAML::Value;
-  emit_vec(out, w.support.position_W);
-  out << YAML::Key << "friction" << YAML::Value << num(w.support.friction) << YAML::EndMap;
-  out << YAML::Key << "object" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "size" << YAML::Value;
-  emit_vec(out, w.box.size);
-  out << YAML::Key << "mass" << YAML::Value << num(w.box.mass);
-  out << YAML::Key << "position" << YAML::Value;
-  emit_vec(out, w.box.position_W);
-  out << YAML::Key << "yaw_deg" << YAML::Value << num(w.box.yaw / kDeg);
-  out << YAML::Key << "friction" << YAML::Value << num(w.box.friction) << YAML::EndMap;
-
-  out << YAML::Key << "hand" << YAML::Value << YAML::BeginMap;
-  const model::FingerModel& d = w.fingers.front();
-  out << YAML::Key << "finger" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "joints" << YAML::Value << YAML::BeginSeq;
-  for (const auto& j : d.joints) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "anchor" << YAML::Value;
-    emit_vec(out, j.anchor);
-    out << YAML::Key << "axis" << YAML::Value;
-    emit_vec(out, j.axis);
-    out << YAML::Key << "limits_deg" << YAML::Value << YAML::Flow << YAML::BeginSeq
-        << num(j.lower / kDeg) << num(j.upper / kDeg) << YAML::EndSeq;
-    out << YAML::Key << "torque_limit" << YAML::Value << num(j.torque_limit) << YAML::EndMap;
+  {
+    Writer w(out);
+    scenario_fields(w, s, {});
   }
-  out << YAML::EndSeq << YAML::Key << "links" << YAML::Value << YAML::BeginSeq;
-  for (const auto& l : d.links) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "from" << YAML::Value;
-    emit_vec(out, l.from);
-    out << YAML::Key << "to" << YAML::Value;
-    emit_vec(out, l.to);
-    out << YAML::Key << "radius" << YAML::Value << num(l.radius);
-    out << YAML::Key << "mass" << YAML::Value << num(l.mass) << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::Key << "tip" << YAML::Value << YAML::Flow << YAML::BeginMap
-      << YAML::Key << "position" << YAML::Value;
-  emit_vec(out, d.tip_F);
-  out << YAML::Key << "radius" << YAML::Value << num(d.tip_radius);
-  out << YAML::Key << "mass" << YAML::Value << num(d.tip_mass) << YAML::EndMap;
-  out << YAML::Key << "knuckle" << YAML::Value
-      << (d.knuckle == model::Knuckle::kAuto        ? "auto"
-          : d.knuckle == model::Knuckle::kUniversal ? "universal"
-                                                    : "hinges");
-  out << YAML::EndMap;  // finger
-  out << YAML::Key << "fingers" << YAML::Value << YAML::BeginSeq;
-  for (const auto& f : w.fingers) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << f.name;
-    out << YAML::Key << "base" << YAML::Value;
-    emit_vec(out, f.base_W);
-    out << YAML::Key << "yaw_deg" << YAML::Value << num(f.yaw / kDeg);
-    out << YAML::Key << "initial_joints_deg" << YAML::Value;
-    emit_vec(out, f.initial_joints / kDeg);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq << YAML::EndMap;  // hand
-
-  const control::ControlConfig& c = s.control;
-  out << YAML::Key << "control" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "period" << YAML::Value << num(c.period);
-  out << YAML::Key << "controller" << YAML::Value << to_string(c.controller);
-  out << YAML::Key << "joint_kp" << YAML::Value << num(c.joint_kp);
-  out << YAML::Key << "joint_kd" << YAML::Value << num(c.joint_kd);
-  out << YAML::Key << "press_force" << YAML::Value;
-  emit_vec(out, c.press_force_W);
-  out << YAML::Key << "force_ramp" << YAML::Value << num(c.force_ramp);
-  const control::GraspConfig& g = c.grasp;
-  out << YAML::Key << "grasp" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "clearance" << YAML::Value << num(g.clearance);
-  out << YAML::Key << "close_force" << YAML::Value << num(g.close_force);
-  out << YAML::Key << "squeeze_ramp" << YAML::Value << num(g.squeeze_ramp);
-  out << YAML::Key << "target_position" << YAML::Value;
-  emit_vec(out, g.target_position_W);
-  out << YAML::Key << "target_yaw_deg" << YAML::Value << num(g.target_yaw / kDeg);
-  out << YAML::Key << "lift_duration" << YAML::Value << num(g.lift_duration);
-  out << YAML::Key << "kp" << YAML::Value << num(g.kp);
-  out << YAML::Key << "kv" << YAML::Value << num(g.kv);
-  out << YAML::Key << "kr" << YAML::Value << num(g.kr);
-  out << YAML::Key << "kw" << YAML::Value << num(g.kw);
-  out << YAML::Key << "force_gain" << YAML::Value << num(g.force_gain);
-  out << YAML::Key << "break_ramp" << YAML::Value << num(g.break_ramp);
-  out << YAML::Key << "withdraw" << YAML::Value << num(g.withdraw);
-  out << YAML::Key << "friction_margin" << YAML::Value << num(g.friction_margin);
-  out << YAML::Key << "alpha" << YAML::Value << num(g.alpha);
-  out << YAML::Key << "dead_band" << YAML::Value << num(g.dead_band);
-  out << YAML::Key << "max_iterations" << YAML::Value << g.max_iterations;
-  out << YAML::Key << "warm_start" << YAML::Value << g.warm_start;
-  out << YAML::EndMap << YAML::EndMap;
-  out << YAML::Key << "timeline" << YAML::Value << YAML::BeginSeq;
-  for (const auto& e : s.timeline) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "time" << YAML::Value << num(e.time)
-        << YAML::Key << "event" << YAML::Value << to_string(e.event);
-    if (e.finger >= 0) out << YAML::Key << "finger" << YAML::Value << e.finger + 1;
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "output" << YAML::Value << YAML::BeginMap << YAML::Key << "dir" << YAML::Value
-      << s.output_dir << YAML::EndMap;
-  const RenderConfig& rc = s.render;
-  out << YAML::Key << "render" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "enabled" << YAML::Value << rc.enabled;
-  out << YAML::Key << "fps" << YAML::Value << num(rc.fps);
-  out << YAML::Key << "arrow_scale" << YAML::Value << num(rc.arrow_scale);
-  out << YAML::Key << "cameras" << YAML::Value << YAML::BeginSeq;
-  for (const render::Camera& cam : rc.cameras) {
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "name" << YAML::Value << cam.name;
-    out << YAML::Key << "position" << YAML::Value;
-    emit_vec(out, cam.position_W);
-    out << YAML::Key << "target" << YAML::Value;
-    emit_vec(out, cam.target_W);
-    out << YAML::Key << "fov_deg" << YAML::Value << num(cam.fov_deg);
-    out << YAML::Key << "width" << YAML::Value << cam.width;
-    out << YAML::Key << "height" << YAML::Value << cam.height << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-  out << YAML::Key << "snapshots" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (double t : rc.snapshots) out << num(t);
-  out << YAML::EndSeq << YAML::EndMap;
-  out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+std::string scenario_key_table() {
+  Scenario s;
+  std::vector<KeyDoc> rows;
+  DocWriter doc(rows, "");
+  scenario_fields(doc, s, {});
+  return key_table(rows);
 }
 
 }  // namespace handsim::scenario

@@ -268,7 +268,7 @@ void YamlNode::require_map() const {
   if (!node_.IsMap()) error("expected a mapping of keys to values");
 }
 
-void YamlNode::check_keys(std::initializer_list<const char*> allowed) const {
+void YamlNode::check_keys(const std::vector<const char*>& allowed) const {
   require_map();
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
@@ -344,10 +344,6 @@ std::string YamlNode::as_string() const {
   return node_.Scalar();
 }
 
-std::string YamlNode::as_choice(std::initializer_list<const char*> choices) const {
-  return std::data(choices)[choice_index(std::data(choices), choices.size())];
-}
-
 int YamlNode::choice_index(const char* const* names, std::size_t count) const {
   const std::string v = as_string();
   std::string list;
@@ -393,16 +389,6 @@ double YamlNode::as_in(double lo, double hi, bool lo_open, bool hi_open, const c
     error("must be in " + range.str() + ", got " + cut_for_message(node_.Scalar()));
   }
   return v;
-}
-
-double YamlNode::get_double(const char* key, double fallback) const {
-  auto child = find(key);
-  return child ? child->as_double() : fallback;
-}
-
-double YamlNode::get_positive(const char* key, double fallback) const {
-  auto child = find(key);
-  return child ? child->as_positive() : fallback;
 }
 
 }  // namespace handsim::scenario

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <array>
-#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -49,7 +48,7 @@ class YamlNode {
   // Mappings.
   void require_map() const;
   // Every key must be one of `allowed`, and appear once.
-  void check_keys(std::initializer_list<const char*> allowed) const;
+  void check_keys(const std::vector<const char*>& allowed) const;
   bool has(const char* key) const;
   YamlNode at(const char* key) const;  // throws if missing
   std::optional<YamlNode> find(const char* key) const;
@@ -59,7 +58,6 @@ class YamlNode {
   int as_int() const;
   bool as_bool() const;
   std::string as_string() const;
-  std::string as_choice(std::initializer_list<const char*> choices) const;
   // The enum whose name (names[value]) the scalar is; an error lists the names.
   template <typename Enum, std::size_t N>
   Enum as_enum(const std::array<const char*, N>& names) const {
@@ -72,10 +70,6 @@ class YamlNode {
   double as_positive() const;  // > 0
   // `unit`, if given, follows the range in the message ("must be in [1e-05, 1000] kg").
   double as_in(double lo, double hi, bool lo_open, bool hi_open, const char* unit = nullptr) const;
-
-  // Convenience: an optional key with a default.
-  double get_double(const char* key, double fallback) const;
-  double get_positive(const char* key, double fallback) const;
 
   [[noreturn]] void error(const std::string& what) const;
 

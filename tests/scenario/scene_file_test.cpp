@@ -1,5 +1,6 @@
 #include "handsim/scenario/scene_file.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -90,13 +91,18 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   expect_error(path, {"object.mass"}, "expected KEY=VALUE");
   expect_error(path, {"duration.x=1"}, "'duration' is not a mapping");
   expect_error(path, {"render.cameras=[{name: a, width: 0}]"},
-               "--set render.cameras: key 'render.cameras[1]': image size");
+               "--set render.cameras: key 'render.cameras[1].width': must be in [1, 4096]");
+  expect_error(path, {"render.cameras=[{name: a, fov_deg: 180}]"},
+               "key 'render.cameras[1].fov_deg': must be in (0, 180)");
   expect_error(path, {"render.cameras=[{name: a, target: [0.25, -0.3, 0.2]}]"},
                "key 'render.cameras[1]': target must differ from position");
   expect_error(path, {"render.cameras=[{name: a, fov_deg: .nan}]"},
                "key 'render.cameras[1].fov_deg': expected a finite number");
   expect_error(path, {"render.cameras=[{name: a}, {name: a}]"}, "two cameras named 'a'");
-  expect_error(path, {"render.cameras=[]"}, "at least one camera");
+  expect_error(path, {"render.cameras=[]"}, "key 'render.cameras': 0 cameras; at least 1");
+  expect_error(path, {"render.snapshots=[0, 0.1, 0.2, 0.3, 0.4]"},
+               "key 'render.snapshots': 5 snapshots; at most 4 (one per panel)");
+  expect_error(path, {"hand.fingers=[]"}, "key 'hand.fingers': 0 fingers; at least 1");
 }
 
 // The resolved scenario holds every value: loading it gives the same scenario.
@@ -176,6 +182,34 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
   expect_error(edited("knuckle: auto", "knuckle: universal"),
                {"hand.finger.links[1].to=[0.01, 0, 0]"},
                "key 'hand.finger.knuckle': a universal knuckle needs joints 1 and 2 on one anchor");
+}
+
+// docs/scenario-format.md holds the table of every key, generated from the same field list
+// that reads and writes scenarios: a key added to the list but not to the page fails here.
+// HANDSIM_UPDATE_DOCS=1 rewrites the table in the source tree instead.
+TEST(SceneFile, TheKeyTableOfTheDocsIsTheFieldList) {
+  const std::string path = std::string(HANDSIM_SOURCE_DIR) + "/docs/scenario-format.md";
+  std::string doc = slurp(path);
+  const std::string begin = "<!-- key table: generated, see docs/CONTRIBUTING.md -->\n";
+  const std::string end = "<!-- end of key table -->";
+  const auto b = doc.find(begin), e = doc.find(end);
+  ASSERT_NE(b, std::string::npos);
+  ASSERT_NE(e, std::string::npos);
+  const std::size_t from = b + begin.size();
+  const std::string table = scenario_key_table();
+  if (std::getenv("HANDSIM_UPDATE_DOCS") != nullptr) {
+    doc.replace(from, e - from, table);
+    std::ofstream(path) << doc;
+    return;
+  }
+  EXPECT_EQ(doc.substr(from, e - from), table)
+      << "run HANDSIM_UPDATE_DOCS=1 ctest --test-dir build -R KeyTable";
+  // Spot checks of the generator itself.
+  EXPECT_NE(table.find("| `physics.time_step` | `0.001` | [1e-06, 0.1] s |"), std::string::npos);
+  EXPECT_NE(table.find("| `object.mass` | required | [1e-05, 1000] kg |"), std::string::npos);
+  EXPECT_NE(table.find("| `hand.fingers[].initial_tip` |"), std::string::npos);
+  EXPECT_NE(table.find("| `control.controller` | `hold` | hold \\| press \\| grasp |"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // elliptic approximation of its friction cone (SFCE).
 #pragma once
 
+#include <array>
 #include <limits>
 #include <span>
 
@@ -26,6 +27,8 @@ constexpr int vars_per_contact(ContactModel model) { return model == ContactMode
 // joining them).
 constexpr int min_contacts(ContactModel model) { return model == ContactModel::kPoint ? 3 : 2; }
 
+// The grasp files' words for ContactModel, indexed by its value.
+inline constexpr std::array<const char*, 2> kContactModelNames = {"point", "soft"};
 const char* to_string(ContactModel model);
 
 // Contacts of the simulated hand (four fingers, one spare): the capacity of the solvers

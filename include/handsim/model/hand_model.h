@@ -43,6 +43,8 @@ enum class Knuckle {
   kUniversal,  // a scene asks for it: an error where it does not fit
   kHinges,
 };
+// The scenario files' words for Knuckle, indexed by its value.
+inline constexpr std::array<const char*, 3> kKnuckleNames = {"auto", "universal", "hinges"};
 
 // One 3-DOF finger: joint k moves link k; the fingertip sphere is fixed to link 3.
 struct FingerModel {
@@ -81,7 +83,9 @@ struct SupportModel {
   double friction = 1.0;                                       // with the object
 };
 
+// ODE's dWorldStep (Dantzig LCP) or dWorldQuickStep (iterative); "step", "quickstep".
 enum class Stepper { kStep, kQuickStep };
+inline constexpr std::array<const char*, 2> kStepperNames = {"step", "quickstep"};
 
 struct PhysicsModel {
   double time_step = 0.001;           // s

@@ -49,4 +49,8 @@ Scenario parse_scenario(const std::string& text, const std::string& name,
 // that all fingers share finger 1's design.
 std::string resolved_yaml(const Scenario& scenario);
 
+// Every key of the format with its default and allowed values, as the Markdown table of
+// docs/scenario-format.md (from the same field list that reads and writes scenarios).
+std::string scenario_key_table();
+
 }  // namespace handsim::scenario
