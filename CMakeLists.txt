@@ -62,13 +62,15 @@ include(GNUInstallDirs)
 
 # gfo: grasp-force math. Eigen only, so a real hand's controller can link it alone.
 handsim_layer(gfo
-  SOURCES src/gfo/contact.cpp src/gfo/exact_solver.cpp src/gfo/grasp_matrix.cpp
+  SOURCES src/gfo/contact.cpp src/gfo/exact_solver.cpp src/gfo/exact_setup.cpp
+          src/gfo/exact_kkt.cpp src/gfo/exact_iteration.cpp src/gfo/grasp_matrix.cpp
           src/gfo/margin.cpp src/gfo/problem_check.cpp src/gfo/sigma_solver.cpp
   PUBLIC Eigen3::Eigen)
 target_include_directories(handsim_gfo PUBLIC $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/generated>)
 target_compile_features(handsim_gfo PUBLIC cxx_std_20)  # its headers use std::span
 # The interior-point kernel is many tiny fixed-size products and solves, which -O3 unrolls.
-set_source_files_properties(src/gfo/exact_solver.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
+set_source_files_properties(src/gfo/exact_solver.cpp src/gfo/exact_setup.cpp src/gfo/exact_kkt.cpp
+  src/gfo/exact_iteration.cpp PROPERTIES COMPILE_OPTIONS "$<$<CONFIG:Release>:-O3>")
 
 # cmake --install: gfo's headers, library and the package config (find_package(handsim
 # COMPONENTS gfo), target handsim::gfo).

@@ -25,9 +25,7 @@
 #include <Eigen/Core>
 
 #include "handsim/gfo/contact.h"
-#include "handsim/gfo/detail/lanes.h"
-#include "handsim/gfo/detail/small_cholesky.h"
-#include "handsim/gfo/detail/soc.h"
+#include "handsim/gfo/detail/exact_pack.h"
 
 namespace handsim::gfo {
 
@@ -53,52 +51,8 @@ enum class ExactStatus {
 const char* to_string(ExactStatus status);
 
 namespace detail {
-
-// State of the interior-point method for kLanes contacts at once (one per lane; lanes
-// past `count` are padding), in each contact's cone coordinates u (PCWF: (mu f_n, f_t1,
-// f_t2); SFCE: (f_n, f_t1/mu, f_t2/mu, m/mut)), where the cone is the standard
-// second-order cone. Internal: public only so that the solver object holds it inline.
-template <int D>
-struct ExactPack {
-  using Vec = Lane[D];  // a D-vector per lane
-  int count = 0;        // contacts in this pack
-  bool any_bounded = false;
-  Lane E[6][D];      // E[a][j]: row a of the scaled wrench of coordinate j
-  Lane R[3][3];      // world <- contact frame (n, t1, t2)
-  Vec scale;         // physical component = scale * u
-  Vec p;             // diagonal of P (objective 1/2 u^T P u = F^T F)
-  Lane bounded, ub;  // 1 where u0 has a bound ub (scaled units), else 0 and 0
-  Lane active;       // 1 for a contact, 0 for padding
-  // Iterate: u (primal), s = u (slack), z (dual of the cone); sb, zb for the bound.
-  Vec x, s, z;
-  Lane sb, zb;
-  // Scaling, KKT factors, directions.
-  NtScaling<D> nt;  // W, and its eigenbasis below
-  Vec lambda;       // W z
-  Lane inv_lambda0;
-  Lane lambda_b, h_b;  // bound: sqrt(sb zb), sb / zb
-  // The KKT systems are solved in W's eigenbasis V (W = V diag(1 / w_eig_inv) V^T),
-  // where W^-2 is diagonal: see ExactSolverT::run.
-  Lane v_mat[D][D];
-  Vec w_eig_inv, w_eig_inv2;  // inverse eigenvalues of W, and their squares
-  Cholesky<D, Lane> chol;     // M = V^T P V + diag(w_eig_inv2) (+ v0 v0^T / h_b) = L L^T
-  Lane g[6][D];               // E V L^-T
-  Vec rx, rc;                 // residuals
-  Lane rb;
-  Vec rhs_x, rhs_c, kkt_v;  // a KKT right-hand side, and L^-1 of its reduced x part
-  Vec rc_eig;               // V^T rhs_c
-  Lane rhs_b;
-  Vec orig_x, orig_c, fix_x, fix_zs;  // iterative refinement: the right-hand side, a correction
-  Lane orig_b, fix_zb;
-  Vec x1, zs1, x2, zs2,  // zs: scaled duals W z
-      dx, dzc, dsc, ds_scaled, dz_scaled;
-  Vec kkt_v_saved;  // lambda \ r_s of the current pass
-  Lane vb_saved;
-  Lane zb1, zb2, dzb, dsb, dsb_scaled, dzb_scaled;
-  Vec wx, ws, wz;  // the last optimal point, divided by tau: a warm start
-  Lane wsb, wzb;
-};
-
+struct Embedding;  // the stages' state, private to gfo (src/gfo/exact_stages.h)
+struct Residuals;
 }  // namespace detail
 
 template <int MaxContacts>
@@ -149,7 +103,16 @@ class ExactSolverT {
 
   template <int D>
   void run(const GraspProblem& problem, const ExactParams& params, double inv_l,
-           PerPack<detail::ExactPack<D>>& cs);
+           PerPack<detail::ExactPack<D>>& storage);
+  bool converged(const detail::Residuals& res, const detail::Embedding& e,
+                 const ExactParams& params);
+  template <int D>
+  void remember_optimum(detail::Packs<D> packs, const detail::Embedding& e, ContactModel model);
+  template <int D>
+  bool certify_infeasible(detail::Packs<D> packs, const detail::Embedding& e, double btz,
+                          const Vector6d& wrench_W, double inv_l, const ExactParams& params);
+  template <int D>
+  void write_forces(detail::Packs<D> packs, const detail::Embedding& e, ContactModel model);
   void fail(ExactStatus status, const char* format, ...);
 
   PerContact<Contact> contacts_;  // the problem's contacts, unit normals
