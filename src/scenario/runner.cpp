@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -85,208 +86,205 @@ void progress_bar(double fraction) {
   std::fflush(stderr);
 }
 
-}  // namespace
+// ---- log.csv: its columns, each with what it writes, in one table. ----
 
-std::vector<std::string> log_columns(int num_fingers) {
-  std::vector<std::string> c = {
-      "t",      "phase",  "obj_x",      "obj_y",    "obj_z",        "obj_qw",     "obj_qx",
-      "obj_qy", "obj_qz", "des_x",      "des_y",    "des_z",        "des_qw",     "des_qx",
-      "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
-  for (int k = 1; k <= num_fingers; ++k) {
-    const std::string f = "f" + std::to_string(k) + "_";
-    for (const char* s : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
-                          "sigma", "n_x", "n_y", "n_z", "q1", "q2", "q3"})
-      c.push_back(f + s);
-  }
-  return c;
+// What one row of the log shows: the command held over the period, what was measured
+// over it, and the pose at its end.
+struct Period {
+  double t;
+  const model::Sensors& sensors;
+  const control::ControlOutput& out;
+};
+
+// A blank cell where the controller has no desired pose.
+void desired(Row& row, const Period& p, double v) {
+  if (p.out.has_desired_pose)
+    row.number(v);
+  else
+    row.blank();
 }
 
-RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
-  RunSummary summary;
-  const fs::path requested =
-      options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
-  summary.out_dir = requested.string();
-  // Everything is written into the staging directory and moved to `requested` at the end.
-  RunDirectory out_dir(requested, options.force);
-  const fs::path dir = out_dir.staging();
-  const fs::path partial = dir / "log.csv.partial";
-  const fs::path frames_dir = dir / "frames";
-  const bool rendering = options.render && sc.render.enabled;
-  // One renderer per camera (each has its image size), frames in frames/<camera>/.
-  std::vector<std::unique_ptr<render::Renderer>> renderers;
-  if (rendering) {
-    for (const render::Camera& cam : sc.render.cameras) {
-      std::error_code ec;
-      fs::create_directories(frames_dir / cam.name, ec);
-      if (ec)
-        throw OutputError((frames_dir / cam.name).string() +
-                          ": cannot create directory: " + ec.message());
-      renderers.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
-    }
-  }
-  render::Scene view;
-  render::Image image, sheet;
-  double next_frame_t = 0;
-  std::size_t next_snapshot = 0;
-  if (rendering) {
-    sheet.width = sc.render.cameras.front().width;
-    sheet.height = sc.render.cameras.front().height;
-    sheet.rgb.assign(static_cast<std::size_t>(sheet.width) * sheet.height * 3, 255);
-  }
-  write_atomically(dir / "scenario.yaml",
-                   "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
-                       resolved_yaml(sc));
+struct Column {
+  const char* name;
+  void (*write)(Row&, const Period&);
+};
+constexpr Column kColumns[] = {
+    {"t", [](Row& r, const Period& p) { r.number(p.t); }},
+    {"phase", [](Row& r, const Period& p) { r.text(to_string(p.out.phase)); }},
+    {"obj_x", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.x()); }},
+    {"obj_y", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.y()); }},
+    {"obj_z", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.z()); }},
+    {"obj_qw", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.w()); }},
+    {"obj_qx", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.x()); }},
+    {"obj_qy", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.y()); }},
+    {"obj_qz", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.z()); }},
+    {"des_x", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.x()); }},
+    {"des_y", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.y()); }},
+    {"des_z", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.z()); }},
+    {"des_qw", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.w()); }},
+    {"des_qx", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.x()); }},
+    {"des_qy", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.y()); }},
+    {"des_qz", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.z()); }},
+    {"iterations", [](Row& r, const Period& p) { r.number(p.out.iterations); }},
+    {"solve_us", [](Row& r, const Period& p) { r.number(p.out.solve_us); }},
+    {"solve_status", [](Row& r, const Period& p) { r.text(p.out.solve_status); }},
+    {"support_fz", [](Row& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
+    {"link_contacts", [](Row& r, const Period& p) { r.number(p.sensors.link_contacts); }},
+};
 
-  // Closed on every path out, an exception included (the staging directory then goes).
-  const std::unique_ptr<std::FILE, int (*)(std::FILE*)> log_file(std::fopen(partial.c_str(), "wb"),
-                                                                 &std::fclose);
-  std::FILE* log = log_file.get();
-  if (log == nullptr)
-    throw WriteError(partial.string() + ": cannot write: " + std::strerror(errno));
-  const int num_fingers = static_cast<int>(sc.world.fingers.size());
-  {
+// Per finger k, as f<k>_<name>.
+using Finger = model::FingerSensors;
+using Command = control::FingerCommand;
+struct FingerColumn {
+  const char* name;
+  void (*write)(Row&, const Finger&, const Command&);
+};
+// A blank cell where the finger has no force command.
+void commanded(Row& row, const Command& c, int axis) {
+  if (c.has_desired_force)
+    row.number(c.desired_force_W(axis));
+  else
+    row.blank();
+}
+constexpr FingerColumn kFingerColumns[] = {
+    {"contact", [](Row& r, const Finger& f, const Command&) { r.number(f.in_contact ? 1 : 0); }},
+    {"des_x", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 0); }},
+    {"des_y", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 1); }},
+    {"des_z", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 2); }},
+    {"meas_x", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.x()); }},
+    {"meas_y", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.y()); }},
+    {"meas_z", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.z()); }},
+    {"sigma", [](Row& r, const Finger&, const Command& c) { r.number(c.sigma); }},
+    // The inward normal of the finger's last contact.
+    {"n_x", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.x()); }},
+    {"n_y", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.y()); }},
+    {"n_z", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.z()); }},
+    {"q1", [](Row& r, const Finger& f, const Command&) { r.number(f.q(0)); }},
+    {"q2", [](Row& r, const Finger& f, const Command&) { r.number(f.q(1)); }},
+    {"q3", [](Row& r, const Finger& f, const Command&) { r.number(f.q(2)); }},
+};
+
+// log.csv, growing as log.csv.partial and renamed when complete.
+class LogWriter {
+ public:
+  LogWriter(const fs::path& dir, int num_fingers)
+      : dir_(dir), partial_(dir / "log.csv.partial"), num_fingers_(num_fingers) {
+    file_.reset(std::fopen(partial_.c_str(), "wb"));
+    if (file_ == nullptr)
+      throw WriteError(partial_.string() + ": cannot write: " + std::strerror(errno));
     std::string header;
     for (const auto& c : log_columns(num_fingers)) header += (header.empty() ? "" : ",") + c;
     header += "\n";
-    std::fputs(header.c_str(), log);
+    std::fputs(header.c_str(), file_.get());
+  }
+  void write(const Period& p) {
+    for (const Column& c : kColumns) c.write(row_, p);
+    for (int f = 0; f < num_fingers_; ++f)
+      for (const FingerColumn& c : kFingerColumns)
+        c.write(row_, p.sensors.fingers[f], p.out.fingers[f]);
+    row_.write(file_.get());
+  }
+  void finish() {
+    std::FILE* f = file_.get();
+    const bool ok = std::fflush(f) == 0 && !std::ferror(f);
+    const int err = errno;
+    if (!ok) throw WriteError(partial_.string() + ": cannot write: " + std::strerror(err));
+    fs::rename(partial_, dir_ / "log.csv");
   }
 
-  sim::World world(sc.world);
-  auto controller = control::make_controller(sc.control, sc.world);
-  control::ControlOutput out;
-  out.fingers.resize(num_fingers);
-  // Whole numbers, as the loader checked.
-  const int steps_per_period = sc.steps_per_period();
-  const long periods = sc.control_periods();
-  std::size_t next_event = 0;
-  Row row;
-  using Clock = std::chrono::steady_clock;
-  const auto wall0 = Clock::now();
-  double controller_s = 0;
-  summary.status = RunStatus::kCompleted;
+ private:
+  fs::path dir_, partial_;
+  int num_fingers_;
+  // Closed on every path out, an exception included (the staging directory then goes).
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_{nullptr, &std::fclose};
+  Row row_;
+};
 
-  const model::Sensors* s = &world.sensors();
-  for (long p = 0; p < periods; ++p) {
-    const double t = p * sc.control.period;
-    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance)
-      controller->on_event(sc.timeline[next_event++]);
-    const auto c0 = Clock::now();
-    controller->update(t, *s, out);
-    controller_s += std::chrono::duration<double>(Clock::now() - c0).count();
-    world.begin_period();
-    bool diverged = false;
-    for (int k = 0; k < steps_per_period && !diverged; ++k) {
-      // The finger servo closes the joint loop at the physics rate.
-      for (int f = 0; f < num_fingers; ++f) {
-        Eigen::Vector3d q, qd;
-        world.joint_state(f, q, qd);
-        world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
-      }
-      diverged = world.step() == sim::StepStatus::kDiverged;
-    }
-    if (diverged) {
-      summary.status = RunStatus::kDiverged;
-      summary.message = world.divergence_message();
-      break;  // the rows so far are complete; this period's is not written
-    }
-    s = &world.sensors();
-    ++summary.control_periods;
+// ---- Frames, the snapshot sheet and the video. ----
 
-    // One row: the command held over the period, what was measured over it, the pose at
-    // its end.
-    row.number(world.time());
-    row.text(to_string(out.phase));
-    row.number(s->p_WO.x());
-    row.number(s->p_WO.y());
-    row.number(s->p_WO.z());
-    row.number(s->q_WO.w());
-    row.number(s->q_WO.x());
-    row.number(s->q_WO.y());
-    row.number(s->q_WO.z());
-    if (out.has_desired_pose) {
-      for (int i = 0; i < 3; ++i) row.number(out.p_des_W(i));
-      row.number(out.q_des_W.w());
-      row.number(out.q_des_W.x());
-      row.number(out.q_des_W.y());
-      row.number(out.q_des_W.z());
-    } else {
-      for (int i = 0; i < 7; ++i) row.blank();
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+class FrameRecorder {
+ public:
+  FrameRecorder(const Scenario& sc, const fs::path& dir) : sc_(sc), frames_dir_(dir / "frames") {
+    // One renderer per camera (each has its image size), frames in frames/<camera>/.
+    for (const render::Camera& cam : sc.render.cameras) {
+      std::error_code ec;
+      fs::create_directories(frames_dir_ / cam.name, ec);
+      if (ec)
+        throw OutputError((frames_dir_ / cam.name).string() +
+                          ": cannot create directory: " + ec.message());
+      renderers_.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
     }
-    row.number(out.iterations);
-    row.number(out.solve_us);
-    row.text(out.solve_status);
-    row.number(s->support_force_W.z());
-    row.number(s->link_contacts);
-    for (int f = 0; f < num_fingers; ++f) {
-      const model::FingerSensors& fsn = s->fingers[f];
-      const control::FingerCommand& cmd = out.fingers[f];
-      row.number(fsn.in_contact ? 1 : 0);
-      for (int i = 0; i < 3; ++i) {
-        if (cmd.has_desired_force)
-          row.number(cmd.desired_force_W(i));
-        else
-          row.blank();
-      }
-      for (int i = 0; i < 3; ++i) row.number(fsn.force_W(i));
-      row.number(cmd.sigma);
-      for (int i = 0; i < 3; ++i) row.number(fsn.normal_W(i));  // inward, last contact
-      for (int i = 0; i < 3; ++i) row.number(fsn.q(i));
-    }
-    row.write(log);
-    const bool snapshot = rendering && next_snapshot < sc.render.snapshots.size() &&
-                          next_snapshot < 4 &&
-                          world.time() + kTimeTolerance >= sc.render.snapshots[next_snapshot];
-    if (rendering && (world.time() + kTimeTolerance >= next_frame_t || snapshot)) {
-      const auto r0 = Clock::now();
-      describe(world, *s, out, world.time() / sc.duration, sc.render.arrow_scale, view);
-      const auto r1 = Clock::now();
-      const bool frame = world.time() + kTimeTolerance >= next_frame_t;
-      double png_s = 0;
-      for (std::size_t c = 0; c < renderers.size(); ++c) {
-        if (c > 0 && !frame) break;  // snapshots come from the first camera only
-        renderers[c]->render(view, sc.render.cameras[c], image);
-        if (c == 0 && snapshot) put_panel(image, static_cast<int>(next_snapshot++), sheet);
-        if (frame) {
-          const auto p0 = Clock::now();
-          char name[32];
-          std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
-          render::write_png((frames_dir / sc.render.cameras[c].name / name).string(), image);
-          png_s += std::chrono::duration<double>(Clock::now() - p0).count();
-        }
-      }
-      const auto r2 = Clock::now();
+    sheet_.width = sc.render.cameras.front().width;
+    sheet_.height = sc.render.cameras.front().height;
+    sheet_.rgb.assign(static_cast<std::size_t>(sheet_.width) * sheet_.height * 3, 255);
+  }
+
+  // Draws a frame (every camera) when one is due at the world's time, and a snapshot
+  // panel (the first camera) when one is.
+  void record(const sim::World& world, const Period& p, RunSummary& summary) {
+    const double t = world.time() + kTimeTolerance;
+    const auto& snapshots = sc_.render.snapshots;
+    const bool snapshot =
+        next_snapshot_ < snapshots.size() && next_snapshot_ < 4 && t >= snapshots[next_snapshot_];
+    const bool frame = t >= next_frame_t_;
+    if (!frame && !snapshot) return;
+    const auto r0 = Clock::now();
+    describe(world, p.sensors, p.out, world.time() / sc_.duration, sc_.render.arrow_scale, view_);
+    const auto r1 = Clock::now();
+    double png_s = 0;
+    for (std::size_t c = 0; c < renderers_.size(); ++c) {
+      if (c > 0 && !frame) break;  // snapshots come from the first camera only
+      renderers_[c]->render(view_, sc_.render.cameras[c], image_);
+      if (c == 0 && snapshot) put_panel(image_, static_cast<int>(next_snapshot_++), sheet_);
       if (frame) {
-        ++summary.frames;
-        next_frame_t += 1.0 / sc.render.fps;
+        const auto p0 = Clock::now();
+        char name[32];
+        std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
+        render::write_png((frames_dir_ / sc_.render.cameras[c].name / name).string(), image_);
+        png_s += seconds_since(p0);
       }
-      summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
-      summary.draw_s += std::chrono::duration<double>(r2 - r1).count() - png_s;
-      summary.png_s += png_s;
     }
-    if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
+    const auto r2 = Clock::now();
+    if (frame) {
+      ++summary.frames;
+      next_frame_t_ += 1.0 / sc_.render.fps;
+    }
+    summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
+    summary.draw_s += std::chrono::duration<double>(r2 - r1).count() - png_s;
+    summary.png_s += png_s;
   }
-  if (options.progress) std::fputc('\n', stderr);
-  const bool write_ok = std::fflush(log) == 0 && !std::ferror(log);
-  const int write_err = errno;
-  if (!write_ok) throw WriteError(partial.string() + ": cannot write: " + std::strerror(write_err));
-  fs::rename(partial, dir / "log.csv");
-  if (rendering && next_snapshot > 0) render::write_png((dir / "snapshots.png").string(), sheet);
-  std::string video = "off";
-  if (rendering && summary.frames > 0) {
+
+  // snapshots.png, and run.mp4 from the first camera's frames. Returns the video's
+  // status for summary.json.
+  std::string finish(const fs::path& dir, RunSummary& summary) {
+    if (next_snapshot_ > 0) render::write_png((dir / "snapshots.png").string(), sheet_);
+    if (summary.frames == 0) return "off";
     const VideoResult v =
-        encode_video(frames_dir / sc.render.cameras.front().name, sc.render.fps, dir);
-    video = to_string(v.status);
+        encode_video(frames_dir_ / sc_.render.cameras.front().name, sc_.render.fps, dir);
     summary.video = v.status == VideoResult::Status::kWritten;
     summary.video_message = v.message;
+    return to_string(v.status);
   }
 
-  summary.wall_s = std::chrono::duration<double>(Clock::now() - wall0).count();
-  summary.simulated_s = world.time();
-  summary.physics_steps = world.steps();
-  summary.controller_s = controller_s;
-  summary.counters = world.counters();
+ private:
+  const Scenario& sc_;
+  fs::path frames_dir_;
+  std::vector<std::unique_ptr<render::Renderer>> renderers_;
+  render::Scene view_;
+  render::Image image_, sheet_;
+  double next_frame_t_ = 0;
+  std::size_t next_snapshot_ = 0;
+};
 
-  // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
+// ---- summary.json ----
+
+void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& summary,
+                   const std::string& video) {
   nlohmann::ordered_json j;
   j["status"] = to_string(summary.status);
   j["message"] = summary.message;
@@ -304,8 +302,94 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;
   if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
+  // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
   write_atomically(dir / "summary.json",
                    j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+}
+
+// ---- The loop ----
+
+// One control period: the events due at t, the controller, then the physics steps with
+// the finger servos closing the joint loops at the physics rate. False if the world
+// diverged.
+bool step_period(const Scenario& sc, double t, std::size_t& next_event,
+                 control::Controller& controller, sim::World& world, control::ControlOutput& out,
+                 double& controller_s) {
+  while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance)
+    controller.on_event(sc.timeline[next_event++]);
+  const auto c0 = Clock::now();
+  controller.update(t, world.sensors(), out);
+  controller_s += seconds_since(c0);
+  world.begin_period();
+  const int num_fingers = static_cast<int>(out.fingers.size());
+  for (int k = 0; k < sc.steps_per_period(); ++k) {
+    for (int f = 0; f < num_fingers; ++f) {
+      Eigen::Vector3d q, qd;
+      world.joint_state(f, q, qd);
+      world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
+    }
+    if (world.step() == sim::StepStatus::kDiverged) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::vector<std::string> log_columns(int num_fingers) {
+  std::vector<std::string> names;
+  for (const Column& c : kColumns) names.push_back(c.name);
+  for (int k = 1; k <= num_fingers; ++k)
+    for (const FingerColumn& c : kFingerColumns)
+      names.push_back("f" + std::to_string(k) + "_" + c.name);
+  return names;
+}
+
+RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
+  RunSummary summary;
+  const fs::path requested =
+      options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
+  summary.out_dir = requested.string();
+  // Everything is written into the staging directory and moved to `requested` at the end.
+  RunDirectory out_dir(requested, options.force);
+  const fs::path dir = out_dir.staging();
+  std::optional<FrameRecorder> frames;
+  if (options.render && sc.render.enabled) frames.emplace(sc, dir);
+  write_atomically(dir / "scenario.yaml",
+                   "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
+                       resolved_yaml(sc));
+  const int num_fingers = static_cast<int>(sc.world.fingers.size());
+  LogWriter log(dir, num_fingers);
+
+  sim::World world(sc.world);
+  auto controller = control::make_controller(sc.control, sc.world);
+  control::ControlOutput out;
+  out.fingers.resize(num_fingers);
+  const long periods = sc.control_periods();
+  std::size_t next_event = 0;
+  const auto wall0 = Clock::now();
+  summary.status = RunStatus::kCompleted;
+  for (long p = 0; p < periods; ++p) {
+    if (!step_period(sc, p * sc.control.period, next_event, *controller, world, out,
+                     summary.controller_s)) {
+      summary.status = RunStatus::kDiverged;
+      summary.message = world.divergence_message();
+      break;  // the rows so far are complete; this period's is not written
+    }
+    ++summary.control_periods;
+    const Period period{world.time(), world.sensors(), out};
+    log.write(period);
+    if (frames) frames->record(world, period, summary);
+    if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
+  }
+  if (options.progress) std::fputc('\n', stderr);
+  log.finish();
+  const std::string video = frames ? frames->finish(dir, summary) : "off";
+
+  summary.wall_s = seconds_since(wall0);
+  summary.simulated_s = world.time();
+  summary.physics_steps = world.steps();
+  summary.counters = world.counters();
+  write_summary(dir, sc, summary, video);
   out_dir.commit();
   return summary;
 }
