@@ -81,8 +81,26 @@ class GraspController final : public Controller {
   }
 
   void update(double t, const model::Sensors& s, ControlOutput& out) override {
+    const ObjectTarget target = object_target(t, s);
+    ContactSet set = contacts_in_solve(t, s, target.Q);
+    const bool solved = solve_forces(set, out);
     const int n = static_cast<int>(kinematics_.size());
-    // Object level: desired pose and the wrench Q the fingers must apply.
+    for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
+    out.phase = phase_at(t);
+    out.has_desired_pose = true;
+    out.p_des_W = target.p_d;
+    out.q_des_W = target.q_d;
+  }
+
+ private:
+  // The object's desired pose at t and the wrench Q the fingers must apply to follow it.
+  struct ObjectTarget {
+    Vector3d p_d;
+    Quaterniond q_d;
+    Matrix3d R;  // the object's sensed orientation
+    gfo::Vector6d Q;
+  };
+  ObjectTarget object_target(double t, const model::Sensors& s) const {
     const Blend b =
         lift_time_ >= 0 ? min_jerk(t - lift_time_, grasp_.lift_duration) : Blend{0, 0, 0};
     const Vector3d dp = grasp_.target_position_W - p_start_;
@@ -91,23 +109,36 @@ class GraspController final : public Controller {
     const double yaw_d = yaw_start_ + b.s * dyaw;
     const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw),
                    dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
-    const Quaterniond q_d(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
-    const Matrix3d R = s.q_WO.toRotationMatrix();
-    const Eigen::AngleAxisd err(q_d.toRotationMatrix() * R.transpose());
+    ObjectTarget target;
+    target.p_d = p_d;
+    target.q_d = Quaterniond(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
+    target.R = s.q_WO.toRotationMatrix();
+    const Matrix3d& R = target.R;
+    const Eigen::AngleAxisd err(target.q_d.toRotationMatrix() * R.transpose());
     const Vector3d e_R = err.angle() * err.axis();
     const Matrix3d I_W = R * inertia_B_ * R.transpose();
-    gfo::Vector6d Q;
-    Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO)) +
-                  mass_ * world_.physics.gravity * Vector3d::UnitZ();
-    Q.tail<3>() =
+    target.Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO)) +
+                         mass_ * world_.physics.gravity * Vector3d::UnitZ();
+    target.Q.tail<3>() =
         I_W * (dw_d + grasp_.kw * (w_d - s.w_WO) + grasp_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
+    return target;
+  }
 
-    // Contact events and the fingers that take part in the solve.
+  // The contacts of this period's solve, their starting weights, and the wrench they
+  // must apply.
+  struct ContactSet {
     int m = 0;
-    std::array<int, gfo::kHandMaxContacts> ids{};
+    std::array<int, gfo::kHandMaxContacts> ids{};  // finger of each contact
     std::array<gfo::Contact, gfo::kHandMaxContacts> contacts{};
     std::array<double, gfo::kHandMaxContacts> sigma0{};
-    gfo::Vector6d Q_rest = Q;  // minus what releasing fingers still apply
+    gfo::Vector6d Q_rest;  // Q minus what releasing fingers still apply
+    bool enough() const { return m >= gfo::min_contacts(gfo::ContactModel::kPoint); }
+  };
+  // Also advances the fingers that touched the object to kGrasping.
+  ContactSet contacts_in_solve(double t, const model::Sensors& s, const gfo::Vector6d& Q) {
+    ContactSet set;
+    set.Q_rest = Q;
+    const int n = static_cast<int>(kinematics_.size());
     for (int f = 0; f < n; ++f) {
       const model::FingerSensors& fs = s.fingers[f];
       if (state_[f] == FingerState::kClosing && fs.in_contact) {
@@ -115,143 +146,148 @@ class GraspController final : public Controller {
         contact_time_[f] = t;
       }
       if (state_[f] == FingerState::kReleasing) {
-        const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
-        const Vector3d F = k * last_force_[f];
-        Q_rest.head<3>() -= F;
-        Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
+        const Vector3d F = release_weight(f, t) * last_force_[f];
+        set.Q_rest.head<3>() -= F;
+        set.Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
       }
-      if (state_[f] == FingerState::kGrasping && fs.in_contact && m < gfo::kHandMaxContacts) {
-        ids[m] = f;
+      if (state_[f] == FingerState::kGrasping && fs.in_contact && set.m < gfo::kHandMaxContacts) {
+        const int i = set.m++;
+        set.ids[i] = f;
         const double mu = grasp_.friction_margin * world_.box.friction;  // see use_margin_
-        contacts[m] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
-        sigma0[m] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
-        ++m;
+        set.contacts[i] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
+        set.sigma0[i] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
       }
     }
     // Cold weights by the method's rule, M g / (mu_i m), m the contacts in this solve.
-    for (int i = 0; i < m; ++i)
-      if (sigma0[i] == 0.0) sigma0[i] = mass_ * world_.physics.gravity / (contacts[i].mu * m);
+    for (int i = 0; i < set.m; ++i)
+      if (set.sigma0[i] == 0.0)
+        set.sigma0[i] = mass_ * world_.physics.gravity / (set.contacts[i].mu * set.m);
+    return set;
+  }
 
-    // The solve, once three fingers hold the box. The friction margin is a preference: if
-    // the grasp cannot be solved with it, the full coefficient is tried, warm-started. A
-    // result that did not converge is never applied: the fingers keep their last forces.
+  // The solve, once three fingers hold the box. The friction margin is a preference: if
+  // the grasp cannot be solved with it, the full coefficient is tried, warm-started. A
+  // result that did not converge is never applied: the fingers keep their last forces.
+  // True when solved_force_ holds this period's forces.
+  bool solve_forces(ContactSet& set, ControlOutput& out) {
     out.iterations = 0;
     out.solve_us = 0;
     out.solve_status = "";
-    bool solved = false;
-    if (m >= gfo::min_contacts(gfo::ContactModel::kPoint)) {
-      const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
-                                    world_.physics.gravity};
-      const auto t0 = std::chrono::steady_clock::now();
-      const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
-                                      std::span<const gfo::Contact>(contacts.data(), m), Q_rest,
-                                      mass_};
-      // A new contact set gets the margin again; one that failed with it keeps the full mu.
-      unsigned set = 0;
-      for (int i = 0; i < m; ++i) set |= 1u << ids[i];
-      if (set != contact_set_) {
-        contact_set_ = set;
-        use_margin_ = grasp_.friction_margin < 1;
-      }
-      if (!use_margin_)
-        for (int i = 0; i < m; ++i) contacts[i].mu = world_.box.friction;
-      const auto* r = &solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
-      out.iterations = r->iterations;
-      if (r->status != gfo::SolveStatus::kConverged && use_margin_) {
-        use_margin_ = false;
-        for (int i = 0; i < m; ++i) contacts[i].mu = world_.box.friction;
-        r = &solver_.solve(problem, params, std::span<const double>(sigma0.data(), m));
-        out.iterations += r->iterations;
-      }
-      out.solve_us =
-          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      out.solve_status = gfo::to_string(r->status);
-      solved = r->status == gfo::SolveStatus::kConverged;
-      if (solved) {
-        had_solution_ = true;
-        for (int i = 0; i < m; ++i) {
-          sigma_[ids[i]] = r->sigma(i);
-          solved_force_[i] = r->force(i);
-        }
-      }
+    if (!set.enough()) return false;
+    const int m = set.m;
+    const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
+                                  world_.physics.gravity};
+    const auto t0 = std::chrono::steady_clock::now();
+    const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
+                                    std::span<const gfo::Contact>(set.contacts.data(), m),
+                                    set.Q_rest, mass_};
+    const std::span<const double> sigma0(set.sigma0.data(), m);
+    // A new contact set gets the margin again; one that failed with it keeps the full mu.
+    unsigned fingers = 0;
+    for (int i = 0; i < m; ++i) fingers |= 1u << set.ids[i];
+    if (fingers != contact_set_) {
+      contact_set_ = fingers;
+      use_margin_ = grasp_.friction_margin < 1;
     }
-
-    // Finger level.
-    for (int f = 0; f < n; ++f) {
-      const model::FingerSensors& fs = s.fingers[f];
-      FingerCommand& cmd = out.fingers[f];
-      const Vector3d gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
-      cmd.sigma = sigma_[f];
-      cmd.kd = config_.joint_kd;
-      cmd.has_desired_force = false;
-      cmd.desired_force_W.setZero();
-      Vector3d F_d = Vector3d::Zero();
-      bool force_control = false;
-      switch (state_[f]) {
-        case FingerState::kApproach:
-        case FingerState::kWithdrawn:
-          break;
-        case FingerState::kClosing:
-          // Close in along the face's inward normal until the simulator reports contact.
-          F_d = grasp_.close_force * face_normal_in(f, R);
-          force_control = true;
-          break;
-        case FingerState::kGrasping: {
-          F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
-          if (!solved && m >= gfo::min_contacts(gfo::ContactModel::kPoint) && had_solution_)
-            F_d = last_force_[f];  // the solver failed this period: hold the last forces
-          if (solved) {
-            for (int i = 0; i < m; ++i)
-              if (ids[i] == f) {
-                // Ramp from the closing force to the solver's over squeeze_ramp.
-                const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
-                F_d = (1 - k) * F_d + k * solved_force_[i];
-              }
-          }
-          force_control = true;
-          last_force_[f] = F_d;
-          break;
-        }
-        case FingerState::kReleasing: {
-          const double k = std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
-          F_d = k * last_force_[f];
-          force_control = k > 0;
-          if (!force_control) withdraw(f, fs, R);
-          break;
-        }
-      }
-      if (force_control) {
-        const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
-        const Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
-                                         : kinematics_[f].tip_jacobian(fs.q);
-        cmd.tau_ff = J.transpose() * F_cmd + gq;
-        cmd.kp = 0;
-        cmd.q_ref = fs.q;
-        // Damp relative to the object: a finger in contact moves with its contact point,
-        // and plain joint damping would eat part of the force it must apply.
-        if (fs.in_contact) {
-          const Vector3d v_point = s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO);
-          const Eigen::FullPivLU<Matrix3d> lu(J);
-          cmd.qd_ref = lu.isInvertible() ? Vector3d(lu.solve(v_point)) : Vector3d::Zero();
-        } else {
-          cmd.qd_ref.setZero();
-        }
-        cmd.has_desired_force = true;
-        cmd.desired_force_W = F_d;
-      } else {
-        cmd.tau_ff = gq;
-        cmd.kp = config_.joint_kp;
-        cmd.q_ref = q_ref_[f];
-        cmd.qd_ref.setZero();
-      }
+    if (!use_margin_)
+      for (int i = 0; i < m; ++i) set.contacts[i].mu = world_.box.friction;
+    const auto* r = &solver_.solve(problem, params, sigma0);
+    out.iterations = r->iterations;
+    if (r->status != gfo::SolveStatus::kConverged && use_margin_) {
+      use_margin_ = false;
+      for (int i = 0; i < m; ++i) set.contacts[i].mu = world_.box.friction;
+      r = &solver_.solve(problem, params, sigma0);
+      out.iterations += r->iterations;
     }
-    out.phase = phase_at(t);
-    out.has_desired_pose = true;
-    out.p_des_W = p_d;
-    out.q_des_W = q_d;
+    out.solve_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    out.solve_status = gfo::to_string(r->status);
+    if (r->status != gfo::SolveStatus::kConverged) return false;
+    had_solution_ = true;
+    for (int i = 0; i < m; ++i) {
+      sigma_[set.ids[i]] = r->sigma(i);
+      solved_force_[i] = r->force(i);
+    }
+    return true;
   }
 
- private:
+  // 1 at the break, ramping to 0 over break_ramp.
+  double release_weight(int f, double t) const {
+    return std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
+  }
+
+  // Finger f's command: force control (J^T F with feedback on the measured force, damped
+  // relative to the object) while it closes in, grasps or releases; position control of
+  // q_ref otherwise.
+  void command_finger(int f, double t, const model::Sensors& s, const Matrix3d& R,
+                      const ContactSet& set, bool solved, FingerCommand& cmd) {
+    const model::FingerSensors& fs = s.fingers[f];
+    const Vector3d gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
+    cmd.sigma = sigma_[f];
+    cmd.kd = config_.joint_kd;
+    cmd.has_desired_force = false;
+    cmd.desired_force_W.setZero();
+    Vector3d F_d = Vector3d::Zero();
+    bool force_control = false;
+    switch (state_[f]) {
+      case FingerState::kApproach:
+      case FingerState::kWithdrawn:
+        break;
+      case FingerState::kClosing:
+        // Close in along the face's inward normal until the simulator reports contact.
+        F_d = grasp_.close_force * face_normal_in(f, R);
+        force_control = true;
+        break;
+      case FingerState::kGrasping: {
+        F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
+        if (!solved && set.enough() && had_solution_)
+          F_d = last_force_[f];  // the solver failed this period: hold the last forces
+        if (solved) {
+          for (int i = 0; i < set.m; ++i)
+            if (set.ids[i] == f) {
+              // Ramp from the closing force to the solver's over squeeze_ramp.
+              const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
+              F_d = (1 - k) * F_d + k * solved_force_[i];
+            }
+        }
+        force_control = true;
+        last_force_[f] = F_d;
+        break;
+      }
+      case FingerState::kReleasing: {
+        const double k = release_weight(f, t);
+        F_d = k * last_force_[f];
+        force_control = k > 0;
+        if (!force_control) withdraw(f, fs, R);
+        break;
+      }
+    }
+    if (!force_control) {
+      cmd.tau_ff = gq;
+      cmd.kp = config_.joint_kp;
+      cmd.q_ref = q_ref_[f];
+      cmd.qd_ref.setZero();
+      return;
+    }
+    const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
+    const Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
+                                     : kinematics_[f].tip_jacobian(fs.q);
+    cmd.tau_ff = J.transpose() * F_cmd + gq;
+    cmd.kp = 0;
+    cmd.q_ref = fs.q;
+    // Damp relative to the object: a finger in contact moves with its contact point, and
+    // plain joint damping would eat part of the force it must apply.
+    if (fs.in_contact) {
+      const Vector3d v_point = s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO);
+      const Eigen::FullPivLU<Matrix3d> lu(J);
+      cmd.qd_ref = lu.isInvertible() ? Vector3d(lu.solve(v_point)) : Vector3d::Zero();
+    } else {
+      cmd.qd_ref.setZero();
+    }
+    cmd.has_desired_force = true;
+    cmd.desired_force_W = F_d;
+  }
+
   // Finger f's face: the box face whose outward normal is closest to the direction from
   // the box to the finger's base, in the box's current orientation.
   Vector3d face_normal_in(int f, const Matrix3d& R) const {
