@@ -26,7 +26,7 @@ import tempfile
 
 import numpy as np
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../../tools"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../oracle"))
 import grasp_oracle  # noqa: E402
 
 HALF = np.array([0.015, 0.015, 0.03])  # the task's 3 x 3 x 6 cm box

@@ -186,7 +186,7 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
 
 // docs/scenario-format.md holds the table of every key, generated from the same field list
 // that reads and writes scenarios: a key added to the list but not to the page fails here.
-// HANDSIM_UPDATE_DOCS=1 rewrites the table in the source tree instead.
+// HANDSIM_REGENERATE_DOCS=1 rewrites the table in the source tree instead.
 TEST(SceneFile, TheKeyTableOfTheDocsIsTheFieldList) {
   const std::string path = std::string(HANDSIM_SOURCE_DIR) + "/docs/scenario-format.md";
   std::string doc = slurp(path);
@@ -197,13 +197,13 @@ TEST(SceneFile, TheKeyTableOfTheDocsIsTheFieldList) {
   ASSERT_NE(e, std::string::npos);
   const std::size_t from = b + begin.size();
   const std::string table = scenario_key_table();
-  if (std::getenv("HANDSIM_UPDATE_DOCS") != nullptr) {
+  if (std::getenv("HANDSIM_REGENERATE_DOCS") != nullptr) {
     doc.replace(from, e - from, table);
     std::ofstream(path) << doc;
     return;
   }
   EXPECT_EQ(doc.substr(from, e - from), table)
-      << "run HANDSIM_UPDATE_DOCS=1 ctest --test-dir build -R KeyTable";
+      << "run HANDSIM_REGENERATE_DOCS=1 ctest --test-dir build -R KeyTable";
   // Spot checks of the generator itself.
   EXPECT_NE(table.find("| `physics.time_step` | `0.001` | [1e-06, 0.1] s |"), std::string::npos);
   EXPECT_NE(table.find("| `object.mass` | required | [1e-05, 1000] kg |"), std::string::npos);

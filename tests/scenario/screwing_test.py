@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The screwing task end to end: the shipped scenario and variants of it (--set) must meet
-the task's criteria as tools/screwing_report.py computes them; two runs must give identical
+the task's criteria as handsim.screwing_report computes them; two runs must give identical
 logs apart from solve_us.
 
     screwing_test.py HANDSIM_EXE SOURCE_DIR
@@ -13,8 +13,8 @@ import tempfile
 import unittest
 
 HANDSIM, SOURCE = sys.argv[1], sys.argv[2]
-sys.path.insert(0, os.path.join(SOURCE, "tools"))
-import screwing_report  # noqa: E402
+sys.path.insert(0, os.path.join(SOURCE, "src", "python"))
+from handsim import screwing_report  # noqa: E402
 
 SCENE = os.path.join(SOURCE, "scenes", "screwing.yaml")
 

@@ -3,7 +3,7 @@
 in one run on the same grasp; and, from the Google Benchmark binary in the same run, the
 cost of a cold solve against building W+ alone.
 
-    tools/bench_vs_cvxopt.py [--build build] [GRASP.yaml ...]
+    tests/bench/bench_vs_cvxopt.py [--build build] [GRASP.yaml ...]
 
 Prints per grasp: handsim's median time per solve for the sigma method and the exact
 solver (`handsim solve --method both --repeat`), CVXOPT's median time per solve, the
@@ -22,12 +22,12 @@ import subprocess
 import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../oracle"))
 import grasp_oracle  # noqa: E402
 import numpy as np  # noqa: E402
 from cvxopt import solvers  # noqa: E402
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
 def time_cvxopt(grasp, repeat):

@@ -1,0 +1,254 @@
+"""The screwing task's criteria, computed from a run's log.csv and scenario.yaml, and
+written into its summary.json (key "criteria", atomically).
+
+    tools/screwing_report.py RUN_DIR [--cold COLD_RUN_DIR] [--repeat REPEAT_RUN_DIR]
+
+1 tracking, 2 no slip / no drop (and no finger link touching the box), 3 force tracking, 4 solver, 5 warm against cold start
+(with --cold: the same scenario run with control.grasp.warm_start=false), 6 determinism
+(with --repeat: a second run of the same scenario). Exit 0 if criteria 1-4 (and 6 when
+given) hold, 1 if not, 2 on bad input.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import yaml
+
+# The task's thresholds (docs/screwing-task.md).
+TRACK_POS_M, TRACK_ROT_RAD = 3e-3, 0.03      # after the grasp
+END_POS_M, END_ROT_RAD = 1e-3, 0.01          # at the end, after a hold >= 0.5 s
+SLIP_WINDOW_S = 0.02                          # friction ratio checked outside this after events
+FORCE_WINDOW_S = 0.05                         # force tracking excludes this after events
+FORCE_RMS_FRACTION = 0.10
+SETTLE_ITERATIONS, SETTLE_S = 2, 0.2          # iterations back to <= 2 within 0.2 s
+FALL_M = 1e-3                                 # the box never sinks this far below its start
+
+
+def num(s):
+    return float(s) if s != "" else math.nan
+
+
+def load(run_dir):
+    with open(os.path.join(run_dir, "log.csv")) as f:
+        rows = list(csv.DictReader(f))
+    with open(os.path.join(run_dir, "scenario.yaml")) as f:
+        scenario = yaml.safe_load(f)
+    if not rows:
+        raise ValueError(f"{run_dir}/log.csv has no rows")
+    return rows, scenario
+
+
+def fingers(rows):
+    return sorted({int(k[1:].split("_")[0]) for k in rows[0] if k.startswith("f") and k.endswith("_contact")})
+
+
+def vec(r, prefix):
+    return [num(r[prefix + a]) for a in "xyz"]
+
+
+def norm(v):
+    return math.sqrt(sum(x * x for x in v))
+
+
+def sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def quat_angle(r):
+    q = [num(r[c]) for c in ("obj_qw", "obj_qx", "obj_qy", "obj_qz")]
+    d = [num(r[c]) for c in ("des_qw", "des_qx", "des_qy", "des_qz")]
+    dot = abs(sum(a * b for a, b in zip(q, d)))
+    return 2 * math.acos(min(1.0, dot))
+
+
+def yaw(r):
+    return 2 * math.atan2(num(r["obj_qz"]), num(r["obj_qw"]))
+
+
+def events(rows, scenario):
+    """Scripted events and every finger's contact changes: (time, what)."""
+    ev = [(float(e["time"]), e["event"] + (f" {e['finger']}" if "finger" in e else ""))
+          for e in scenario.get("timeline") or []]
+    for k in fingers(rows):
+        prev = "0"
+        for r in rows:
+            c = r[f"f{k}_contact"]
+            if c != prev:
+                ev.append((float(r["t"]), f"finger {k} {'touches' if c == '1' else 'leaves'}"))
+            prev = c
+    return sorted(ev)
+
+
+def analyze(run_dir):
+    rows, sc = load(run_dir)
+    grasp = sc["control"]["grasp"]
+    mu = float(sc["object"]["friction"])
+    ev = events(rows, sc)
+    t = [float(r["t"]) for r in rows]
+    solved = [i for i, r in enumerate(rows) if r["solve_status"] != ""]
+    if not solved:
+        return {"ok": False, "why": "the solver never ran (no grasp)"}
+    # The grasp is established once the solver runs and the squeeze ramp is over.
+    t_grasp = t[solved[0]] + float(grasp["squeeze_ramp"])
+    after = [i for i in range(len(rows)) if t[i] >= t_grasp]
+
+    # 1 Tracking.
+    pos_err = [norm(sub(vec(rows[i], "obj_"), vec(rows[i], "des_"))) for i in after]
+    rot_err = [quat_angle(rows[i]) for i in after]
+    end = rows[-1]
+    target = [float(x) for x in grasp["target_position"]]
+    end_pos = norm(sub(vec(end, "obj_"), target))
+    end_rot = abs(yaw(end) - math.radians(float(grasp["target_yaw_deg"])))
+    lift = [float(e["time"]) for e in sc.get("timeline") or [] if e["event"] == "lift"]
+    hold = t[-1] - (lift[0] + float(grasp["lift_duration"])) if lift else 0.0
+    tracking = {
+        "max_position_error_mm": 1e3 * max(pos_err), "max_orientation_error_rad": max(rot_err),
+        "end_position_error_mm": 1e3 * end_pos, "end_orientation_error_rad": end_rot,
+        "hold_s": hold,
+        "ok": max(pos_err) < TRACK_POS_M and max(rot_err) < TRACK_ROT_RAD and
+              end_pos < END_POS_M and end_rot < END_ROT_RAD and hold >= 0.5}
+
+    # 2 No slip (measured friction ratio below mu outside 20 ms after events), no drop.
+    def quiet(ti, window):
+        return all(not (0 <= ti - te < window) for te, _ in ev)
+    worst_ratio, worst_at = 0.0, None
+    for i, r in enumerate(rows):
+        if not quiet(t[i], SLIP_WINDOW_S):
+            continue
+        for k in fingers(rows):
+            if r[f"f{k}_contact"] != "1":
+                continue
+            F, n = vec(r, f"f{k}_meas_"), vec(r, f"f{k}_n_")
+            fn = sum(a * b for a, b in zip(F, n))
+            ratio = math.inf if fn <= 0 else norm(sub(F, [fn * x for x in n])) / fn
+            if ratio > worst_ratio:
+                worst_ratio, worst_at = ratio, (t[i], k)
+    z0 = num(rows[0]["obj_z"])
+    lowest = min(num(rows[i]["obj_z"]) for i in after)
+    # A finger link (not a fingertip) touching the box is a grasp the solver does not model.
+    link_periods = sum(1 for r in rows if int(r["link_contacts"]) > 0)
+    slip = {"max_friction_ratio": worst_ratio, "friction": mu,
+            "worst_at": {"t": worst_at[0], "finger": worst_at[1]} if worst_at else None,
+            "lowest_z_after_grasp_m": lowest, "periods_with_link_contacts": link_periods,
+            "ok": worst_ratio < mu and lowest > z0 - FALL_M and link_periods == 0}
+
+    # 3 Force tracking per finger.
+    force = {}
+    for k in fingers(rows):
+        err2, mags = [], []
+        for i, r in enumerate(rows):
+            if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "" or not quiet(t[i], FORCE_WINDOW_S):
+                continue
+            d, m = vec(r, f"f{k}_des_"), vec(r, f"f{k}_meas_")
+            err2.append(norm(sub(m, d)) ** 2)
+            mags.append(norm(d))
+        if mags:
+            rms = math.sqrt(sum(err2) / len(err2))
+            mean = sum(mags) / len(mags)
+            force[f"f{k}"] = {"rms_error_N": rms, "mean_desired_N": mean, "fraction": rms / mean,
+                              "periods": len(mags)}
+    force_ok = all(v["fraction"] < FORCE_RMS_FRACTION for v in force.values()) and bool(force)
+
+    # 4 The solver.
+    its = [int(rows[i]["iterations"]) for i in solved]
+    us = sorted(float(rows[i]["solve_us"]) for i in solved)
+    statuses = sorted({rows[i]["solve_status"] for i in solved})
+    settle = {}
+    for te, what in ev:
+        if what.startswith("break") or what == "grasp":
+            # From the first solve after the event: peak, and when it is back to <= 2.
+            idx = [i for i in solved if t[i] >= te]
+            if not idx:
+                continue
+            window = [i for i in idx if t[i] < te + 0.5]
+            peak = max(int(rows[i]["iterations"]) for i in window)
+            first = t[idx[0]]
+            back = next((t[i] for i in idx if int(rows[i]["iterations"]) <= SETTLE_ITERATIONS
+                         and all(int(rows[j]["iterations"]) <= SETTLE_ITERATIONS
+                                 for j in idx if t[i] <= t[j] < t[i] + 0.1)), None)
+            settle[what] = {"peak_iterations": peak, "first_solve_t": first,
+                            "back_to_2_after_s": None if back is None else back - first}
+    median = lambda v: v[len(v) // 2]
+    solver = {"statuses": statuses, "solves": len(solved),
+              "iterations_median": median(sorted(its)), "iterations_max": max(its),
+              "solve_us_median": median(us), "solve_us_max": us[-1], "after_events": settle,
+              "ok": statuses == ["converged"] and all(
+                  s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S
+                  for s in settle.values())}
+    return {"tracking": tracking, "no_slip": slip, "force_tracking": dict(force, ok=force_ok),
+            "solver": solver, "ok": tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
+
+
+def warm_vs_cold(run_dir):
+    """Iterations, largest step of desired force between periods, total normal force."""
+    rows, _ = load(run_dir)
+    solved = [r for r in rows if r["solve_status"] != ""]
+    its = sorted(int(r["iterations"]) for r in solved)
+    max_step, prev = 0.0, {}
+    normal = []
+    for r in rows:
+        total = 0.0
+        for k in fingers(rows):
+            if r[f"f{k}_des_x"] == "":
+                prev.pop(k, None)
+                continue
+            d = vec(r, f"f{k}_des_")
+            if k in prev:
+                max_step = max(max_step, norm(sub(d, prev[k])))
+            prev[k] = d
+            if r[f"f{k}_contact"] == "1":
+                total += sum(a * b for a, b in zip(vec(r, f"f{k}_meas_"), vec(r, f"f{k}_n_")))
+        normal.append((float(r["t"]), total))
+    at = lambda time: min(normal, key=lambda p: abs(p[0] - time))[1]
+    return {"iterations_total": sum(its), "iterations_median": its[len(its) // 2] if its else 0,
+            "iterations_max": its[-1] if its else 0, "max_desired_force_step_N": max_step,
+            "total_normal_force_N": {f"t={x}": at(x) for x in (1.0, 1.5, 2.0, 2.5, 3.0)}}
+
+
+def identical_apart_from_timing(a, b):
+    with open(os.path.join(a, "log.csv")) as fa, open(os.path.join(b, "log.csv")) as fb:
+        ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
+    if len(ra) != len(rb):
+        return False
+    return all({k: v for k, v in x.items() if k != "solve_us"} ==
+               {k: v for k, v in y.items() if k != "solve_us"} for x, y in zip(ra, rb))
+
+
+def write_atomically(path, text):
+    tmp = path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write(text)
+    os.replace(tmp, path)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("run")
+    ap.add_argument("--cold")
+    ap.add_argument("--repeat")
+    args = ap.parse_args()
+    try:
+        criteria = analyze(args.run)
+        if args.cold:
+            criteria["warm_vs_cold"] = {"warm": warm_vs_cold(args.run), "cold": warm_vs_cold(args.cold)}
+        if args.repeat:
+            same = identical_apart_from_timing(args.run, args.repeat)
+            criteria["determinism"] = {"identical_apart_from_solve_us": same, "ok": same}
+            criteria["ok"] = criteria["ok"] and same
+        path = os.path.join(args.run, "summary.json")
+        with open(path) as f:
+            summary = json.load(f)
+    except (OSError, ValueError, KeyError) as e:
+        sys.exit(f"screwing_report: {e}")
+    summary["criteria"] = criteria
+    write_atomically(path, json.dumps(summary, indent=2) + "\n")
+    print(json.dumps(criteria, indent=2))
+    sys.exit(0 if criteria["ok"] else 1)
+
+
+if __name__ == "__main__":
+    main()
