@@ -33,8 +33,11 @@ target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
 target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(gfo_alloc_test PROPERTIES LABELS unit)
 
-add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp)
-target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main)
+add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp
+  scenario/yaml_reader_test.cpp scenario/fields_test.cpp)
+target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main yaml-cpp)
+# The YAML reader and the field lists are private to the scenario layer.
+target_include_directories(scenario_test PRIVATE ${PROJECT_SOURCE_DIR}/src/scenario)
 gtest_discover_tests(scenario_test PROPERTIES LABELS unit)
 
 # End-to-end tests of the executable; they run it from the source tree. Extra arguments go
