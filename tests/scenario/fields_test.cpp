@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.h"
+
 namespace handsim::scenario {
 namespace {
 
@@ -62,15 +64,7 @@ std::string write(Part p) {
   return out.c_str();
 }
 
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(Fields, ReadsEveryFieldAndKeepsDefaults) {
   const Part p = read("{name: a, count: 3, shape: ball, size: [1, 1, 2], times: [0.5], finger: 2}");

@@ -6,19 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include "error_of.h"
+
 namespace handsim::scenario {
 namespace {
 
-// The message of the LoadError that `f` throws, or "" if it throws none.
-template <typename F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const LoadError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::error_of;
 
 TEST(YamlReader, ErrorsNameFileLineColumnAndKeyPath) {
   const YamlNode root = YamlNode::parse("a:\n  b: [1, 2, x]\n", "f.yaml");
