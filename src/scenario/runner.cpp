@@ -133,35 +133,83 @@ constexpr Column kColumns[] = {
 };
 
 // Per finger k, as f<k>_<name>.
-using Finger = model::FingerSensors;
-using Command = control::FingerCommand;
+struct FingerView {
+  const model::FingerSensors& sensors;
+  const control::FingerCommand& command;
+  Eigen::Vector3d p_O;  // the contact point in the object frame (if in contact)
+};
+using Finger = FingerView;
 struct FingerColumn {
   const char* name;
-  void (*write)(Row&, const Finger&, const Command&);
+  void (*write)(Row&, const Finger&);
 };
-// A blank cell where the finger has no force command.
-void commanded(Row& row, const Command& c, int axis) {
-  if (c.has_desired_force)
-    row.number(c.desired_force_W(axis));
+// A blank cell where the finger has no force command, or no contact.
+void commanded(Row& row, const Finger& f, int axis) {
+  if (f.command.has_desired_force)
+    row.number(f.command.desired_force_W(axis));
+  else
+    row.blank();
+}
+void contact_point(Row& row, const Finger& f, int axis) {
+  if (f.sensors.in_contact)
+    row.number(f.p_O(axis));
   else
     row.blank();
 }
 constexpr FingerColumn kFingerColumns[] = {
-    {"contact", [](Row& r, const Finger& f, const Command&) { r.number(f.in_contact ? 1 : 0); }},
-    {"des_x", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 0); }},
-    {"des_y", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 1); }},
-    {"des_z", [](Row& r, const Finger&, const Command& c) { commanded(r, c, 2); }},
-    {"meas_x", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.x()); }},
-    {"meas_y", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.y()); }},
-    {"meas_z", [](Row& r, const Finger& f, const Command&) { r.number(f.force_W.z()); }},
-    {"sigma", [](Row& r, const Finger&, const Command& c) { r.number(c.sigma); }},
+    {"contact", [](Row& r, const Finger& f) { r.number(f.sensors.in_contact ? 1 : 0); }},
+    {"des_x", [](Row& r, const Finger& f) { commanded(r, f, 0); }},
+    {"des_y", [](Row& r, const Finger& f) { commanded(r, f, 1); }},
+    {"des_z", [](Row& r, const Finger& f) { commanded(r, f, 2); }},
+    {"meas_x", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.x()); }},
+    {"meas_y", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.y()); }},
+    {"meas_z", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.z()); }},
+    {"sigma", [](Row& r, const Finger& f) { r.number(f.command.sigma); }},
     // The inward normal of the finger's last contact.
-    {"n_x", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.x()); }},
-    {"n_y", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.y()); }},
-    {"n_z", [](Row& r, const Finger& f, const Command&) { r.number(f.normal_W.z()); }},
-    {"q1", [](Row& r, const Finger& f, const Command&) { r.number(f.q(0)); }},
-    {"q2", [](Row& r, const Finger& f, const Command&) { r.number(f.q(1)); }},
-    {"q3", [](Row& r, const Finger& f, const Command&) { r.number(f.q(2)); }},
+    {"n_x", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.x()); }},
+    {"n_y", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.y()); }},
+    {"n_z", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.z()); }},
+    // Where it touches the object, in the object's frame: slip shows as motion here.
+    {"p_x", [](Row& r, const Finger& f) { contact_point(r, f, 0); }},
+    {"p_y", [](Row& r, const Finger& f) { contact_point(r, f, 1); }},
+    {"p_z", [](Row& r, const Finger& f) { contact_point(r, f, 2); }},
+    {"q1", [](Row& r, const Finger& f) { r.number(f.sensors.q(0)); }},
+    {"q2", [](Row& r, const Finger& f) { r.number(f.sensors.q(1)); }},
+    {"q3", [](Row& r, const Finger& f) { r.number(f.sensors.q(2)); }},
+};
+
+// The contact point of finger f in the object frame.
+Eigen::Vector3d point_in_object(const model::Sensors& s, int f) {
+  return s.q_WO.conjugate() * (s.fingers[f].contact_point_W - s.p_WO);
+}
+
+// Per finger, the largest distance its contact point moves over the object (in the
+// object frame, from where the contact was made) while a contact lasts.
+class ContactTravel {
+ public:
+  explicit ContactTravel(int num_fingers)
+      : start_O_(num_fingers), touching_(num_fingers, false), largest_(num_fingers, 0.0) {}
+  void update(const model::Sensors& s) {
+    for (std::size_t f = 0; f < largest_.size(); ++f) {
+      const int finger = static_cast<int>(f);
+      if (!s.fingers[f].in_contact) {
+        touching_[f] = false;
+        continue;
+      }
+      const Eigen::Vector3d p_O = point_in_object(s, finger);
+      if (!touching_[f]) {
+        touching_[f] = true;
+        start_O_[f] = p_O;
+      }
+      largest_[f] = std::max(largest_[f], (p_O - start_O_[f]).norm());
+    }
+  }
+  const std::vector<double>& largest() const { return largest_; }
+
+ private:
+  std::vector<Eigen::Vector3d> start_O_;
+  std::vector<bool> touching_;
+  std::vector<double> largest_;  // m
 };
 
 // log.csv, growing as log.csv.partial and renamed when complete.
@@ -179,9 +227,11 @@ class LogWriter {
   }
   void write(const Period& p) {
     for (const Column& c : kColumns) c.write(row_, p);
-    for (int f = 0; f < num_fingers_; ++f)
-      for (const FingerColumn& c : kFingerColumns)
-        c.write(row_, p.sensors.fingers[f], p.out.fingers[f]);
+    for (int f = 0; f < num_fingers_; ++f) {
+      const FingerView finger{p.sensors.fingers[f], p.out.fingers[f],
+                              point_in_object(p.sensors, f)};
+      for (const FingerColumn& c : kFingerColumns) c.write(row_, finger);
+    }
     row_.write(file_.get());
   }
   void finish() {
@@ -298,6 +348,10 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   j["dropped_contacts"] = summary.counters.dropped_contacts;
   j["capped_contacts"] = summary.counters.capped_contacts;
   j["ode_messages"] = summary.counters.ode_messages;
+  nlohmann::ordered_json travel;
+  for (std::size_t f = 0; f < summary.contact_travel_m.size(); ++f)
+    travel["f" + std::to_string(f + 1)] = 1e3 * summary.contact_travel_m[f];
+  j["contact_travel_mm"] = travel;
   j["frames"] = summary.frames;
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;
@@ -366,6 +420,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   out.fingers.resize(num_fingers);
   const long periods = sc.control_periods();
   std::size_t next_event = 0;
+  ContactTravel travel(num_fingers);
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
@@ -378,6 +433,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     ++summary.control_periods;
     const Period period{world.time(), world.sensors(), out};
     log.write(period);
+    travel.update(world.sensors());
     if (frames) frames->record(world, period, summary);
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
@@ -389,6 +445,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.counters = world.counters();
+  summary.contact_travel_m = travel.largest();
   write_summary(dir, sc, summary, video);
   out_dir.commit();
   return summary;

@@ -151,11 +151,11 @@ TEST(Runner, LogHasTheDocumentedColumns) {
       "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
   for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
     for (const char* c : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
-                          "sigma", "n_x", "n_y", "n_z", "q1", "q2", "q3"})
+                          "sigma", "n_x", "n_y", "n_z", "p_x", "p_y", "p_z", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 21u + 4 * 14u);
+  ASSERT_EQ(expected.size(), 21u + 4 * 17u);
   EXPECT_EQ(log_columns(4), expected);
-  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 14u);
+  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 17u);
 
   const fs::path dir = fresh_dir("columns");
   ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);
@@ -164,6 +164,45 @@ TEST(Runner, LogHasTheDocumentedColumns) {
   const double period = testing::load_scene("box_on_table.yaml").control.period;
   for (std::size_t r = 0; r < log.rows.size(); ++r)
     EXPECT_NEAR(log.at(r, "t"), (r + 1) * period, 1e-9) << "row " << r;
+}
+
+// Each contact point, logged in the object frame, lies on the box's surface (to the
+// contact's penetration); the summary's contact travel is the largest distance from
+// where each contact was made, as the log shows it.
+TEST(Runner, ContactPointsLieOnTheObjectAndTheirTravelIsSummarised) {
+  const fs::path dir = fresh_dir("contact_points");
+  const Scenario sc = testing::load_scene("screwing.yaml");
+  const RunSummary summary = run_scenario(sc, {dir.string(), false, false, false});
+  ASSERT_EQ(summary.status, RunStatus::kCompleted);
+  const Log log = read_log(dir / "log.csv");
+  const Eigen::Vector3d half = 0.5 * sc.world.box.size;
+  constexpr double kPenetration = 1e-3;  // m: far above the contacts' (~0.2 mm)
+  ASSERT_EQ(summary.contact_travel_m.size(), 4u);
+  for (int f = 1; f <= 4; ++f) {
+    const std::string k = "f" + std::to_string(f) + "_";
+    int touching = 0;
+    double travel = 0;
+    bool was_touching = false;
+    Eigen::Vector3d start = Eigen::Vector3d::Zero();
+    for (std::size_t r = 0; r < log.rows.size(); ++r) {
+      if (log.at(r, k + "contact") == 0) {
+        was_touching = false;
+        continue;
+      }
+      ++touching;
+      const Eigen::Vector3d p(log.at(r, k + "p_x"), log.at(r, k + "p_y"), log.at(r, k + "p_z"));
+      // Inside the box grown by the penetration, and on one of its faces.
+      EXPECT_LE((p.cwiseAbs() - half).maxCoeff(), kPenetration) << k << " row " << r;
+      EXPECT_GE((p.cwiseAbs() - half).maxCoeff(), -kPenetration) << k << " row " << r;
+      if (!was_touching) start = p;
+      was_touching = true;
+      travel = std::max(travel, (p - start).norm());
+    }
+    EXPECT_GT(touching, 50) << k;
+    // The log has 10 significant digits.
+    EXPECT_NEAR(summary.contact_travel_m[f - 1], travel, 1e-8) << k;
+  }
+  EXPECT_NE(slurp(dir / "summary.json").find("\"contact_travel_mm\": {"), std::string::npos);
 }
 
 }  // namespace

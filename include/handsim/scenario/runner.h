@@ -44,6 +44,10 @@ struct RunSummary {
   bool video = false;                         // run.mp4 written
   std::string video_message;                  // why not, where rendering asked for it
   model::RunCounters counters;  // dropped and capped contacts, physics-engine messages
+  // Per finger: the largest distance its contact point moved over the object while a
+  // contact lasted (object frame, from where it was made), m. Slip shows here; so does a
+  // fingertip rolling along a face.
+  std::vector<double> contact_travel_m;
   std::string out_dir;
 };
 
