@@ -173,6 +173,8 @@ constexpr FingerColumn kFingerColumns[] = {
     {"p_x", [](Row& r, const Finger& f) { contact_point(r, f, 0); }},
     {"p_y", [](Row& r, const Finger& f) { contact_point(r, f, 1); }},
     {"p_z", [](Row& r, const Finger& f) { contact_point(r, f, 2); }},
+    // How far the fingertip slid over the object this period, m (rolling excluded).
+    {"slip", [](Row& r, const Finger& f) { r.number(f.sensors.slip); }},
     {"q1", [](Row& r, const Finger& f) { r.number(f.sensors.q(0)); }},
     {"q2", [](Row& r, const Finger& f) { r.number(f.sensors.q(1)); }},
     {"q3", [](Row& r, const Finger& f) { r.number(f.sensors.q(2)); }},
@@ -183,33 +185,43 @@ Eigen::Vector3d point_in_object(const model::Sensors& s, int f) {
   return s.q_WO.conjugate() * (s.fingers[f].contact_point_W - s.p_WO);
 }
 
-// Per finger, the largest distance its contact point moves over the object (in the
-// object frame, from where the contact was made) while a contact lasts.
+// Per finger and contact (from when it is made until it is lost): how far the contact
+// point moves over the object (in the object frame, from where it was made), and how far
+// the fingertip slides (the sum of the periods' slip). The largest of each over the run.
 class ContactTravel {
  public:
   explicit ContactTravel(int num_fingers)
-      : start_O_(num_fingers), touching_(num_fingers, false), largest_(num_fingers, 0.0) {}
+      : start_O_(num_fingers),
+        touching_(num_fingers, false),
+        slip_(num_fingers, 0.0),
+        travel_(num_fingers, 0.0),
+        largest_slip_(num_fingers, 0.0) {}
   void update(const model::Sensors& s) {
-    for (std::size_t f = 0; f < largest_.size(); ++f) {
-      const int finger = static_cast<int>(f);
-      if (!s.fingers[f].in_contact) {
+    for (std::size_t f = 0; f < travel_.size(); ++f) {
+      const model::FingerSensors& finger = s.fingers[f];
+      if (!finger.in_contact) {
         touching_[f] = false;
         continue;
       }
-      const Eigen::Vector3d p_O = point_in_object(s, finger);
+      const Eigen::Vector3d p_O = point_in_object(s, static_cast<int>(f));
       if (!touching_[f]) {
         touching_[f] = true;
         start_O_[f] = p_O;
+        slip_[f] = 0;
       }
-      largest_[f] = std::max(largest_[f], (p_O - start_O_[f]).norm());
+      slip_[f] += finger.slip;
+      travel_[f] = std::max(travel_[f], (p_O - start_O_[f]).norm());
+      largest_slip_[f] = std::max(largest_slip_[f], slip_[f]);
     }
   }
-  const std::vector<double>& largest() const { return largest_; }
+  const std::vector<double>& travel() const { return travel_; }
+  const std::vector<double>& slip() const { return largest_slip_; }
 
  private:
   std::vector<Eigen::Vector3d> start_O_;
   std::vector<bool> touching_;
-  std::vector<double> largest_;  // m
+  std::vector<double> slip_;                   // m, of the current contact
+  std::vector<double> travel_, largest_slip_;  // m
 };
 
 // log.csv, growing as log.csv.partial and renamed when complete.
@@ -348,10 +360,14 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   j["dropped_contacts"] = summary.counters.dropped_contacts;
   j["capped_contacts"] = summary.counters.capped_contacts;
   j["ode_messages"] = summary.counters.ode_messages;
-  nlohmann::ordered_json travel;
-  for (std::size_t f = 0; f < summary.contact_travel_m.size(); ++f)
-    travel["f" + std::to_string(f + 1)] = 1e3 * summary.contact_travel_m[f];
-  j["contact_travel_mm"] = travel;
+  // Per finger, in mm.
+  auto per_finger_mm = [](const std::vector<double>& m) {
+    nlohmann::ordered_json v = nlohmann::ordered_json::object();
+    for (std::size_t f = 0; f < m.size(); ++f) v["f" + std::to_string(f + 1)] = 1e3 * m[f];
+    return v;
+  };
+  j["contact_travel_mm"] = per_finger_mm(summary.contact_travel_m);
+  j["slip_mm"] = per_finger_mm(summary.slip_m);
   j["frames"] = summary.frames;
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;
@@ -445,7 +461,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.counters = world.counters();
-  summary.contact_travel_m = travel.largest();
+  summary.contact_travel_m = travel.travel();
+  summary.slip_m = travel.slip();
   write_summary(dir, sc, summary, video);
   out_dir.commit();
   return summary;

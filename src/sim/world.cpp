@@ -74,6 +74,16 @@ void set_offset_rotation(dGeomID g, const Eigen::Matrix3d& R) {
 
 Eigen::Vector3d vec(const dReal* v) { return {v[0], v[1], v[2]}; }
 
+// Speed of the tip's material point at p over the object's, along the contact plane.
+double tangential_slip(dBodyID tip, dBodyID object, const Eigen::Vector3d& p,
+                       const Eigen::Vector3d& n) {
+  dVector3 v_tip, v_object;
+  dBodyGetPointVel(tip, p.x(), p.y(), p.z(), v_tip);
+  dBodyGetPointVel(object, p.x(), p.y(), p.z(), v_object);
+  const Eigen::Vector3d rel = vec(v_tip) - vec(v_object);
+  return (rel - n.dot(rel) * n).norm();
+}
+
 // Only the object meets anything (fingers pass through each other and the support): the
 // space tests these bits before any bounding box, so the other pairs cost nothing.
 constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4;
@@ -443,7 +453,12 @@ StepStatus World::step() {
     } else if (r.kind == GeomKind::kTip) {
       FingerSensors& s = fs[r.finger];
       w.finger_sum[r.finger] += on_object;
-      if (!s.in_contact) ++s.contact_steps;
+      if (!s.in_contact) {
+        ++s.contact_steps;
+        s.slip += tangential_slip(w.fingers[r.finger].bodies[kJointsPerFinger - 1], w.object,
+                                  r.point_W, r.normal_W) *
+                  model_.physics.time_step;
+      }
       s.in_contact = true;
       s.contact_point_W = r.point_W;
       s.normal_W = r.normal_W;
@@ -487,7 +502,10 @@ void World::begin_period() {
   period_steps_ = 0;
   impl_->support_sum.setZero();
   for (auto& f : impl_->finger_sum) f.setZero();
-  for (auto& f : sensors_.fingers) f.contact_steps = 0;
+  for (auto& f : sensors_.fingers) {
+    f.contact_steps = 0;
+    f.slip = 0;
+  }
 }
 
 const Sensors& World::sensors() {

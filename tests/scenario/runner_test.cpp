@@ -1,5 +1,6 @@
 #include "handsim/scenario/runner.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -150,12 +151,13 @@ TEST(Runner, LogHasTheDocumentedColumns) {
       "obj_qy", "obj_qz", "des_x",      "des_y",    "des_z",        "des_qw",     "des_qx",
       "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
   for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
-    for (const char* c : {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z",
-                          "sigma", "n_x", "n_y", "n_z", "p_x", "p_y", "p_z", "q1", "q2", "q3"})
+    for (const char* c :
+         {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z", "sigma", "n_x", "n_y",
+          "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 21u + 4 * 17u);
+  ASSERT_EQ(expected.size(), 21u + 4 * 18u);
   EXPECT_EQ(log_columns(4), expected);
-  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 17u);
+  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 18u);
 
   const fs::path dir = fresh_dir("columns");
   ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);
@@ -181,7 +183,7 @@ TEST(Runner, ContactPointsLieOnTheObjectAndTheirTravelIsSummarised) {
   for (int f = 1; f <= 4; ++f) {
     const std::string k = "f" + std::to_string(f) + "_";
     int touching = 0;
-    double travel = 0;
+    double travel = 0, slip = 0, largest_slip = 0;
     bool was_touching = false;
     Eigen::Vector3d start = Eigen::Vector3d::Zero();
     for (std::size_t r = 0; r < log.rows.size(); ++r) {
@@ -194,15 +196,32 @@ TEST(Runner, ContactPointsLieOnTheObjectAndTheirTravelIsSummarised) {
       // Inside the box grown by the penetration, and on one of its faces.
       EXPECT_LE((p.cwiseAbs() - half).maxCoeff(), kPenetration) << k << " row " << r;
       EXPECT_GE((p.cwiseAbs() - half).maxCoeff(), -kPenetration) << k << " row " << r;
-      if (!was_touching) start = p;
+      if (!was_touching) start = p, slip = 0;
       was_touching = true;
       travel = std::max(travel, (p - start).norm());
+      slip += log.at(r, k + "slip");
+      largest_slip = std::max(largest_slip, slip);
     }
     EXPECT_GT(touching, 50) << k;
     // The log has 10 significant digits.
     EXPECT_NEAR(summary.contact_travel_m[f - 1], travel, 1e-8) << k;
+    EXPECT_NEAR(summary.slip_m[f - 1], largest_slip, 1e-8) << k;
+    // The fingertips roll millimetres along the faces as the box turns, but hardly slide.
+    EXPECT_LT(summary.slip_m[f - 1], 0.5e-3) << k;
   }
   EXPECT_NE(slurp(dir / "summary.json").find("\"contact_travel_mm\": {"), std::string::npos);
+  EXPECT_NE(slurp(dir / "summary.json").find("\"slip_mm\": {"), std::string::npos);
+}
+
+// With too little friction for the three contacts left after the break (mu 0.45), the
+// tips slide over the box by millimetres: the slip measure sees what the friction ratio
+// does not.
+TEST(Runner, SlipIsMeasuredWhereFrictionIsShort) {
+  const fs::path dir = fresh_dir("slip");
+  const RunSummary summary = run("screwing.yaml", dir, {"object.friction=0.45"});
+  ASSERT_EQ(summary.status, RunStatus::kCompleted);
+  ASSERT_EQ(summary.slip_m.size(), 4u);
+  EXPECT_GT(*std::max_element(summary.slip_m.begin(), summary.slip_m.end()), 1e-3);
 }
 
 }  // namespace

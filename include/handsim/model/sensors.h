@@ -19,6 +19,10 @@ struct FingerSensors {
   Eigen::Vector3d normal_W = Eigen::Vector3d::Zero();         // inward: into the object
   Eigen::Vector3d force_W = Eigen::Vector3d::Zero();          // on the object, period average, N
   int contact_steps = 0;  // physics steps of the period with a fingertip contact
+  // m: how far the fingertip slid over the object at the contact this period (the
+  // tangential relative speed of the two surfaces there, summed over the contact steps).
+  // Rolling does not count.
+  double slip = 0;
 };
 
 // The readings of one control period: state at its end, forces averaged over its steps.

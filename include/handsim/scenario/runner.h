@@ -48,6 +48,9 @@ struct RunSummary {
   // contact lasted (object frame, from where it was made), m. Slip shows here; so does a
   // fingertip rolling along a face.
   std::vector<double> contact_travel_m;
+  // Per finger: the largest distance its fingertip slid over the object during one
+  // contact (FingerSensors::slip summed), m. Rolling does not count.
+  std::vector<double> slip_m;
   std::string out_dir;
 };
 
