@@ -295,9 +295,13 @@ void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, Vec
     const Arr down = (S * alpha).max(lo);
     const Arr next = inside.select((t2 < band2 * fn2).select(down, S), up);
     if ((next == S).all()) {
-      // F would not change any more: the same answer as running to the bound, sooner.
+      // F would not change any more: the same answer as running to the bound, sooner. The
+      // method does not know whether the grasp is feasible (it stalls on feasible ones
+      // too), so the message does not guess.
       fail(SolveStatus::kNotConverged,
-           "weights stalled at their bounds after %d evaluations (grasp infeasible?)", k);
+           "weights stalled at their bounds after %d evaluations; whether any forces hold "
+           "the grasp, the exact solver or the margin tells",
+           k);
       return;
     }
     S = next;

@@ -170,6 +170,11 @@ TEST(SigmaSolver, InfeasibleGraspStopsWithFiniteNumbers) {
   EXPECT_EQ(r.status, SolveStatus::kNotConverged);
   EXPECT_LT(r.iterations, 100000);  // stalls at the weight cap long before the bound
   EXPECT_NE(std::string(r.message.data()).find("stalled"), std::string::npos);
+  // Only the exact solver or the margin can say infeasible; the sigma method stalls on
+  // feasible grasps too.
+  EXPECT_EQ(std::string(r.message.data()).find("infeasible"), std::string::npos)
+      << r.message.data();
+  EXPECT_NE(std::string(r.message.data()).find("exact solver"), std::string::npos);
   EXPECT_TRUE(r.forces.allFinite());
   EXPECT_TRUE(r.sigma.allFinite());
   EXPECT_TRUE(r.ratios.allFinite());
