@@ -211,8 +211,10 @@ class GraspController final : public Controller {
     return true;
   }
 
-  // 1 at the break, ramping to 0 over break_ramp.
+  // 1 at the break, ramping to 0 over break_ramp; 0 at once when break_ramp is 0 (the
+  // paper's abrupt break).
   double release_weight(int f, double t) const {
+    if (grasp_.break_ramp <= 0) return 0;
     return std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
   }
 

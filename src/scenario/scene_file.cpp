@@ -33,6 +33,7 @@ constexpr double kMaxGain = 1e9;                           // contact stiffness 
 constexpr double kMaxSpeed = 1e4;
 constexpr double kMaxTorque = 1e4;  // N m
 constexpr double kMaxYawDeg = 360;
+constexpr double kMaxBreakRamp = 10;   // s
 constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
 
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
@@ -252,7 +253,7 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("kr", g.kr, Positive{"1/s^2"});
   a.field("kw", g.kw, Positive{"1/s"});
   a.field("force_gain", g.force_gain, Number{.lo = 0, .hi = 10});
-  a.field("break_ramp", g.break_ramp, kSeconds);
+  a.field("break_ramp", g.break_ramp, Number{.lo = 0, .hi = kMaxBreakRamp, .unit = "s"});
   a.field("withdraw", g.withdraw, Positive{"m"});
   a.field("friction_margin", g.friction_margin, Number{.lo = 0, .hi = 1, .lo_open = true});
   a.field("alpha", g.alpha, Number{.lo = 0, .hi = 1, .lo_open = true, .hi_open = true});

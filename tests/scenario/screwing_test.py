@@ -57,6 +57,12 @@ class Screwing(unittest.TestCase):
             with self.subTest(time=t):
                 self.check(f"timeline[3].time={t}")
 
+    # The paper's case: the broken finger's force drops to zero at once.
+    def test_abrupt_break(self):
+        for k in (1, 3):
+            with self.subTest(finger=k):
+                self.check("control.grasp.break_ramp=0", f"timeline[3].finger={k}")
+
     def test_masses(self):
         for m in (0.05, 0.2):
             with self.subTest(mass=m):

@@ -71,7 +71,7 @@ struct GraspConfig {
   double kp = 400, kv = 40;      // 1/s^2, 1/s: object position loop
   double kr = 400, kw = 40;      // 1/s^2, 1/s: object orientation loop
   double force_gain = 0.3;       // Kf: F_cmd = F_d + Kf (F_d - F_meas)
-  double break_ramp = 0.05;      // s: the broken finger's force ramps out
+  double break_ramp = 0.05;      // s: the broken finger's force ramps out (0: at once)
   double withdraw = 0.02;        // m: then it backs off this far along the face normal
   // The solver plans with friction_margin x mu: forces it accepts right at the cone's edge
   // would leave the contacts no room for force-tracking error.
