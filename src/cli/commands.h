@@ -11,6 +11,7 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitCompareMismatch = 1;
 inline constexpr int kExitBadInput = 2;
 inline constexpr int kExitNotConverged = 3;
+inline constexpr int kExitGraspLost = 3;  // run: the controller lost the grasp
 inline constexpr int kExitDiverged = 4;
 inline constexpr int kExitResource = 5;  // out of memory, a write that failed (disk full)
 inline constexpr int kExitInternal = 6;  // a bug: an exception no command expected

@@ -34,7 +34,8 @@ void print_run_help(std::ostream& out) {
          "  --no-render       no frames (DIR/frames/ at the scenario's render.fps otherwise)\n"
          "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
          "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
-         "Exit: 0 completed, 4 diverged (log up to the divergence), 2 bad input or usage (or an\n"
+         "Exit: 0 completed, 3 grasp lost (the run went on to its end; summary.json gives\n"
+         "when and why), 4 diverged (log up to the divergence), 2 bad input or usage (or an\n"
          "unusable DIR), 5 out of memory or a failed write, 6 internal error.\n";
 }
 
@@ -78,7 +79,7 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
           << " contacts dropped beyond the feedback capacity\n";
     if (r.status != scenario::RunStatus::kCompleted) {
       err << "handsim run: " << file << ": " << r.message << "\n";
-      return kExitDiverged;
+      return r.status == scenario::RunStatus::kGraspLost ? kExitGraspLost : kExitDiverged;
     }
     return kExitOk;
   } catch (const UsageError& e) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "handsim/control/controller.h"
+#include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 
 #include <Eigen/LU>
@@ -84,6 +85,8 @@ class GraspController final : public Controller {
     const ObjectTarget target = object_target(t, s);
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = solve_forces(set, out);
+    out.grasp_lost = lost_reason_ != nullptr;
+    out.grasp_lost_reason = lost_reason_ != nullptr ? lost_reason_ : "";
     const int n = static_cast<int>(kinematics_.size());
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
     out.phase = phase_at(t);
@@ -173,6 +176,10 @@ class GraspController final : public Controller {
     out.iterations = 0;
     out.solve_us = 0;
     out.solve_status = "";
+    int grasping = 0;
+    for (FingerState f : state_) grasping += f == FingerState::kGrasping;
+    if (had_solution_ && grasping < gfo::min_contacts(gfo::ContactModel::kPoint))
+      lose("fewer than three fingers grasp the object");
     if (!set.enough()) return false;
     const int m = set.m;
     const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
@@ -202,13 +209,26 @@ class GraspController final : public Controller {
     out.solve_us =
         std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     out.solve_status = gfo::to_string(r->status);
-    if (r->status != gfo::SolveStatus::kConverged) return false;
+    if (r->status == gfo::SolveStatus::kDegenerateGrasp)
+      lose("the contacts left are collinear or coincident");
+    if (r->status != gfo::SolveStatus::kConverged) {
+      // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
+      // exact solver can.
+      if (had_solution_ && exact_.solve(problem).status == gfo::ExactStatus::kInfeasible)
+        lose("no contact forces within the friction cones hold the object (exact solver)");
+      return false;
+    }
     had_solution_ = true;
     for (int i = 0; i < m; ++i) {
       sigma_[set.ids[i]] = r->sigma(i);
       solved_force_[i] = r->force(i);
     }
     return true;
+  }
+
+  // The first reason stays.
+  void lose(const char* reason) {
+    if (lost_reason_ == nullptr) lost_reason_ = reason;
   }
 
   // 1 at the break, ramping to 0 over break_ramp; 0 at once when break_ramp is 0 (the
@@ -338,6 +358,7 @@ class GraspController final : public Controller {
   }
 
   Phase phase_at(double t) const {
+    if (lost_reason_ != nullptr) return Phase::kLost;
     for (auto s : state_)
       if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return Phase::kBroken;
     if (lift_time_ >= 0) return t - lift_time_ < grasp_.lift_duration ? Phase::kLift : Phase::kHold;
@@ -356,6 +377,8 @@ class GraspController final : public Controller {
   std::vector<Vector3d> last_force_;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
   gfo::HandSigmaSolver solver_;
+  gfo::HandExactSolver exact_;         // decides whether a grasp the sigma method fails on holds
+  const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
   double mass_;
   Matrix3d inertia_B_;
   Vector3d p_start_;

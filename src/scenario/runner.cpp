@@ -350,6 +350,10 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   nlohmann::ordered_json j;
   j["status"] = to_string(summary.status);
   j["message"] = summary.message;
+  if (summary.grasp_lost_t >= 0)
+    j["grasp_lost_t"] = summary.grasp_lost_t;
+  else
+    j["grasp_lost_t"] = nullptr;
   j["scenario"] = sc.name;
   j["simulated_s"] = summary.simulated_s;
   j["physics_steps"] = summary.physics_steps;
@@ -447,6 +451,13 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       break;  // the rows so far are complete; this period's is not written
     }
     ++summary.control_periods;
+    if (out.grasp_lost && summary.grasp_lost_t < 0) {
+      summary.grasp_lost_t = p * sc.control.period;
+      char why[200];
+      std::snprintf(why, sizeof why, "grasp lost at t = %.3f s: %s", summary.grasp_lost_t,
+                    out.grasp_lost_reason);
+      summary.message = why;
+    }
     const Period period{world.time(), world.sensors(), out};
     log.write(period);
     travel.update(world.sensors());
@@ -454,6 +465,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
   if (options.progress) std::fputc('\n', stderr);
+  if (summary.status == RunStatus::kCompleted && summary.grasp_lost_t >= 0)
+    summary.status = RunStatus::kGraspLost;
   log.finish();
   const std::string video = frames ? frames->finish(dir, summary) : "off";
 

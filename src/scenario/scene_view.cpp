@@ -23,6 +23,8 @@ render::Color phase_color(control::Phase phase) {
       return {0.2f, 0.7f, 0.3f};
     case control::Phase::kBroken:
       return {0.85f, 0.2f, 0.2f};
+    case control::Phase::kLost:
+      return {0.45f, 0.1f, 0.5f};
     case control::Phase::kHold:
     case control::Phase::kPress:
       break;

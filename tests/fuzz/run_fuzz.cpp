@@ -59,7 +59,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     return 0;  // e.g. a grasp whose pre-grasp points no finger reaches
   }
   const CsvTable log = read_csv((out_dir() / "log.csv").string());
-  if (r.status == handsim::scenario::RunStatus::kCompleted &&
+  // Only a divergence ends a run early.
+  if (r.status != handsim::scenario::RunStatus::kDiverged &&
       static_cast<long>(log.rows.size()) != periods)
     std::abort();
   std::ifstream in(out_dir() / "summary.json");

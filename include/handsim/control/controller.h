@@ -36,9 +36,10 @@ constexpr bool event_has_finger(Event e) {
 }
 
 // What the controller is doing, for the log and the colour of the frames' time bar.
-enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken };
-inline constexpr std::array<const char*, 6> kPhaseNames = {"hold",  "press", "approach",
-                                                           "grasp", "lift",  "broken"};
+// kLost: the contacts left cannot hold the object (ControlOutput::grasp_lost).
+enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken, kLost };
+inline constexpr std::array<const char*, 7> kPhaseNames = {"hold", "press",  "approach", "grasp",
+                                                           "lift", "broken", "lost"};
 
 inline const char* to_string(ControllerKind k) { return kControllerNames[static_cast<int>(k)]; }
 inline const char* to_string(Event e) { return kEventNames[static_cast<int>(e)]; }
@@ -115,6 +116,10 @@ struct ControlOutput {
   int iterations = 0;             // grasp-force evaluations this period
   const char* solve_status = "";  // the solver's status this period, "" if none ran
   double solve_us = 0;            // time of the grasp-force solve (timing: not deterministic)
+  // Once set, for the rest of the run: the contacts left cannot hold the object (fewer
+  // than three fingers grasp it, or their grasp is degenerate or infeasible), and why.
+  bool grasp_lost = false;
+  const char* grasp_lost_reason = "";
   std::vector<FingerCommand> fingers;
 };
 

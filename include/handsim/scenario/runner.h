@@ -11,6 +11,7 @@
 // therefore leaves the output directory as it was.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -26,10 +27,12 @@ struct RunOptions {
   bool render = true;     // frames when the scenario's render.enabled; false: --no-render
 };
 
-enum class RunStatus { kCompleted, kDiverged };
-inline const char* to_string(RunStatus s) {
-  return s == RunStatus::kCompleted ? "completed" : "diverged";
-}
+// kGraspLost: the run went to its end, but the controller lost the grasp (the contacts
+// left could not hold the object) at RunSummary::grasp_lost_t.
+enum class RunStatus { kCompleted, kDiverged, kGraspLost };
+inline constexpr std::array<const char*, 3> kRunStatusNames = {"completed", "diverged",
+                                                               "grasp_lost"};
+inline const char* to_string(RunStatus s) { return kRunStatusNames[static_cast<int>(s)]; }
 
 struct RunSummary {
   RunStatus status = RunStatus::kCompleted;
@@ -52,6 +55,7 @@ struct RunSummary {
   // contact (FingerSensors::slip summed), m. Rolling does not count.
   std::vector<double> slip_m;
   std::string out_dir;
+  double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
 };
 
 // The header of log.csv for `num_fingers` fingers.

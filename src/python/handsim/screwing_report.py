@@ -3,10 +3,12 @@ written into its summary.json (key "criteria", atomically).
 
     tools/screwing_report.py RUN_DIR [--cold COLD_RUN_DIR] [--repeat REPEAT_RUN_DIR]
 
-1 tracking, 2 no slip / no drop (and no finger link touching the box), 3 force tracking, 4 solver, 5 warm against cold start
-(with --cold: the same scenario run with control.grasp.warm_start=false), 6 determinism
-(with --repeat: a second run of the same scenario). Exit 0 if criteria 1-4 (and 6 when
-given) hold, 1 if not, 2 on bad input.
+0 the run's status (a lost grasp fails), 1 tracking, 2 no slip (friction ratio and the
+fingertips' slip) and no fall below the desired height (and no finger link touching the
+box), 3 force tracking, 4 solver, 5 warm against cold start (with --cold: the same
+scenario run with control.grasp.warm_start=false), 6 determinism (with --repeat: a second
+run of the same scenario). Exit 0 if criteria 0-4 (and 6 when given) hold, 1 if not, 2 on
+bad input.
 """
 
 import argparse
@@ -25,7 +27,8 @@ SLIP_WINDOW_S = 0.02                          # friction ratio checked outside t
 FORCE_WINDOW_S = 0.05                         # force tracking excludes this after events
 FORCE_RMS_FRACTION = 0.10
 SETTLE_ITERATIONS, SETTLE_S = 2, 0.2          # iterations back to <= 2 within 0.2 s
-FALL_M = 1e-3                                 # the box never sinks this far below its start
+FALL_M = 3e-3                                 # the box never sinks this far below its desired height
+SLIP_M = 1e-3                                 # no fingertip slides this far during one contact
 
 
 def num(s):
@@ -127,14 +130,20 @@ def analyze(run_dir):
             ratio = math.inf if fn <= 0 else norm(sub(F, [fn * x for x in n])) / fn
             if ratio > worst_ratio:
                 worst_ratio, worst_at = ratio, (t[i], k)
-    z0 = num(rows[0]["obj_z"])
-    lowest = min(num(rows[i]["obj_z"]) for i in after)
+    # No fall: against the desired height (the box resting on the support after a lost
+    # grasp is a fall, though it is no lower than at the start).
+    fall = max(num(rows[i]["des_z"]) - num(rows[i]["obj_z"]) for i in after)
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    slip_mm = summary.get("slip_mm", {})
+    max_slip = max(slip_mm.values(), default=0.0) * 1e-3
     # A finger link (not a fingertip) touching the box is a grasp the solver does not model.
     link_periods = sum(1 for r in rows if int(r["link_contacts"]) > 0)
     slip = {"max_friction_ratio": worst_ratio, "friction": mu,
             "worst_at": {"t": worst_at[0], "finger": worst_at[1]} if worst_at else None,
-            "lowest_z_after_grasp_m": lowest, "periods_with_link_contacts": link_periods,
-            "ok": worst_ratio < mu and lowest > z0 - FALL_M and link_periods == 0}
+            "max_slip_mm": 1e3 * max_slip, "max_fall_below_desired_mm": 1e3 * fall,
+            "periods_with_link_contacts": link_periods,
+            "ok": worst_ratio < mu and max_slip < SLIP_M and fall < FALL_M and link_periods == 0}
 
     # 3 Force tracking per finger.
     force = {}
@@ -179,8 +188,12 @@ def analyze(run_dir):
               "ok": statuses == ["converged"] and all(
                   s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S
                   for s in settle.values())}
-    return {"tracking": tracking, "no_slip": slip, "force_tracking": dict(force, ok=force_ok),
-            "solver": solver, "ok": tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
+    # A run that lost its grasp fails, whatever the other criteria say.
+    status = {"status": summary["status"], "message": summary["message"],
+              "ok": summary["status"] == "completed"}
+    return {"run": status, "tracking": tracking, "no_slip": slip,
+            "force_tracking": dict(force, ok=force_ok), "solver": solver,
+            "ok": status["ok"] and tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
 
 
 def warm_vs_cold(run_dir):
