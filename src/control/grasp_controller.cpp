@@ -213,8 +213,10 @@ class GraspController final : public Controller {
       lose("the contacts left are collinear or coincident");
     if (r->status != gfo::SolveStatus::kConverged) {
       // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
-      // exact solver can.
-      if (had_solution_ && exact_.solve(problem).status == gfo::ExactStatus::kInfeasible)
+      // exact solver can. Once the grasp is lost, or the contacts degenerate, it has
+      // nothing to add.
+      if (had_solution_ && lost_reason_ == nullptr &&
+          exact_.solve(problem).status == gfo::ExactStatus::kInfeasible)
         lose("no contact forces within the friction cones hold the object (exact solver)");
       return false;
     }
