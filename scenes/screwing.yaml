@@ -42,13 +42,14 @@ control:
     lift_duration: 1.5              # s, minimum jerk
     kp: 900                         # 1/s^2: object position loop, 30 rad/s
     kv: 60                          # 1/s: critically damped
+    ki: 8000                        # 1/s^3: integral, for a wrong model mass
     kr: 900                         # 1/s^2: orientation loop
     kw: 60                          # 1/s
-    force_gain: 0.3                 # Kf; 1.0 destabilises the grasp
     friction_margin: 0.8            # the solver plans with 0.8 mu
     alpha: 0.95                     # the paper's
     dead_band: 0.7
     warm_start: true
+    solver: sigma_exact             # sigma: the paper's method alone
 timeline:
   - {time: 0.5, event: grasp}
   - {time: 0.8, event: lift}

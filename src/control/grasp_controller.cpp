@@ -1,7 +1,9 @@
 // The screwing task's hybrid position/force controller: an object-level pose loop gives
 // the wrench Q, the paper's sigma method (warm-started per finger) distributes it over
-// the contacts, and each finger in contact applies its force through J^T with feedback on
-// the measured force; fingers out of contact are position-controlled.
+// the contacts, with the exact solver where the policy asks for it, and each finger in
+// contact applies its force through J^T with feedback on the measured force; fingers out
+// of contact are position-controlled. Everything it knows of the object comes from its
+// sensors and from ControlConfig::model, never from the scene.
 #include <algorithm>
 #include <array>
 #include <chrono>
@@ -21,6 +23,21 @@ namespace handsim::control {
 // m: how close inverse kinematics must bring a fingertip to its approach or withdrawal
 // target (a micrometre: far below the contact clearance).
 constexpr double kTargetTolerance = 1e-6;
+// Before the grasp the pre-grasp points follow the sensed object once it has moved this
+// far from where they were planned for (m, rad): far above sensor noise, far below the
+// clearance.
+constexpr double kReplanDistance = 1e-3, kReplanAngle = 0.02;
+// sigma_exact: after the sigma method fails to converge, the exact solver serves the same
+// contact set for this many periods before the sigma method is tried again, rather than
+// spend the whole evaluation budget every period on a grasp it cannot solve.
+constexpr int kSigmaRetryPeriods = 10;
+
+ObjectModel true_object_model(const model::BoxModel& b) {
+  const Eigen::Vector3d s2 = b.size.cwiseProduct(b.size);
+  return {b.mass, b.friction,
+          Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()) * (b.mass / 12.0)};
+}
+
 namespace {
 
 using Eigen::Matrix3d;
@@ -55,22 +72,29 @@ class GraspController final : public Controller {
     break_time_.assign(n, -1.0);
     last_force_.assign(n, Vector3d::Zero());
     for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
-    const model::BoxModel& b = world.box;
-    mass_ = b.mass;
-    // Box inertia about its centre, body axes.
-    inertia_B_ = Vector3d(b.size.y() * b.size.y() + b.size.z() * b.size.z(),
-                          b.size.x() * b.size.x() + b.size.z() * b.size.z(),
-                          b.size.x() * b.size.x() + b.size.y() * b.size.y())
-                     .asDiagonal() *
-                 (b.mass / 12.0);
-    p_start_ = b.position_W;
-    yaw_start_ = b.yaw;
-    approach_targets();
+    // A config made in code without a model (mass 0) gets the truth, as the loader's
+    // default does.
+    const ObjectModel model = config.model.mass > 0 ? config.model : true_object_model(world.box);
+    mass_ = model.mass;
+    friction_ = model.friction;
+    inertia_B_ = model.inertia.asDiagonal();
+    // The scene's pose only checks that the fingers can reach a box placed as the file
+    // says; from the first period on the plan follows the sensed pose.
+    p_start_ = world.box.position_W;
+    yaw_start_ = world.box.yaw;
+    if (const int f = approach_targets(); f >= 0) {
+      char clearance[32];
+      std::snprintf(clearance, sizeof clearance, "%g", grasp_.clearance);
+      throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
+                                  " cannot reach its pre-grasp point (clearance " + clearance +
+                                  " m off its face)");
+    }
   }
 
   void on_event(const TimelineEvent& e) override {
     if (e.event == Event::kGrasp) {
       grasping_ = true;
+      if (unreachable_ >= 0) lose("a finger cannot reach its pre-grasp point at the sensed pose");
       for (auto& s : state_)
         if (s == FingerState::kApproach) s = FingerState::kClosing;
     } else if (e.event == Event::kLift) {
@@ -82,6 +106,7 @@ class GraspController final : public Controller {
   }
 
   void update(double t, const model::Sensors& s, ControlOutput& out) override {
+    follow_sensed_pose(s);
     const ObjectTarget target = object_target(t, s);
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = solve_forces(set, out);
@@ -103,13 +128,17 @@ class GraspController final : public Controller {
     Matrix3d R;  // the object's sensed orientation
     gfo::Vector6d Q;
   };
-  ObjectTarget object_target(double t, const model::Sensors& s) const {
+  ObjectTarget object_target(double t, const model::Sensors& s) {
     const Blend b =
         lift_time_ >= 0 ? min_jerk(t - lift_time_, grasp_.lift_duration) : Blend{0, 0, 0};
     const Vector3d dp = grasp_.target_position_W - p_start_;
     const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
     const double dyaw = grasp_.target_yaw - yaw_start_;
     const double yaw_d = yaw_start_ + b.s * dyaw;
+    if (lift_time_ >= 0 && grasp_.ki > 0 && lost_reason_ == nullptr) {
+      const double cap = kIntegralShare * std::abs(world_.physics.gravity) / grasp_.ki;
+      integral_ = (integral_ + config_.period * (p_d - s.p_WO)).cwiseMax(-cap).cwiseMin(cap);
+    }
     const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw),
                    dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
     ObjectTarget target;
@@ -120,7 +149,8 @@ class GraspController final : public Controller {
     const Eigen::AngleAxisd err(target.q_d.toRotationMatrix() * R.transpose());
     const Vector3d e_R = err.angle() * err.axis();
     const Matrix3d I_W = R * inertia_B_ * R.transpose();
-    target.Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO)) +
+    target.Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO) +
+                                  grasp_.ki * integral_) +
                          mass_ * world_.physics.gravity * Vector3d::UnitZ();
     target.Q.tail<3>() =
         I_W * (dw_d + grasp_.kw * (w_d - s.w_WO) + grasp_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
@@ -156,8 +186,8 @@ class GraspController final : public Controller {
       if (state_[f] == FingerState::kGrasping && fs.in_contact && set.m < gfo::kHandMaxContacts) {
         const int i = set.m++;
         set.ids[i] = f;
-        const double mu = grasp_.friction_margin * world_.box.friction;  // see use_margin_
-        set.contacts[i] = {fs.contact_point_W - s.p_WO, fs.normal_W, mu, 1.0};
+        const double mu = grasp_.friction_margin * friction_;  // the planning mu
+        set.contacts[i] = {fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
         set.sigma0[i] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
       }
     }
@@ -168,65 +198,150 @@ class GraspController final : public Controller {
     return set;
   }
 
-  // The solve, once three fingers hold the box. The friction margin is a preference: if
-  // the grasp cannot be solved with it, the full coefficient is tried, warm-started. A
-  // result that did not converge is never applied: the fingers keep their last forces.
-  // True when solved_force_ holds this period's forces.
+  // The solve, once three fingers hold the box, by the policy of grasp_.solver. The
+  // friction margin is a preference: what cannot be solved with it is tried with the full
+  // coefficient. A result that did not converge is never applied: the fingers keep their
+  // last forces. True when solved_force_ holds this period's forces.
   bool solve_forces(ContactSet& set, ControlOutput& out) {
     out.iterations = 0;
+    out.exact_iterations = 0;
     out.solve_us = 0;
     out.solve_status = "";
+    out.forces_from = ForcesFrom::kNone;
     int grasping = 0;
     for (FingerState f : state_) grasping += f == FingerState::kGrasping;
     if (had_solution_ && grasping < gfo::min_contacts(gfo::ContactModel::kPoint))
       lose("fewer than three fingers grasp the object");
     if (!set.enough()) return false;
+    const auto t0 = std::chrono::steady_clock::now();
+    bool solved;
+    if (grasp_.solver == SolverPolicy::kExact) {
+      solved = solve_exact(set, out);
+    } else if (grasp_.solver == SolverPolicy::kSigmaExact && exact_periods_left_ > 0 &&
+               finger_bits(set) == contact_set_) {
+      --exact_periods_left_;
+      solved = solve_exact(set, out);
+    } else {
+      solved = solve_sigma(set, out);
+    }
+    out.solve_us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    if (!solved) return false;
+    had_solution_ = true;
+    return true;
+  }
+
+  static unsigned finger_bits(const ContactSet& set) {
+    unsigned bits = 0;
+    for (int i = 0; i < set.m; ++i) bits |= 1u << set.ids[i];
+    return bits;
+  }
+
+  gfo::GraspProblem problem_of(const ContactSet& set) const {
+    return {gfo::ContactModel::kPoint,
+            std::span<const gfo::Contact>(set.contacts.data(), static_cast<std::size_t>(set.m)),
+            set.Q_rest, mass_};
+  }
+  void set_mu(ContactSet& set, double mu) const {
+    for (int i = 0; i < set.m; ++i) set.contacts[i].mu = mu;
+  }
+
+  // The sigma method, warm-started per finger, at the planning mu; a contact set that
+  // fails with it keeps the full mu (policy sigma). Under sigma_exact, the exact solver
+  // takes a period the sigma method does not converge in.
+  bool solve_sigma(ContactSet& set, ControlOutput& out) {
     const int m = set.m;
     const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
                                   world_.physics.gravity};
-    const auto t0 = std::chrono::steady_clock::now();
-    const gfo::GraspProblem problem{gfo::ContactModel::kPoint,
-                                    std::span<const gfo::Contact>(set.contacts.data(), m),
-                                    set.Q_rest, mass_};
+    const gfo::GraspProblem problem = problem_of(set);
     const std::span<const double> sigma0(set.sigma0.data(), m);
-    // A new contact set gets the margin again; one that failed with it keeps the full mu.
-    unsigned fingers = 0;
-    for (int i = 0; i < m; ++i) fingers |= 1u << set.ids[i];
+    // A new contact set gets the margin again.
+    const unsigned fingers = finger_bits(set);
     if (fingers != contact_set_) {
       contact_set_ = fingers;
       use_margin_ = grasp_.friction_margin < 1;
     }
-    if (!use_margin_)
-      for (int i = 0; i < m; ++i) set.contacts[i].mu = world_.box.friction;
+    if (!use_margin_) set_mu(set, friction_);
     const auto* r = &solver_.solve(problem, params, sigma0);
     out.iterations = r->iterations;
-    if (r->status != gfo::SolveStatus::kConverged && use_margin_) {
+    if (r->status != gfo::SolveStatus::kConverged && use_margin_ &&
+        grasp_.solver == SolverPolicy::kSigma) {
       use_margin_ = false;
-      for (int i = 0; i < m; ++i) set.contacts[i].mu = world_.box.friction;
+      set_mu(set, friction_);
       r = &solver_.solve(problem, params, sigma0);
       out.iterations += r->iterations;
     }
-    out.solve_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     out.solve_status = gfo::to_string(r->status);
-    if (r->status == gfo::SolveStatus::kDegenerateGrasp)
+    if (r->status == gfo::SolveStatus::kDegenerateGrasp) {
       lose("the contacts left are collinear or coincident");
-    if (r->status != gfo::SolveStatus::kConverged) {
-      // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
-      // exact solver can. Once the grasp is lost, or the contacts degenerate, it has
-      // nothing to add.
-      if (had_solution_ && lost_reason_ == nullptr &&
-          exact_.solve(problem).status == gfo::ExactStatus::kInfeasible)
-        lose("no contact forces within the friction cones hold the object (exact solver)");
       return false;
     }
-    had_solution_ = true;
-    for (int i = 0; i < m; ++i) {
-      sigma_[set.ids[i]] = r->sigma(i);
-      solved_force_[i] = r->force(i);
+    if (r->status == gfo::SolveStatus::kConverged) {
+      for (int i = 0; i < m; ++i) {
+        sigma_[set.ids[i]] = r->sigma(i);
+        solved_force_[i] = r->force(i);
+      }
+      out.forces_from = ForcesFrom::kSigma;
+      return true;
     }
-    return true;
+    if (grasp_.solver == SolverPolicy::kSigmaExact) {
+      exact_periods_left_ = kSigmaRetryPeriods;
+      return solve_exact(set, out);
+    }
+    // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
+    // exact solver can. Once the grasp is lost it has nothing to add.
+    if (had_solution_ && lost_reason_ == nullptr) {
+      set_mu(set, friction_);
+      if (exact_.solve(problem).status == gfo::ExactStatus::kInfeasible) lose(kInfeasible);
+    }
+    return false;
   }
+
+  // The exact optimum with every normal force at least min_normal_force, at the planning
+  // mu, then at the full mu; infeasible at the full mu even without the floor, the grasp
+  // is lost.
+  bool solve_exact(ContactSet& set, ControlOutput& out) {
+    const double floor = grasp_.min_normal_force;
+    const double planning_mu = grasp_.friction_margin * friction_;
+    for (const auto& [mu, l] :
+         {std::pair{planning_mu, floor}, std::pair{friction_, floor}, std::pair{friction_, 0.0}}) {
+      set_mu(set, mu);
+      const auto& r = exact_with_floor(set, l);
+      out.exact_iterations += r.iterations;
+      out.solve_status = gfo::to_string(r.status);
+      if (r.status == gfo::ExactStatus::kDegenerateGrasp) {
+        lose("the contacts left are collinear or coincident");
+        return false;
+      }
+      if (r.optimal()) {
+        for (int i = 0; i < set.m; ++i) solved_force_[i] = r.force(i) + l * set.contacts[i].n_W;
+        out.forces_from = ForcesFrom::kExact;
+        return true;
+      }
+      if (r.status != gfo::ExactStatus::kInfeasible) return false;  // not converged: hold
+    }
+    if (had_solution_) lose(kInfeasible);
+    return false;
+  }
+
+  // Every normal force at least l: F_i = l n_i + G_i with G_i in the cone, the cone's
+  // apex moved l along the normal into the object, so that f_n >= l and the friction
+  // ratio stays below mu. The G_i are the smallest that apply what the floor forces do
+  // not: Q - sum_i W_i l n_i. Returns the solver's result for the G_i.
+  const gfo::HandExactSolver::Result& exact_with_floor(ContactSet& set, double l) {
+    gfo::GraspProblem problem = problem_of(set);
+    for (int i = 0; i < set.m; ++i) {
+      const Vector3d F = l * set.contacts[i].n_W;
+      problem.wrench_W.head<3>() -= F;
+      problem.wrench_W.tail<3>() -= set.contacts[i].p_OC_W.cross(F);
+    }
+    gfo::ExactParams params;
+    params.warm_start = 0.5;
+    return exact_.solve(problem, params);
+  }
+
+  static constexpr const char* kInfeasible =
+      "no contact forces within the friction cones hold the object (exact solver)";
 
   // The first reason stays.
   void lose(const char* reason) {
@@ -329,8 +444,11 @@ class GraspController final : public Controller {
     return -best;
   }
 
-  // Pre-grasp: the tip `clearance` off the centre of its face, at the box's mid-height.
-  void approach_targets() {
+  // Pre-grasp: the tip `clearance` off the centre of its face, at the box's mid-height,
+  // for the box at p_start_, yaw_start_. Returns the first finger that cannot reach its
+  // point (its target is left as it was), or -1.
+  int approach_targets() {
+    int unreachable = -1;
     const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
       const Vector3d n_in = face_normal_in(static_cast<int>(f), R);
@@ -338,15 +456,28 @@ class GraspController final : public Controller {
       const Vector3d target =
           p_start_ - n_in * (half + world_.fingers[f].tip_radius + grasp_.clearance);
       Vector3d q;
-      if (!kinematics_[f].inverse(target, world_.fingers[f].initial_joints, q, kTargetTolerance)) {
-        char clearance[32];
-        std::snprintf(clearance, sizeof clearance, "%g", grasp_.clearance);
-        throw std::invalid_argument("grasp: finger " + world_.fingers[f].name +
-                                    " cannot reach its pre-grasp point (clearance " + clearance +
-                                    " m off its face)");
-      }
-      q_ref_[f] = q;
+      if (kinematics_[f].inverse(target, q_ref_[f], q, kTargetTolerance))
+        q_ref_[f] = q;
+      else if (unreachable < 0)
+        unreachable = static_cast<int>(f);
     }
+    planned_p_ = p_start_;
+    planned_yaw_ = yaw_start_;
+    return unreachable;
+  }
+
+  // Until the lift, the path starts at the sensed pose; before the grasp the pre-grasp
+  // points follow it. At the lift the start is frozen.
+  void follow_sensed_pose(const model::Sensors& s) {
+    if (lift_captured_) return;
+    const Matrix3d R = s.q_WO.toRotationMatrix();
+    p_start_ = s.p_WO;
+    yaw_start_ = std::atan2(R(1, 0), R(0, 0));
+    if (lift_time_ >= 0) lift_captured_ = true;
+    if (grasping_) return;
+    const double dyaw = std::remainder(yaw_start_ - planned_yaw_, 2 * M_PI);
+    if ((p_start_ - planned_p_).norm() > kReplanDistance || std::abs(dyaw) > kReplanAngle)
+      unreachable_ = approach_targets();
   }
 
   void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {
@@ -379,17 +510,23 @@ class GraspController final : public Controller {
   std::vector<Vector3d> last_force_;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
   gfo::HandSigmaSolver solver_;
-  gfo::HandExactSolver exact_;         // decides whether a grasp the sigma method fails on holds
+  gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
   const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
-  double mass_;
+  double mass_, friction_;             // the model's (ControlConfig::model)
   Matrix3d inertia_B_;
-  Vector3d p_start_;
+  Vector3d p_start_;  // the pose the path starts from: sensed, frozen at the lift
   double yaw_start_;
+  bool lift_captured_ = false;
+  Vector3d planned_p_;  // the pose the pre-grasp points were planned for
+  double planned_yaw_ = 0;
+  int unreachable_ = -1;  // a finger that cannot reach its pre-grasp point, or -1
   double lift_time_ = -1;
+  Vector3d integral_ = Vector3d::Zero();  // m s: of the position error, from the lift
   bool grasping_ = false;
   bool had_solution_ = false;
-  unsigned contact_set_ = 0;  // bit f: finger f in the solve
-  bool use_margin_ = true;    // plan with friction_margin x mu for this contact set
+  unsigned contact_set_ = 0;    // bit f: finger f in the solve
+  bool use_margin_ = true;      // plan with friction_margin x mu for this contact set
+  int exact_periods_left_ = 0;  // sigma_exact: periods before the sigma method is retried
 };
 
 }  // namespace

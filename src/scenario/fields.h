@@ -170,6 +170,13 @@ template <typename Rule, typename T>
 struct has_omit<Rule, T,
                 std::void_t<decltype(std::declval<const Rule&>().omit(std::declval<const T&>()))>>
     : std::true_type {};
+// Rule::doc_default: the table shows this text as the default (a default that is another
+// key's value).
+template <typename Rule, typename = void>
+struct has_doc_default : std::false_type {};
+template <typename Rule>
+struct has_doc_default<Rule, std::void_t<decltype(std::declval<const Rule&>().doc_default)>>
+    : std::true_type {};
 template <typename Rule, typename T, typename = void>
 struct has_write : std::false_type {};
 template <typename Rule, typename T>
@@ -377,6 +384,7 @@ class DocWriter {
         if (shown == "\"\"") shown.clear();
       }
     }
+    if constexpr (detail::has_doc_default<Rule>::value) shown = rule.doc_default;
     rows_.push_back({path(key), shown, rule.describe()});
   }
   template <typename Visit>

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <memory>
 #include <optional>
+#include <random>
 #include <stdexcept>
 #include <system_error>
 
@@ -126,6 +127,10 @@ constexpr Column kColumns[] = {
     {"des_qy", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.y()); }},
     {"des_qz", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.z()); }},
     {"iterations", [](Row& r, const Period& p) { r.number(p.out.iterations); }},
+    {"exact_iterations", [](Row& r, const Period& p) { r.number(p.out.exact_iterations); }},
+    // Which solver gave this period's forces: sigma, exact, or blank (none: no solve, or
+    // the last forces held).
+    {"solver", [](Row& r, const Period& p) { r.text(to_string(p.out.forces_from)); }},
     {"solve_us", [](Row& r, const Period& p) { r.number(p.out.solve_us); }},
     {"solve_status", [](Row& r, const Period& p) { r.text(p.out.solve_status); }},
     {"support_fz", [](Row& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
@@ -372,6 +377,11 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   };
   j["contact_travel_mm"] = per_finger_mm(summary.contact_travel_m);
   j["slip_mm"] = per_finger_mm(summary.slip_m);
+  // Control periods by the solver that gave their forces ("none": no solve, or held).
+  nlohmann::ordered_json from;
+  for (std::size_t k = 0; k < control::kForcesFromNames.size(); ++k)
+    from[k == 0 ? "none" : control::kForcesFromNames[k]] = summary.forces_from[k];
+  j["solver_periods"] = from;
   j["frames"] = summary.frames;
   j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
   j["video"] = video;
@@ -381,18 +391,54 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
                    j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
+// ---- What the controller senses ----
+
+// The world's readings with SensorNoise added, from one generator seeded per run: the
+// same seed, the same noise. The copy is sized once, so that a period never allocates.
+class NoisySensors {
+ public:
+  NoisySensors(const model::SensorNoise& noise, int num_fingers) : noise_(noise), rng_(noise.seed) {
+    noisy_.fingers.resize(num_fingers);
+  }
+  const model::Sensors& read(const model::Sensors& truth) {
+    if (!noise_.any()) return truth;
+    noisy_ = truth;
+    noisy_.p_WO += gaussian(noise_.position);
+    const Eigen::Vector3d r = gaussian(noise_.orientation);
+    if (r.norm() > 0)
+      noisy_.q_WO = (Eigen::Quaterniond(Eigen::AngleAxisd(r.norm(), r.normalized())) * truth.q_WO)
+                        .normalized();
+    for (auto& f : noisy_.fingers) f.force_W += gaussian(noise_.force);
+    return noisy_;
+  }
+
+ private:
+  Eigen::Vector3d gaussian(double sigma) {
+    if (sigma <= 0) return Eigen::Vector3d::Zero();
+    std::normal_distribution<double> n(0.0, sigma);
+    return {n(rng_), n(rng_), n(rng_)};
+  }
+  model::SensorNoise noise_;
+  std::mt19937_64 rng_;
+  model::Sensors noisy_;
+};
+
 // ---- The loop ----
 
 // One control period: the events due at t, the controller, then the physics steps with
 // the finger servos closing the joint loops at the physics rate. False if the world
 // diverged.
+// Pushes are the world's, never the controller's: each acts at every physics step from
+// its time for its duration.
 bool step_period(const Scenario& sc, double t, std::size_t& next_event,
-                 control::Controller& controller, sim::World& world, control::ControlOutput& out,
-                 double& controller_s) {
-  while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance)
-    controller.on_event(sc.timeline[next_event++]);
+                 control::Controller& controller, sim::World& world, NoisySensors& sensors,
+                 control::ControlOutput& out, double& controller_s) {
+  while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance) {
+    const control::TimelineEvent& e = sc.timeline[next_event++];
+    if (e.event != control::Event::kPush) controller.on_event(e);
+  }
   const auto c0 = Clock::now();
-  controller.update(t, world.sensors(), out);
+  controller.update(t, sensors.read(world.sensors()), out);
   controller_s += seconds_since(c0);
   world.begin_period();
   const int num_fingers = static_cast<int>(out.fingers.size());
@@ -402,6 +448,10 @@ bool step_period(const Scenario& sc, double t, std::size_t& next_event,
       world.joint_state(f, q, qd);
       world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
     }
+    const double ts = world.time() + kTimeTolerance;
+    for (const control::TimelineEvent& e : sc.timeline)
+      if (e.event == control::Event::kPush && ts >= e.time && ts < e.time + e.duration)
+        world.push_object(e.force_W, e.point_O);
     if (world.step() == sim::StepStatus::kDiverged) return false;
   }
   return true;
@@ -441,16 +491,18 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   const long periods = sc.control_periods();
   std::size_t next_event = 0;
   ContactTravel travel(num_fingers);
+  NoisySensors sensors(sc.sensors, num_fingers);
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
-    if (!step_period(sc, p * sc.control.period, next_event, *controller, world, out,
+    if (!step_period(sc, p * sc.control.period, next_event, *controller, world, sensors, out,
                      summary.controller_s)) {
       summary.status = RunStatus::kDiverged;
       summary.message = world.divergence_message();
       break;  // the rows so far are complete; this period's is not written
     }
     ++summary.control_periods;
+    ++summary.forces_from[static_cast<int>(out.forces_from)];
     if (out.grasp_lost && summary.grasp_lost_t < 0) {
       summary.grasp_lost_t = p * sc.control.period;
       char why[200];

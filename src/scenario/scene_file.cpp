@@ -32,6 +32,7 @@ constexpr double kMaxGain = 1e9;                           // contact stiffness 
 // m/s: the divergence check must stop a run long before ODE's state overflows.
 constexpr double kMaxSpeed = 1e4;
 constexpr double kMaxTorque = 1e4;  // N m
+constexpr double kMaxForce = 1e4;   // N: a push, a force floor
 constexpr double kMaxYawDeg = 360;
 constexpr double kMaxBreakRamp = 10;   // s
 constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
@@ -118,6 +119,55 @@ struct FingerNumber {
   void write(YAML::Emitter& out, int finger) const { out << finger + 1; }
   bool omit(int finger) const { return finger < 0; }
   std::string describe() const { return "1 to the number of fingers"; }
+};
+
+// An unsigned 32-bit seed.
+struct Seed {
+  void read(const YamlNode& n, unsigned& v) const {
+    const double x = n.as_double();
+    if (!(x >= 0 && x <= 4294967295.0) || x != std::floor(x))
+      n.error("expected a whole number from 0 to 4294967295");
+    v = static_cast<unsigned>(x);
+  }
+  void write(YAML::Emitter& out, unsigned v) const { out << v; }
+  std::string describe() const { return "a whole number from 0 to 4294967295"; }
+};
+
+// A value whose default is another key's (the controller's model is the object's by
+// default): the table says so instead of showing a number.
+template <typename Rule>
+struct SameAsObject {
+  Rule rule;
+  const char* doc_default;
+  template <typename T>
+  void read(const YamlNode& n, T& v) const {
+    rule.read(n, v);
+  }
+  template <typename T>
+  void write(YAML::Emitter& out, const T& v) const {
+    rule.write(out, v);
+  }
+  std::string describe() const { return rule.describe(); }
+};
+
+// A push event's key: written only for push events.
+template <typename Rule>
+struct PushOnly {
+  Rule rule;
+  bool push;
+  template <typename T>
+  void read(const YamlNode& n, T& v) const {
+    rule.read(n, v);
+  }
+  template <typename T>
+  void write(YAML::Emitter& out, const T& v) const {
+    rule.write(out, v);
+  }
+  template <typename T>
+  bool omit(const T&) const {
+    return !push;
+  }
+  std::string describe() const { return rule.describe() + " (push only)"; }
 };
 
 // ---- One field list per configuration struct. ----
@@ -250,6 +300,7 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("lift_duration", g.lift_duration, kSeconds);
   a.field("kp", g.kp, Positive{"1/s^2"});
   a.field("kv", g.kv, Positive{"1/s"});
+  a.field("ki", g.ki, Number{.lo = 0, .hi = 1e9, .unit = "1/s^3"});
   a.field("kr", g.kr, Positive{"1/s^2"});
   a.field("kw", g.kw, Positive{"1/s"});
   a.field("force_gain", g.force_gain, Number{.lo = 0, .hi = 10});
@@ -260,6 +311,18 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("dead_band", g.dead_band, Number{.lo = 0, .hi = 1, .lo_open = true});
   a.field("max_iterations", g.max_iterations, kSigmaIterations);
   a.field("warm_start", g.warm_start, Boolean{});
+  a.field("solver", g.solver, choice<control::SolverPolicy>(control::kSolverPolicyNames));
+  a.field("min_normal_force", g.min_normal_force, Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
+}
+
+// What the controller believes about the object; the loader starts it at the truth.
+template <typename A>
+void fields(A& a, control::ObjectModel& m) {
+  a.field("mass", m.mass, SameAsObject<Number>{kMass, "the object's"});
+  a.field("friction", m.friction, SameAsObject<Number>{kFriction, "the object's"});
+  a.field("inertia", m.inertia,
+          SameAsObject<Extent>{{.lo = 1e-12, .hi = 1e3, .unit = "kg m^2"},
+                               "a uniform box of the object's"});
 }
 
 template <typename A>
@@ -271,6 +334,7 @@ void fields(A& a, control::ControlConfig& c) {
   a.field("press_force", c.press_force_W, Vector3{.unit = "N"});
   a.field("force_ramp", c.force_ramp, kSeconds);
   a.section("grasp", [&](auto& g) { fields(g, c.grasp); });
+  a.section("model", [&](auto& m) { fields(m, c.model); });
 }
 
 // Events fire at the start of a control period; the last one starts at `last_start`.
@@ -296,6 +360,23 @@ void event_fields(A& a, control::TimelineEvent& e,
     return "";
   });
   a.field("finger", e.finger, FingerNumber{fingers});
+  const bool push = e.event == control::Event::kPush;
+  a.check(nullptr, [&]() -> std::string {
+    for (const char* key : {"force", "point", "duration"})
+      if (!push && a.has(key))
+        return std::string("'") + key + "' belongs to a push event, not to '" + to_string(e.event) +
+               "'";
+    if (push && !a.has("force")) return "missing required key 'force'";
+    return "";
+  });
+  if (push || !A::kReading) {
+    a.field("force", e.force_W, PushOnly<Vector3>{{.bound = kMaxForce, .unit = "N"}, push});
+    a.field("point", e.point_O, PushOnly<Vector3>{{.bound = kMaxLength, .unit = "m"}, push});
+    a.field(
+        "duration", e.duration,
+        PushOnly<Number>{
+            {.lo = 0, .hi = duration, .lo_open = true, .unit = "s", .hi_name = "duration"}, push});
+  }
 }
 
 template <typename A>
@@ -349,6 +430,8 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
       "object", [&](auto& o) { fields(o, w.box); }, Presence::kRequired);
   a.section(
       "hand", [&](auto& h) { hand_fields(h, w.fingers); }, Presence::kRequired);
+  // The controller's object model is the truth unless the file says otherwise.
+  if constexpr (A::kReading) s.control.model = control::true_object_model(w.box);
   a.section("control", [&](auto& c) { fields(c, s.control); });
   if constexpr (A::kReading) {
     const YamlNode& root = a.node();
@@ -361,6 +444,12 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
     // Each set of overrides has its own default directory, so variants never share one.
     s.output_dir = "runs/" + s.name + (overrides.empty() ? "" : "-set-" + overrides_tag(overrides));
   }
+  a.section("sensors", [&](auto& n) {
+    n.field("force_noise", s.sensors.force, Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
+    n.field("position_noise", s.sensors.position, Number{.lo = 0, .hi = kMaxLength, .unit = "m"});
+    n.field("orientation_noise", s.sensors.orientation, Number{.lo = 0, .hi = 1, .unit = "rad"});
+    n.field("seed", s.sensors.seed, Seed{});
+  });
   const int fingers = static_cast<int>(w.fingers.size());
   const double last_start = (s.control_periods() - 1) * s.control.period;
   a.list("timeline", s.timeline, Count{.noun = "events"},

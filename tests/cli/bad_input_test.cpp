@@ -71,7 +71,7 @@ std::vector<FileCase> scenario_cases() {
       {"wrong_type_bool", e("warm_start: true", "warm_start: sometimes"),
        "{file}:51:17: key 'control.grasp.warm_start': expected true or false"},
       {"wrong_type_integer", e("width: 640", "width: 640.5"),
-       "{file}:61:91: key 'render.cameras[1].width': expected an integer"},
+       "{file}:62:91: key 'render.cameras[1].width': expected an integer"},
       {"not_finite", e("gravity: 9.81", "gravity: .inf"),
        "{file}:8:12: key 'physics.gravity': expected a finite number"},
       {"unknown_key_top", e("duration: 3.0", "duration: 3.0\nwind: 3"),
@@ -80,7 +80,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:18:3: key 'object.colour': unknown key"},
       {"unknown_key_in_list",
        e("target: [0, 0, 0.06], fov_deg: 35", "target: [0, 0, 0.06], fov: 35"),
-       "{file}:61:71: key 'render.cameras[1].fov': unknown key"},
+       "{file}:62:71: key 'render.cameras[1].fov': unknown key"},
       {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"),
        "{file}:16:3: key 'object.mass': duplicate key"},
       {"missing_name", e("name: screwing\n", ""), "{file}:4:1: missing required key 'name'"},
@@ -106,20 +106,20 @@ std::vector<FileCase> scenario_cases() {
        "{file}:35:11: key 'control.period'"},
       {"events_out_of_order",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 0.7, event: break, finger: 1}"),
-       "{file}:55:12: key 'timeline[3].time': events must be in time order"},
+       "{file}:56:12: key 'timeline[3].time': events must be in time order"},
       {"event_after_end",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.5, event: break, finger: 1}"),
-       "{file}:55:12: key 'timeline[3].time': must be in [0, 3]"},
+       "{file}:56:12: key 'timeline[3].time': must be in [0, 3]"},
       {"event_before_start", e("  - {time: 0.5, event: grasp}", "  - {time: -0.5, event: grasp}"),
-       "{file}:53:12: key 'timeline[1].time': must be in [0, 3]"},
+       "{file}:54:12: key 'timeline[1].time': must be in [0, 3]"},
       {"finger_out_of_range", e("event: break, finger: 1}", "event: break, finger: 5}"),
-       "{file}:55:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
+       "{file}:56:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
       {"finger_zero", e("event: break, finger: 1}", "event: break, finger: 0}"),
-       "{file}:55:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
+       "{file}:56:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
       {"finger_missing", e("event: break, finger: 1}", "event: break}"),
-       "{file}:55:5: key 'timeline[3]': missing required key 'finger'"},
+       "{file}:56:5: key 'timeline[3]': missing required key 'finger'"},
       {"unknown_event", e("event: break,", "event: snap,"),
-       "{file}:55:24: key 'timeline[3].event': expected one of"},
+       "{file}:56:24: key 'timeline[3].event': expected one of"},
       {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
        "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
       {"bad_stepper", e("stepper: step", "stepper: euler"),
@@ -149,7 +149,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
       {"event_at_end",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.0, event: break, finger: 1}"),
-       "{file}:55:12: key 'timeline[3].time': never fires: events fire at the start of a control "
+       "{file}:56:12: key 'timeline[3].time': never fires: events fire at the start of a control "
        "period, the last at t = 2.99 s"},
       {"default_period_odd_step",
        [] {
@@ -161,7 +161,7 @@ std::vector<FileCase> scenario_cases() {
       // YAML: one document, YAML 1.2 core scalars, messages a user can act on.
       {"second_document",
        edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n",
-       "{file}:63:1: a second YAML document (after '---'): a file holds one"},
+       "{file}:64:1: a second YAML document (after '---'): a file holds one"},
       {"second_document_bad",
        edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n",
        "YAML syntax error"},
@@ -417,9 +417,11 @@ TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
     }
     const CliRun r = handsim("run scenes/screwing.yaml --quiet --no-render" + sets + " --out '" +
                              out.string() + "'");
-    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 4)
+    // 3: a 1000 kg box sinks into the support out of the fingers' reach, a lost grasp.
+    EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 3 || r.exit_code == 4)
         << r.exit_code << ": " << r.err;
     if (r.exit_code == 2) EXPECT_NE(r.err.find("cannot reach"), std::string::npos) << r.err;
+    if (r.exit_code == 3) EXPECT_NE(r.err.find("grasp lost at t ="), std::string::npos) << r.err;
   }
 }
 
@@ -452,7 +454,9 @@ TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
     ASSERT_EQ(row.size(), header.size());
     for (std::size_t k = 0; k < row.size(); ++k) {
       // Text columns, and blank cells (a finger's desired force out of contact).
-      if (header[k] == "phase" || header[k] == "solve_status" || row[k].empty()) continue;
+      if (header[k] == "phase" || header[k] == "solve_status" || header[k] == "solver" ||
+          row[k].empty())
+        continue;
       std::size_t used = 0;
       std::stod(row[k], &used);
       ASSERT_EQ(used, row[k].size()) << header[k] << " = " << row[k];

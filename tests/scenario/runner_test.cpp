@@ -147,17 +147,18 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
 // log_columns() and in the header a run writes; the time column steps by the period.
 TEST(Runner, LogHasTheDocumentedColumns) {
   std::vector<std::string> expected = {
-      "t",      "phase",  "obj_x",      "obj_y",    "obj_z",        "obj_qw",     "obj_qx",
-      "obj_qy", "obj_qz", "des_x",      "des_y",    "des_z",        "des_qw",     "des_qx",
-      "des_qy", "des_qz", "iterations", "solve_us", "solve_status", "support_fz", "link_contacts"};
+      "t",      "phase",    "obj_x",        "obj_y",      "obj_z",        "obj_qw",
+      "obj_qx", "obj_qy",   "obj_qz",       "des_x",      "des_y",        "des_z",
+      "des_qw", "des_qx",   "des_qy",       "des_qz",     "iterations",   "exact_iterations",
+      "solver", "solve_us", "solve_status", "support_fz", "link_contacts"};
   for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
     for (const char* c :
          {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z", "sigma", "n_x", "n_y",
           "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 21u + 4 * 18u);
+  ASSERT_EQ(expected.size(), 23u + 4 * 18u);
   EXPECT_EQ(log_columns(4), expected);
-  EXPECT_EQ(log_columns(2).size(), 21u + 2 * 18u);
+  EXPECT_EQ(log_columns(2).size(), 23u + 2 * 18u);
 
   const fs::path dir = fresh_dir("columns");
   ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);
@@ -213,13 +214,14 @@ TEST(Runner, ContactPointsLieOnTheObjectAndTheirTravelIsSummarised) {
   EXPECT_NE(slurp(dir / "summary.json").find("\"slip_mm\": {"), std::string::npos);
 }
 
-// With too little friction for the three contacts left after the break (mu 0.45), the
-// tips slide over the box by millimetres: the slip measure sees what the friction ratio
-// does not.
+// With too little friction for the sigma method after the break (mu 0.45, the paper's
+// solver alone), finger 3 slides over the box by millimetres before the box leaves the
+// grasp (the run then ends as diverged: a finger swings free): the slip measure sees what
+// the friction ratio does not.
 TEST(Runner, SlipIsMeasuredWhereFrictionIsShort) {
   const fs::path dir = fresh_dir("slip");
-  const RunSummary summary = run("screwing.yaml", dir, {"object.friction=0.45"});
-  ASSERT_EQ(summary.status, RunStatus::kCompleted);
+  const RunSummary summary =
+      run("screwing.yaml", dir, {"object.friction=0.45", "control.grasp.solver=sigma"});
   ASSERT_EQ(summary.slip_m.size(), 4u);
   EXPECT_GT(*std::max_element(summary.slip_m.begin(), summary.slip_m.end()), 1e-3);
 }

@@ -44,8 +44,13 @@ class Screwing(unittest.TestCase):
         for part in parts:
             self.assertTrue(c[part]["ok"], f"{part} with {overrides or 'the scene as shipped'}: {c[part]}")
 
+    # The paper's case: the sigma method alone serves every period.
     def test_as_shipped(self):
-        self.check()
+        out = os.path.join(self.tmp.name, "run")
+        run(out)
+        c = screwing_report.analyze(out)
+        self.assertTrue(c["ok"], c)
+        self.assertEqual(c["solver"]["periods_by_solver"]["exact"], 0, c["solver"])
 
     # Criterion 7: any finger broken, a break at any time during the motion, masses from
     # 0.05 to 0.2 kg, friction from 0.6 to 1.0 (one at a time).
@@ -70,10 +75,16 @@ class Screwing(unittest.TestCase):
             with self.subTest(mass=m):
                 self.check(f"object.mass={m}")
 
+    # The sigma method alone at mu 0.6 is left out of the solver criterion: after the break
+    # it needs ~440 evaluations and 0.21 s to settle (the criterion's limit is 0.2 s).
     def test_friction(self):
         for mu in (0.6, 0.8):
-            with self.subTest(friction=mu):
-                self.check(f"object.friction={mu}")
+            for solver in ("sigma", "sigma_exact"):
+                parts = ("tracking", "no_slip", "force_tracking") + (
+                    () if (mu, solver) == (0.6, "sigma") else ("solver",))
+                with self.subTest(friction=mu, solver=solver):
+                    self.check(f"object.friction={mu}", f"control.grasp.solver={solver}",
+                               parts=parts)
 
     # The corners of the mass and friction ranges together, with other breaks: criteria 1-3
     # (criterion 7, generality). The solver criterion is left out here: with finger
@@ -86,13 +97,15 @@ class Screwing(unittest.TestCase):
             with self.subTest(overrides=overrides):
                 self.check(*overrides, parts=("tracking", "no_slip", "force_tracking"))
 
-    # Fails on slip: after the break at 2.25 s, finger 3 slides 13.7 mm along its face, to
-    # the face's edge, while the box stays within 0.5 mm of its path and the period-averaged
-    # friction ratio stays below mu (0.58 against 0.6). Tracking and force tracking hold.
-    @unittest.expectedFailure
+    # With the sigma method alone, after the break at 2.25 s finger 3 slides 13.7 mm along
+    # its face (the method plans at the full mu once the margin fails); with sigma_exact the
+    # exact solver keeps the margin and it holds.
     def test_heavy_slippery_late_break(self):
-        self.check("object.mass=0.2", "object.friction=0.6", "timeline[3].time=2.25",
-                   parts=("tracking", "no_slip", "force_tracking"))
+        late = ("object.mass=0.2", "object.friction=0.6", "timeline[3].time=2.25")
+        self.check(*late)
+        out = os.path.join(self.tmp.name, "sigma")
+        run(out, *late, "control.grasp.solver=sigma")
+        self.assertFalse(screwing_report.analyze(out)["no_slip"]["ok"])
 
     # Two fingers broken: the two left cannot hold the box. The run says so (status
     # grasp_lost, exit 3) and the criteria fail, though the box ends no lower than it began.
@@ -113,13 +126,18 @@ class Screwing(unittest.TestCase):
 
     # Too little friction for the sigma method after the break: the box slides out of the
     # grasp, and the slip and fall criteria see it.
-    def test_friction_045_slips_and_falls(self):
-        out = os.path.join(self.tmp.name, "run")
-        run(out, "object.friction=0.45")
-        c = screwing_report.analyze(out)
-        self.assertFalse(c["no_slip"]["ok"])
-        self.assertGreater(c["no_slip"]["max_slip_mm"], 1.0)
-        self.assertGreater(c["no_slip"]["max_fall_below_desired_mm"], 3.0)
+    # mu 0.45: after the break the sigma method does not converge with the three contacts
+    # left. With the exact solver behind it the grasp holds; alone, finger 3 slides off and
+    # the box drops (the run ends as diverged when that finger swings free at 59 rad/s).
+    def test_friction_045_holds_with_the_exact_fallback_only(self):
+        self.check("object.friction=0.45")
+        out = os.path.join(self.tmp.name, "sigma")
+        run(out, "object.friction=0.45", "control.grasp.solver=sigma", exit_code=4)
+        with open(os.path.join(out, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(summary["status"], "diverged")
+        self.assertGreater(summary["slip_mm"]["f3"], 1.0)
+        self.assertFalse(screwing_report.analyze(out)["ok"])
 
     def test_two_runs_identical_apart_from_timing(self):
         a, b = os.path.join(self.tmp.name, "a"), os.path.join(self.tmp.name, "b")

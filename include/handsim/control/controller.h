@@ -26,10 +26,11 @@ enum class ControllerKind { kHold, kPress, kGrasp };
 inline constexpr std::array<const char*, 3> kControllerNames = {"hold", "press", "grasp"};
 
 // press and release drive the press controller; grasp, lift and break the grasp
-// controller.
-enum class Event { kPress, kRelease, kGrasp, kLift, kBreak };
-inline constexpr std::array<const char*, 5> kEventNames = {"press", "release", "grasp", "lift",
-                                                           "break"};
+// controller. push is a disturbance the world applies to the object: controllers never
+// receive it, and see it only through their sensors.
+enum class Event { kPress, kRelease, kGrasp, kLift, kBreak, kPush };
+inline constexpr std::array<const char*, 6> kEventNames = {"press", "release", "grasp",
+                                                           "lift",  "break",   "push"};
 // Whether an event names a finger (press, release, break) or concerns the whole hand.
 constexpr bool event_has_finger(Event e) {
   return e == Event::kPress || e == Event::kRelease || e == Event::kBreak;
@@ -50,15 +51,32 @@ struct TimelineEvent {
   double time = 0;  // s
   Event event = Event::kGrasp;
   int finger = -1;  // -1 where the event concerns the whole hand
+  // push: `force` (world axes, N) at `point` (object frame, m) for `duration` s.
+  Eigen::Vector3d force_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
+  double duration = 0.1;
 };
 
+// Which solver distributes the wrench over the contacts (GraspConfig::solver).
+//   sigma        the paper's sigma method alone (planning mu, then the full mu);
+//   exact        the exact solver every period;
+//   sigma_exact  the sigma method, and the exact solver in a period where it does not
+//                converge within max_iterations.
+enum class SolverPolicy { kSigma, kExact, kSigmaExact };
+inline constexpr std::array<const char*, 3> kSolverPolicyNames = {"sigma", "exact", "sigma_exact"};
+// Which solver produced a period's forces (ControlOutput::solver).
+enum class ForcesFrom { kNone, kSigma, kExact };
+inline constexpr std::array<const char*, 3> kForcesFromNames = {"", "sigma", "exact"};
+inline const char* to_string(SolverPolicy p) { return kSolverPolicyNames[static_cast<int>(p)]; }
+inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast<int>(f)]; }
+
 // The grasp controller of the screwing task (controller: grasp). Its law, every period:
-//   object:  Q_f = M (a_d + kv (v_d - v) + kp (p_d - p) + g e_z)                   [N]
+//   object:  Q_f = M (a_d + kv (v_d - v) + kp (p_d - p) + ki int(p_d - p) + g e_z)  [N]
 //            Q_m = I_W (dw_d + kw (w_d - w) + kr e_R) + w x I_W w                   [N m]
 //            with (p_d, R_d) a minimum-jerk path from the pose at `lift` to the target,
 //            e_R the rotation vector of R_d R^T, I_W the box's inertia in world axes;
-//   forces:  F_d from the sigma method on the sensed contacts with friction_margin x mu,
-//            ramped in over squeeze_ramp after first contact, out over break_ramp;
+//   forces:  F_d from the solver (`solver`) on the sensed contacts with friction_margin x
+//            mu, ramped in over squeeze_ramp after first contact, out over break_ramp;
 //   fingers: tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q)                        [N m]
 //            with J_c the Jacobian at the contact point and g(q) gravity compensation;
 //            out of contact a joint PD (joint_kp, joint_kd) to inverse-kinematics targets.
@@ -70,10 +88,16 @@ struct GraspConfig {
   double target_yaw = M_PI / 8;  // rad, about z
   double lift_duration = 1.5;    // s: minimum-jerk path from the pose at `lift`
   double kp = 400, kv = 40;      // 1/s^2, 1/s: object position loop
-  double kr = 400, kw = 40;      // 1/s^2, 1/s: object orientation loop
-  double force_gain = 0.3;       // Kf: F_cmd = F_d + Kf (F_d - F_meas)
-  double break_ramp = 0.05;      // s: the broken finger's force ramps out (0: at once)
-  double withdraw = 0.02;        // m: then it backs off this far along the face normal
+  // 1/s^3: its integral, from the lift on, so that a wrong model mass leaves no lasting
+  // error; its acceleration is capped at kIntegralShare x gravity (anti-windup).
+  double ki = 0;
+  double kr = 400, kw = 40;  // 1/s^2, 1/s: object orientation loop
+  // Kf: F_cmd = F_d + Kf (F_d - F_meas). Off by default: in this simulator J^T F_d alone
+  // tracks the forces as well, and feedback doubles the error of a noisy force sensor
+  // (docs/robustness.md).
+  double force_gain = 0;
+  double break_ramp = 0.05;  // s: the broken finger's force ramps out (0: at once)
+  double withdraw = 0.02;    // m: then it backs off this far along the face normal
   // The solver plans with friction_margin x mu: forces it accepts right at the cone's edge
   // would leave the contacts no room for force-tracking error.
   double friction_margin = 0.8;
@@ -81,7 +105,26 @@ struct GraspConfig {
   double dead_band = 0.7;
   int max_iterations = 2000;
   bool warm_start = true;  // false: weights re-initialised every period
+  SolverPolicy solver = SolverPolicy::kSigmaExact;
+  // N: the exact solver plans every normal force at least this large, so that no contact
+  // is planned to go slack (see GraspController::solve_exact).
+  double min_normal_force = 0.1;
 };
+
+// What the controller believes about the object: by default the truth (the scene's
+// object), set apart from it to study a wrong model.
+struct ObjectModel {
+  double mass = 0;                                    // kg
+  double friction = 1;                                // Coulomb coefficient at the fingertips
+  Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // kg m^2, about the centre, body axes
+};
+// The object model that is the truth for `box`: its mass, friction and the inertia of a
+// uniform box.
+ObjectModel true_object_model(const model::BoxModel& box);
+
+// The share of gravity the object loop's integral may add or take away: enough for a
+// model mass half the truth's, or half again as large.
+inline constexpr double kIntegralShare = 0.5;
 
 struct ControlConfig {
   double period = 0.01;  // s, a whole number of physics steps
@@ -93,6 +136,7 @@ struct ControlConfig {
   Eigen::Vector3d press_force_W = Eigen::Vector3d::Zero();
   double force_ramp = 0.1;  // s
   GraspConfig grasp;
+  ObjectModel model;  // the grasp controller's; the loader fills in the truth by default
 };
 
 // What a controller returns for one period, per finger: held over the period, while the
@@ -113,9 +157,11 @@ struct ControlOutput {
   bool has_desired_pose = false;
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
-  int iterations = 0;             // grasp-force evaluations this period
-  const char* solve_status = "";  // the solver's status this period, "" if none ran
-  double solve_us = 0;            // time of the grasp-force solve (timing: not deterministic)
+  int iterations = 0;             // sigma-method evaluations this period
+  int exact_iterations = 0;       // exact-solver interior-point iterations this period
+  const char* solve_status = "";  // the last solver's status this period, "" if none ran
+  ForcesFrom forces_from = ForcesFrom::kNone;  // kNone: no solve, or the last forces held
+  double solve_us = 0;  // time of the grasp-force solve (timing: not deterministic)
   // Once set, for the rest of the run: the contacts left cannot hold the object (fewer
   // than three fingers grasp it, or their grasp is degenerate or infeasible), and why.
   bool grasp_lost = false;

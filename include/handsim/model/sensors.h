@@ -37,6 +37,16 @@ struct Sensors {
   int link_contacts = 0;  // contacts of finger links (not tips) with the object, last step
 };
 
+// Gaussian noise on what the controller senses, standard deviations (0: none). The log
+// keeps the true values.
+struct SensorNoise {
+  double force = 0;        // N, per component of each fingertip force
+  double position = 0;     // m, per component of the object's position
+  double orientation = 0;  // rad, per component of a rotation applied to its orientation
+  unsigned seed = 1;       // the same seed, the same noise
+  bool any() const { return force > 0 || position > 0 || orientation > 0; }
+};
+
 // Counted over a whole run, for its summary; controllers do not see them.
 struct RunCounters {
   int dropped_contacts = 0;  // contacts beyond the world's feedback capacity

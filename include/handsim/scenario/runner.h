@@ -54,6 +54,8 @@ struct RunSummary {
   // Per finger: the largest distance its fingertip slid over the object during one
   // contact (FingerSensors::slip summed), m. Rolling does not count.
   std::vector<double> slip_m;
+  // Control periods by the solver that gave their forces, indexed by control::ForcesFrom.
+  std::array<long, control::kForcesFromNames.size()> forces_from{};
   std::string out_dir;
   double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
 };

@@ -26,6 +26,7 @@ struct Scenario {
   double duration = 1.0;  // s
   model::WorldModel world;
   control::ControlConfig control;
+  model::SensorNoise sensors;                    // what the controller senses
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;                        // default runs/<name>
   RenderConfig render;

@@ -34,6 +34,9 @@ class World {
   // Joint torques of finger k, clamped to its torque limits, applied at every step until
   // set again. A non-finite torque makes the next step() report a divergence.
   void set_torques(int finger, const Eigen::Vector3d& tau);
+  // A force on the object (world axes, N) at a point of it (object frame, m), for the next
+  // step only: a disturbance from outside the hand.
+  void push_object(const Eigen::Vector3d& force_W, const Eigen::Vector3d& point_O);
   // Joint angles and rates of finger k now (cheap: for a servo at the physics rate).
   void joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const;
   // One physics step. kDiverged: non-finite state or a body faster than max_speed;

@@ -162,7 +162,12 @@ def analyze(run_dir):
                               "periods": len(mags)}
     force_ok = all(v["fraction"] < FORCE_RMS_FRACTION for v in force.values()) and bool(force)
 
-    # 4 The solver.
+    # 4 The solver: every solve gives forces, and after the grasp and each break either the
+    # sigma method's evaluations settle back to <= 2 within 0.2 s or the exact solver takes
+    # over (policy sigma_exact) where the sigma method does not converge.
+    by = lambda i: rows[i].get("solver", "sigma")
+    held = [t[i] for i in solved if by(i) == ""]
+    sigma_its = lambda i: int(rows[i]["iterations"]) if by(i) == "sigma" else math.inf
     its = [int(rows[i]["iterations"]) for i in solved]
     us = sorted(float(rows[i]["solve_us"]) for i in solved)
     statuses = sorted({rows[i]["solve_status"] for i in solved})
@@ -176,18 +181,21 @@ def analyze(run_dir):
             window = [i for i in idx if t[i] < te + 0.5]
             peak = max(int(rows[i]["iterations"]) for i in window)
             first = t[idx[0]]
-            back = next((t[i] for i in idx if int(rows[i]["iterations"]) <= SETTLE_ITERATIONS
-                         and all(int(rows[j]["iterations"]) <= SETTLE_ITERATIONS
+            back = next((t[i] for i in idx if sigma_its(i) <= SETTLE_ITERATIONS
+                         and all(sigma_its(j) <= SETTLE_ITERATIONS
                                  for j in idx if t[i] <= t[j] < t[i] + 0.1)), None)
             settle[what] = {"peak_iterations": peak, "first_solve_t": first,
-                            "back_to_2_after_s": None if back is None else back - first}
+                            "back_to_2_after_s": None if back is None else back - first,
+                            "exact_periods": sum(1 for i in window if by(i) == "exact")}
     median = lambda v: v[len(v) // 2]
-    solver = {"statuses": statuses, "solves": len(solved),
+    periods_by = {name: sum(1 for i in solved if by(i) == name) for name in ("sigma", "exact")}
+    solver = {"statuses": statuses, "solves": len(solved), "periods_by_solver": periods_by,
+              "held_periods": len(held), "first_held_t": held[0] if held else None,
               "iterations_median": median(sorted(its)), "iterations_max": max(its),
               "solve_us_median": median(us), "solve_us_max": us[-1], "after_events": settle,
-              "ok": statuses == ["converged"] and all(
-                  s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S
-                  for s in settle.values())}
+              "ok": not held and all(
+                  (s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S)
+                  or s["exact_periods"] > 0 for s in settle.values())}
     # A run that lost its grasp fails, whatever the other criteria say.
     status = {"status": summary["status"], "message": summary["message"],
               "ok": summary["status"] == "completed"}
