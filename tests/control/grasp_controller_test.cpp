@@ -102,6 +102,125 @@ TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
       1e-9);
 }
 
+// Holds the first solve: grasp at 0.5 s, past the squeeze ramp at 0.7 s.
+void grasp_and_solve(Controller& c, const model::Sensors& s, ControlOutput& out) {
+  out.fingers.resize(4);
+  c.on_event({0.5, Event::kGrasp, -1});
+  c.update(0.5, s, out);
+  c.update(0.7, s, out);
+}
+
+Eigen::Vector3d total_force(const ControlOutput& out) {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();
+  for (const FingerCommand& c : out.fingers)
+    if (c.has_desired_force) force += c.desired_force_W;
+  return force;
+}
+
+TEST(GraspController, TwoFingersLeftIsALostGrasp) {
+  Grasp g;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  grasp_and_solve(*controller, g.sensors, out);
+  ASSERT_FALSE(out.grasp_lost);
+  controller->on_event({0.8, Event::kBreak, 0});
+  controller->update(0.8, g.sensors, out);
+  EXPECT_FALSE(out.grasp_lost) << "three fingers still grasp";
+  controller->on_event({0.9, Event::kBreak, 2});
+  controller->update(0.9, g.sensors, out);
+  EXPECT_TRUE(out.grasp_lost);
+  EXPECT_EQ(out.phase, Phase::kLost);
+  EXPECT_NE(std::string(out.grasp_lost_reason).find("fewer than three"), std::string::npos);
+}
+
+// sigma_exact: a period the sigma method does not converge in (here a budget of one
+// evaluation) gets the exact solver's forces: they balance the weight, keep every
+// normal force at least min_normal_force and stay inside the planning cones. The sigma
+// method alone holds the last forces instead.
+TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
+  for (const SolverPolicy policy : {SolverPolicy::kSigmaExact, SolverPolicy::kSigma}) {
+    SCOPED_TRACE(to_string(policy));
+    Grasp g;
+    g.sc.control.grasp.max_iterations = 1;
+    g.sc.control.grasp.solver = policy;
+    g.sc.control.grasp.min_normal_force = 1.0;  // above what the weight alone needs
+    const auto controller = make_controller(g.sc.control, g.sc.world);
+    ControlOutput out;
+    grasp_and_solve(*controller, g.sensors, out);
+    if (policy == SolverPolicy::kSigma) {
+      EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
+      EXPECT_EQ(std::string(out.solve_status), "not_converged");
+      EXPECT_FALSE(out.grasp_lost) << "not converging is not infeasible";
+      continue;
+    }
+    EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
+    EXPECT_GT(out.exact_iterations, 0);
+    const double mu = g.sc.control.grasp.friction_margin * g.sc.world.box.friction;
+    for (int f = 0; f < 4; ++f) {
+      const Eigen::Vector3d F = out.fingers[f].desired_force_W;
+      const Eigen::Vector3d n = g.sensors.fingers[f].normal_W;
+      EXPECT_GE(F.dot(n), 1.0 * (1 - 1e-6)) << "finger " << f + 1;
+      EXPECT_LE((F - F.dot(n) * n).norm(), mu * F.dot(n) * (1 + 1e-6)) << "finger " << f + 1;
+    }
+    const Eigen::Vector3d weight(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity);
+    EXPECT_LT((total_force(out) - weight).norm(), 1e-6);
+    // For the next periods the exact solver serves the same contacts directly.
+    controller->update(0.71, g.sensors, out);
+    EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
+    EXPECT_EQ(out.iterations, 0);
+  }
+}
+
+// Three fingertips left, all on one face: no friction can hold the box. The sigma method
+// does not converge, the exact solver proves it infeasible, and the grasp is lost.
+TEST(GraspController, AnInfeasibleGraspIsLostOnTheExactSolversWord) {
+  Grasp g;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  grasp_and_solve(*controller, g.sensors, out);
+  controller->on_event({0.8, Event::kBreak, 3});
+  const Eigen::Vector3d face = g.sensors.p_WO + Eigen::Vector3d(-0.015, 0, 0);
+  const Eigen::Vector3d at[3] = {{0, 0.01, 0.01}, {0, -0.01, 0.01}, {0, 0, -0.02}};
+  for (int f = 0; f < 3; ++f) {
+    g.sensors.fingers[f].contact_point_W = face + at[f];
+    g.sensors.fingers[f].normal_W = Eigen::Vector3d::UnitX();
+  }
+  g.sensors.fingers[3].in_contact = false;
+  controller->update(0.8, g.sensors, out);
+  EXPECT_TRUE(out.grasp_lost);
+  EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
+  EXPECT_NE(std::string(out.grasp_lost_reason).find("exact solver"), std::string::npos)
+      << out.grasp_lost_reason;
+}
+
+// The controller plans with control.model, not with the scene's object.
+TEST(GraspController, TheForcesCarryTheModelsMassNotTheTruths) {
+  Grasp g;
+  g.sc.control.model.mass = 2 * g.sc.world.box.mass;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  grasp_and_solve(*controller, g.sensors, out);
+  ASSERT_EQ(out.forces_from, ForcesFrom::kSigma);
+  const Eigen::Vector3d weight(0, 0, g.sc.control.model.mass * g.sc.world.physics.gravity);
+  EXPECT_LT((total_force(out) - weight).norm(), 1e-9);
+}
+
+// Before the grasp the pre-grasp points follow the sensed box, not the file's pose.
+TEST(GraspController, ThePreGraspPointsFollowTheSensedBox) {
+  Grasp g;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  out.fingers.resize(4);
+  for (auto& f : g.sensors.fingers) f.in_contact = false;
+  controller->update(0.0, g.sensors, out);
+  const model::FingerKinematics kin(g.sc.world.fingers[0]);
+  const Eigen::Vector3d before = kin.tip_W(out.fingers[0].q_ref);
+  g.sensors.p_WO += Eigen::Vector3d(0, 0.01, 0);
+  controller->update(0.01, g.sensors, out);
+  const Eigen::Vector3d after = kin.tip_W(out.fingers[0].q_ref);
+  EXPECT_LT((after - before - Eigen::Vector3d(0, 0.01, 0)).norm(), 1e-5);
+}
+
 TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
   const scenario::Scenario sc = testing::load_scene("box_on_table.yaml");
   ASSERT_EQ(sc.control.controller, ControllerKind::kHold);

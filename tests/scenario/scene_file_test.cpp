@@ -184,6 +184,47 @@ TEST(SceneFile, BadValuesNameFileLineAndKey) {
                "key 'hand.finger.knuckle': a universal knuckle needs joints 1 and 2 on one anchor");
 }
 
+// Push events carry a force, a point and a duration; no other event does. They, the
+// controller's object model and the sensor noise survive the resolved file.
+TEST(SceneFile, PushesTheObjectModelAndNoise) {
+  const std::string path = testing::scene_path("screwing.yaml");
+  const Scenario s = load_scenario(
+      path, {"timeline=[{time: 0.5, event: grasp}, {time: 1, event: push, force: [0.5, 0, 0], "
+             "point: [0, 0, 0.01], duration: 0.2}]",
+             "control.model.mass=0.13", "sensors.force_noise=0.02", "sensors.seed=7"});
+  ASSERT_EQ(s.timeline.size(), 2u);
+  EXPECT_EQ(s.timeline[1].event, control::Event::kPush);
+  EXPECT_EQ(s.timeline[1].force_W, Eigen::Vector3d(0.5, 0, 0));
+  EXPECT_EQ(s.timeline[1].point_O, Eigen::Vector3d(0, 0, 0.01));
+  EXPECT_DOUBLE_EQ(s.timeline[1].duration, 0.2);
+  EXPECT_DOUBLE_EQ(s.control.model.mass, 0.13);
+  EXPECT_DOUBLE_EQ(s.control.model.friction, s.world.box.friction) << "the truth by default";
+  const control::ObjectModel truth = control::true_object_model(s.world.box);
+  EXPECT_EQ(s.control.model.inertia, truth.inertia);
+  EXPECT_EQ(s.sensors.seed, 7u);
+  const Scenario back = parse_scenario(resolved_yaml(s), "resolved.yaml");
+  EXPECT_EQ(resolved_yaml(back), resolved_yaml(s));
+  EXPECT_EQ(back.timeline[1].force_W, s.timeline[1].force_W);
+  const std::string yaml = resolved_yaml(s);
+  EXPECT_NE(yaml.find("event: push, force: [0.5, 0, 0], point: [0, 0, 0.01], duration: 0.2}"),
+            std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("{time: 0.5, event: grasp}"), std::string::npos) << "only a push has a force";
+
+  expect_error(path, {"timeline=[{time: 0.5, event: grasp, force: [1, 0, 0]}]"},
+               "key 'timeline[1]': 'force' belongs to a push event, not to 'grasp'");
+  expect_error(path, {"timeline=[{time: 0.5, event: push}]"},
+               "key 'timeline[1]': missing required key 'force'");
+  expect_error(path, {"timeline=[{time: 0.5, event: push, force: [1, 0], duration: 1}]"},
+               "key 'timeline[1].force'");
+  expect_error(path, {"timeline=[{time: 0.5, event: push, force: [1, 0, 0], duration: 0}]"},
+               "key 'timeline[1].duration': must be in (0, 3] s");
+  expect_error(path, {"control.model.mass=0"}, "key 'control.model.mass'");
+  expect_error(path, {"control.grasp.solver=cvx"},
+               "key 'control.grasp.solver': expected one of sigma, exact, sigma_exact");
+  expect_error(path, {"sensors.seed=-1"}, "key 'sensors.seed': expected a whole number");
+}
+
 // docs/scenario-format.md holds the table of every key, generated from the same field list
 // that reads and writes scenarios: a key added to the list but not to the page fails here.
 // HANDSIM_REGENERATE_DOCS=1 rewrites the table in the source tree instead.

@@ -6,7 +6,9 @@ logs apart from solve_us.
     screwing_test.py HANDSIM_EXE SOURCE_DIR
 """
 
+import csv
 import json
+import math
 import os
 import subprocess
 import sys
@@ -144,6 +146,108 @@ class Screwing(unittest.TestCase):
         run(a)
         run(b)
         self.assertTrue(screwing_report.identical_apart_from_timing(a, b))
+
+
+def log_rows(out):
+    with open(os.path.join(out, "log.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def position_error(r):
+    return math.dist([float(r["obj_" + a]) for a in "xyz"], [float(r["des_" + a]) for a in "xyz"])
+
+
+TIMELINE = "{time: 0.5, event: grasp}, {time: 0.8, event: lift}, {time: 1.5, event: break, finger: 1}"
+
+
+# Issue 17's cases: what the controller does not know (a push, a wrong model, noisy
+# sensors) must not lose the box. "Holds": the run completes, the box tracks its path
+# within 3 mm and ends within 1 mm of the target, no fingertip slides 1 mm, it never
+# sinks 3 mm below its path, and the forces track.
+class Robustness(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.tmp.name, "run")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def holds(self, *overrides):
+        run(self.out, *overrides)
+        c = screwing_report.analyze(self.out)
+        what = f"{overrides}: {c}"
+        self.assertTrue(c["run"]["ok"], what)
+        self.assertLess(c["tracking"]["max_position_error_mm"], 3.0, what)
+        self.assertLess(c["tracking"]["end_position_error_mm"], 1.0, what)
+        self.assertLess(c["tracking"]["end_orientation_error_rad"], 0.01, what)
+        self.assertLess(c["no_slip"]["max_slip_mm"], 1.0, what)
+        self.assertLess(c["no_slip"]["max_fall_below_desired_mm"], 3.0, what)
+        self.assertTrue(c["force_tracking"]["ok"], what)
+        return c
+
+    # 0.5 N for 0.1 s along x at 2.35 s, in the hold: the error peaks near 4 mm and is back
+    # within 1 mm, for good, 0.5 s after the push began.
+    def test_a_push_during_the_hold_is_rejected(self):
+        push = "{time: 2.35, event: push, force: [0.5, 0, 0], duration: 0.1}"
+        run(self.out, f"timeline=[{TIMELINE}, {push}]")
+        rows = log_rows(self.out)
+        during = [position_error(r) for r in rows if 2.35 < float(r["t"]) <= 2.5]
+        self.assertGreater(max(during), 2e-3, "the push must move the box")
+        after = [position_error(r) for r in rows if float(r["t"]) >= 2.85 - 1e-9]
+        self.assertTrue(after)
+        self.assertLess(max(after), 1e-3)
+
+    # Before the grasp a push slides the box about 1 cm along y over the support (low on
+    # the box, so that it slides rather than tips); the grasp and the path start from where
+    # the box is, and it still ends at the target.
+    def test_a_push_before_the_grasp_moves_the_box_and_the_task_still_ends_on_target(self):
+        push = "{time: 0.1, event: push, force: [0, 1.8, 0], point: [0, 0, -0.025], duration: 0.05}"
+        self.holds(f"timeline=[{push}, {TIMELINE}]")
+        rows = log_rows(self.out)
+        before_grasp = next(r for r in rows if float(r["t"]) >= 0.49)
+        self.assertGreater(float(before_grasp["obj_y"]), 0.009)
+
+    def test_a_model_mass_30_percent_off_either_way(self):
+        for mass in (0.07, 0.13):
+            with self.subTest(model_mass=mass):
+                self.holds(f"control.model.mass={mass}")
+
+    # Without the integral the wrong mass leaves a lasting error of g dm / (m kp): 4.7 mm.
+    def test_without_the_integral_a_wrong_mass_stays_off_target(self):
+        run(self.out, "control.model.mass=0.07", "control.grasp.ki=0")
+        c = screwing_report.analyze(self.out)
+        self.assertGreater(c["tracking"]["end_position_error_mm"], 4.0)
+
+    # Friction believed 1.0, truly 0.8: the planning cone (0.8 x 1.0) is the true one, so
+    # the friction ratio reaches mu right after the break; the box still holds.
+    def test_friction_believed_higher_than_it_is(self):
+        self.holds("object.friction=0.8", "control.model.friction=1.0")
+
+    # 0.02 N per force component (2 % of the box's weight, 3 % of the largest finger's mean
+    # force) and 0.2 mm per position component.
+    NOISE = ("sensors.force_noise=0.02", "sensors.position_noise=0.0002",
+             "sensors.orientation_noise=0.002")
+
+    def test_sensor_noise(self):
+        self.holds(*self.NOISE)
+
+    def test_noise_is_deterministic_for_a_seed(self):
+        a, b, c = (os.path.join(self.tmp.name, x) for x in "abc")
+        run(a, *self.NOISE)
+        run(b, *self.NOISE)
+        run(c, *self.NOISE, "sensors.seed=2")
+        self.assertTrue(screwing_report.identical_apart_from_timing(a, b))
+        self.assertFalse(screwing_report.identical_apart_from_timing(a, c))
+
+    # Where the force-feedback gain matters: under force-sensor noise it feeds the noise
+    # into the command, and the forces track worse than with J^T F_d alone (the default).
+    def test_force_feedback_amplifies_sensor_noise(self):
+        rms = {}
+        for gain in (0, 0.3):
+            run(self.out, *self.NOISE, f"control.grasp.force_gain={gain}")
+            c = screwing_report.analyze(self.out)["force_tracking"]
+            rms[gain] = sum(c[f"f{k}"]["rms_error_N"] for k in (2, 3, 4)) / 3
+        self.assertGreater(rms[0.3], 1.3 * rms[0])
 
 
 if __name__ == "__main__":
