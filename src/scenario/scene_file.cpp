@@ -133,12 +133,10 @@ struct Seed {
   std::string describe() const { return "a whole number from 0 to 4294967295"; }
 };
 
-// A value whose default is another key's (the controller's model is the object's by
-// default): the table says so instead of showing a number.
+// A rule that reads, writes and describes as `rule` does; the two below add to it.
 template <typename Rule>
-struct SameAsObject {
+struct Forwarding {
   Rule rule;
-  const char* doc_default;
   template <typename T>
   void read(const YamlNode& n, T& v) const {
     rule.read(n, v);
@@ -147,27 +145,27 @@ struct SameAsObject {
   void write(YAML::Emitter& out, const T& v) const {
     rule.write(out, v);
   }
-  std::string describe() const { return rule.describe(); }
+};
+
+// A value whose default is another key's (the controller's model is the object's by
+// default): the table says so instead of showing a number.
+template <typename Rule>
+struct SameAsObject : Forwarding<Rule> {
+  const char* doc_default;
+  SameAsObject(Rule r, const char* what) : Forwarding<Rule>{r}, doc_default(what) {}
+  std::string describe() const { return this->rule.describe(); }
 };
 
 // A push event's key: written only for push events.
 template <typename Rule>
-struct PushOnly {
-  Rule rule;
+struct PushOnly : Forwarding<Rule> {
   bool push;
-  template <typename T>
-  void read(const YamlNode& n, T& v) const {
-    rule.read(n, v);
-  }
-  template <typename T>
-  void write(YAML::Emitter& out, const T& v) const {
-    rule.write(out, v);
-  }
+  PushOnly(Rule r, bool is_push) : Forwarding<Rule>{r}, push(is_push) {}
   template <typename T>
   bool omit(const T&) const {
     return !push;
   }
-  std::string describe() const { return rule.describe() + " (push only)"; }
+  std::string describe() const { return this->rule.describe() + " (push only)"; }
 };
 
 // ---- One field list per configuration struct. ----
