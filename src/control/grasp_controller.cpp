@@ -31,6 +31,9 @@ constexpr double kReplanDistance = 1e-3, kReplanAngle = 0.02;
 // contact set for this many periods before the sigma method is tried again, rather than
 // spend the whole evaluation budget every period on a grasp it cannot solve.
 constexpr int kSigmaRetryPeriods = 10;
+// A grasping fingertip that has not touched the object for this many periods no longer
+// holds it (a contact flickers for a period or two as a tip rolls over a face).
+constexpr int kContactLostPeriods = 5;
 
 ObjectModel true_object_model(const model::BoxModel& b) {
   const Eigen::Vector3d s2 = b.size.cwiseProduct(b.size);
@@ -69,6 +72,7 @@ class GraspController final : public Controller {
     q_ref_.resize(n);
     sigma_.assign(n, 0.0);
     contact_time_.assign(n, -1.0);
+    periods_apart_.assign(n, 0);
     break_time_.assign(n, -1.0);
     last_force_.assign(n, Vector3d::Zero());
     for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
@@ -113,6 +117,12 @@ class GraspController final : public Controller {
     out.grasp_lost = lost_reason_ != nullptr;
     out.grasp_lost_reason = lost_reason_ != nullptr ? lost_reason_ : "";
     const int n = static_cast<int>(kinematics_.size());
+    if (lost_reason_ != nullptr && !stopped_) {
+      // A lost grasp is a safe stop: every finger holds where it is, under position
+      // control, rather than push on contacts that no longer hold anything.
+      for (int f = 0; f < n; ++f) q_ref_[f] = s.fingers[f].q;
+      stopped_ = true;
+    }
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
     out.phase = phase_at(t);
     out.has_desired_pose = true;
@@ -174,6 +184,7 @@ class GraspController final : public Controller {
     const int n = static_cast<int>(kinematics_.size());
     for (int f = 0; f < n; ++f) {
       const model::FingerSensors& fs = s.fingers[f];
+      periods_apart_[f] = fs.in_contact ? 0 : periods_apart_[f] + 1;
       if (state_[f] == FingerState::kClosing && fs.in_contact) {
         state_[f] = FingerState::kGrasping;
         contact_time_[f] = t;
@@ -208,10 +219,15 @@ class GraspController final : public Controller {
     out.solve_us = 0;
     out.solve_status = "";
     out.forces_from = ForcesFrom::kNone;
-    int grasping = 0;
-    for (FingerState f : state_) grasping += f == FingerState::kGrasping;
+    int grasping = 0, touching = 0;
+    for (std::size_t f = 0; f < state_.size(); ++f) {
+      grasping += state_[f] == FingerState::kGrasping;
+      touching += state_[f] == FingerState::kGrasping && periods_apart_[f] < kContactLostPeriods;
+    }
     if (had_solution_ && grasping < gfo::min_contacts(gfo::ContactModel::kPoint))
       lose("fewer than three fingers grasp the object");
+    if (had_solution_ && touching < gfo::min_contacts(gfo::ContactModel::kPoint))
+      lose("fewer than three fingertips touch the object");
     if (!set.enough()) return false;
     const auto t0 = std::chrono::steady_clock::now();
     bool solved;
@@ -368,7 +384,7 @@ class GraspController final : public Controller {
     cmd.desired_force_W.setZero();
     Vector3d F_d = Vector3d::Zero();
     bool force_control = false;
-    switch (state_[f]) {
+    switch (stopped_ ? FingerState::kWithdrawn : state_[f]) {
       case FingerState::kApproach:
       case FingerState::kWithdrawn:
         break;
@@ -512,6 +528,8 @@ class GraspController final : public Controller {
   gfo::HandSigmaSolver solver_;
   gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
   const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
+  bool stopped_ = false;               // the fingers hold still since the grasp was lost
+  std::vector<int> periods_apart_;     // per finger: periods since its tip last touched
   double mass_, friction_;             // the model's (ControlConfig::model)
   Matrix3d inertia_B_;
   Vector3d p_start_;  // the pose the path starts from: sensed, frozen at the lift

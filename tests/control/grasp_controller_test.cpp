@@ -133,6 +133,29 @@ TEST(GraspController, TwoFingersLeftIsALostGrasp) {
   EXPECT_NE(std::string(out.grasp_lost_reason).find("fewer than three"), std::string::npos);
 }
 
+// Tips that stop touching the box for five periods while grasping it (it slid out) lose
+// the grasp, and every finger then holds still under position control.
+TEST(GraspController, TipsThatNoLongerTouchLoseTheGraspAndTheFingersStop) {
+  Grasp g;
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  grasp_and_solve(*controller, g.sensors, out);
+  g.sensors.fingers[0].in_contact = g.sensors.fingers[1].in_contact = false;
+  for (int k = 1; k <= 4; ++k) {
+    controller->update(0.7 + 0.01 * k, g.sensors, out);
+    EXPECT_FALSE(out.grasp_lost) << "a contact may flicker, period " << k;
+  }
+  controller->update(0.75, g.sensors, out);
+  ASSERT_TRUE(out.grasp_lost);
+  EXPECT_NE(std::string(out.grasp_lost_reason).find("touch"), std::string::npos);
+  for (int f = 0; f < 4; ++f) {
+    const FingerCommand& c = out.fingers[f];
+    EXPECT_FALSE(c.has_desired_force) << "finger " << f + 1;
+    EXPECT_GT(c.kp, 0) << "finger " << f + 1;
+    EXPECT_EQ(c.q_ref, g.sensors.fingers[f].q) << "finger " << f + 1;
+  }
+}
+
 // sigma_exact: a period the sigma method does not converge in (here a budget of one
 // evaluation) gets the exact solver's forces: they balance the weight, keep every
 // normal force at least min_normal_force and stay inside the planning cones. The sigma
