@@ -110,10 +110,25 @@ handsim_layer(model
 # sim: the ODE world (bodies, joints, contacts, sensor readings).
 handsim_layer(sim SOURCES src/sim/world.cpp PUBLIC handsim_model PRIVATE PkgConfig::ODE)
 
-# render: scene description to pixels, off screen (OSMesa), and PNG.
+# render: scene description to pixels, off screen, and PNG. The drawing itself is a module
+# (handsim_render_gl: OSMesa, and through it LLVM) that the layer loads when a program
+# first renders, so that a headless run, `solve` or `--help` never maps GL.
 handsim_layer(render
-  SOURCES src/render/renderer.cpp src/render/gl_context.cpp
-  PUBLIC Eigen3::Eigen PRIVATE PkgConfig::OSMESA PNG::PNG)
+  SOURCES src/render/renderer.cpp
+  PUBLIC Eigen3::Eigen PRIVATE PNG::PNG ${CMAKE_DL_LIBS})
+add_library(handsim_render_gl MODULE src/render/gl_renderer.cpp src/render/gl_context.cpp)
+set_target_properties(handsim_render_gl PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+target_include_directories(handsim_render_gl PRIVATE ${PROJECT_BINARY_DIR}/layers/render)
+target_compile_options(handsim_render_gl PRIVATE ${HANDSIM_WARNINGS})
+target_link_libraries(handsim_render_gl PRIVATE Eigen3::Eigen PkgConfig::OSMESA)
+file(RELATIVE_PATH HANDSIM_RENDER_MODULE_RELATIVE ${CMAKE_INSTALL_FULL_BINDIR}
+     ${CMAKE_INSTALL_FULL_LIBDIR}/handsim)
+target_compile_definitions(handsim_render PRIVATE
+  HANDSIM_RENDER_MODULE_RELATIVE="${HANDSIM_RENDER_MODULE_RELATIVE}"
+  HANDSIM_RENDER_MODULE_BUILD="$<TARGET_FILE:handsim_render_gl>")
+# Whatever renders needs the module built.
+add_dependencies(handsim_render handsim_render_gl)
+install(TARGETS handsim_render_gl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/handsim COMPONENT cli)
 
 # control: controllers called once per control period. No ODE: they see the model layer.
 handsim_layer(control

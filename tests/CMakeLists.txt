@@ -105,6 +105,11 @@ add_test(NAME screwing_golden
   COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(screwing_golden PROPERTIES LABELS golden TIMEOUT 300)
 
+# Start-up: GL is loaded by rendering runs only.
+add_test(NAME gl_loading
+  COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/gl_loading_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+set_tests_properties(gl_loading PROPERTIES LABELS e2e TIMEOUT 120)
+
 add_executable(render_test render/renderer_test.cpp)
 target_link_libraries(render_test PRIVATE handsim_render PNG::PNG GTest::gtest_main)
 gtest_discover_tests(render_test PROPERTIES LABELS unit)

@@ -31,6 +31,7 @@ LIBRARIES = {
     "ode": {"sim"},
     "GL": {"render"},
     "png.h": {"render"},
+    "dlfcn.h": {"render"},  # the GL module, loaded on first use
     "yaml-cpp": {"scenario"},
     "nlohmann": {"scenario", "cli"},
     "re2": {"scenario"},

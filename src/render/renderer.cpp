@@ -1,199 +1,101 @@
+// The renderer's front: it loads the GL module (gl_renderer.cpp) when the first Renderer
+// is made, so that OSMesa, and the LLVM it pulls in, are mapped only into a process that
+// draws. Also the two things every program may need without GL: the camera check and PNG.
 #include "handsim/render/renderer.h"
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <new>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
-#include <GL/gl.h>
+#include <dlfcn.h>
 #include <png.h>
 
-#include "gl_context.h"
+#include "backend.h"
 
 namespace handsim::render {
 namespace {
 
-constexpr int kSlices = 20;  // around an axis: smooth enough at 640 x 480
-constexpr int kStacks = 12;  // from pole to pole
+constexpr const char* kModuleName = "libhandsim_render_gl.so";
 
-void color(const Color& c) { glColor3f(c.r, c.g, c.b); }
-
-void multiply(const Eigen::Isometry3d& T) {
-  const Eigen::Matrix4d m = T.matrix();  // column-major, as GL wants
-  glMultMatrixd(m.data());
-}
-
-void draw_box(const Eigen::Vector3d& size) {
-  const Eigen::Vector3d h = 0.5 * size;
-  glBegin(GL_QUADS);
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side : {-1, 1}) {
-      Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      n(axis) = side;
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      glNormal3d(n.x(), n.y(), n.z());
-      for (auto [a, b] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
-        Eigen::Vector3d p;
-        p(axis) = side * h(axis);
-        p(u) = a * h(u);
-        p(v) = side * b * h(v);  // counter-clockwise seen from outside
-        glVertex3d(p.x(), p.y(), p.z());
-      }
-    }
-  glEnd();
-}
-
-// A sphere of radius r centred at z0 on the z axis; `half` = +1 upper, -1 lower, 0 whole.
-void draw_sphere(double r, double z0, int half) {
-  const int first = half > 0 ? kStacks / 2 : 0, last = half < 0 ? kStacks / 2 : kStacks;
-  for (int i = first; i < last; ++i) {
-    const double a0 = M_PI * (-0.5 + double(i) / kStacks),
-                 a1 = M_PI * (-0.5 + double(i + 1) / kStacks);
-    glBegin(GL_QUAD_STRIP);
-    for (int j = 0; j <= kSlices; ++j) {
-      const double b = 2 * M_PI * j / kSlices;
-      for (double a : {a1, a0}) {
-        const double x = std::cos(a) * std::cos(b), y = std::cos(a) * std::sin(b), z = std::sin(a);
-        glNormal3d(x, y, z);
-        glVertex3d(r * x, r * y, z0 + r * z);
-      }
-    }
-    glEnd();
+// Where the module is: beside the running executable's install tree
+// (HANDSIM_RENDER_MODULE_RELATIVE, from the binary directory to the module's), else where
+// the build tree put it (HANDSIM_RENDER_MODULE_BUILD).
+std::vector<std::filesystem::path> module_candidates() {
+  std::vector<std::filesystem::path> paths;
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    paths.push_back(exe.parent_path() / HANDSIM_RENDER_MODULE_RELATIVE / kModuleName);
+    paths.push_back(exe.parent_path() / kModuleName);
   }
+  paths.emplace_back(HANDSIM_RENDER_MODULE_BUILD);
+  return paths;
 }
 
-// A cylinder of radius r from z0 to z1 (z1 > z0), radius r1 at z1 for a cone.
-void draw_cylinder(double r, double r1, double z0, double z1) {
-  const double slope = (r - r1) / (z1 - z0);
-  glBegin(GL_QUAD_STRIP);
-  for (int j = 0; j <= kSlices; ++j) {
-    const double b = 2 * M_PI * j / kSlices, c = std::cos(b), s = std::sin(b);
-    const Eigen::Vector3d n = Eigen::Vector3d(c, s, slope).normalized();
-    glNormal3d(n.x(), n.y(), n.z());
-    glVertex3d(r1 * c, r1 * s, z1);
-    glVertex3d(r * c, r * s, z0);
+// The module's entry point; dlopen counts references, so each Renderer opens it and
+// closes it again.
+struct Module {
+  void* handle = nullptr;
+  HandsimRenderGlCreate create = nullptr;
+  Module() {
+    std::string tried;
+    for (const auto& path : module_candidates()) {
+      if (!std::filesystem::exists(path)) {
+        tried += "\n  " + path.string() + ": not there";
+        continue;
+      }
+      handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+      if (handle == nullptr) {
+        tried += "\n  " + path.string() + ": " + dlerror();
+        continue;
+      }
+      create = reinterpret_cast<HandsimRenderGlCreate>(dlsym(handle, "handsim_render_gl_create"));
+      if (create != nullptr) return;
+      tried += "\n  " + path.string() + ": no handsim_render_gl_create";
+      dlclose(handle);
+      handle = nullptr;
+    }
+    throw std::runtime_error(std::string("rendering needs ") + kModuleName +
+                             ", not loaded:" + tried);
   }
-  glEnd();
-}
-
-void draw_arrow(const Arrow& a) {
-  const double len = a.vector_W.norm();
-  if (!(len > 1e-6)) return;
-  glPushMatrix();
-  const Eigen::Quaterniond q =
-      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);
-  multiply(Eigen::Translation3d(a.origin_W) * q);
-  const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0012 * a.thickness,
-               head_r = 0.0035 * a.thickness;
-  color(a.color);
-  draw_cylinder(shaft_r, shaft_r, 0, len - head);
-  draw_cylinder(head_r, 0.0, len - head, len);
-  glPopMatrix();
-}
-
-void look_at(const Camera& c) {
-  const Eigen::Vector3d f = (c.target_W - c.position_W).normalized();
-  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-  if (std::abs(f.dot(up)) > 0.999) up = Eigen::Vector3d::UnitY();  // looking straight down
-  const Eigen::Vector3d s = f.cross(up).normalized(), u = s.cross(f);
-  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-  m.block<1, 3>(0, 0) = s.transpose();
-  m.block<1, 3>(1, 0) = u.transpose();
-  m.block<1, 3>(2, 0) = -f.transpose();
-  m.block<3, 1>(0, 3) = -m.block<3, 3>(0, 0) * c.position_W;
-  glLoadMatrixd(m.data());
-}
+  ~Module() {
+    if (handle != nullptr) dlclose(handle);
+  }
+  Module(const Module&) = delete;
+  Module& operator=(const Module&) = delete;
+};
 
 }  // namespace
 
-Renderer::Renderer(int width, int height)
-    : width_(width), height_(height), context_(std::make_unique<GlContext>(width, height)) {}
+struct Renderer::Impl {
+  Module module;
+  std::unique_ptr<Backend> backend;
+};
 
-Renderer::~Renderer() = default;
+Renderer::Renderer(int width, int height)
+    : width_(width), height_(height), impl_(std::make_unique<Impl>()) {
+  char error[256] = "";
+  Backend* backend = nullptr;
+  const HandsimRenderGlStatus status =
+      impl_->module.create(width, height, &backend, error, sizeof error);
+  if (status == kOutOfMemory) throw std::bad_alloc();
+  if (status != kCreated) throw std::runtime_error(error);
+  impl_->backend.reset(backend);
+}
+
+// The backend goes before the module that holds its code.
+Renderer::~Renderer() {
+  if (impl_) impl_->backend.reset();
+}
 
 void Renderer::render(const Scene& scene, const Camera& camera, Image& out) {
   if (camera.width != width_ || camera.height != height_)
     throw std::invalid_argument("camera size differs from the renderer's");
-  context_->make_current();
-  glViewport(0, 0, width_, height_);
-  glClearColor(0.93f, 0.94f, 0.96f, 1.0f);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glEnable(GL_DEPTH_TEST);
-
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  const double near = 0.005, far = 5.0;  // m: the hand is centimetres from the camera
-  const double h = near * std::tan(0.5 * camera.fov_deg * M_PI / 180), w = h * width_ / height_;
-  glFrustum(-w, w, -h, h, near, far);
-  glMatrixMode(GL_MODELVIEW);
-  look_at(camera);
-
-  // A key light from above and behind the camera, and some ambient light.
-  glEnable(GL_LIGHTING);
-  glEnable(GL_LIGHT0);
-  glEnable(GL_NORMALIZE);
-  glEnable(GL_COLOR_MATERIAL);
-  glColorMaterial(GL_FRONT_AND_BACK, GL_AMBIENT_AND_DIFFUSE);
-  const Eigen::Vector3d light =
-      (camera.position_W - camera.target_W).normalized() + Eigen::Vector3d(0, 0, 1.5);
-  const GLfloat dir[4] = {float(light.x()), float(light.y()), float(light.z()), 0.0f};
-  const GLfloat diffuse[4] = {0.75f, 0.75f, 0.72f, 1}, ambient[4] = {0.35f, 0.35f, 0.38f, 1};
-  glLightfv(GL_LIGHT0, GL_POSITION, dir);
-  glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
-  glLightfv(GL_LIGHT0, GL_AMBIENT, ambient);
-
-  for (const Shape& s : scene.shapes) {
-    glPushMatrix();
-    multiply(s.pose_W);
-    color(s.color);
-    switch (s.kind) {
-      case Shape::Kind::kBox:
-        draw_box(s.size);
-        break;
-      case Shape::Kind::kSphere:
-        draw_sphere(s.size.x(), 0, 0);
-        break;
-      case Shape::Kind::kCapsule: {
-        const double r = s.size.x(), half = 0.5 * s.size.y();
-        draw_cylinder(r, r, -half, half);
-        draw_sphere(r, half, 1);
-        draw_sphere(r, -half, -1);
-        break;
-      }
-    }
-    glPopMatrix();
-  }
-  glDisable(GL_DEPTH_TEST);  // arrows stay visible through the box
-  for (const Arrow& a : scene.arrows) draw_arrow(a);
-
-  // The time as a bar along the top edge, in the phase's colour.
-  glDisable(GL_LIGHTING);
-  glMatrixMode(GL_PROJECTION);
-  glLoadIdentity();
-  glOrtho(0, 1, 0, 1, -1, 1);
-  glMatrixMode(GL_MODELVIEW);
-  glLoadIdentity();
-  const double bar = 8.0 / height_;  // 8 pixels high
-  glColor3f(0.8f, 0.8f, 0.82f);
-  glRectd(0, 1 - bar, 1, 1);
-  color(scene.progress_color);
-  glRectd(0, 1 - bar, std::clamp(scene.progress, 0.0, 1.0), 1);
-  glFinish();
-
-  // GL reads bottom-up: flip into rows from the top, RGBA to RGB.
-  out.width = width_;
-  out.height = height_;
-  out.rgb.resize(static_cast<std::size_t>(width_) * height_ * 3);
-  const unsigned char* src = context_->pixels();
-  for (int y = 0; y < height_; ++y) {
-    const unsigned char* row = src + static_cast<std::size_t>(height_ - 1 - y) * width_ * 4;
-    unsigned char* dst = &out.rgb[static_cast<std::size_t>(y) * width_ * 3];
-    for (int x = 0; x < width_; ++x) {
-      dst[3 * x] = row[4 * x];
-      dst[3 * x + 1] = row[4 * x + 1];
-      dst[3 * x + 2] = row[4 * x + 2];
-    }
-  }
+  impl_->backend->render(scene, camera, out);
 }
 
 std::string camera_problem(const Camera& c) {

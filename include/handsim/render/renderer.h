@@ -1,6 +1,8 @@
 // Draws a Scene (scene.h) off screen, without display, X server or GPU, and reads it back
-// as an Image with rows from the top. The GL context lives in gl_context.cpp alone, so
-// that a move from OSMesa to EGL surfaceless touches one file.
+// as an Image with rows from the top. The drawing is in a module loaded by the first
+// Renderer (libhandsim_render_gl.so: OSMesa), so that a program that never renders never
+// loads GL. The GL context lives in gl_context.cpp alone, so that a move from OSMesa to
+// EGL surfaceless touches one file.
 #pragma once
 
 #include <memory>
@@ -10,11 +12,10 @@
 
 namespace handsim::render {
 
-class GlContext;  // gl_context.cpp
-
 class Renderer {
  public:
-  // Throws std::runtime_error if no off-screen context of this size can be made.
+  // Throws std::runtime_error if the GL module cannot be loaded or no off-screen context
+  // of this size can be made.
   Renderer(int width, int height);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -25,7 +26,8 @@ class Renderer {
 
  private:
   int width_, height_;
-  std::unique_ptr<GlContext> context_;
+  struct Impl;  // the loaded module and its backend (renderer.cpp)
+  std::unique_ptr<Impl> impl_;
 };
 
 // The largest image side: a 4096 x 4096 frame is 64 MB in the GL buffer and 48 MB as RGB.
