@@ -188,46 +188,32 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   return true;
 }
 
-// The hand's sizes get loops with compile-time trip counts (unrolled, vectorised);
-// anything else runs the same code with runtime sizes.
+// Up to kMaxFixedContacts contacts (and within the solver's capacity) the loops get
+// compile-time trip counts (unrolled, vectorised, copies on the stack); beyond, the same
+// code runs with runtime sizes.
+constexpr int kMaxFixedContacts = 8;
+
+template <int MaxContacts>
+template <int D, int M>
+void SigmaSolverT<MaxContacts>::iterate_from(int m, const SigmaParams& params) {
+  if constexpr (M > kMaxFixedContacts || (MaxContacts != Eigen::Dynamic && M > MaxContacts)) {
+    iterate_sized<D, Eigen::Dynamic>(params);
+  } else {
+    if (m == M)
+      iterate_sized<D, M>(params);
+    else
+      iterate_from<D, M + 1>(m, params);
+  }
+}
+
 template <int MaxContacts>
 void SigmaSolverT<MaxContacts>::iterate(const GraspProblem& problem, const SigmaParams& params) {
   const int m = num_contacts_;
   Fc_.resize(vars_per_contact(problem.model) * m);
-  if (problem.model == ContactModel::kPoint) {
-    switch (m) {
-      case 3:
-        iterate_sized<3, 3>(params);
-        break;
-      case 4:
-        iterate_sized<3, 4>(params);
-        break;
-      case 5:
-        iterate_sized<3, 5>(params);
-        break;
-      default:
-        iterate_sized<3, Eigen::Dynamic>(params);
-        break;
-    }
-  } else {
-    switch (m) {
-      case 2:
-        iterate_sized<4, 2>(params);
-        break;
-      case 3:
-        iterate_sized<4, 3>(params);
-        break;
-      case 4:
-        iterate_sized<4, 4>(params);
-        break;
-      case 5:
-        iterate_sized<4, 5>(params);
-        break;
-      default:
-        iterate_sized<4, Eigen::Dynamic>(params);
-        break;
-    }
-  }
+  if (problem.model == ContactModel::kPoint)
+    iterate_from<3, min_contacts(ContactModel::kPoint)>(m, params);
+  else
+    iterate_from<4, min_contacts(ContactModel::kSoft)>(m, params);
   finish(problem.model);
 }
 

@@ -3,15 +3,13 @@
 in one run on the same grasp; and, from the Google Benchmark binary in the same run, the
 cost of a cold solve against building W+ alone.
 
-    tests/bench/bench_vs_cvxopt.py [--build build] [GRASP.yaml ...]
+    tests/bench/bench_vs_cvxopt.py [--build build] [--rounds 7] [GRASP.yaml ...]
 
-Prints per grasp: handsim's median time per solve for the sigma method and the exact
-solver (`handsim solve --method both --repeat`), CVXOPT's median time per solve, the
-ratios, and the norms (the sigma method is sub-optimal by design).
-Ratios are what to compare: absolute times on a shared machine are not stable. Load on a
-shared machine only adds time, and it moves CVXOPT's time more than handsim's, so the
-ratio of the medians moves with it; the ratio of the minima (each side's fastest sample)
-is printed too, as the steadier estimate.
+The two sides are timed in interleaved rounds: each round times handsim (`handsim solve
+--method both --repeat`, median per solve) and then CVXOPT (median per solve), and its
+ratio is taken within the round, so that a change of the machine's load between the two
+moves both. Printed per grasp: the ratios' minimum and median over the rounds, each side's
+median time over the rounds, and the norms (the sigma method is sub-optimal by design).
 """
 
 import argparse
@@ -31,8 +29,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 
 def time_cvxopt(grasp, repeat):
-    """Times per solve: medians (from contacts to forces, coneqp alone), minima (the same),
-    status, forces.
+    """Median times per solve from the contacts to the forces, and of coneqp alone; status
+    and forces of the last solve.
 
     From contacts: W, G, h built with numpy and solved, as a controller using cvxopt would
     do for each new grasp; handsim's cold solve also starts from the contacts. coneqp
@@ -49,15 +47,27 @@ def time_cvxopt(grasp, repeat):
         full.append((t2 - t0) * 1e6)
         alone.append((t2 - t1) * 1e6)
     x = None if sol["x"] is None else np.array(sol["x"]).ravel()
-    return ((statistics.median(full), statistics.median(alone)), (min(full), min(alone)),
-            sol["status"], x)
+    return statistics.median(full), statistics.median(alone), sol["status"], x
+
+
+def time_handsim(handsim, path, repeat):
+    out = subprocess.run([handsim, "solve", path, "--method", "both", "--repeat", str(repeat),
+                          "--json"], capture_output=True, text=True)
+    if out.returncode not in (0, 3):
+        sys.exit(f"handsim solve failed: {out.stderr}")
+    return json.loads(out.stdout)
+
+
+def spread(values):
+    return f"min {min(values):,.1f}, median {statistics.median(values):,.1f}"
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
-    ap.add_argument("--repeat", type=int, default=20000, help="handsim solves per grasp and method")
-    ap.add_argument("--cvxopt-repeat", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=7, help="interleaved rounds per grasp")
+    ap.add_argument("--repeat", type=int, default=20000, help="handsim solves per round and method")
+    ap.add_argument("--cvxopt-repeat", type=int, default=100, help="CVXOPT solves per round")
     ap.add_argument("grasps", nargs="*", default=[
         os.path.join(ROOT, "scenes/grasps/paper_example1.yaml"),
         os.path.join(ROOT, "scenes/grasps/paper_example2.yaml")])
@@ -65,32 +75,31 @@ def main():
     handsim = os.path.join(args.build, "handsim")
 
     for path in args.grasps:
-        out = subprocess.run([handsim, "solve", path, "--method", "both", "--repeat",
-                              str(args.repeat), "--json"], capture_output=True, text=True)
-        if out.returncode not in (0, 3):
-            sys.exit(f"handsim solve failed: {out.stderr}")
-        both = json.loads(out.stdout)
-        r, e = both["sigma"], both["exact"]
         grasp = grasp_oracle.load_grasp(path)
-        (full_us, alone_us), (full_min, alone_min), status, x = time_cvxopt(grasp, args.cvxopt_repeat)
-        sigma_us = r["time_us"]["median"]
-        exact_us = e["time_us"]["median"]
-        print(f"{os.path.basename(path)}:")
-        print(f"  handsim sigma, cold       {sigma_us:10.3f} us/solve (median, {args.repeat}"
-              f" solves), {r['iterations']} iterations, {r['status']}")
-        print(f"  handsim exact             {exact_us:10.3f} us/solve (median, {args.repeat}"
-              f" solves), {e['iterations']} iterations, {e['status']}")
-        print(f"  cvxopt from contacts      {full_us:10.1f} us/solve (median of"
-              f" {args.cvxopt_repeat}), {status}")
-        print(f"  cvxopt coneqp alone       {alone_us:10.1f} us/solve")
-        print(f"  speed ratio cvxopt/sigma: {full_us / sigma_us:,.0f} from contacts,"
-              f" {alone_us / sigma_us:,.0f} coneqp alone")
-        print(f"  speed ratio cvxopt/exact: {full_us / exact_us:,.1f} from contacts,"
-              f" {alone_us / exact_us:,.1f} coneqp alone; exact/sigma {exact_us / sigma_us:.1f}")
-        exact_min = e["time_us"]["min"]
-        print(f"  minima: handsim exact {exact_min:.3f} us, cvxopt {full_min:.1f} us from contacts,"
-              f" {alone_min:.1f} us coneqp alone; ratio {full_min / exact_min:,.1f} from contacts,"
-              f" {alone_min / exact_min:,.1f} coneqp alone")
+        sigma_us, exact_us, full_us, alone_us = [], [], [], []
+        for _ in range(args.rounds):
+            both = time_handsim(handsim, path, args.repeat)
+            full, alone, status, x = time_cvxopt(grasp, args.cvxopt_repeat)
+            sigma_us.append(both["sigma"]["time_us"]["median"])
+            exact_us.append(both["exact"]["time_us"]["median"])
+            full_us.append(full)
+            alone_us.append(alone)
+        r, e = both["sigma"], both["exact"]
+        ratio = lambda a, b: [x / y for x, y in zip(a, b)]
+        med = statistics.median
+        print(f"{os.path.basename(path)}: {args.rounds} interleaved rounds of {args.repeat} handsim"
+              f" solves per method and {args.cvxopt_repeat} CVXOPT solves")
+        print(f"  handsim sigma, cold       {med(sigma_us):10.3f} us/solve (median over rounds),"
+              f" {r['iterations']} iterations, {r['status']}")
+        print(f"  handsim exact             {med(exact_us):10.3f} us/solve, {e['iterations']}"
+              f" iterations, {e['status']}")
+        print(f"  cvxopt from contacts      {med(full_us):10.1f} us/solve, {status}")
+        print(f"  cvxopt coneqp alone       {med(alone_us):10.1f} us/solve")
+        print(f"  ratio cvxopt/sigma per round: {spread(ratio(full_us, sigma_us))} from contacts;"
+              f" {spread(ratio(alone_us, sigma_us))} coneqp alone")
+        print(f"  ratio cvxopt/exact per round: {spread(ratio(full_us, exact_us))} from contacts;"
+              f" {spread(ratio(alone_us, exact_us))} coneqp alone")
+        print(f"  ratio exact/sigma per round:  {spread(ratio(exact_us, sigma_us))}")
         if x is not None:
             exact = float(np.linalg.norm(x))
             print(f"  norms: sigma {r['norm']:.4f}, handsim exact {e['norm']:.6f}, cvxopt"

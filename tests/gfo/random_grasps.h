@@ -11,16 +11,18 @@
 
 namespace handsim::gfo::testing {
 
-// Random grasps on a box: 3-5 contacts on its faces, random wrenches, both models.
+// Random grasps on a box: 3-5 contacts (or min_m to max_m) on its faces, random
+// wrenches, both models.
 struct RandomGrasp {
   ContactModel model;
   std::vector<Contact> contacts;
   Vector6d Q;
 };
 
-inline RandomGrasp random_grasp(std::mt19937_64& rng, ContactModel model) {
+inline RandomGrasp random_grasp(std::mt19937_64& rng, ContactModel model, int min_m = 3,
+                                int max_m = 5) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::uniform_int_distribution<int> count(3, 5);
+  std::uniform_int_distribution<int> count(min_m, max_m);
   std::uniform_real_distribution<double> mu(0.4, 1.2);
   const Eigen::Vector3d half(0.015, 0.015, 0.03);  // the task's 3 x 3 x 6 cm box
   RandomGrasp g{model, {}, Vector6d::Zero()};

@@ -155,6 +155,29 @@ TEST(SigmaSolver, RandomGraspsSatisfyEquilibriumConesBoundsAndWarmStart) {
   }
 }
 
+// Every size of the general solver's loops, fixed (up to 8 contacts) and runtime (beyond):
+// a converged result balances the wrench inside every cone.
+TEST(SigmaSolver, GraspsOfThreeToTwelveContactsBalanceInsideTheCones) {
+  std::mt19937_64 rng(11);
+  for (const ContactModel model : {ContactModel::kPoint, ContactModel::kSoft}) {
+    for (int m = min_contacts(model); m <= 12; ++m) {
+      int converged = 0;
+      for (int trial = 0; trial < 40; ++trial) {
+        const RandomGrasp g = random_grasp(rng, model, m, m);
+        SigmaSolver solver;
+        const auto& r =
+            solver.solve({g.model, g.contacts, g.Q, 0.1}, {.alpha = 0.95, .max_iterations = 2000});
+        ASSERT_EQ(r.num_contacts(), m);
+        if (r.status != SolveStatus::kConverged) continue;
+        ++converged;
+        EXPECT_LT(equilibrium_error(model, g.contacts, r.forces, g.Q), 1e-9) << m;
+        for (int i = 0; i < m; ++i) EXPECT_TRUE(inside_cone(model, g.contacts[i], r.force(i)));
+      }
+      EXPECT_GT(converged, 0) << to_string(model) << ", " << m << " contacts";
+    }
+  }
+}
+
 // A grasp that cannot hold: three fingers under the box can only push it up, and the
 // wrench asks them to pull it down.
 TEST(SigmaSolver, InfeasibleGraspStopsWithFiniteNumbers) {

@@ -101,6 +101,8 @@ class SigmaSolverT {
   bool build(const GraspProblem& problem, const SigmaParams& params);  // false: degenerate
   void iterate(const GraspProblem& problem, const SigmaParams& params);
   template <int D, int M>
+  void iterate_from(int m, const SigmaParams& params);  // the sized loop for m >= M contacts
+  template <int D, int M>
   void iterate_sized(const SigmaParams& params);  // D vars per contact, M contacts
   template <int D, int M, class MatP, class VecF0, class VecF, class ArrS, class ArrC>
   void sigma_loop(const MatP& Pc, const VecF0& Fc0, VecF& Fc, ArrS& S, const ArrC& mu2,
