@@ -15,7 +15,7 @@ namespace handsim::cli {
 
 void print_run_help(std::ostream& out) {
   out << "usage: handsim run FILE [--out DIR] [--set KEY=VALUE]... [--force] [--quiet]\n"
-         "                   [--no-render]\n"
+         "                   [--no-render | --frames none|png]\n"
          "\n"
          "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json and scenario.yaml\n"
          "(every value resolved, replayable) to DIR (default: the scenario's output.dir, else\n"
@@ -31,7 +31,9 @@ void print_run_help(std::ostream& out) {
          "                    --set hand.fingers[2].yaw_deg=90 (repeatable; VALUE is YAML)\n"
          "  --force           replace a previous run in DIR (when this run ends)\n"
          "  --quiet           no progress bar\n"
-         "  --no-render       no frames (DIR/frames/ at the scenario's render.fps otherwise)\n"
+         "  --no-render       no frames, snapshots or video (headless)\n"
+         "  --frames none|png keep each frame as DIR/frames/<camera>/frame_NNNNN.png (png,\n"
+         "                    the default) or only the video and snapshots (none)\n"
          "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
          "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
          "Exit: 0 completed, 3 grasp lost (the run went on to its end; summary.json gives\n"
@@ -52,6 +54,13 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     const auto overrides = args.values("--set");
     options.force = args.flag("--force");
     options.render = !args.flag("--no-render");
+    if (auto f = args.value("--frames")) {
+      if (*f == "none")
+        options.frames = scenario::FrameFiles::kNone;
+      else if (*f != "png")
+        throw UsageError("--frames: expected none or png, got '" + *f + "'");
+      if (!options.render) throw UsageError("--frames and --no-render exclude each other");
+    }
     const bool quiet = args.flag("--quiet");
     const std::string file = args.positional(1, 1)[0];
     file_for_errors = file;

@@ -80,7 +80,41 @@ void draw_cylinder(double r, double r1, double z0, double z1) {
   glEnd();
 }
 
-void draw_arrow(const Arrow& a) {
+// Unit meshes, compiled once per context into display lists: Mesa keeps them as vertex
+// buffers, where immediate mode would send every vertex from the CPU every frame.
+struct Meshes {
+  GLuint base = 0;
+  enum : GLuint { kSphere, kUpper, kLower, kCylinder, kCone, kCount };
+  Meshes() {
+    base = glGenLists(kCount);
+    glNewList(base + kSphere, GL_COMPILE);
+    draw_sphere(1, 0, 0);
+    glEndList();
+    glNewList(base + kUpper, GL_COMPILE);
+    draw_sphere(1, 0, 1);
+    glEndList();
+    glNewList(base + kLower, GL_COMPILE);
+    draw_sphere(1, 0, -1);
+    glEndList();
+    glNewList(base + kCylinder, GL_COMPILE);
+    draw_cylinder(1, 1, 0, 1);
+    glEndList();
+    glNewList(base + kCone, GL_COMPILE);
+    draw_cylinder(1, 0, 0, 1);
+    glEndList();
+  }
+  // Mesh `which` scaled by (r, r, h) after a shift of z0 along z (GL_NORMALIZE keeps the
+  // normals right under the scaling).
+  void draw(GLuint which, double r, double z0 = 0, double h = 0) const {
+    glPushMatrix();
+    glTranslated(0, 0, z0);
+    glScaled(r, r, h > 0 ? h : r);
+    glCallList(base + which);
+    glPopMatrix();
+  }
+};
+
+void draw_arrow(const Arrow& a, const Meshes& meshes) {
   const double len = a.vector_W.norm();
   if (!(len > 1e-6)) return;
   glPushMatrix();
@@ -90,8 +124,8 @@ void draw_arrow(const Arrow& a) {
   const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0012 * a.thickness,
                head_r = 0.0035 * a.thickness;
   color(a.color);
-  draw_cylinder(shaft_r, shaft_r, 0, len - head);
-  draw_cylinder(head_r, 0.0, len - head, len);
+  if (len - head > 0) meshes.draw(Meshes::kCylinder, shaft_r, 0, len - head);
+  meshes.draw(Meshes::kCone, head_r, len - head, head);
   glPopMatrix();
 }
 
@@ -113,11 +147,13 @@ void look_at(const Camera& c) {
 class GlBackend final : public Backend {
  public:
   GlBackend(int width, int height) : width_(width), height_(height), context_(width, height) {}
+  // meshes_ is made after context_, in the context current from its construction.
   void render(const Scene& scene, const Camera& camera, Image& out) override;
 
  private:
   int width_, height_;
   GlContext context_;
+  Meshes meshes_;
 };
 
 void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
@@ -126,6 +162,7 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
   glClearColor(0.93f, 0.94f, 0.96f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
+  glEnable(GL_CULL_FACE);  // every mesh is closed and wound counter-clockwise outside
 
   glMatrixMode(GL_PROJECTION);
   glLoadIdentity();
@@ -158,20 +195,21 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
         draw_box(s.size);
         break;
       case Shape::Kind::kSphere:
-        draw_sphere(s.size.x(), 0, 0);
+        meshes_.draw(Meshes::kSphere, s.size.x());
         break;
       case Shape::Kind::kCapsule: {
         const double r = s.size.x(), half = 0.5 * s.size.y();
-        draw_cylinder(r, r, -half, half);
-        draw_sphere(r, half, 1);
-        draw_sphere(r, -half, -1);
+        if (half > 0) meshes_.draw(Meshes::kCylinder, r, -half, 2 * half);
+        meshes_.draw(Meshes::kUpper, r, half);
+        meshes_.draw(Meshes::kLower, r, -half);
         break;
       }
     }
     glPopMatrix();
   }
   glDisable(GL_DEPTH_TEST);  // arrows stay visible through the box
-  for (const Arrow& a : scene.arrows) draw_arrow(a);
+  glDisable(GL_CULL_FACE);   // and their open cones from behind
+  for (const Arrow& a : scene.arrows) draw_arrow(a, meshes_);
 
   // The time as a bar along the top edge, in the phase's colour.
   glDisable(GL_LIGHTING);
@@ -195,11 +233,14 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
   for (int y = 0; y < height_; ++y) {
     const unsigned char* row = src + static_cast<std::size_t>(height_ - 1 - y) * width_ * 4;
     unsigned char* dst = &out.rgb[static_cast<std::size_t>(y) * width_ * 3];
-    for (int x = 0; x < width_; ++x) {
-      dst[3 * x] = row[4 * x];
-      dst[3 * x + 1] = row[4 * x + 1];
-      dst[3 * x + 2] = row[4 * x + 2];
-    }
+    // Four bytes per pixel copied, three kept: each copy's alpha byte is overwritten by
+    // the next pixel's red. The row's last pixel is copied byte by byte, so that nothing
+    // is written past the row.
+    for (int x = 0; x + 1 < width_; ++x) std::memcpy(dst + 3 * x, row + 4 * x, 4);
+    const int last = width_ - 1;
+    dst[3 * last] = row[4 * last];
+    dst[3 * last + 1] = row[4 * last + 1];
+    dst[3 * last + 2] = row[4 * last + 2];
   }
 }
 

@@ -16,6 +16,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "frame_writer.h"
 #include "handsim/control/controller.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/run_dir.h"
@@ -276,14 +277,21 @@ double seconds_since(Clock::time_point t0) {
 
 class FrameRecorder {
  public:
-  FrameRecorder(const Scenario& sc, const fs::path& dir) : sc_(sc), frames_dir_(dir / "frames") {
+  FrameRecorder(const Scenario& sc, const fs::path& dir, FrameFiles files)
+      : sc_(sc),
+        frames_dir_(dir / "frames"),
+        files_(files),
+        writer_(dir, FrameWriter::VideoSpec{sc.render.cameras.front().width,
+                                            sc.render.cameras.front().height, sc.render.fps}) {
     // One renderer per camera (each has its image size), frames in frames/<camera>/.
     for (const render::Camera& cam : sc.render.cameras) {
-      std::error_code ec;
-      fs::create_directories(frames_dir_ / cam.name, ec);
-      if (ec)
-        throw OutputError((frames_dir_ / cam.name).string() +
-                          ": cannot create directory: " + ec.message());
+      if (files_ == FrameFiles::kPng) {
+        std::error_code ec;
+        fs::create_directories(frames_dir_ / cam.name, ec);
+        if (ec)
+          throw OutputError((frames_dir_ / cam.name).string() +
+                            ": cannot create directory: " + ec.message());
+      }
       renderers_.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
     }
     sheet_.width = sc.render.cameras.front().width;
@@ -292,7 +300,7 @@ class FrameRecorder {
   }
 
   // Draws a frame (every camera) when one is due at the world's time, and a snapshot
-  // panel (the first camera) when one is.
+  // panel (the first camera) when one is. The frame goes to the writer's thread.
   void record(const sim::World& world, const Period& p, RunSummary& summary) {
     const double t = world.time() + kTimeTolerance;
     const auto& snapshots = sc_.render.snapshots;
@@ -303,47 +311,57 @@ class FrameRecorder {
     const auto r0 = Clock::now();
     describe(world, p.sensors, p.out, world.time() / sc_.duration, sc_.render.arrow_scale, view_);
     const auto r1 = Clock::now();
-    double png_s = 0;
+    double wait_s = 0;
     for (std::size_t c = 0; c < renderers_.size(); ++c) {
       if (c > 0 && !frame) break;  // snapshots come from the first camera only
-      renderers_[c]->render(view_, sc_.render.cameras[c], image_);
-      if (c == 0 && snapshot) put_panel(image_, static_cast<int>(next_snapshot_++), sheet_);
-      if (frame) {
-        const auto p0 = Clock::now();
+      const auto w0 = Clock::now();
+      FrameWriter::Slot& slot = writer_.acquire();
+      wait_s += seconds_since(w0);
+      renderers_[c]->render(view_, sc_.render.cameras[c], slot.image);
+      if (c == 0 && snapshot) put_panel(slot.image, static_cast<int>(next_snapshot_++), sheet_);
+      if (!frame) {
+        writer_.release(slot);
+        continue;
+      }
+      slot.png.clear();
+      if (files_ == FrameFiles::kPng) {
         char name[32];
         std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
-        render::write_png((frames_dir_ / sc_.render.cameras[c].name / name).string(), image_);
-        png_s += seconds_since(p0);
+        slot.png = frames_dir_ / sc_.render.cameras[c].name / name;
       }
+      slot.video = c == 0;
+      writer_.submit(slot);
     }
-    const auto r2 = Clock::now();
     if (frame) {
       ++summary.frames;
       next_frame_t_ += 1.0 / sc_.render.fps;
     }
     summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
-    summary.draw_s += std::chrono::duration<double>(r2 - r1).count() - png_s;
-    summary.png_s += png_s;
+    summary.draw_s += seconds_since(r1) - wait_s;
+    summary.frame_wait_s += wait_s;
   }
 
-  // snapshots.png, and run.mp4 from the first camera's frames. Returns the video's
-  // status for summary.json.
+  // snapshots.png, the last frames and run.mp4. Returns the video's status for
+  // summary.json.
   std::string finish(const fs::path& dir, RunSummary& summary) {
+    const std::optional<VideoResult> v = writer_.finish();
+    summary.png_s = writer_.png_s();
+    summary.video_s = writer_.video_s();
     if (next_snapshot_ > 0) render::write_png((dir / "snapshots.png").string(), sheet_);
-    if (summary.frames == 0) return "off";
-    const VideoResult v =
-        encode_video(frames_dir_ / sc_.render.cameras.front().name, sc_.render.fps, dir);
-    summary.video = v.status == VideoResult::Status::kWritten;
-    summary.video_message = v.message;
-    return to_string(v.status);
+    if (summary.frames == 0 || !v) return "off";
+    summary.video = v->status == VideoResult::Status::kWritten;
+    summary.video_message = v->message;
+    return to_string(v->status);
   }
 
  private:
   const Scenario& sc_;
   fs::path frames_dir_;
+  FrameFiles files_;
+  FrameWriter writer_;
   std::vector<std::unique_ptr<render::Renderer>> renderers_;
   render::Scene view_;
-  render::Image image_, sheet_;
+  render::Image sheet_;
   double next_frame_t_ = 0;
   std::size_t next_snapshot_ = 0;
 };
@@ -383,7 +401,13 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
     from[k == 0 ? "none" : control::kForcesFromNames[k]] = summary.forces_from[k];
   j["solver_periods"] = from;
   j["frames"] = summary.frames;
-  j["render_s"] = {{"scene", summary.scene_s}, {"draw", summary.draw_s}, {"png", summary.png_s}};
+  // Scene update, drawing and waiting for a free frame slot on the simulation's thread;
+  // PNG encoding and feeding ffmpeg on the writer's.
+  j["render_s"] = {{"scene", summary.scene_s},
+                   {"draw", summary.draw_s},
+                   {"wait", summary.frame_wait_s},
+                   {"png", summary.png_s},
+                   {"video", summary.video_s}};
   j["video"] = video;
   if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
   // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
@@ -477,7 +501,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   RunDirectory out_dir(requested, options.force);
   const fs::path dir = out_dir.staging();
   std::optional<FrameRecorder> frames;
-  if (options.render && sc.render.enabled) frames.emplace(sc, dir);
+  if (options.render && sc.render.enabled) frames.emplace(sc, dir, options.frames);
   write_atomically(dir / "scenario.yaml",
                    "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
                        resolved_yaml(sc));

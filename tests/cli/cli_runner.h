@@ -40,16 +40,15 @@ inline std::string shell_quoted(const std::string& s) {
   return out + "'";
 }
 
-// `args` is shell-quoted by the caller as needed; `env` (e.g. "PATH=/x") is put before
-// the executable.
-inline CliRun handsim(const std::string& args, const std::string& env = "") {
+// Runs `cmd` with /bin/sh in the source directory and captures its output.
+inline CliRun run_command(const std::string& cmd) {
   // CTest runs test processes in parallel: one capture file per process and call.
   static int calls = 0;
   const std::string tmp = ::testing::TempDir() + "handsim_cli_" + std::to_string(getpid()) + "_" +
                           std::to_string(++calls);
-  const std::string cmd = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && " + env + " '" +
-                          HANDSIM_EXE + "' " + args + " >'" + tmp + ".out' 2>'" + tmp + ".err'";
-  const int status = std::system(cmd.c_str());
+  const std::string full = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && " + cmd + " >'" + tmp +
+                           ".out' 2>'" + tmp + ".err'";
+  const int status = std::system(full.c_str());
   CliRun r;
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(tmp + ".out");
@@ -57,6 +56,12 @@ inline CliRun handsim(const std::string& args, const std::string& env = "") {
   std::filesystem::remove(tmp + ".out");
   std::filesystem::remove(tmp + ".err");
   return r;
+}
+
+// `args` is shell-quoted by the caller as needed; `env` (e.g. "PATH=/x") is put before
+// the executable.
+inline CliRun handsim(const std::string& args, const std::string& env = "") {
+  return run_command(env + " '" + HANDSIM_EXE + "' " + args);
 }
 
 }  // namespace handsim::testing

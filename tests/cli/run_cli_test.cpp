@@ -50,6 +50,46 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
 }
 
+// The number of frames in a video, by ffprobe.
+int video_frames(const fs::path& video) {
+  const CliRun r = handsim::testing::run_command(
+      "ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames "
+      "-of csv=p=0 '" +
+      video.string() + "'");
+  return r.exit_code == 0 ? std::stoi(r.out) : -1;
+}
+
+// The video is encoded while the run goes, one frame per frame time, with or without the
+// frames kept as PNG; --frames takes none or png, and not with --no-render.
+TEST(RunCli, FramesNoneKeepsTheVideoAndTheSnapshotsOnly) {
+  const fs::path png = fresh_path("frames_png"), none = fresh_path("frames_none");
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + png.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = handsim("run scenes/box_on_table.yaml --quiet --frames none --out '" + none.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(png / "frames" / "main" / "frame_00000.png"));
+  EXPECT_FALSE(fs::exists(none / "frames"));
+  EXPECT_TRUE(fs::exists(none / "snapshots.png"));
+  const std::string summary = slurp(none / "summary.json");
+  EXPECT_NE(summary.find("\"video\": \"written\""), std::string::npos) << summary;
+  const auto at = summary.find("\"frames\": ");
+  ASSERT_NE(at, std::string::npos);
+  const int frames = std::stoi(summary.substr(at + 10));
+  EXPECT_GE(frames, 29);
+  if (handsim::testing::run_command("command -v ffprobe").exit_code == 0) {
+    EXPECT_EQ(video_frames(none / "run.mp4"), frames);
+    EXPECT_EQ(video_frames(png / "run.mp4"), frames);
+  }
+  r = handsim("run scenes/box_on_table.yaml --quiet --frames jpeg --out '" +
+              fresh_path("frames_bad").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--frames: expected none or png, got 'jpeg'"), std::string::npos) << r.err;
+  r = handsim("run scenes/box_on_table.yaml --quiet --frames none --no-render --out '" +
+              fresh_path("frames_bad").string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("exclude each other"), std::string::npos) << r.err;
+}
+
 // A run whose contacts left the spring model says so on stderr and in summary.json.
 TEST(RunCli, CappedContactsAreAWarning) {
   const fs::path dir = fresh_path("cli_capped");

@@ -3,8 +3,10 @@
 //   log.csv        one row per control period (columns: see log_columns())
 //   summary.json   status, durations, real-time factor, what the controller reported
 //   scenario.yaml  the scenario as run, every value resolved
-//   frames/        frame_00000.png ... at render.fps of simulated time (unless --no-render)
-//   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed
+//   frames/        frame_00000.png ... at render.fps of simulated time (unless --no-render
+//                  or --frames none), written by a thread of their own
+//   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed,
+//                  encoded while the run goes
 // Everything is written into a staging directory beside the output directory, which
 // replaces the output directory in one rename when the run ends, completed or diverged
 // (run_dir.h: the lock, what may be replaced, what is never deleted). A crash or kill
@@ -20,11 +22,17 @@
 
 namespace handsim::scenario {
 
+// What a rendering run keeps of its frames besides the video: frames/<camera>/*.png, or
+// nothing (--frames none).
+enum class FrameFiles { kNone, kPng };
+inline constexpr std::array<const char*, 2> kFrameFilesNames = {"none", "png"};
+
 struct RunOptions {
   std::string out_dir;    // empty: the scenario's output.dir
   bool force = false;     // replace a previous run in out_dir
   bool progress = false;  // progress bar on stderr
   bool render = true;     // frames when the scenario's render.enabled; false: --no-render
+  FrameFiles frames = FrameFiles::kPng;
 };
 
 // kGraspLost: the run went to its end, but the controller lost the grasp (the contacts
@@ -43,9 +51,11 @@ struct RunSummary {
   double wall_s = 0;
   double controller_s = 0;  // wall time inside Controller::update
   long frames = 0;
-  double scene_s = 0, draw_s = 0, png_s = 0;  // rendering: scene update, draw + read-back, PNG
-  bool video = false;                         // run.mp4 written
-  std::string video_message;                  // why not, where rendering asked for it
+  // Rendering: on the simulation's thread the scene update, drawing with read-back, and
+  // waits for a free frame slot; on the writer's thread PNG encoding and feeding ffmpeg.
+  double scene_s = 0, draw_s = 0, frame_wait_s = 0, png_s = 0, video_s = 0;
+  bool video = false;           // run.mp4 written
+  std::string video_message;    // why not, where rendering asked for it
   model::RunCounters counters;  // dropped and capped contacts, physics-engine messages
   // Per finger: the largest distance its contact point moved over the object while a
   // contact lasted (object frame, from where it was made), m. Slip shows here; so does a
