@@ -109,9 +109,13 @@ def main():
     if os.path.exists(bench):
         out = subprocess.run([bench, "--benchmark_format=json", "--benchmark_repetitions=10"],
                              capture_output=True, text=True, check=True)
-        runs = {}
+        runs, per_eval = {}, {}
         for b in json.loads(out.stdout)["benchmarks"]:
-            if b.get("run_type") == "iteration":
+            if b.get("run_type") != "iteration":
+                continue
+            if "PerEvaluation" in b["run_name"]:
+                per_eval.setdefault(b["run_name"], []).append(b["ns_per_eval"])
+            else:
                 runs.setdefault(b["run_name"], []).append(b["real_time"])
         med = {k: statistics.median(v) for k, v in runs.items()}
         low = {k: min(v) for k, v in runs.items()}
@@ -124,6 +128,12 @@ def main():
                   f"{t['BM_Example1Cold'] / t['BM_Example1PseudoInverse']:.2f} ({label})")
         print(f"  Example 1 cold / warm = {low['BM_Example1Cold'] / low['BM_Example1Warm']:.2f}"
               " (min)")
+        print("  sigma method, ns per evaluation by contacts (min of 10), and / at 4 contacts:")
+        for solver in ("BM_SigmaPerEvaluation", "BM_HandSigmaPerEvaluation"):
+            sizes = sorted(int(k.split("/")[1]) for k in per_eval if k.split("/")[0] == solver)
+            at = {m: min(per_eval[f"{solver}/{m}"]) for m in sizes}
+            print(f"    {solver}: " + ", ".join(f"{m}: {at[m]:.1f} ({at[m] / at[4]:.2f})"
+                                               for m in sizes))
 
 
 if __name__ == "__main__":
