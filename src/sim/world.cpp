@@ -412,6 +412,8 @@ void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) con
   }
 }
 
+int World::contacts() const { return impl_->num_contacts; }
+
 void World::push_object(const Eigen::Vector3d& force_W, const Eigen::Vector3d& point_O) {
   dBodyAddForceAtRelPos(impl_->object, force_W.x(), force_W.y(), force_W.z(), point_O.x(),
                         point_O.y(), point_O.z());

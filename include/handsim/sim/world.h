@@ -48,6 +48,8 @@ class World {
   const model::Sensors& sensors();
 
   double time() const { return time_; }
+  // Contact joints of the last step (every pair the object is in).
+  int contacts() const;
   long steps() const { return steps_; }
   const std::string& divergence_message() const { return divergence_; }
   // Whole-run counters: dropped and capped contacts, and the messages ODE printed (e.g.
