@@ -461,7 +461,14 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
 Scenario read_scenario(YamlNode root, const std::string& path,
                        const std::vector<std::string>& overrides) {
   root.require_map();
-  root.apply_overrides(overrides);
+  // The hand may come from a file (hand.file, which --set may change first); its keys,
+  // and the file's own below them, are then overridden by --set like any other.
+  std::vector<std::string> file_sets, other_sets;
+  for (const std::string& o : overrides)
+    (o.rfind("hand.file=", 0) == 0 ? file_sets : other_sets).push_back(o);
+  root.apply_overrides(file_sets);
+  root.include_file("hand");
+  root.apply_overrides(other_sets);
   Scenario s;
   s.file = path;
   Reader::map(root, [&](auto& a) { scenario_fields(a, s, overrides); });

@@ -18,11 +18,20 @@
 namespace handsim::scenario {
 
 YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
-                   std::shared_ptr<std::vector<std::string>> overridden)
+                   std::shared_ptr<std::vector<std::string>> overridden,
+                   std::shared_ptr<Included> included)
     : node_(std::move(node)),
       file_(std::move(file)),
       path_(std::move(path)),
-      overridden_(std::move(overridden)) {}
+      overridden_(std::move(overridden)),
+      included_(std::move(included)) {}
+
+YamlNode YamlNode::child(const YAML::Node& node, std::string path) const {
+  std::shared_ptr<const std::string> file = file_;
+  for (const auto& [value, from] : *included_)
+    if (value.is(node)) file = from;
+  return YamlNode(node, file, std::move(path), overridden_, included_);
+}
 
 namespace {
 
@@ -150,7 +159,8 @@ YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
     throw LoadError(position(file, *second) +
                     ": a second YAML document (after '---'): a file holds one");
   if (!root || root.IsNull()) throw LoadError(file + ":1:1: the document is empty");
-  return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>());
+  return YamlNode(root, name, "", std::make_shared<std::vector<std::string>>(),
+                  std::make_shared<Included>());
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {
@@ -164,12 +174,15 @@ YamlNode YamlNode::load_file(const std::string& path) {
   if (!ec && size > kMaxFileBytes)
     throw LoadError(path + ": " + std::to_string(size) + " bytes; at most " +
                     std::to_string(kMaxFileBytes) + " are read");
-  std::ostringstream text;
-  text << in.rdbuf();
+  // At most one byte past the limit is read, so that a device or a pipe that never ends
+  // (a file named /dev/zero) ends the read all the same.
+  std::string text(kMaxFileBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
   if (in.bad()) throw LoadError(path + ": read error: " + std::strerror(errno));
-  if (text.tellp() > static_cast<std::streamoff>(kMaxFileBytes))
+  if (static_cast<std::size_t>(in.gcount()) > kMaxFileBytes)
     throw LoadError(path + ": more than " + std::to_string(kMaxFileBytes) + " bytes");
-  return parse(text.str(), path);
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  return parse(text, path);
 }
 
 std::string YamlNode::where() const {
@@ -255,6 +268,39 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
   }
 }
 
+void YamlNode::include_file(const char* key) {
+  const std::optional<YamlNode> section = find(key);
+  if (!section || !section->node_.IsMap()) return;
+  const std::optional<YamlNode> name = section->find("file");
+  if (!name) return;
+  const std::filesystem::path given = name->as_string();
+  const std::filesystem::path path =
+      given.is_absolute() ? given : std::filesystem::path(*name->file_).parent_path() / given;
+  // A regular file only: a FIFO would block the load until something writes to it.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    name->error(path.string() + ": " +
+                (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  std::optional<YamlNode> included;
+  try {
+    included = load_file(path.lexically_normal().string());
+  } catch (const LoadError& e) {
+    name->error(e.what());
+  }
+  if (!included->node_.IsMap()) name->error(path.string() + ": expected a mapping");
+  YAML::Node target = section->node_;
+  for (auto it = included->node_.begin(); it != included->node_.end(); ++it) {
+    if (!it->first.IsScalar()) included->error("expected names as keys");
+    const std::string k = it->first.Scalar();
+    if (k == "file") continue;  // no chains of includes
+    if (!target[k]) {
+      target[k] = it->second;
+      included_->emplace_back(it->second, included->file_);
+    }
+  }
+  target.remove("file");
+}
+
 std::string YamlNode::child_path(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
@@ -272,14 +318,14 @@ void YamlNode::check_keys(const std::vector<const char*>& allowed) const {
   require_map();
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const YamlNode key(it->first, file_, path_, overridden_);
+    const YamlNode key = child(it->first, path_);
     if (!it->first.IsScalar()) key.error("a key must be a plain name");
     const std::string name = it->first.Scalar();
     if (name.size() > kMaxKeyLength)
       key.error("a key of " + std::to_string(name.size()) + " characters is no known key");
     bool ok = false;
     for (const char* a : allowed) ok = ok || name == a;
-    const YamlNode at_key(it->first, file_, child_path(name), overridden_);
+    const YamlNode at_key = child(it->first, child_path(name));
     if (!ok) {
       std::string list;
       for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
@@ -298,7 +344,7 @@ std::optional<YamlNode> YamlNode::find(const char* key) const {
   require_map();
   const YAML::Node child = node_[key];
   if (!child) return std::nullopt;
-  return YamlNode(child, file_, child_path(key), overridden_);
+  return this->child(child, child_path(key));
 }
 
 YamlNode YamlNode::at(const char* key) const {
@@ -358,8 +404,7 @@ std::vector<YamlNode> YamlNode::as_list() const {
   if (!node_.IsSequence()) error("expected a list");
   std::vector<YamlNode> items;
   for (std::size_t i = 0; i < node_.size(); ++i)
-    items.emplace_back(
-        YamlNode(node_[i], file_, path_ + "[" + std::to_string(i + 1) + "]", overridden_));
+    items.push_back(child(node_[i], path_ + "[" + std::to_string(i + 1) + "]"));
   return items;
 }
 

@@ -41,6 +41,12 @@ class YamlNode {
   // document before it is read; errors at an overridden key then name the override.
   // Throws LoadError on a malformed override or a path through a non-mapping.
   void apply_overrides(const std::vector<std::string>& overrides);
+  // Where the mapping at top-level `key` has a `file` key: reads that YAML file (a path
+  // relative to this document's directory) and gives the mapping every key of the file
+  // that it lacks: its own keys win. The `file` key goes. Errors inside the included
+  // values name the included file. Throws LoadError if the file cannot be read or is
+  // not a mapping (at `key.file`).
+  void include_file(const char* key);
 
   const std::string& path() const { return path_; }
   const YAML::Node& raw() const { return node_; }
@@ -74,8 +80,13 @@ class YamlNode {
   [[noreturn]] void error(const std::string& what) const;
 
  private:
+  // Values taken from included files, with the file each came from (include_file()).
+  using Included = std::vector<std::pair<YAML::Node, std::shared_ptr<const std::string>>>;
   YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
-           std::shared_ptr<std::vector<std::string>> overridden);
+           std::shared_ptr<std::vector<std::string>> overridden,
+           std::shared_ptr<Included> included);
+  // A node below this one: in this node's file unless it is a value from an included one.
+  YamlNode child(const YAML::Node& node, std::string path) const;
   int choice_index(const char* const* names, std::size_t count) const;
   std::string where() const;  // file:line:col
   std::string shown() const;  // the scalar, quoted and cut, for messages
@@ -85,6 +96,7 @@ class YamlNode {
   std::shared_ptr<const std::string> file_;
   std::string path_;
   std::shared_ptr<std::vector<std::string>> overridden_;  // paths set by --set
+  std::shared_ptr<Included> included_;
 };
 
 }  // namespace handsim::scenario

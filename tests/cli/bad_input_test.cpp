@@ -3,6 +3,7 @@
 // the exit code, a message that names the file, line, column and key, and that nothing
 // was written that a later tool could take for a good run.
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -25,16 +26,37 @@ using handsim::testing::handsim;
 using handsim::testing::slurp;
 
 // `base` with its first `from` replaced by `to` (the text must be there), or `text` whole.
+void replace_all(std::string& s, const std::string& what, const std::string& with) {
+  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size()))
+    s.replace(at, what.size(), with);
+}
+
+// A shipped file with its first `from` replaced by `to`, to be written elsewhere: a hand
+// file it names is named by its absolute path, so that it still resolves.
 std::string edited(const std::string& base, const std::string& from, const std::string& to) {
   std::string s = slurp(std::string(HANDSIM_SOURCE_DIR) + "/" + base);
+  replace_all(s, "file: ../config/", std::string("file: ") + HANDSIM_SOURCE_DIR + "/config/");
   const auto at = s.find(from);
   EXPECT_NE(at, std::string::npos) << base << " has no '" << from << "'";
   return at == std::string::npos ? s : s.replace(at, from.size(), to);
 }
 
-void replace_all(std::string& s, const std::string& what, const std::string& with) {
-  for (auto at = s.find(what); at != std::string::npos; at = s.find(what, at + with.size()))
-    s.replace(at, what.size(), with);
+// The screwing scene with its hand file written into it (hand: and the file's lines
+// indented), then `from` replaced by `to`: errors in the hand then have places in the
+// scene's file.
+std::string edited_hand(const char* from, const char* to) {
+  std::string s = slurp(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml");
+  const std::string hand = slurp(std::string(HANDSIM_SOURCE_DIR) + "/config/hands/paper_hand.yaml");
+  std::string inlined = "hand:\n";
+  std::istringstream lines(hand);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] != '#') inlined += "  " + line + "\n";
+  const auto start = s.find("hand: {file:");
+  const auto end = s.find('\n', start);
+  s.replace(start, end - start + 1, inlined);
+  const auto at = s.find(from);
+  EXPECT_NE(at, std::string::npos) << "no '" << from << "'";
+  return at == std::string::npos ? s : s.replace(at, std::strlen(from), to);
 }
 
 struct FileCase {
@@ -69,9 +91,9 @@ std::vector<FileCase> scenario_cases() {
          "physics: fast\n"),
        "{file}:6:10: key 'physics': expected a mapping"},
       {"wrong_type_bool", e("warm_start: true", "warm_start: sometimes"),
-       "{file}:51:17: key 'control.grasp.warm_start': expected true or false"},
+       "{file}:36:17: key 'control.grasp.warm_start': expected true or false"},
       {"wrong_type_integer", e("width: 640", "width: 640.5"),
-       "{file}:62:91: key 'render.cameras[1].width': expected an integer"},
+       "{file}:47:91: key 'render.cameras[1].width': expected an integer"},
       {"not_finite", e("gravity: 9.81", "gravity: .inf"),
        "{file}:8:12: key 'physics.gravity': expected a finite number"},
       {"unknown_key_top", e("duration: 3.0", "duration: 3.0\nwind: 3"),
@@ -80,7 +102,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:18:3: key 'object.colour': unknown key"},
       {"unknown_key_in_list",
        e("target: [0, 0, 0.06], fov_deg: 35", "target: [0, 0, 0.06], fov: 35"),
-       "{file}:62:71: key 'render.cameras[1].fov': unknown key"},
+       "{file}:47:71: key 'render.cameras[1].fov': unknown key"},
       {"duplicate_key", e("  mass: 0.1\n", "  mass: 0.1\n  mass: 0.2\n"),
        "{file}:16:3: key 'object.mass': duplicate key"},
       {"missing_name", e("name: screwing\n", ""), "{file}:4:1: missing required key 'name'"},
@@ -88,40 +110,41 @@ std::vector<FileCase> scenario_cases() {
        "{file}:14:3: key 'object': missing required key 'mass'"},
       {"negative_mass", e("mass: 0.1", "mass: -0.1"),
        "{file}:15:9: key 'object.mass': must be in [1e-05, 1000] kg, got -0.1"},
-      {"negative_link_mass", e("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"),
+      {"negative_link_mass", edited_hand("radius: 0.006, mass: 0.02", "radius: 0.006, mass: -0.02"),
        "{file}:26:66: key 'hand.finger.links[2].mass': must be in [1e-05, 1000] kg"},
       {"negative_size", e("size: [0.03, 0.03, 0.06]", "size: [0.03, -0.03, 0.06]"),
        "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
       {"negative_radius",
-       e("tip: {position: [0.1, 0, 0], radius: 0.008",
-         "tip: {position: [0.1, 0, 0], radius: -0.008"),
+       edited_hand("tip: {position: [0.1, 0, 0], radius: 0.008",
+                   "tip: {position: [0.1, 0, 0], radius: -0.008"),
        "{file}:28:42: key 'hand.finger.tip.radius': must be in [0.0001, 10] m"},
       {"negative_time_step", e("time_step: 0.001", "time_step: -0.001"),
        "{file}:7:14: key 'physics.time_step': must be in [1e-06, 0.1] s"},
       {"zero_duration", e("duration: 3.0", "duration: 0"),
        "{file}:5:11: key 'duration': must be positive"},
       {"period_not_multiple", e("period: 0.01", "period: 0.0105"),
-       "{file}:35:11: key 'control.period': must be a whole number of physics steps"},
+       "{file}:20:11: key 'control.period': must be a whole number of physics steps"},
       {"period_below_step", e("period: 0.01", "period: 0.0005"),
-       "{file}:35:11: key 'control.period'"},
+       "{file}:20:11: key 'control.period'"},
       {"events_out_of_order",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 0.7, event: break, finger: 1}"),
-       "{file}:56:12: key 'timeline[3].time': events must be in time order"},
+       "{file}:41:12: key 'timeline[3].time': events must be in time order"},
       {"event_after_end",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.5, event: break, finger: 1}"),
-       "{file}:56:12: key 'timeline[3].time': must be in [0, 3]"},
+       "{file}:41:12: key 'timeline[3].time': must be in [0, 3]"},
       {"event_before_start", e("  - {time: 0.5, event: grasp}", "  - {time: -0.5, event: grasp}"),
-       "{file}:54:12: key 'timeline[1].time': must be in [0, 3]"},
+       "{file}:39:12: key 'timeline[1].time': must be in [0, 3]"},
       {"finger_out_of_range", e("event: break, finger: 1}", "event: break, finger: 5}"),
-       "{file}:56:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
+       "{file}:41:39: key 'timeline[3].finger': no finger 5 (the hand has 4)"},
       {"finger_zero", e("event: break, finger: 1}", "event: break, finger: 0}"),
-       "{file}:56:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
+       "{file}:41:39: key 'timeline[3].finger': no finger 0 (the hand has 4)"},
       {"finger_missing", e("event: break, finger: 1}", "event: break}"),
-       "{file}:56:5: key 'timeline[3]': missing required key 'finger'"},
+       "{file}:41:5: key 'timeline[3]': missing required key 'finger'"},
       {"unknown_event", e("event: break,", "event: snap,"),
-       "{file}:56:24: key 'timeline[3].event': expected one of"},
-      {"unreachable_tip", e("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
-       "{file}:30:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
+       "{file}:41:24: key 'timeline[3].event': expected one of"},
+      {"unreachable_tip",
+       edited_hand("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
+       "{file}:31:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
       {"bad_stepper", e("stepper: step", "stepper: euler"),
        "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
       // Finite values outside the physical ranges, which would make ODE abort.
@@ -133,7 +156,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
       {"huge_size", e("size: [0.03, 0.03, 0.06]", "size: [1e300, 0.03, 0.06]"),
        "{file}:14:9: key 'object.size': every component must be in [0.0001, 10] m"},
-      {"tiny_link_radius", e("radius: 0.006, mass: 0.015", "radius: 1e-300, mass: 0.015"),
+      {"tiny_link_radius", edited_hand("radius: 0.006, mass: 0.015", "radius: 1e-300, mass: 0.015"),
        "{file}:27:57: key 'hand.finger.links[3].radius': must be in [0.0001, 10] m, got 1e-300"},
       {"far_object", e("position: [0, 0, 0.047]", "position: [0, 0, 1e200]"),
        "{file}:16:13: key 'object.position': every coordinate must be within +-100 m"},
@@ -149,7 +172,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:5:11: key 'duration': must be a whole number of control periods (0.01 s)"},
       {"event_at_end",
        e("  - {time: 1.5, event: break, finger: 1}", "  - {time: 3.0, event: break, finger: 1}"),
-       "{file}:56:12: key 'timeline[3].time': never fires: events fire at the start of a control "
+       "{file}:41:12: key 'timeline[3].time': never fires: events fire at the start of a control "
        "period, the last at t = 2.99 s"},
       {"default_period_odd_step",
        [] {
@@ -161,12 +184,12 @@ std::vector<FileCase> scenario_cases() {
       // YAML: one document, YAML 1.2 core scalars, messages a user can act on.
       {"second_document",
        edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: other\n",
-       "{file}:64:1: a second YAML document (after '---'): a file holds one"},
+       "{file}:49:1: a second YAML document (after '---'): a file holds one"},
       {"second_document_bad",
        edited(kScene, "name: screwing\n", "name: screwing\n") + "---\nname: [other\n",
        "YAML syntax error"},
       {"yaml_1_1_bool", e("warm_start: true", "warm_start: yes"),
-       "{file}:51:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
+       "{file}:36:17: key 'control.grasp.warm_start': expected true or false, got 'yes'"},
       {"quoted_number", e("mass: 0.1", "mass: \"0.1\""),
        "{file}:15:9: key 'object.mass': expected a number, got the string '0.1'"},
       // run_fuzz found it: yaml-cpp's LoadAll returns documents for ever on this stream.

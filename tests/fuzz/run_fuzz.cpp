@@ -38,7 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace handsim::scenario;
   Scenario s;
   try {
-    s = parse_scenario(std::string(reinterpret_cast<const char*>(data), size), "fuzz.yaml");
+    s = parse_scenario(std::string(reinterpret_cast<const char*>(data), size),
+                       HANDSIM_SOURCE_DIR "/scenes/fuzz.yaml");
   } catch (const LoadError&) {
     return 0;
   }

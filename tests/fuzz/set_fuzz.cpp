@@ -34,7 +34,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   for (std::string line; std::getline(lines, line);) overrides.push_back(line);
   Scenario s;
   try {
-    s = parse_scenario(base_scene(), "screwing.yaml", overrides);
+    s = parse_scenario(base_scene(), HANDSIM_SOURCE_DIR "/scenes/screwing.yaml", overrides);
   } catch (const LoadError&) {
     return 0;
   }

@@ -1,7 +1,9 @@
 #include "handsim/scenario/scene_file.h"
 
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -24,9 +26,25 @@ std::string write_scene(const std::string& s) {
   return path;
 }
 
-// The shipped box_on_table scene with its first `from` replaced by `to`, as a file.
-std::string edited(const std::string& from, const std::string& to) {
+// The shipped box_on_table scene with its hand file written into it (the file's lines
+// indented under hand:), so that it can be written anywhere and its errors have places
+// in it.
+std::string inlined_scene() {
   std::string s = slurp(testing::scene_path("box_on_table.yaml"));
+  const std::string hand = slurp(testing::scene_path("../config/hands/paper_hand.yaml"));
+  std::string inlined = "hand:\n";
+  std::istringstream lines(hand);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] != '#') inlined += "  " + line + "\n";
+  const auto start = s.find("hand: {file:");
+  EXPECT_NE(start, std::string::npos);
+  s.replace(start, s.find('\n', start) - start + 1, inlined);
+  return s;
+}
+
+// That scene with its first `from` replaced by `to`, as a file.
+std::string edited(const std::string& from, const std::string& to) {
+  std::string s = inlined_scene();
   const auto at = s.find(from);
   EXPECT_NE(at, std::string::npos) << from;
   s.replace(at, from.size(), to);
@@ -34,9 +52,7 @@ std::string edited(const std::string& from, const std::string& to) {
 }
 
 // The scene with `text` appended at its end (a new top-level key).
-std::string appended(const std::string& text) {
-  return write_scene(slurp(testing::scene_path("box_on_table.yaml")) + text);
-}
+std::string appended(const std::string& text) { return write_scene(inlined_scene() + text); }
 
 void expect_error(const std::string& path, const std::vector<std::string>& overrides,
                   const std::string& expected) {
@@ -223,6 +239,54 @@ TEST(SceneFile, PushesTheObjectModelAndNoise) {
   expect_error(path, {"control.grasp.solver=cvx"},
                "key 'control.grasp.solver': expected one of sigma, exact, sigma_exact");
   expect_error(path, {"sensors.seed=-1"}, "key 'sensors.seed': expected a whole number");
+}
+
+// hand: {file: ...} takes the hand from a file, relative to the file that names it; the
+// scene's own keys win, --set reaches the included values, and errors inside the hand
+// file name that file.
+TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "hands");
+  const std::string hand = slurp(testing::scene_path("../config/hands/paper_hand.yaml"));
+  std::ofstream(dir / "hands" / "h.yaml") << hand;
+  std::string scene = slurp(testing::scene_path("box_on_table.yaml"));
+  const auto at = scene.find("hand: {file:");
+  scene.replace(at, scene.find('\n', at) - at, "hand: {file: hands/h.yaml}");
+  std::ofstream(dir / "scene.yaml") << scene;
+  const Scenario s = load_scenario((dir / "scene.yaml").string());
+  const Scenario shipped = testing::load_scene("box_on_table.yaml");
+  EXPECT_EQ(resolved_yaml(s), resolved_yaml(shipped));
+  EXPECT_EQ(s.world.fingers.size(), 4u);
+
+  // The scene's own keys win over the file's.
+  std::string local = scene;
+  local.replace(local.find("hand: {file: hands/h.yaml}"), 26,
+                "hand:\n  file: hands/h.yaml\n  fingers:\n    - {name: only, base: [0.09, 0, "
+                "0.1], yaw_deg: 180, initial_joints_deg: [0, 0, 90]}");
+  std::ofstream(dir / "local.yaml") << local;
+  const Scenario l = load_scenario((dir / "local.yaml").string());
+  ASSERT_EQ(l.world.fingers.size(), 1u);
+  EXPECT_EQ(l.world.fingers[0].name, "only");
+  EXPECT_DOUBLE_EQ(l.world.fingers[0].tip_radius, shipped.world.fingers[0].tip_radius);
+
+  const std::string path = (dir / "scene.yaml").string();
+  EXPECT_DOUBLE_EQ(load_scenario(path, {"hand.finger.tip.mass=0.007"}).world.fingers[2].tip_mass,
+                   0.007);
+  std::string bad = hand;
+  bad.replace(bad.find("mass: 0.005}"), 12, "mass: -1}");
+  std::ofstream(dir / "hands" / "bad.yaml") << bad;
+  expect_error(path, {"hand.file=hands/bad.yaml"},
+               (dir / "hands" / "bad.yaml").string() +
+                   ":13:53: key 'hand.finger.tip.mass': must be in [1e-05, 1000] kg, got -1");
+  expect_error(path, {"hand.file=hands/none.yaml"},
+               "--set hand.file: key 'hand.file': " + (dir / "hands" / "none.yaml").string() +
+                   ": no such file");
+  expect_error(path, {"hand.file=hands"}, "not a regular file");
+  std::ofstream(dir / "hands" / "list.yaml") << "- 1\n- 2\n";
+  expect_error(path, {"hand.file=hands/list.yaml"}, "list.yaml: expected a mapping");
+  expect_error(path, {"hand.file=[1]"}, "key 'hand.file': expected");
 }
 
 // docs/scenario-format.md holds the table of every key, generated from the same field list

@@ -1,0 +1,63 @@
+# The paper's manipulation task (section VI, "screwing"): four fingers grasp the box at
+# 0.5 s, lift it from 4.7 cm to 8 cm while turning it by pi/8 about the vertical, finger 1
+# breaks its contact at 1.5 s while the box moves, the other three carry on to the end.
+name: screwing
+duration: 3.0
+physics:
+  time_step: 0.001
+  gravity: 9.81
+  contact_stiffness: 2000     # N/m
+  contact_damping: 20         # N s/m
+  stepper: step
+support: {size: [0.2, 0.2, 0.017], position: [0, 0, 0.0085], friction: 1.0}
+object:                       # the paper's box: 3 x 3 x 6 cm, 0.1 kg, centre at 4.7 cm
+  size: [0.03, 0.03, 0.06]
+  mass: 0.1
+  position: [0, 0, 0.047]
+  friction: 1.0
+hand:
+  finger:                     # finger frame: x toward the object, z up, origin at joint 1
+    joints:
+      - {anchor: [0, 0, 0], axis: [0, 0, 1], limits_deg: [-60, 60], torque_limit: 0.5}
+      - {anchor: [0, 0, 0], axis: [0, 1, 0], limits_deg: [-90, 120], torque_limit: 0.5}
+      - {anchor: [0.05, 0, 0], axis: [0, 1, 0], limits_deg: [-10, 170], torque_limit: 0.5}
+    links:                    # moved by joints 1, 2, 3
+      - {from: [0, 0, 0], to: [0, 0, 0], radius: 0.008, mass: 0.01}
+      - {from: [0, 0, 0], to: [0.05, 0, 0], radius: 0.006, mass: 0.02}
+      - {from: [0.05, 0, 0], to: [0.092, 0, 0], radius: 0.006, mass: 0.015}
+    tip: {position: [0.1, 0, 0], radius: 0.008, mass: 0.005}
+  fingers:                    # one per vertical face, bases around and above the box
+    - {name: f1, base: [0.09, 0, 0.1], yaw_deg: 180, initial_tip: [0.05, 0, 0.06]}
+    - {name: f2, base: [0, 0.09, 0.1], yaw_deg: 270, initial_tip: [0, 0.05, 0.06]}
+    - {name: f3, base: [-0.09, 0, 0.1], yaw_deg: 0, initial_tip: [-0.05, 0, 0.06]}
+    - {name: f4, base: [0, -0.09, 0.1], yaw_deg: 90, initial_tip: [0, -0.05, 0.06]}
+control:
+  period: 0.01
+  controller: grasp
+  joint_kp: 0.5               # N m/rad: position control out of contact
+  joint_kd: 0.005             # N m s/rad
+  grasp:
+    target_position: [0, 0, 0.08]   # m
+    target_yaw_deg: 22.5            # pi/8
+    lift_duration: 1.5              # s, minimum jerk
+    kp: 900                         # 1/s^2: object position loop, 30 rad/s
+    kv: 60                          # 1/s: critically damped
+    ki: 8000                        # 1/s^3: integral, for a wrong model mass
+    kr: 900                         # 1/s^2: orientation loop
+    kw: 60                          # 1/s
+    friction_margin: 0.8            # the solver plans with 0.8 mu
+    alpha: 0.95                     # the paper's
+    dead_band: 0.7
+    warm_start: true
+    solver: sigma_exact             # sigma: the paper's method alone
+timeline:
+  - {time: 0.5, event: grasp}
+  - {time: 0.8, event: lift}
+  - {time: 1.5, event: break, finger: 1}
+render:
+  fps: 30                       # frames per simulated second
+  arrow_scale: 0.05             # m per N: desired force blue (thick), measured red (thin)
+  snapshots: [0.4, 1.2, 2.0, 2.9]   # before the grasp, lifted, turned, after the break
+  cameras:                      # the first also gives snapshots.png and run.mp4
+    - {name: main, position: [0.25, -0.3, 0.2], target: [0, 0, 0.06], fov_deg: 35, width: 640, height: 480}
+    - {name: top, position: [0.001, 0, 0.35], target: [0, 0, 0.06], fov_deg: 30, width: 320, height: 240}
