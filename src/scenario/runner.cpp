@@ -136,6 +136,11 @@ constexpr Column kColumns[] = {
     {"solve_status", [](Row& r, const Period& p) { r.text(p.out.solve_status); }},
     {"support_fz", [](Row& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
     {"link_contacts", [](Row& r, const Period& p) { r.number(p.sensors.link_contacts); }},
+    // Contacts no controller plans: a finger on the support, fingers on each other.
+    {"finger_support_contacts",
+     [](Row& r, const Period& p) { r.number(p.sensors.finger_support_contacts); }},
+    {"finger_finger_contacts",
+     [](Row& r, const Period& p) { r.number(p.sensors.finger_finger_contacts); }},
 };
 
 // Per finger k, as f<k>_<name>.
@@ -400,6 +405,10 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   for (std::size_t k = 0; k < control::kForcesFromNames.size(); ++k)
     from[k == 0 ? "none" : control::kForcesFromNames[k]] = summary.forces_from[k];
   j["solver_periods"] = from;
+  // Control periods that ended with a contact no controller plans.
+  j["unplanned_contact_periods"] = {{"link_on_object", summary.link_on_object_periods},
+                                    {"finger_on_support", summary.finger_on_support_periods},
+                                    {"finger_on_finger", summary.finger_on_finger_periods}};
   j["frames"] = summary.frames;
   // Scene update, drawing and waiting for a free frame slot on the simulation's thread;
   // PNG encoding and feeding ffmpeg on the writer's.
@@ -527,6 +536,10 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     }
     ++summary.control_periods;
     ++summary.forces_from[static_cast<int>(out.forces_from)];
+    const model::Sensors& sensed = world.sensors();
+    summary.link_on_object_periods += sensed.link_contacts > 0;
+    summary.finger_on_support_periods += sensed.finger_support_contacts > 0;
+    summary.finger_on_finger_periods += sensed.finger_finger_contacts > 0;
     if (out.grasp_lost && summary.grasp_lost_t < 0) {
       summary.grasp_lost_t = p * sc.control.period;
       char why[200];

@@ -156,6 +156,28 @@ struct SameAsObject : Forwarding<Rule> {
   std::string describe() const { return this->rule.describe(); }
 };
 
+// Two bodies that pass through each other: finger names, "support" or "object".
+struct BodyPair {
+  const std::vector<model::FingerModel>& fingers;
+  void read(const YamlNode& n, std::array<std::string, 2>& pair) const {
+    const std::vector<YamlNode> items = n.as_list();
+    if (items.size() != 2) n.error("expected a pair [a, b] of body names");
+    for (int i = 0; i < 2; ++i) {
+      pair[i] = items[i].as_string();
+      bool known = pair[i] == "support" || pair[i] == "object";
+      for (const auto& f : fingers) known = known || f.name == pair[i];
+      if (!known)
+        items[i].error("no body named '" + cut_for_message(pair[i]) +
+                       "' (a finger's name, support or object)");
+    }
+    if (pair[0] == pair[1]) n.error("a body does not collide with itself");
+  }
+  void write(YAML::Emitter& out, const std::array<std::string, 2>& pair) const {
+    out << YAML::Flow << YAML::BeginSeq << pair[0] << pair[1] << YAML::EndSeq;
+  }
+  std::string describe() const { return "[a, b]: finger names, support or object"; }
+};
+
 // A push event's key: written only for push events.
 template <typename Rule>
 struct PushOnly : Forwarding<Rule> {
@@ -428,6 +450,13 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
       "object", [&](auto& o) { fields(o, w.box); }, Presence::kRequired);
   a.section(
       "hand", [&](auto& h) { hand_fields(h, w.fingers); }, Presence::kRequired);
+  a.section("collisions", [&](auto& c) {
+    c.list("exclude", w.collisions.exclude, Count{.noun = "pairs"},
+           [&](auto& item, std::array<std::string, 2>& pair) {
+             item.value(pair, BodyPair{w.fingers});
+           });
+    c.field("finger_friction", w.collisions.finger_friction, kFriction);
+  });
   // The controller's object model is the truth unless the file says otherwise.
   if constexpr (A::kReading) s.control.model = control::true_object_model(w.box);
   a.section("control", [&](auto& c) { fields(c, s.control); });

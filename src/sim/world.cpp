@@ -51,8 +51,18 @@ constexpr int kMaxContacts = 128;
 enum class GeomKind { kSupport, kObject, kTip, kLink };
 struct GeomTag {
   GeomKind kind;
-  int finger;  // -1 for support and object
+  int finger;    // -1 for support and object
+  int link = 0;  // the finger's link (the tip is on its last)
 };
+
+// What a contact is between, for the sensors.
+enum class ContactPair { kObject, kFingerSupport, kFingerFinger };
+
+// Who a geom belongs to, for the exclusion table: 0 the object, 1 the support, 2 + f
+// finger f.
+int owner(const GeomTag& t) {
+  return t.kind == GeomKind::kObject ? 0 : t.kind == GeomKind::kSupport ? 1 : 2 + t.finger;
+}
 
 // ODE's rotation matrices are 3x4, row-major.
 void fill(dMatrix3 m, const Eigen::Matrix3d& R) {
@@ -84,8 +94,8 @@ double tangential_slip(dBodyID tip, dBodyID object, const Eigen::Vector3d& p,
   return (rel - n.dot(rel) * n).norm();
 }
 
-// Only the object meets anything (fingers pass through each other and the support): the
-// space tests these bits before any bounding box, so the other pairs cost nothing.
+// The support, the object and the fingers meet each other; the support never meets
+// itself. The space tests these bits before any bounding box.
 constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4;
 void set_bits(dGeomID g, unsigned long category, unsigned long collide) {
   dGeomSetCategoryBits(g, category);
@@ -125,7 +135,8 @@ struct World::Impl {
 
   // One physics step's contacts.
   struct ContactRecord {
-    GeomKind kind;  // kTip, kLink or kSupport: what touches the object
+    ContactPair pair;
+    GeomKind kind;  // with the object: kTip, kLink or kSupport, what touches it
     int finger;
     bool object_is_body1;
     Eigen::Vector3d point_W, normal_W;  // normal into the object
@@ -141,6 +152,9 @@ struct World::Impl {
 
   dReal soft_erp = 0.2, soft_cfm = 1e-5;
   const WorldModel* model = nullptr;
+  // excluded[a * owners + b]: owners a and b pass through each other (owner()).
+  std::vector<char> excluded;
+  int owners = 0;
 
   static void near_callback(void* data, dGeomID a, dGeomID b) {
     static_cast<Impl*>(data)->collide(a, b);
@@ -149,11 +163,18 @@ struct World::Impl {
   void collide(dGeomID a, dGeomID b) {
     const GeomTag* ta = static_cast<const GeomTag*>(dGeomGetData(a));
     const GeomTag* tb = static_cast<const GeomTag*>(dGeomGetData(b));
-    // Only the object meets anything: fingers pass through each other and the support.
-    if (ta->kind != GeomKind::kObject && tb->kind != GeomKind::kObject) return;
+    // A finger's adjacent links share a joint: they never meet.
+    if (ta->finger >= 0 && ta->finger == tb->finger && std::abs(ta->link - tb->link) < 2) return;
+    if (excluded[owner(*ta) * owners + owner(*tb)]) return;
+    const bool with_object = ta->kind == GeomKind::kObject || tb->kind == GeomKind::kObject;
     const GeomTag* other = ta->kind == GeomKind::kObject ? tb : ta;
-    const double mu =
-        other->kind == GeomKind::kSupport ? model->support.friction : model->box.friction;
+    ContactPair pair = ContactPair::kObject;
+    double mu = other->kind == GeomKind::kSupport ? model->support.friction : model->box.friction;
+    if (!with_object) {
+      const bool support = ta->kind == GeomKind::kSupport || tb->kind == GeomKind::kSupport;
+      pair = support ? ContactPair::kFingerSupport : ContactPair::kFingerFinger;
+      mu = support ? model->support.friction : model->collisions.finger_friction;
+    }
     std::array<dContactGeom, 8> geoms{};
     const int wanted = std::min<int>(model->physics.max_contacts_per_pair, geoms.size());
     const int n = dCollide(a, b, wanted, geoms.data(), sizeof(dContactGeom));
@@ -184,13 +205,18 @@ struct World::Impl {
       dJointAttach(j, b1, b2);
       dJointSetFeedback(j, &feedback[num_contacts]);
       ContactRecord& r = records[num_contacts];
+      r.pair = pair;
       r.kind = other->kind;
       r.finger = other->finger;
       r.object_is_body1 = b1 == object;
       r.point_W = vec(c.geom.pos);
-      // Orient the normal into the object, whatever ODE's convention for this pair.
-      const Eigen::Vector3d p_O = vec(dBodyGetPosition(object));
-      r.normal_W = normal.dot(p_O - r.point_W) >= 0 ? normal : -normal;
+      if (with_object) {
+        // Orient the normal into the object, whatever ODE's convention for this pair.
+        const Eigen::Vector3d p_O = vec(dBodyGetPosition(object));
+        r.normal_W = normal.dot(p_O - r.point_W) >= 0 ? normal : -normal;
+      } else {
+        r.normal_W = normal;
+      }
       ++num_contacts;
     }
   }
@@ -208,6 +234,20 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   dRandSetSeed(0);
   Impl& w = *impl_;
   w.model = &model_;
+  // The exclusion table, by owner(); the names were checked when the scene loaded.
+  w.owners = 2 + static_cast<int>(model_.fingers.size());
+  w.excluded.assign(static_cast<std::size_t>(w.owners * w.owners), 0);
+  auto owner_of = [&](const std::string& name) {
+    if (name == "object") return 0;
+    if (name == "support") return 1;
+    for (std::size_t f = 0; f < model_.fingers.size(); ++f)
+      if (model_.fingers[f].name == name) return 2 + static_cast<int>(f);
+    throw std::invalid_argument("collisions.exclude: no body named '" + name + "'");
+  };
+  for (const auto& [x, y] : model_.collisions.exclude) {
+    const int i = owner_of(x), j = owner_of(y);
+    w.excluded[i * w.owners + j] = w.excluded[j * w.owners + i] = 1;
+  }
   const PhysicsModel& ph = model_.physics;
   w.world = dWorldCreate();
   dWorldSetGravity(w.world, 0, 0, -ph.gravity);
@@ -228,7 +268,7 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   w.support = dCreateBox(w.space, s.size.x(), s.size.y(), s.size.z());
   dGeomSetPosition(w.support, s.position_W.x(), s.position_W.y(), s.position_W.z());
   dGeomSetData(w.support, &w.tags.back());
-  set_bits(w.support, kSupportBit, kObjectBit);
+  set_bits(w.support, kSupportBit, kObjectBit | kFingerBit);
 
   const BoxModel& bx = model_.box;
   w.object = dBodyCreate(w.world);
@@ -293,22 +333,22 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
       set_rotation(b, T.linear());
       // Geoms, offset from the centre of mass, in the link's frame.
       if (len > 1e-9) {
-        w.tags.push_back({GeomKind::kLink, f});
+        w.tags.push_back({GeomKind::kLink, f, k});
         dGeomID g = dCreateCapsule(w.space, l.radius, len);
         dGeomSetBody(g, b);
         dGeomSetOffsetPosition(g, mid.x() - com.x(), mid.y() - com.y(), mid.z() - com.z());
         set_offset_rotation(g, z_to(d / len));
         dGeomSetData(g, &w.tags.back());
-        set_bits(g, kFingerBit, kObjectBit);
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
       }
       if (k == kJointsPerFinger - 1) {
-        w.tags.push_back({GeomKind::kTip, f});
+        w.tags.push_back({GeomKind::kTip, f, k});
         dGeomID g = dCreateSphere(w.space, fm.tip_radius);
         dGeomSetBody(g, b);
         const Eigen::Vector3d o = fm.tip_F - com;
         dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
         dGeomSetData(g, &w.tags.back());
-        set_bits(g, kFingerBit, kObjectBit);
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
       }
       fg.bodies[k] = b;
     }
@@ -449,10 +489,20 @@ StepStatus World::step() {
 
   // Feedback is valid now, until the contact group is emptied.
   sensors_.link_contacts = 0;
+  sensors_.finger_support_contacts = 0;
+  sensors_.finger_finger_contacts = 0;
   std::vector<FingerSensors>& fs = sensors_.fingers;
   for (auto& f : fs) f.in_contact = false;
   for (int i = 0; i < w.num_contacts; ++i) {
     const Impl::ContactRecord& r = w.records[i];
+    if (r.pair == ContactPair::kFingerSupport) {
+      ++sensors_.finger_support_contacts;
+      continue;
+    }
+    if (r.pair == ContactPair::kFingerFinger) {
+      ++sensors_.finger_finger_contacts;
+      continue;
+    }
     const dJointFeedback& fb = w.feedback[i];
     const Eigen::Vector3d on_object = r.object_is_body1 ? vec(fb.f1) : vec(fb.f2);
     if (r.kind == GeomKind::kSupport) {

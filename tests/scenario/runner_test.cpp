@@ -146,19 +146,39 @@ TEST(Runner, RefusesToMixTwoRunsWithoutForce) {
 // The documented columns (docs/scenario-format.md), exactly: names, order and count, in
 // log_columns() and in the header a run writes; the time column steps by the period.
 TEST(Runner, LogHasTheDocumentedColumns) {
-  std::vector<std::string> expected = {
-      "t",      "phase",    "obj_x",        "obj_y",      "obj_z",        "obj_qw",
-      "obj_qx", "obj_qy",   "obj_qz",       "des_x",      "des_y",        "des_z",
-      "des_qw", "des_qx",   "des_qy",       "des_qz",     "iterations",   "exact_iterations",
-      "solver", "solve_us", "solve_status", "support_fz", "link_contacts"};
+  std::vector<std::string> expected = {"t",
+                                       "phase",
+                                       "obj_x",
+                                       "obj_y",
+                                       "obj_z",
+                                       "obj_qw",
+                                       "obj_qx",
+                                       "obj_qy",
+                                       "obj_qz",
+                                       "des_x",
+                                       "des_y",
+                                       "des_z",
+                                       "des_qw",
+                                       "des_qx",
+                                       "des_qy",
+                                       "des_qz",
+                                       "iterations",
+                                       "exact_iterations",
+                                       "solver",
+                                       "solve_us",
+                                       "solve_status",
+                                       "support_fz",
+                                       "link_contacts",
+                                       "finger_support_contacts",
+                                       "finger_finger_contacts"};
   for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
     for (const char* c :
          {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z", "sigma", "n_x", "n_y",
           "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 23u + 4 * 18u);
+  ASSERT_EQ(expected.size(), 25u + 4 * 18u);
   EXPECT_EQ(log_columns(4), expected);
-  EXPECT_EQ(log_columns(2).size(), 23u + 2 * 18u);
+  EXPECT_EQ(log_columns(2).size(), 25u + 2 * 18u);
 
   const fs::path dir = fresh_dir("columns");
   ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);

@@ -289,6 +289,23 @@ TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   expect_error(path, {"hand.file=[1]"}, "key 'hand.file': expected");
 }
 
+// collisions.exclude names pairs of bodies that exist; the pairs survive the resolved file.
+TEST(SceneFile, CollisionExclusionsNameBodies) {
+  const std::string path = testing::scene_path("screwing.yaml");
+  const Scenario s = load_scenario(
+      path, {"collisions.exclude=[[f1, f2], [f3, support]]", "collisions.finger_friction=0.3"});
+  ASSERT_EQ(s.world.collisions.exclude.size(), 2u);
+  EXPECT_EQ(s.world.collisions.exclude[1][0], "f3");
+  EXPECT_EQ(s.world.collisions.exclude[1][1], "support");
+  EXPECT_DOUBLE_EQ(s.world.collisions.finger_friction, 0.3);
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
+  expect_error(path, {"collisions.exclude=[[f1, f9]]"},
+               "key 'collisions.exclude[1][2]': no body named 'f9' (a finger's name, support or "
+               "object)");
+  expect_error(path, {"collisions.exclude=[[f1]]"}, "expected a pair [a, b] of body names");
+  expect_error(path, {"collisions.exclude=[[f1, f1]]"}, "a body does not collide with itself");
+}
+
 // docs/scenario-format.md holds the table of every key, generated from the same field list
 // that reads and writes scenarios: a key added to the list but not to the page fails here.
 // HANDSIM_REGENERATE_DOCS=1 rewrites the table in the source tree instead.

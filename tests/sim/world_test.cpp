@@ -179,6 +179,66 @@ TEST(World, UniversalKnuckleMovesLikeTwoHinges) {
   }
 }
 
+// A finger swung down onto the support stops on it; excluded from the support, it passes
+// through. Either way the object's sensors count no such contact as the object's.
+TEST(World, FingersStandOnTheSupportUnlessExcluded) {
+  for (const bool excluded : {false, true}) {
+    SCOPED_TRACE(excluded ? "excluded" : "colliding");
+    WorldModel m = hand();
+    if (excluded) m.collisions.exclude.push_back({"f3", "support"});
+    World w(m);
+    const double top = m.support.position_W.z() + 0.5 * m.support.size.z();
+    double lowest = 1e9;
+    int contacts = 0;
+    // Finger 3 is driven to point straight down from its base, through the support's top;
+    // the others hold their pose.
+    const Eigen::Vector3d down(0, 1.45, 0.1);
+    for (int k = 0; k < 1500; ++k) {
+      Eigen::Vector3d q, qd;
+      for (int f = 0; f < 4; ++f) {
+        w.joint_state(f, q, qd);
+        const Eigen::Vector3d target = f == 2 ? down : m.fingers[f].initial_joints;
+        w.set_torques(f, 0.03 * (target - q) - 0.003 * qd +
+                             w.kinematics(f).gravity_torques(q, m.physics.gravity));
+      }
+      ASSERT_EQ(w.step(), StepStatus::kOk) << w.divergence_message();
+      w.joint_state(2, q, qd);
+      lowest = std::min(lowest, w.kinematics(2).tip_W(q).z() - m.fingers[2].tip_radius);
+      contacts += w.sensors().finger_support_contacts;
+    }
+    if (excluded) {
+      EXPECT_EQ(contacts, 0);
+      EXPECT_LT(lowest, top - 0.005) << "passes through";
+    } else {
+      EXPECT_GT(contacts, 0);
+      EXPECT_GT(lowest, top - 0.002) << "stands on the support, a spring's depth at most";
+    }
+    EXPECT_FALSE(w.sensors().fingers[2].in_contact);
+  }
+}
+
+// Two fingers placed through each other push apart, unless their pair is excluded.
+TEST(World, FingersMeetEachOtherUnlessExcluded) {
+  for (const bool excluded : {false, true}) {
+    SCOPED_TRACE(excluded ? "excluded" : "colliding");
+    WorldModel m = hand();
+    m.fingers[1].base_W = m.fingers[0].base_W + Eigen::Vector3d(0, 0.012, 0);
+    m.fingers[1].yaw = m.fingers[0].yaw;
+    m.fingers[1].initial_joints = m.fingers[0].initial_joints;
+    if (excluded) m.collisions.exclude.push_back({"f2", "f1"});
+    World w(m);
+    int contacts = 0;
+    for (int k = 0; k < 5; ++k) {
+      ASSERT_EQ(w.step(), StepStatus::kOk);
+      contacts += w.sensors().finger_finger_contacts;
+    }
+    if (excluded)
+      EXPECT_EQ(contacts, 0);
+    else
+      EXPECT_GT(contacts, 0);
+  }
+}
+
 TEST(World, TorquesAreClampedToTheLimits) {
   World w(hand());
   // A huge torque saturates at 0.5 N m and the world stays sane for a short while.

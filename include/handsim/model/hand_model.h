@@ -104,11 +104,21 @@ struct PhysicsModel {
   double max_speed = 50.0;
 };
 
+// What collides besides the object with the support and the fingers: every finger with
+// the support and with the other fingers, and a finger's links with each other unless
+// adjacent. `exclude` names pairs that pass through each other: finger names, "support"
+// or "object".
+struct CollisionModel {
+  std::vector<std::array<std::string, 2>> exclude;
+  double finger_friction = 0.5;  // Coulomb coefficient between two fingers
+};
+
 struct WorldModel {
   PhysicsModel physics;
   SupportModel support;
   BoxModel box;
   std::vector<FingerModel> fingers;
+  CollisionModel collisions;
 };
 
 }  // namespace handsim::model

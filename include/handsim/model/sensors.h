@@ -35,6 +35,10 @@ struct Sensors {
   std::vector<FingerSensors> fingers;                         // sized once
   Eigen::Vector3d support_force_W = Eigen::Vector3d::Zero();  // support on object, average, N
   int link_contacts = 0;  // contacts of finger links (not tips) with the object, last step
+  // Contacts no controller plans, last step: a finger on the support, fingers on each
+  // other (or a finger's links on each other).
+  int finger_support_contacts = 0;
+  int finger_finger_contacts = 0;
 };
 
 // Gaussian noise on what the controller senses, standard deviations (0: none). The log

@@ -66,6 +66,9 @@ struct RunSummary {
   std::vector<double> slip_m;
   // Control periods by the solver that gave their forces, indexed by control::ForcesFrom.
   std::array<long, control::kForcesFromNames.size()> forces_from{};
+  // Control periods that ended with a finger link on the object, a finger on the support,
+  // or fingers on each other.
+  long link_on_object_periods = 0, finger_on_support_periods = 0, finger_on_finger_periods = 0;
   std::string out_dir;
   double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
 };

@@ -137,13 +137,20 @@ def analyze(run_dir):
         summary = json.load(f)
     slip_mm = summary.get("slip_mm", {})
     max_slip = max(slip_mm.values(), default=0.0) * 1e-3
-    # A finger link (not a fingertip) touching the box is a grasp the solver does not model.
+    # A finger link (not a fingertip) touching the box is a grasp the solver does not model;
+    # a finger on the support or on another finger is a contact no controller planned.
     link_periods = sum(1 for r in rows if int(r["link_contacts"]) > 0)
+    unplanned = summary.get("unplanned_contact_periods", {})
+    support_periods = unplanned.get("finger_on_support", 0)
+    finger_periods = unplanned.get("finger_on_finger", 0)
     slip = {"max_friction_ratio": worst_ratio, "friction": mu,
             "worst_at": {"t": worst_at[0], "finger": worst_at[1]} if worst_at else None,
             "max_slip_mm": 1e3 * max_slip, "max_fall_below_desired_mm": 1e3 * fall,
             "periods_with_link_contacts": link_periods,
-            "ok": worst_ratio < mu and max_slip < SLIP_M and fall < FALL_M and link_periods == 0}
+            "periods_with_finger_on_support": support_periods,
+            "periods_with_finger_on_finger": finger_periods,
+            "ok": worst_ratio < mu and max_slip < SLIP_M and fall < FALL_M and link_periods == 0
+                  and support_periods == 0 and finger_periods == 0}
 
     # 3 Force tracking per finger.
     force = {}
