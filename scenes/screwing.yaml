@@ -41,8 +41,7 @@ timeline:
   - {time: 1.5, event: break, finger: 1}
 render:
   fps: 30                       # frames per simulated second
-  arrow_scale: 0.05             # m per N: desired force blue (thick), measured red (thin)
   snapshots: [0.4, 1.2, 2.0, 2.9]   # before the grasp, lifted, turned, after the break
   cameras:                      # the first also gives snapshots.png and run.mp4
-    - {name: main, position: [0.25, -0.3, 0.2], target: [0, 0, 0.06], fov_deg: 35, width: 640, height: 480}
-    - {name: top, position: [0.001, 0, 0.35], target: [0, 0, 0.06], fov_deg: 30, width: 320, height: 240}
+    - {name: main, position: [0.2, -0.24, 0.17], target: [0, 0, 0.075], fov_deg: 32, width: 640, height: 480}
+    - {name: top, position: [0.001, 0, 0.3], target: [0, 0, 0.06], fov_deg: 30, width: 320, height: 240}

@@ -11,6 +11,7 @@
 
 import argparse
 import csv
+import json
 import math
 import os
 
@@ -43,6 +44,14 @@ def main():
         sc = yaml.safe_load(f)
     events = sc.get("timeline") or []
     finger = args.finger or next((e["finger"] for e in events if e["event"] == "break"), 1)
+    # The finger's colour in the frames (summary.json), its measured force a darker shade.
+    try:
+        with open(os.path.join(args.run, "summary.json")) as f:
+            colour = json.load(f).get("finger_colors", {}).get(f"f{finger}")
+    except (OSError, ValueError):
+        colour = None
+    colour = colour or "#0073b3"
+    dark = "#" + "".join(f"{int(0.55 * int(colour[i:i + 2], 16)):02x}" for i in (1, 3, 5))
     out = os.path.join(args.run, "plots")
     os.makedirs(out, exist_ok=True)
     t = [float(r["t"]) for r in rows]
@@ -53,13 +62,15 @@ def main():
 
     fig, axes = plt.subplots(4, 1, figsize=(8, 9), sharex=True)
     for ax, comp in zip(axes, "xyz"):
-        ax.plot(t, [num(r[f"f{finger}_des_{comp}"]) for r in rows], label="desired (sigma method)")
-        ax.plot(t, [num(r[f"f{finger}_meas_{comp}"]) for r in rows], "--", label="measured (ODE)")
+        ax.plot(t, [num(r[f"f{finger}_des_{comp}"]) for r in rows], color=colour, lw=2.2,
+                label="desired (the solver's)")
+        ax.plot(t, [num(r[f"f{finger}_meas_{comp}"]) for r in rows], "--", color=dark, lw=1.0,
+                label="measured (ODE)")
         ax.set_ylabel(f"F_{comp} (N)")
         mark_events(ax)
     mag = lambda r, kind: math.sqrt(sum(num(r[f"f{finger}_{kind}_{c}"]) ** 2 for c in "xyz"))
-    axes[3].plot(t, [mag(r, "des") for r in rows], label="desired")
-    axes[3].plot(t, [mag(r, "meas") for r in rows], "--", label="measured")
+    axes[3].plot(t, [mag(r, "des") for r in rows], color=colour, lw=2.2, label="desired")
+    axes[3].plot(t, [mag(r, "meas") for r in rows], "--", color=dark, lw=1.0, label="measured")
     axes[3].set_ylabel("|F| (N)")
     axes[3].set_xlabel("t (s)")
     mark_events(axes[3])

@@ -80,6 +80,19 @@ void draw_cylinder(double r, double r1, double z0, double z1) {
   glEnd();
 }
 
+// A unit disk at height z, facing +z (up = true) or -z, wound counter-clockwise seen from
+// the side it faces.
+void draw_disk(double z, bool up) {
+  glBegin(GL_TRIANGLE_FAN);
+  glNormal3d(0, 0, up ? 1 : -1);
+  glVertex3d(0, 0, z);
+  for (int j = 0; j <= kSlices; ++j) {
+    const double b = (up ? 2 : -2) * M_PI * j / kSlices;
+    glVertex3d(std::cos(b), std::sin(b), z);
+  }
+  glEnd();
+}
+
 // Unit meshes, compiled once per context into display lists: Mesa keeps them as vertex
 // buffers, where immediate mode would send every vertex from the CPU every frame.
 struct Meshes {
@@ -96,11 +109,14 @@ struct Meshes {
     glNewList(base + kLower, GL_COMPILE);
     draw_sphere(1, 0, -1);
     glEndList();
-    glNewList(base + kCylinder, GL_COMPILE);
+    glNewList(base + kCylinder, GL_COMPILE);  // closed: culled faces leave no holes
     draw_cylinder(1, 1, 0, 1);
+    draw_disk(0, false);
+    draw_disk(1, true);
     glEndList();
     glNewList(base + kCone, GL_COMPILE);
     draw_cylinder(1, 0, 0, 1);
+    draw_disk(0, false);
     glEndList();
   }
   // Mesh `which` scaled by (r, r, h) after a shift of z0 along z (GL_NORMALIZE keeps the
@@ -114,18 +130,56 @@ struct Meshes {
   }
 };
 
-void draw_arrow(const Arrow& a, const Meshes& meshes) {
+// `grow` (m) thickens every part, for the outline pass.
+void draw_arrow(const Arrow& a, const Meshes& meshes, double grow) {
   const double len = a.vector_W.norm();
   if (!(len > 1e-6)) return;
   glPushMatrix();
   const Eigen::Quaterniond q =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);
-  multiply(Eigen::Translation3d(a.origin_W) * q);
-  const double head = std::min(0.35 * len, 0.012), shaft_r = 0.0012 * a.thickness,
-               head_r = 0.0035 * a.thickness;
-  color(a.color);
-  if (len - head > 0) meshes.draw(Meshes::kCylinder, shaft_r, 0, len - head);
-  meshes.draw(Meshes::kCone, head_r, len - head, head);
+  multiply(Eigen::Translation3d(a.tip_W - a.vector_W) * q);
+  const double head = std::min(0.35 * len, 0.008), shaft_r = 0.0009 * a.thickness + grow,
+               head_r = 0.0024 * a.thickness + grow;
+  if (len - head > 0) meshes.draw(Meshes::kCylinder, shaft_r, -grow, len - head + grow);
+  meshes.draw(Meshes::kCone, head_r, len - head, head + grow);
+  glPopMatrix();
+}
+
+// Arrows with a dark outline: each drawn slightly thicker in dark grey with its front
+// faces culled (only the rim behind the arrow shows), then as it is.
+void draw_arrows(const std::vector<Arrow>& arrows, const Meshes& meshes) {
+  constexpr double kOutline = 0.0004;  // m
+  glCullFace(GL_FRONT);
+  glDisable(GL_LIGHTING);
+  glColor3f(0.12f, 0.12f, 0.14f);
+  for (const Arrow& a : arrows) draw_arrow(a, meshes, kOutline);
+  glEnable(GL_LIGHTING);
+  glCullFace(GL_BACK);
+  for (const Arrow& a : arrows) {
+    color(a.color);
+    draw_arrow(a, meshes, 0);
+  }
+}
+
+void draw_shape(const Shape& s, const Meshes& meshes) {
+  glPushMatrix();
+  multiply(s.pose_W);
+  color(s.color);
+  switch (s.kind) {
+    case Shape::Kind::kBox:
+      draw_box(s.size);
+      break;
+    case Shape::Kind::kSphere:
+      meshes.draw(Meshes::kSphere, s.size.x());
+      break;
+    case Shape::Kind::kCapsule: {
+      const double r = s.size.x(), half = 0.5 * s.size.y();
+      if (half > 0) meshes.draw(Meshes::kCylinder, r, -half, 2 * half);
+      meshes.draw(Meshes::kUpper, r, half);
+      meshes.draw(Meshes::kLower, r, -half);
+      break;
+    }
+  }
   glPopMatrix();
 }
 
@@ -186,30 +240,17 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
   glLightfv(GL_LIGHT0, GL_DIFFUSE, diffuse);
   glLightfv(GL_LIGHT0, GL_AMBIENT, ambient);
 
-  for (const Shape& s : scene.shapes) {
-    glPushMatrix();
-    multiply(s.pose_W);
-    color(s.color);
-    switch (s.kind) {
-      case Shape::Kind::kBox:
-        draw_box(s.size);
-        break;
-      case Shape::Kind::kSphere:
-        meshes_.draw(Meshes::kSphere, s.size.x());
-        break;
-      case Shape::Kind::kCapsule: {
-        const double r = s.size.x(), half = 0.5 * s.size.y();
-        if (half > 0) meshes_.draw(Meshes::kCylinder, r, -half, 2 * half);
-        meshes_.draw(Meshes::kUpper, r, half);
-        meshes_.draw(Meshes::kLower, r, -half);
-        break;
-      }
-    }
-    glPopMatrix();
-  }
-  glDisable(GL_DEPTH_TEST);  // arrows stay visible through the box
-  glDisable(GL_CULL_FACE);   // and their open cones from behind
-  for (const Arrow& a : scene.arrows) draw_arrow(a, meshes_);
+  for (const Shape& s : scene.shapes) draw_shape(s, meshes_);
+  // The arrows are hidden by the shapes that hide arrows (the object),
+  // not by the fingers they start in: the depth buffer is made again from those alone.
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+  for (const Shape& s : scene.shapes)
+    if (s.hides_arrows) draw_shape(s, meshes_);
+  glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+  draw_arrows(scene.arrows, meshes_);
+  glDisable(GL_DEPTH_TEST);
+  glDisable(GL_CULL_FACE);
 
   // The time as a bar along the top edge, in the phase's colour.
   glDisable(GL_LIGHTING);

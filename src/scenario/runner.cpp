@@ -280,6 +280,9 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// Frames are described while the run goes and drawn when it ends, so that the arrows'
+// scale can come from the run's largest force (render.arrow_scale 0). Each frame is then
+// drawn on this thread and handed to the writer's (PNG and video).
 class FrameRecorder {
  public:
   FrameRecorder(const Scenario& sc, const fs::path& dir, FrameFiles files)
@@ -302,10 +305,17 @@ class FrameRecorder {
     sheet_.width = sc.render.cameras.front().width;
     sheet_.height = sc.render.cameras.front().height;
     sheet_.rgb.assign(static_cast<std::size_t>(sheet_.width) * sheet_.height * 3, 255);
+    // Every description the run will record, sized now: recording never allocates.
+    const std::size_t fingers = sc.world.fingers.size();
+    recorded_.resize(static_cast<std::size_t>(std::ceil(sc.duration * sc.render.fps)) + 6);
+    for (Recorded& r : recorded_) {
+      r.scene.shapes.reserve(2 + fingers * (model::kJointsPerFinger + 1));
+      r.scene.arrows.reserve(2 * fingers);
+    }
   }
 
-  // Draws a frame (every camera) when one is due at the world's time, and a snapshot
-  // panel (the first camera) when one is. The frame goes to the writer's thread.
+  // Describes a frame (every camera) when one is due at the world's time, and a snapshot
+  // panel (the first camera) when one is, in force units: finish() scales the arrows.
   void record(const sim::World& world, const Period& p, RunSummary& summary) {
     const double t = world.time() + kTimeTolerance;
     const auto& snapshots = sc_.render.snapshots;
@@ -313,46 +323,71 @@ class FrameRecorder {
         next_snapshot_ < snapshots.size() && next_snapshot_ < 4 && t >= snapshots[next_snapshot_];
     const bool frame = t >= next_frame_t_;
     if (!frame && !snapshot) return;
+    if (count_ == recorded_.size()) recorded_.emplace_back();
+    Recorded& r = recorded_[count_++];
     const auto r0 = Clock::now();
-    describe(world, p.sensors, p.out, world.time() / sc_.duration, sc_.render.arrow_scale, view_);
-    const auto r1 = Clock::now();
-    double wait_s = 0;
-    for (std::size_t c = 0; c < renderers_.size(); ++c) {
-      if (c > 0 && !frame) break;  // snapshots come from the first camera only
-      const auto w0 = Clock::now();
-      FrameWriter::Slot& slot = writer_.acquire();
-      wait_s += seconds_since(w0);
-      renderers_[c]->render(view_, sc_.render.cameras[c], slot.image);
-      if (c == 0 && snapshot) put_panel(slot.image, static_cast<int>(next_snapshot_++), sheet_);
-      if (!frame) {
-        writer_.release(slot);
-        continue;
-      }
-      slot.png.clear();
-      if (files_ == FrameFiles::kPng) {
-        char name[32];
-        std::snprintf(name, sizeof name, "frame_%05ld.png", summary.frames);
-        slot.png = frames_dir_ / sc_.render.cameras[c].name / name;
-      }
-      slot.video = c == 0;
-      writer_.submit(slot);
-    }
+    describe(world, p.sensors, p.out, world.time() / sc_.duration, 1.0, r.scene);
+    summary.scene_s += seconds_since(r0);
+    r.frame = frame;
+    r.snapshot = snapshot ? static_cast<int>(next_snapshot_++) : -1;
     if (frame) {
       ++summary.frames;
       next_frame_t_ += 1.0 / sc_.render.fps;
     }
-    summary.scene_s += std::chrono::duration<double>(r1 - r0).count();
-    summary.draw_s += seconds_since(r1) - wait_s;
-    summary.frame_wait_s += wait_s;
   }
 
-  // snapshots.png, the last frames and run.mp4. Returns the video's status for
-  // summary.json.
+  // m per N: the scenario's, else the one that draws the largest force recorded
+  // kAutoArrowLength long.
+  double arrow_scale() const {
+    if (sc_.render.arrow_scale > 0) return sc_.render.arrow_scale;
+    double largest = 0;
+    for (std::size_t i = 0; i < count_; ++i)
+      for (const render::Arrow& a : recorded_[i].scene.arrows)
+        largest = std::max(largest, a.vector_W.norm());
+    return largest > 0 ? kAutoArrowLength / largest : 1.0;
+  }
+
+  // Draws what was recorded, then writes snapshots.png, the last frames and run.mp4.
+  // Returns the video's status for summary.json.
   std::string finish(const fs::path& dir, RunSummary& summary) {
+    summary.arrow_scale = arrow_scale();
+    long frame_number = 0;
+    for (std::size_t i = 0; i < count_; ++i) {
+      Recorded& r = recorded_[i];
+      for (render::Arrow& a : r.scene.arrows) a.vector_W *= summary.arrow_scale;
+      const auto d0 = Clock::now();
+      double wait_s = 0;
+      for (std::size_t c = 0; c < renderers_.size(); ++c) {
+        if (c > 0 && !r.frame) break;  // snapshots come from the first camera only
+        const auto w0 = Clock::now();
+        FrameWriter::Slot& slot = writer_.acquire();
+        wait_s += seconds_since(w0);
+        renderers_[c]->render(r.scene, sc_.render.cameras[c], slot.image);
+        if (c == 0 && r.snapshot >= 0) put_panel(slot.image, r.snapshot, sheet_);
+        if (!r.frame) {
+          writer_.release(slot);
+          continue;
+        }
+        slot.png.clear();
+        if (files_ == FrameFiles::kPng) {
+          char name[32];
+          std::snprintf(name, sizeof name, "frame_%05ld.png", frame_number);
+          slot.png = frames_dir_ / sc_.render.cameras[c].name / name;
+        }
+        slot.video = c == 0;
+        writer_.submit(slot);
+      }
+      frame_number += r.frame;
+      summary.draw_s += seconds_since(d0) - wait_s;
+      summary.frame_wait_s += wait_s;
+    }
     const std::optional<VideoResult> v = writer_.finish();
     summary.png_s = writer_.png_s();
     summary.video_s = writer_.video_s();
-    if (next_snapshot_ > 0) render::write_png((dir / "snapshots.png").string(), sheet_);
+    if (next_snapshot_ > 0) {
+      draw_legend(static_cast<int>(sc_.world.fingers.size()), summary.arrow_scale, sheet_);
+      render::write_png((dir / "snapshots.png").string(), sheet_);
+    }
     if (summary.frames == 0 || !v) return "off";
     summary.video = v->status == VideoResult::Status::kWritten;
     summary.video_message = v->message;
@@ -360,12 +395,18 @@ class FrameRecorder {
   }
 
  private:
+  struct Recorded {
+    render::Scene scene;
+    bool frame = false;  // a frame of every camera, else a snapshot only
+    int snapshot = -1;   // its panel of snapshots.png, or -1
+  };
   const Scenario& sc_;
   fs::path frames_dir_;
   FrameFiles files_;
   FrameWriter writer_;
   std::vector<std::unique_ptr<render::Renderer>> renderers_;
-  render::Scene view_;
+  std::vector<Recorded> recorded_;
+  std::size_t count_ = 0;
   render::Image sheet_;
   double next_frame_t_ = 0;
   std::size_t next_snapshot_ = 0;
@@ -412,6 +453,12 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
   j["frames"] = summary.frames;
   // Scene update, drawing and waiting for a free frame slot on the simulation's thread;
   // PNG encoding and feeding ffmpeg on the writer's.
+  if (summary.arrow_scale > 0) j["arrow_scale_m_per_N"] = summary.arrow_scale;
+  // Each finger's colour in the frames, for plots to use the same.
+  nlohmann::ordered_json colors = nlohmann::ordered_json::object();
+  for (std::size_t f = 0; f < sc.world.fingers.size(); ++f)
+    colors["f" + std::to_string(f + 1)] = hex(finger_color(static_cast<int>(f)));
+  j["finger_colors"] = colors;
   j["render_s"] = {{"scene", summary.scene_s},
                    {"draw", summary.draw_s},
                    {"wait", summary.frame_wait_s},

@@ -424,8 +424,8 @@ void render_fields(A& a, RenderConfig& r, double duration) {
     if (!r.enabled || duration * r.fps <= kMaxFrames) return "";
     return "at most " + format_number(kMaxFrames) + " frames per camera (duration x fps)";
   });
-  a.field("arrow_scale", r.arrow_scale,
-          Number{.lo = 0, .hi = kMaxLength, .lo_open = true, .unit = "m/N"});
+  // 0: the scale that draws the run's largest force kAutoArrowLength long.
+  a.field("arrow_scale", r.arrow_scale, Number{.lo = 0, .hi = kMaxLength, .unit = "m/N"});
   a.list("cameras", r.cameras, Count{1, kMaxCameras, "cameras"},
          [&](auto& c, render::Camera& cam) { camera_fields(c, cam, r.cameras); });
   a.list("snapshots", r.snapshots, Count{0, 4, "snapshots", "one per panel"},

@@ -1,5 +1,8 @@
 #include "handsim/scenario/scene_view.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
 
 namespace handsim::scenario {
@@ -9,9 +12,13 @@ namespace {
 constexpr render::Color kSupport{0.62f, 0.6f, 0.56f};
 constexpr render::Color kObject{0.93f, 0.55f, 0.18f};
 constexpr render::Color kLink{0.35f, 0.45f, 0.6f};
-constexpr render::Color kTip{0.2f, 0.25f, 0.32f};
-constexpr render::Color kDesired{0.1f, 0.35f, 0.95f};
-constexpr render::Color kMeasured{0.9f, 0.1f, 0.1f};
+// Okabe and Ito's colour-blind-safe set, without the orange of the object: blue, bluish
+// green, reddish purple, yellow, sky blue, vermillion, grey, brown.
+constexpr render::Color kFingers[8] = {
+    {0.0f, 0.45f, 0.70f},  {0.0f, 0.62f, 0.45f}, {0.80f, 0.47f, 0.65f}, {0.94f, 0.89f, 0.26f},
+    {0.34f, 0.71f, 0.91f}, {0.84f, 0.37f, 0.0f}, {0.45f, 0.45f, 0.45f}, {0.55f, 0.35f, 0.2f}};
+
+render::Color darker(const render::Color& c) { return {0.55f * c.r, 0.55f * c.g, 0.55f * c.b}; }
 
 render::Color phase_color(control::Phase phase) {
   switch (phase) {
@@ -34,6 +41,17 @@ render::Color phase_color(control::Phase phase) {
 
 }  // namespace
 
+render::Color finger_color(int k) { return kFingers[k % 8]; }
+
+std::string hex(const render::Color& c) {
+  char s[8];
+  auto byte = [](float v) {
+    return static_cast<unsigned>(std::lround(255 * std::clamp(v, 0.f, 1.f)));
+  };
+  std::snprintf(s, sizeof s, "#%02x%02x%02x", byte(c.r), byte(c.g), byte(c.b));
+  return s;
+}
+
 void describe(const sim::World& world, const model::Sensors& s, const control::ControlOutput& out,
               double progress, double arrow_scale, render::Scene& scene) {
   scene.shapes.clear();
@@ -44,7 +62,9 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
   shape.pose_W = Eigen::Isometry3d(Eigen::Translation3d(m.support.position_W));
   shape.size = m.support.size;
   shape.color = kSupport;
+  shape.hides_arrows = false;  // arrows are drawn above it: no second pass over the floor
   scene.shapes.push_back(shape);
+  shape.hides_arrows = true;
   shape.pose_W = Eigen::Translation3d(s.p_WO) * s.q_WO;
   shape.size = m.box.size;
   shape.color = kObject;
@@ -58,6 +78,7 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
       const double len = (b - a).norm();
       render::Shape link;
       link.color = kLink;
+      link.hides_arrows = false;
       if (len > 1e-9) {
         link.kind = render::Shape::Kind::kCapsule;
         link.pose_W = Eigen::Translation3d(0.5 * (a + b)) *
@@ -75,18 +96,88 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
     tip.pose_W = Eigen::Isometry3d(
         Eigen::Translation3d(world.link_pose(f, model::kJointsPerFinger - 1) * fm.tip_F));
     tip.size = Eigen::Vector3d(fm.tip_radius, 0, 0);
-    tip.color = kTip;
+    tip.color = finger_color(f);
+    tip.hides_arrows = false;
     scene.shapes.push_back(tip);
     const model::FingerSensors& fs = s.fingers[f];
     if (!fs.in_contact) continue;
     const control::FingerCommand& cmd = out.fingers[f];
     if (cmd.has_desired_force)
       scene.arrows.push_back(
-          {fs.contact_point_W, arrow_scale * cmd.desired_force_W, kDesired, 2.2});
-    scene.arrows.push_back({fs.contact_point_W, arrow_scale * fs.force_W, kMeasured, 1.0});
+          {fs.contact_point_W, arrow_scale * cmd.desired_force_W, finger_color(f), 2.2});
+    scene.arrows.push_back(
+        {fs.contact_point_W, arrow_scale * fs.force_W, darker(finger_color(f)), 1.0});
   }
   scene.progress = progress;
   scene.progress_color = phase_color(out.phase);
+}
+
+namespace {
+
+// A 5 x 7 pixel font for the legend's characters: rows from the top, bit 4 the leftmost.
+struct Glyph {
+  char c;
+  unsigned char rows[7];
+};
+constexpr Glyph kFont[] = {
+    {'0', {14, 17, 19, 21, 25, 17, 14}}, {'1', {4, 12, 4, 4, 4, 4, 14}},
+    {'2', {14, 17, 1, 2, 4, 8, 31}},     {'3', {30, 1, 1, 14, 1, 1, 30}},
+    {'4', {2, 6, 10, 18, 31, 2, 2}},     {'5', {31, 16, 30, 1, 1, 17, 14}},
+    {'6', {6, 8, 16, 30, 17, 17, 14}},   {'7', {31, 1, 2, 4, 8, 8, 8}},
+    {'8', {14, 17, 17, 14, 17, 17, 14}}, {'9', {14, 17, 17, 15, 1, 2, 12}},
+    {'.', {0, 0, 0, 0, 0, 12, 12}},      {'=', {0, 0, 31, 0, 31, 0, 0}},
+    {'-', {0, 0, 0, 31, 0, 0, 0}},       {'e', {0, 0, 14, 17, 31, 16, 14}},
+    {'f', {6, 9, 8, 28, 8, 8, 8}},       {'d', {1, 1, 13, 19, 17, 19, 13}},
+    {'s', {0, 0, 15, 16, 14, 1, 30}},    {'i', {4, 0, 12, 4, 4, 4, 14}},
+    {'r', {0, 0, 22, 25, 16, 16, 16}},   {'m', {0, 0, 26, 21, 21, 17, 17}},
+    {'a', {0, 0, 14, 1, 15, 17, 15}},    {'u', {0, 0, 17, 17, 17, 19, 13}},
+    {'c', {0, 0, 14, 16, 16, 17, 14}},   {'N', {17, 25, 21, 19, 17, 17, 17}},
+};
+
+void put(render::Image& img, int x, int y, const render::Color& c) {
+  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+  unsigned char* p = &img.rgb[3 * (static_cast<std::size_t>(y) * img.width + x)];
+  p[0] = static_cast<unsigned char>(255 * c.r);
+  p[1] = static_cast<unsigned char>(255 * c.g);
+  p[2] = static_cast<unsigned char>(255 * c.b);
+}
+
+void fill(render::Image& img, int x0, int y0, int w, int h, const render::Color& c) {
+  for (int y = y0; y < y0 + h; ++y)
+    for (int x = x0; x < x0 + w; ++x) put(img, x, y, c);
+}
+
+// `text` from (x, y), its top-left corner; characters without a glyph are spaces.
+void text(render::Image& img, int x, int y, const std::string& s, const render::Color& c) {
+  for (char ch : s) {
+    for (const Glyph& g : kFont)
+      if (g.c == ch)
+        for (int row = 0; row < 7; ++row)
+          for (int col = 0; col < 5; ++col)
+            if (g.rows[row] & (16 >> col)) put(img, x + col, y + row, c);
+    x += 6;
+  }
+}
+
+}  // namespace
+
+void draw_legend(int fingers, double arrow_scale, render::Image& sheet) {
+  const render::Color ink{0.15f, 0.15f, 0.17f}, paper{1.f, 1.f, 1.f};
+  const int shown = std::min(fingers, 8);
+  const int w = std::max(4 + shown * 30, 96), h = 46;
+  const int x0 = 4, y0 = sheet.height - h - 4;
+  fill(sheet, x0, y0, w, h, paper);
+  for (int f = 0; f < shown; ++f) {
+    fill(sheet, x0 + 4 + 30 * f, y0 + 4, 8, 8, finger_color(f));
+    text(sheet, x0 + 14 + 30 * f, y0 + 5, "f" + std::to_string(f + 1), ink);
+  }
+  fill(sheet, x0 + 4, y0 + 18, 16, 4, ink);  // thick: desired
+  text(sheet, x0 + 24, y0 + 16, "desired", ink);
+  fill(sheet, x0 + 4, y0 + 28, 16, 2, darker(ink));  // thin: measured
+  text(sheet, x0 + 24, y0 + 25, "measured", ink);
+  char scale[48];
+  std::snprintf(scale, sizeof scale, "1 cm = %.2g N", 0.01 / arrow_scale);
+  text(sheet, x0 + 4, y0 + 36, scale, ink);
 }
 
 void put_panel(const render::Image& frame, int panel, render::Image& sheet) {

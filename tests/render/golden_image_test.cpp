@@ -34,6 +34,7 @@ Scene fixed_scene() {
       Eigen::Translation3d(0.04, 0.01, 0.075) * Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY()),
       Eigen::Vector3d(0.006, 0.05, 0),
       {0.35f, 0.45f, 0.6f}};
+  tip.hides_arrows = link.hides_arrows = false;  // the force arrows start inside the finger
   s.shapes = {support, box, tip, link};
   s.arrows = {{Eigen::Vector3d(0.018, 0.008, 0.05),
                Eigen::Vector3d(-0.02, 0.0, 0.015),

@@ -110,7 +110,7 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
                "--set render.cameras: key 'render.cameras[1].width': must be in [1, 4096]");
   expect_error(path, {"render.cameras=[{name: a, fov_deg: 180}]"},
                "key 'render.cameras[1].fov_deg': must be in (0, 180)");
-  expect_error(path, {"render.cameras=[{name: a, target: [0.25, -0.3, 0.2]}]"},
+  expect_error(path, {"render.cameras=[{name: a, target: [0.2, -0.24, 0.17]}]"},
                "key 'render.cameras[1]': target must differ from position");
   expect_error(path, {"render.cameras=[{name: a, fov_deg: .nan}]"},
                "key 'render.cameras[1].fov_deg': expected a finite number");

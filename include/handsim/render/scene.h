@@ -23,10 +23,14 @@ struct Shape {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();            // box: edges; sphere: (radius);
                                                    // capsule: (radius, length between caps)
   Color color;
+  // false for the fingers (their own force arrows start inside them) and the floor
+  bool hides_arrows = true;
 };
 
+// An arrow whose head ends at `tip_W`: drawn from tip_W - vector_W to tip_W, with a thin
+// dark outline, hidden where shapes are in front of it.
 struct Arrow {
-  Eigen::Vector3d origin_W = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d tip_W = Eigen::Vector3d::Zero();     // m
   Eigen::Vector3d vector_W = Eigen::Vector3d::Zero();  // m (a force times a scale)
   Color color;
   double thickness = 1.0;  // relative: a thicker arrow stays visible under a thinner one
@@ -34,9 +38,10 @@ struct Arrow {
 
 struct Camera {
   std::string name = "main";  // frames go to frames/<name>/
-  Eigen::Vector3d position_W = Eigen::Vector3d(0.25, -0.3, 0.2);
-  Eigen::Vector3d target_W = Eigen::Vector3d(0, 0, 0.06);
-  double fov_deg = 35;  // vertical field of view
+  // Framing the paper's hand and box with little empty space.
+  Eigen::Vector3d position_W = Eigen::Vector3d(0.2, -0.24, 0.17);
+  Eigen::Vector3d target_W = Eigen::Vector3d(0, 0, 0.075);
+  double fov_deg = 32;  // vertical field of view
   int width = 640;
   int height = 480;
 };

@@ -54,6 +54,7 @@ struct RunSummary {
   // Rendering: on the simulation's thread the scene update, drawing with read-back, and
   // waits for a free frame slot; on the writer's thread PNG encoding and feeding ffmpeg.
   double scene_s = 0, draw_s = 0, frame_wait_s = 0, png_s = 0, video_s = 0;
+  double arrow_scale = 0;       // m per N the frames drew forces at (0: no frames)
   bool video = false;           // run.mp4 written
   std::string video_message;    // why not, where rendering asked for it
   model::RunCounters counters;  // dropped and capped contacts, physics-engine messages

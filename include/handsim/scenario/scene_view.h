@@ -3,6 +3,7 @@
 // run's progress coloured by phase. Keeps ODE out of render/ and GL out of sim/.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include "handsim/control/controller.h"
@@ -13,8 +14,10 @@ namespace handsim::scenario {
 
 struct RenderConfig {
   bool enabled = true;
-  double fps = 30;            // frames per simulated second
-  double arrow_scale = 0.05;  // m of arrow per N of force
+  double fps = 30;  // frames per simulated second
+  // m of arrow per N of force; 0: chosen after the run, so that its largest force is
+  // kAutoArrowLength long.
+  double arrow_scale = 0;
   // One or more; the first one also gives snapshots.png and run.mp4.
   std::vector<render::Camera> cameras = {render::Camera{}};
   // Simulated times of the (up to four) panels of snapshots.png, e.g. the paper's Fig. 5:
@@ -23,12 +26,28 @@ struct RenderConfig {
   std::vector<double> snapshots;
 };
 
+inline constexpr double kAutoArrowLength = 0.03;  // m
+
+// Finger k's colour (cycling past eight fingers): its fingertip and force arrows in the
+// frames, and its curves in the plots (summary.json lists them).
+render::Color finger_color(int k);
+// The same as #rrggbb.
+std::string hex(const render::Color& c);
+
 // Copies `frame` halved (2 x 2 averages) into quadrant `panel` (0..3, row-major) of
 // `sheet`, which has the frame's size.
 void put_panel(const render::Image& frame, int panel, render::Image& sheet);
 
+// Draws the key of the frames into the bottom-left corner of `sheet`: each finger's
+// colour, desired (thick) against measured (thin, darker), and how many N one centimetre
+// of arrow is at `arrow_scale` (m per N).
+void draw_legend(int fingers, double arrow_scale, render::Image& sheet);
+
 // Fills `scene` (reused: no allocation once it has grown) from the world and the last
-// period's sensors and controller output. Desired forces in blue, measured in red.
+// period's sensors and controller output. Each finger in contact gets two arrows in its
+// colour, both ending at the contact point with the force the finger applies (so they
+// start outside the object and point into it): the desired force thick, the measured one
+// thin and darker, `arrow_scale` m per N.
 void describe(const sim::World& world, const model::Sensors& sensors,
               const control::ControlOutput& out, double progress, double arrow_scale,
               render::Scene& scene);
