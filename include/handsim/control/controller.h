@@ -112,7 +112,8 @@ struct GraspConfig {
 };
 
 // What the controller believes about the object: by default the truth (the scene's
-// object), set apart from it to study a wrong model.
+// object), set apart from it to study a wrong model. A mass of 0 (a config made in code
+// without one) stands for the truth in all three.
 struct ObjectModel {
   double mass = 0;                                    // kg
   double friction = 1;                                // Coulomb coefficient at the fingertips
