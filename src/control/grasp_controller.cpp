@@ -2,8 +2,8 @@
 // the wrench Q, the paper's sigma method (warm-started per finger) distributes it over
 // the contacts, with the exact solver where the policy asks for it, and each finger in
 // contact applies its force through J^T (with feedback on the measured force if
-// force_gain is set); fingers out of contact are position-controlled. Everything it knows of the object comes from its
-// sensors and from ControlConfig::model, never from the scene.
+// force_gain is set); fingers out of contact are position-controlled. Everything it knows of the
+// object comes from its sensors and from ControlConfig::model, never from the scene.
 #include <algorithm>
 #include <array>
 #include <chrono>
