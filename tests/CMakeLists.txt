@@ -45,6 +45,7 @@ gtest_discover_tests(scenario_test PROPERTIES LABELS unit)
 function(handsim_cli_test name source)
   add_executable(${name} ${source})
   target_link_libraries(${name} PRIVATE handsim_scenario GTest::gtest_main nlohmann_json::nlohmann_json)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
   target_compile_definitions(${name} PRIVATE
     HANDSIM_EXE="$<TARGET_FILE:handsim>" HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(${name} handsim)

@@ -30,6 +30,7 @@
 #include "handsim/control/controller.h"
 #include "handsim/scenario/scene_file.h"
 #include "handsim/sim/world.h"
+#include "scene_fixture.h"
 
 namespace {
 
@@ -137,25 +138,8 @@ int main(int argc, char** argv) {
   std::vector<FingerCommand> held;
   auto replay = [&]() {
     auto ode = std::make_unique<handsim::sim::World>(model);
-    auto controller = handsim::control::make_controller(sc.control, model);
     handsim::control::ControlOutput out;
-    out.fingers.resize(n);
-    std::size_t next_event = 0;
-    for (long p = 0; p * sc.control.period < 0.75 - 1e-9; ++p) {
-      const double t = p * sc.control.period;
-      while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-9)
-        controller->on_event(sc.timeline[next_event++]);
-      controller->update(t, ode->sensors(), out);
-      ode->begin_period();
-      for (int k = 0; k < sc.steps_per_period(); ++k) {
-        for (int f = 0; f < n; ++f) {
-          Eigen::Vector3d q, qd;
-          ode->joint_state(f, q, qd);
-          ode->set_torques(f, handsim::control::servo_torque(out.fingers[f], q, qd));
-        }
-        ode->step();
-      }
-    }
+    handsim::testing::step_scene_to(sc, *ode, out, 0.75);
     held = out.fingers;
     return ode;
   };

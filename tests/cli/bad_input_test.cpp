@@ -16,6 +16,7 @@
 
 #include "cli_runner.h"
 #include "handsim/scenario/csv.h"
+#include "scene_fixture.h"
 
 namespace {
 namespace fs = std::filesystem;
@@ -45,15 +46,7 @@ std::string edited(const std::string& base, const std::string& from, const std::
 // indented), then `from` replaced by `to`: errors in the hand then have places in the
 // scene's file.
 std::string edited_hand(const char* from, const char* to) {
-  std::string s = slurp(std::string(HANDSIM_SOURCE_DIR) + "/scenes/screwing.yaml");
-  const std::string hand = slurp(std::string(HANDSIM_SOURCE_DIR) + "/config/hands/paper_hand.yaml");
-  std::string inlined = "hand:\n";
-  std::istringstream lines(hand);
-  for (std::string line; std::getline(lines, line);)
-    if (!line.empty() && line[0] != '#') inlined += "  " + line + "\n";
-  const auto start = s.find("hand: {file:");
-  const auto end = s.find('\n', start);
-  s.replace(start, end - start + 1, inlined);
+  std::string s = handsim::testing::scene_with_hand_inlined("screwing.yaml");
   const auto at = s.find(from);
   EXPECT_NE(at, std::string::npos) << "no '" << from << "'";
   return at == std::string::npos ? s : s.replace(at, std::strlen(from), to);

@@ -26,21 +26,8 @@ std::string write_scene(const std::string& s) {
   return path;
 }
 
-// The shipped box_on_table scene with its hand file written into it (the file's lines
-// indented under hand:), so that it can be written anywhere and its errors have places
-// in it.
-std::string inlined_scene() {
-  std::string s = slurp(testing::scene_path("box_on_table.yaml"));
-  const std::string hand = slurp(testing::scene_path("../config/hands/paper_hand.yaml"));
-  std::string inlined = "hand:\n";
-  std::istringstream lines(hand);
-  for (std::string line; std::getline(lines, line);)
-    if (!line.empty() && line[0] != '#') inlined += "  " + line + "\n";
-  const auto start = s.find("hand: {file:");
-  EXPECT_NE(start, std::string::npos);
-  s.replace(start, s.find('\n', start) - start + 1, inlined);
-  return s;
-}
+// The shipped box_on_table scene, its hand written in, as text.
+std::string inlined_scene() { return testing::scene_with_hand_inlined("box_on_table.yaml"); }
 
 // That scene with its first `from` replaced by `to`, as a file.
 std::string edited(const std::string& from, const std::string& to) {

@@ -10,31 +10,12 @@
 namespace handsim::scenario {
 namespace {
 
-// Steps the scene's controller and world to time `until`.
+// The screwing scene's world, stepped by its controller.
 struct Stepped {
   Scenario sc = testing::load_scene("screwing.yaml");
   sim::World world{sc.world};
   control::ControlOutput out;
-  void run_to(double until) {
-    auto controller = control::make_controller(sc.control, sc.world);
-    out.fingers.resize(sc.world.fingers.size());
-    std::size_t next = 0;
-    for (long p = 0; p * sc.control.period < until - 1e-9; ++p) {
-      const double t = p * sc.control.period;
-      while (next < sc.timeline.size() && sc.timeline[next].time <= t + 1e-9)
-        controller->on_event(sc.timeline[next++]);
-      controller->update(t, world.sensors(), out);
-      world.begin_period();
-      for (int k = 0; k < sc.steps_per_period(); ++k) {
-        for (std::size_t f = 0; f < out.fingers.size(); ++f) {
-          Eigen::Vector3d q, qd;
-          world.joint_state(static_cast<int>(f), q, qd);
-          world.set_torques(static_cast<int>(f), control::servo_torque(out.fingers[f], q, qd));
-        }
-        world.step();
-      }
-    }
-  }
+  void run_to(double until) { testing::step_scene_to(sc, world, out, until); }
 };
 
 // Every finger in contact has its two arrows (desired, then measured), in its colour, each
