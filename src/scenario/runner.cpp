@@ -508,11 +508,12 @@ class NoisySensors {
 // One control period: the events due at t, the controller, then the physics steps with
 // the finger servos closing the joint loops at the physics rate. False if the world
 // diverged.
-// Pushes are the world's, never the controller's: each acts at every physics step from
-// its time for its duration.
+// Pushes (the timeline's push events, `pushes`) are the world's, never the controller's:
+// each acts at every physics step from its time for its duration.
 bool step_period(const Scenario& sc, double t, std::size_t& next_event,
-                 control::Controller& controller, sim::World& world, NoisySensors& sensors,
-                 control::ControlOutput& out, double& controller_s) {
+                 const std::vector<control::TimelineEvent>& pushes, control::Controller& controller,
+                 sim::World& world, NoisySensors& sensors, control::ControlOutput& out,
+                 double& controller_s) {
   while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance) {
     const control::TimelineEvent& e = sc.timeline[next_event++];
     if (e.event != control::Event::kPush) controller.on_event(e);
@@ -529,9 +530,8 @@ bool step_period(const Scenario& sc, double t, std::size_t& next_event,
       world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
     }
     const double ts = world.time() + kTimeTolerance;
-    for (const control::TimelineEvent& e : sc.timeline)
-      if (e.event == control::Event::kPush && ts >= e.time && ts < e.time + e.duration)
-        world.push_object(e.force_W, e.point_O);
+    for (const control::TimelineEvent& e : pushes)
+      if (ts >= e.time && ts < e.time + e.duration) world.push_object(e.force_W, e.point_O);
     if (world.step() == sim::StepStatus::kDiverged) return false;
   }
   return true;
@@ -572,11 +572,14 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   std::size_t next_event = 0;
   ContactTravel travel(num_fingers);
   NoisySensors sensors(sc.sensors, num_fingers);
+  std::vector<control::TimelineEvent> pushes;
+  for (const control::TimelineEvent& e : sc.timeline)
+    if (e.event == control::Event::kPush) pushes.push_back(e);
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
-    if (!step_period(sc, p * sc.control.period, next_event, *controller, world, sensors, out,
-                     summary.controller_s)) {
+    if (!step_period(sc, p * sc.control.period, next_event, pushes, *controller, world, sensors,
+                     out, summary.controller_s)) {
       summary.status = RunStatus::kDiverged;
       summary.message = world.divergence_message();
       break;  // the rows so far are complete; this period's is not written
