@@ -106,6 +106,7 @@ find_package(Threads REQUIRED)
 # controller senses. Eigen only: shared by the simulator and the controllers.
 handsim_layer(model
   SOURCES src/model/finger_kinematics.cpp src/model/hand_model.cpp
+    src/model/object_model.cpp
   PUBLIC Eigen3::Eigen)
 
 # sim: the ODE world (bodies, joints, contacts, sensor readings).
@@ -139,6 +140,7 @@ handsim_layer(control
 # scenario: scenario and grasp files, the runner, its outputs and log comparison.
 handsim_layer(scenario
   SOURCES src/scenario/yaml_reader.cpp src/scenario/fields.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
+    src/scenario/mesh_file.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render

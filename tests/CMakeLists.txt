@@ -34,7 +34,7 @@ target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(gfo_alloc_test PROPERTIES LABELS unit)
 
 add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp
-  scenario/yaml_reader_test.cpp scenario/fields_test.cpp)
+  scenario/yaml_reader_test.cpp scenario/fields_test.cpp scenario/mesh_file_test.cpp)
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main yaml-cpp)
 # The YAML reader and the field lists are private to the scenario layer.
 target_include_directories(scenario_test PRIVATE ${PROJECT_SOURCE_DIR}/src/scenario)
@@ -66,6 +66,10 @@ target_link_libraries(control_test PRIVATE handsim_control handsim_scenario GTes
 target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(control_test PROPERTIES LABELS unit)
+
+add_executable(model_test model/object_model_test.cpp)
+target_link_libraries(model_test PRIVATE handsim_model GTest::gtest_main)
+gtest_discover_tests(model_test PROPERTIES LABELS unit)
 
 add_executable(sim_test sim/world_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
@@ -102,10 +106,14 @@ add_test(NAME screwing_task
           $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 
-# The screwing run against its golden log (tests/golden/README.md: tolerance, regeneration).
-add_test(NAME screwing_golden
-  COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
-set_tests_properties(screwing_golden PROPERTIES LABELS golden TIMEOUT 300)
+# The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,
+# regeneration): the paper's box, and the other shapes.
+foreach(scene screwing cylinder capsule cup)
+  add_test(NAME ${scene}_golden
+    COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim>
+      ${PROJECT_SOURCE_DIR} ${scene})
+  set_tests_properties(${scene}_golden PROPERTIES LABELS golden TIMEOUT 300)
+endforeach()
 
 # Start-up: GL is loaded by rendering runs only.
 add_test(NAME gl_loading

@@ -35,10 +35,8 @@ constexpr int kSigmaRetryPeriods = 10;
 // holds it (a contact flickers for a period or two as a tip rolls over a face).
 constexpr int kContactLostPeriods = 5;
 
-ObjectModel true_object_model(const model::BoxModel& b) {
-  const Eigen::Vector3d s2 = b.size.cwiseProduct(b.size);
-  return {b.mass, b.friction,
-          Eigen::Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()) * (b.mass / 12.0)};
+ObjectBelief true_object_model(const model::ObjectModel& object) {
+  return {object.mass, object.friction, model::object_inertia(object)};
 }
 
 namespace {
@@ -65,7 +63,7 @@ enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn 
 class GraspController final : public Controller {
  public:
   GraspController(const ControlConfig& config, const model::WorldModel& world)
-      : config_(config), grasp_(config.grasp), world_(world) {
+      : config_(config), grasp_(config.grasp), world_(world), geometry_(world.object) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
     state_.assign(n, FingerState::kApproach);
@@ -78,14 +76,15 @@ class GraspController final : public Controller {
     for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
     // A config made in code without a model (mass 0) gets the truth, as the loader's
     // default does.
-    const ObjectModel model = config.model.mass > 0 ? config.model : true_object_model(world.box);
+    const ObjectBelief model =
+        config.model.mass > 0 ? config.model : true_object_model(world.object);
     mass_ = model.mass;
     friction_ = model.friction;
-    inertia_B_ = model.inertia.asDiagonal();
-    // The scene's pose only checks that the fingers can reach a box placed as the file
+    inertia_B_ = model.inertia;
+    // The scene's pose only checks that the fingers can reach an object placed as the file
     // says; from the first period on the plan follows the sensed pose.
-    p_start_ = world.box.position_W;
-    yaw_start_ = world.box.yaw;
+    p_start_ = world.object.position_W;
+    yaw_start_ = world.object.yaw;
     if (const int f = approach_targets(); f >= 0) {
       char clearance[32];
       std::snprintf(clearance, sizeof clearance, "%g", grasp_.clearance);
@@ -209,7 +208,7 @@ class GraspController final : public Controller {
     return set;
   }
 
-  // The solve, once three fingers hold the box, by the policy of grasp_.solver. The
+  // The solve, once three fingers hold the object, by the policy of grasp_.solver. The
   // friction margin is a preference: what cannot be solved with it is tried with the full
   // coefficient. A result that did not converge is never applied: the fingers keep their
   // last forces. True when solved_force_ holds this period's forces.
@@ -443,34 +442,26 @@ class GraspController final : public Controller {
     cmd.desired_force_W = F_d;
   }
 
-  // Finger f's face: the box face whose outward normal is closest to the direction from
-  // the box to the finger's base, in the box's current orientation.
+  // Where finger f grasps the object (model::ObjectGeometry::grasp_point(), for the
+  // direction from the object to the finger's base), with the object in orientation R.
+  model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const {
+    return geometry_.grasp_point(R.transpose() * (world_.fingers[f].base_W - p_start_));
+  }
+  // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const {
-    const Vector3d to_base = world_.fingers[f].base_W - p_start_;
-    Vector3d best = Vector3d::Zero();
-    double best_dot = -1e9;
-    for (int axis = 0; axis < 2; ++axis)
-      for (double side : {-1.0, 1.0}) {
-        const Vector3d n_out = side * R.col(axis);
-        if (n_out.dot(to_base) > best_dot) {
-          best_dot = n_out.dot(to_base);
-          best = n_out;
-        }
-      }
-    return -best;
+    return -(R * grasp_point_of(f, R).normal_O);
   }
 
-  // Pre-grasp: the tip `clearance` off the centre of its face, at the box's mid-height,
-  // for the box at p_start_, yaw_start_. Returns the first finger that cannot reach its
-  // point (its target is left as it was), or -1.
+  // Pre-grasp: the tip `clearance` off its grasp point along the outward normal, for the
+  // object at p_start_, yaw_start_. Returns the first finger that cannot reach its point
+  // (its target is left as it was), or -1.
   int approach_targets() {
     int unreachable = -1;
     const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
-      const Vector3d n_in = face_normal_in(static_cast<int>(f), R);
-      const double half = 0.5 * std::abs(world_.box.size.dot(R.transpose() * n_in));
-      const Vector3d target =
-          p_start_ - n_in * (half + world_.fingers[f].tip_radius + grasp_.clearance);
+      const model::SurfacePoint sp = grasp_point_of(static_cast<int>(f), R);
+      const Vector3d target = p_start_ + R * sp.point_O +
+                              R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
       Vector3d q;
       if (kinematics_[f].inverse(target, q_ref_[f], q, kTargetTolerance))
         q_ref_[f] = q;
@@ -518,6 +509,7 @@ class GraspController final : public Controller {
   ControlConfig config_;
   GraspConfig grasp_;
   model::WorldModel world_;
+  model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<FingerState> state_;
   std::vector<Vector3d> q_ref_;

@@ -93,6 +93,17 @@ void draw_disk(double z, bool up) {
   glEnd();
 }
 
+// Flat-shaded triangles: each face keeps its own normal, so edges stay crisp.
+void draw_mesh(const std::vector<Eigen::Vector3d>& v, const std::vector<std::array<int, 3>>& tris) {
+  glBegin(GL_TRIANGLES);
+  for (const auto& t : tris) {
+    const Eigen::Vector3d n = (v[t[1]] - v[t[0]]).cross(v[t[2]] - v[t[0]]).normalized();
+    glNormal3d(n.x(), n.y(), n.z());
+    for (int i : t) glVertex3d(v[i].x(), v[i].y(), v[i].z());
+  }
+  glEnd();
+}
+
 // Unit meshes, compiled once per context into display lists: Mesa keeps them as vertex
 // buffers, where immediate mode would send every vertex from the CPU every frame.
 struct Meshes {
@@ -179,6 +190,12 @@ void draw_shape(const Shape& s, const Meshes& meshes) {
       meshes.draw(Meshes::kLower, r, -half);
       break;
     }
+    case Shape::Kind::kCylinder:
+      meshes.draw(Meshes::kCylinder, s.size.x(), -0.5 * s.size.y(), s.size.y());
+      break;
+    case Shape::Kind::kMesh:
+      if (s.vertices != nullptr && s.triangles != nullptr) draw_mesh(*s.vertices, *s.triangles);
+      break;
   }
   glPopMatrix();
 }

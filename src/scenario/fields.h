@@ -309,12 +309,15 @@ class Writer {
 
   template <typename T, typename Rule>
   void field(const char* key, T& v, const Rule& rule, Presence p = Presence::kOptional) {
-    if (p == Presence::kInputOnly) return;
-    if constexpr (detail::has_omit<Rule, T>::value)
-      if (rule.omit(v)) return;
-    open();
-    out_ << YAML::Key << key << YAML::Value;
-    rule.write(out_, v);
+    // A rule without write() reads input only (a file the resolved file replaces).
+    if constexpr (detail::has_write<Rule, T>::value) {
+      if (p == Presence::kInputOnly) return;
+      if constexpr (detail::has_omit<Rule, T>::value)
+        if (rule.omit(v)) return;
+      open();
+      out_ << YAML::Key << key << YAML::Value;
+      rule.write(out_, v);
+    }
   }
   template <typename Visit>
   void section(const char* key, Visit&& visit, Presence = Presence::kOptional) {

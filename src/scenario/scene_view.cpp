@@ -66,7 +66,29 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
   scene.shapes.push_back(shape);
   shape.hides_arrows = true;
   shape.pose_W = Eigen::Translation3d(s.p_WO) * s.q_WO;
-  shape.size = m.box.size;
+  const model::ObjectModel& o = m.object;
+  switch (o.shape) {
+    case model::ShapeKind::kBox:
+      shape.size = o.size;
+      break;
+    case model::ShapeKind::kCylinder:
+      shape.kind = render::Shape::Kind::kCylinder;
+      shape.size = Eigen::Vector3d(o.radius, o.length, 0);
+      break;
+    case model::ShapeKind::kSphere:
+      shape.kind = render::Shape::Kind::kSphere;
+      shape.size = Eigen::Vector3d(o.radius, 0, 0);
+      break;
+    case model::ShapeKind::kCapsule:
+      shape.kind = render::Shape::Kind::kCapsule;
+      shape.size = Eigen::Vector3d(o.radius, o.length, 0);
+      break;
+    case model::ShapeKind::kMesh:
+      shape.kind = render::Shape::Kind::kMesh;
+      shape.vertices = &world.object_geometry().mesh_vertices_O();
+      shape.triangles = &o.mesh.triangles;
+      break;
+  }
   shape.color = kObject;
   scene.shapes.push_back(shape);
   for (int f = 0; f < static_cast<int>(m.fingers.size()); ++f) {

@@ -268,22 +268,27 @@ void YamlNode::apply_overrides(const std::vector<std::string>& overrides) {
   }
 }
 
+std::filesystem::path YamlNode::as_file_path() const {
+  const std::filesystem::path given = as_string();
+  const std::filesystem::path path =
+      given.is_absolute() ? given : std::filesystem::path(*file_).parent_path() / given;
+  // A regular file only: a FIFO would block the load until something writes to it.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    error(path.string() + ": " +
+          (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  return path.lexically_normal();
+}
+
 void YamlNode::include_file(const char* key) {
   const std::optional<YamlNode> section = find(key);
   if (!section || !section->node_.IsMap()) return;
   const std::optional<YamlNode> name = section->find("file");
   if (!name) return;
-  const std::filesystem::path given = name->as_string();
-  const std::filesystem::path path =
-      given.is_absolute() ? given : std::filesystem::path(*name->file_).parent_path() / given;
-  // A regular file only: a FIFO would block the load until something writes to it.
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec))
-    name->error(path.string() + ": " +
-                (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file"));
+  const std::filesystem::path path = name->as_file_path();
   std::optional<YamlNode> included;
   try {
-    included = load_file(path.lexically_normal().string());
+    included = load_file(path.string());
   } catch (const LoadError& e) {
     name->error(e.what());
   }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -64,6 +65,9 @@ class YamlNode {
   int as_int() const;
   bool as_bool() const;
   std::string as_string() const;
+  // The scalar as the path of a regular file, relative to the directory of the file this
+  // node is in (an absolute path stays); an error if there is no such file.
+  std::filesystem::path as_file_path() const;
   // The enum whose name (names[value]) the scalar is; an error lists the names.
   template <typename Enum, std::size_t N>
   Enum as_enum(const std::array<const char*, N>& names) const {

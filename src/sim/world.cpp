@@ -11,7 +11,6 @@
 
 namespace handsim::sim {
 
-using model::BoxModel;
 using model::FingerKinematics;
 using model::FingerModel;
 using model::FingerSensors;
@@ -19,8 +18,10 @@ using model::JointModel;
 using model::kJointsPerFinger;
 using model::Knuckle;
 using model::LinkModel;
+using model::ObjectModel;
 using model::PhysicsModel;
 using model::Sensors;
+using model::ShapeKind;
 using model::Stepper;
 using model::SupportModel;
 using model::WorldModel;
@@ -95,11 +96,39 @@ double tangential_slip(dBodyID tip, dBodyID object, const Eigen::Vector3d& p,
 }
 
 // The support, the object and the fingers meet each other; the support never meets
-// itself. The space tests these bits before any bounding box.
-constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4;
+// itself. The space tests these bits before any bounding box. The object's geoms carry
+// kObjectBit where the fingers meet them and kObjectBaseBit where the support does: one
+// geom for both, except for a mesh (Impl::create_object_geoms()).
+constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4, kObjectBaseBit = 8;
 void set_bits(dGeomID g, unsigned long category, unsigned long collide) {
   dGeomSetCategoryBits(g, category);
   dGeomSetCollideBits(g, collide);
+}
+
+// Keeps `wanted` of the first n contacts, spread over the patch: the deepest, then each
+// time the one farthest from those kept. ODE lists a patch's contacts in an order of its
+// own (a cylinder on a face: around its rim), and its first few can all lie on one side,
+// which rocks the object. Returns how many are kept, at the front.
+int keep_spread(std::array<dContactGeom, 8>& c, int n, int wanted) {
+  if (n <= wanted) return n;
+  int deepest = 0;
+  for (int i = 1; i < n; ++i)
+    if (c[i].depth > c[deepest].depth) deepest = i;
+  std::swap(c[0], c[deepest]);
+  for (int k = 1; k < wanted; ++k) {
+    int best = k;
+    double best_d = -1;
+    for (int i = k; i < n; ++i) {
+      double d = HUGE_VAL;  // to the nearest contact kept so far
+      for (int j = 0; j < k; ++j) d = std::min(d, (vec(c[i].pos) - vec(c[j].pos)).squaredNorm());
+      if (d > best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    std::swap(c[k], c[best]);
+  }
+  return wanted;
 }
 
 // Rotation taking z to the unit vector d (ODE capsules lie along their local z).
@@ -118,6 +147,13 @@ struct World::Impl {
   dGeomID support = nullptr;
   dBodyID object = nullptr;
   dGeomID object_geom = nullptr;
+  dGeomID object_base_geom = nullptr;  // a mesh's triangles, for the support
+  // A mesh object's points, planes and polygons, and its triangles: ODE's convex geom and
+  // its triangle mesh point into them.
+  std::vector<dReal> mesh_points, mesh_planes;
+  std::vector<unsigned> mesh_polygons;
+  std::vector<dTriIndex> mesh_indices;
+  dTriMeshDataID mesh_data = nullptr;
   struct Finger {
     // bodies[0] is null with a universal knuckle: link 1 has no body then.
     std::array<dBodyID, kJointsPerFinger> bodies{};
@@ -156,6 +192,64 @@ struct World::Impl {
   std::vector<char> excluded;
   int owners = 0;
 
+  // The object's geoms on its body, in its frame (centre of mass at the origin, z up:
+  // ODE's cylinders and capsules lie along their local z). A mesh is two: a convex geom
+  // for the fingers (one contact on a face, its normal the face's) and a triangle mesh for
+  // the support (a convex geom gets one contact against a box, and an object standing on
+  // one point rocks; a triangle mesh gets the corners of its base).
+  void create_object_geoms(const ObjectModel& o, const model::ObjectGeometry& geometry,
+                           GeomTag* tag) {
+    auto attach = [&](dGeomID g, unsigned long category, unsigned long collide) {
+      dGeomSetBody(g, object);
+      dGeomSetData(g, tag);
+      set_bits(g, category, collide);
+      return g;
+    };
+    constexpr unsigned long kBoth = kObjectBit | kObjectBaseBit;
+    switch (o.shape) {
+      case ShapeKind::kBox:
+        object_geom = attach(dCreateBox(space, o.size.x(), o.size.y(), o.size.z()), kBoth,
+                             kFingerBit | kSupportBit);
+        return;
+      case ShapeKind::kCylinder:
+        object_geom =
+            attach(dCreateCylinder(space, o.radius, o.length), kBoth, kFingerBit | kSupportBit);
+        return;
+      case ShapeKind::kSphere:
+        object_geom = attach(dCreateSphere(space, o.radius), kBoth, kFingerBit | kSupportBit);
+        return;
+      case ShapeKind::kCapsule:
+        object_geom =
+            attach(dCreateCapsule(space, o.radius, o.length), kBoth, kFingerBit | kSupportBit);
+        return;
+      case ShapeKind::kMesh:
+        break;
+    }
+    const std::vector<Eigen::Vector3d>& vertices = geometry.mesh_vertices_O();
+    for (const Eigen::Vector3d& v : vertices)
+      mesh_points.insert(mesh_points.end(), {v.x(), v.y(), v.z()});
+    for (const model::Plane& p : geometry.mesh_planes_O())
+      mesh_planes.insert(mesh_planes.end(), {p.n.x(), p.n.y(), p.n.z(), p.offset});
+    for (const auto& t : o.mesh.triangles) {
+      mesh_polygons.push_back(3);  // a count, then the indices
+      for (int i : t) {
+        mesh_polygons.push_back(static_cast<unsigned>(i));
+        mesh_indices.push_back(static_cast<dTriIndex>(i));
+      }
+    }
+    object_geom =
+        attach(dCreateConvex(space, mesh_planes.data(),
+                             static_cast<unsigned>(o.mesh.triangles.size()), mesh_points.data(),
+                             static_cast<unsigned>(vertices.size()), mesh_polygons.data()),
+               kObjectBit, kFingerBit);
+    mesh_data = dGeomTriMeshDataCreate();
+    dGeomTriMeshDataBuildDouble(mesh_data, mesh_points.data(), 3 * sizeof(dReal),
+                                static_cast<int>(vertices.size()), mesh_indices.data(),
+                                static_cast<int>(mesh_indices.size()), 3 * sizeof(dTriIndex));
+    object_base_geom = attach(dCreateTriMesh(space, mesh_data, nullptr, nullptr, nullptr),
+                              kObjectBaseBit, kSupportBit);
+  }
+
   static void near_callback(void* data, dGeomID a, dGeomID b) {
     static_cast<Impl*>(data)->collide(a, b);
   }
@@ -169,15 +263,17 @@ struct World::Impl {
     const bool with_object = ta->kind == GeomKind::kObject || tb->kind == GeomKind::kObject;
     const GeomTag* other = ta->kind == GeomKind::kObject ? tb : ta;
     ContactPair pair = ContactPair::kObject;
-    double mu = other->kind == GeomKind::kSupport ? model->support.friction : model->box.friction;
+    double mu =
+        other->kind == GeomKind::kSupport ? model->support.friction : model->object.friction;
     if (!with_object) {
       const bool support = ta->kind == GeomKind::kSupport || tb->kind == GeomKind::kSupport;
       pair = support ? ContactPair::kFingerSupport : ContactPair::kFingerFinger;
       mu = support ? model->support.friction : model->collisions.finger_friction;
     }
     std::array<dContactGeom, 8> geoms{};
-    const int wanted = std::min<int>(model->physics.max_contacts_per_pair, geoms.size());
-    const int n = dCollide(a, b, wanted, geoms.data(), sizeof(dContactGeom));
+    const int n = keep_spread(
+        geoms, dCollide(a, b, static_cast<int>(geoms.size()), geoms.data(), sizeof(dContactGeom)),
+        model->physics.max_contacts_per_pair);
     for (int i = 0; i < n; ++i) {
       if (num_contacts >= kMaxContacts) {
         ++dropped;
@@ -222,7 +318,8 @@ struct World::Impl {
   }
 };
 
-World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Impl>()) {
+World::World(const WorldModel& model)
+    : model_(model), geometry_(model_.object), impl_(std::make_unique<Impl>()) {
   for (const FingerModel& fm : model_.fingers)
     if (fm.knuckle == Knuckle::kUniversal && !universal_knuckle_fits(fm))
       throw std::invalid_argument("finger " + fm.name +
@@ -268,20 +365,18 @@ World::World(const WorldModel& model) : model_(model), impl_(std::make_unique<Im
   w.support = dCreateBox(w.space, s.size.x(), s.size.y(), s.size.z());
   dGeomSetPosition(w.support, s.position_W.x(), s.position_W.y(), s.position_W.z());
   dGeomSetData(w.support, &w.tags.back());
-  set_bits(w.support, kSupportBit, kObjectBit | kFingerBit);
+  set_bits(w.support, kSupportBit, kObjectBaseBit | kFingerBit);
 
-  const BoxModel& bx = model_.box;
+  const ObjectModel& ob = model_.object;
   w.object = dBodyCreate(w.world);
+  const Eigen::Matrix3d I = model::object_inertia(ob);
   dMass mass;
-  dMassSetBoxTotal(&mass, bx.mass, bx.size.x(), bx.size.y(), bx.size.z());
+  dMassSetParameters(&mass, ob.mass, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
   dBodySetMass(w.object, &mass);
-  dBodySetPosition(w.object, bx.position_W.x(), bx.position_W.y(), bx.position_W.z());
-  set_rotation(w.object, Eigen::AngleAxisd(bx.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix());
+  dBodySetPosition(w.object, ob.position_W.x(), ob.position_W.y(), ob.position_W.z());
+  set_rotation(w.object, Eigen::AngleAxisd(ob.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix());
   w.tags.push_back({GeomKind::kObject, -1});
-  w.object_geom = dCreateBox(w.space, bx.size.x(), bx.size.y(), bx.size.z());
-  dGeomSetBody(w.object_geom, w.object);
-  dGeomSetData(w.object_geom, &w.tags.back());
-  set_bits(w.object_geom, kObjectBit, kFingerBit | kSupportBit);
+  w.create_object_geoms(ob, geometry_, &w.tags.back());
 
   sensors_.fingers.resize(model_.fingers.size());
   w.finger_sum.assign(model_.fingers.size(), Eigen::Vector3d::Zero());
@@ -398,8 +493,9 @@ World::~World() = default;
 
 World::Impl::~Impl() {
   if (contacts) dJointGroupDestroy(contacts);
-  if (space) dSpaceDestroy(space);  // destroys its geoms
-  if (world) dWorldDestroy(world);  // destroys bodies and joints
+  if (space) dSpaceDestroy(space);                    // destroys its geoms
+  if (mesh_data) dGeomTriMeshDataDestroy(mesh_data);  // after the mesh geom
+  if (world) dWorldDestroy(world);                    // destroys bodies and joints
 }
 
 void World::set_torques(int finger, const Eigen::Vector3d& tau) {

@@ -21,6 +21,7 @@
 #include <fstream>
 #include <memory>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,8 @@ std::string v3(const Eigen::Vector3d& v) {
 // that qpos is the finger model's joint angles. Collision bits: the object meets the
 // support, the fingertips and the links; nothing else meets anything.
 std::string mjcf(const WorldModel& w) {
+  if (w.object.shape != handsim::model::ShapeKind::kBox)
+    throw std::invalid_argument("the peer benchmark writes MJCF for a box object only");
   const auto& ph = w.physics;
   const std::string solref =
       "-" + std::to_string(ph.contact_stiffness) + " -" + std::to_string(ph.contact_damping);
@@ -63,10 +66,10 @@ std::string mjcf(const WorldModel& w) {
     << "    <geom name='support' type='box' pos='" << v3(w.support.position_W) << "' size='"
     << v3(0.5 * w.support.size) << "' contype='1' conaffinity='0' friction='" << w.support.friction
     << " 0.005 0.0001'/>\n"
-    << "    <body name='object' pos='" << v3(w.box.position_W) << "'>\n"
+    << "    <body name='object' pos='" << v3(w.object.position_W) << "'>\n"
     << "      <freejoint name='object'/>\n"
-    << "      <geom type='box' size='" << v3(0.5 * w.box.size) << "' mass='" << w.box.mass
-    << "' contype='1' conaffinity='3' friction='" << w.box.friction << " 0.005 0.0001'/>\n"
+    << "      <geom type='box' size='" << v3(0.5 * w.object.size) << "' mass='" << w.object.mass
+    << "' contype='1' conaffinity='3' friction='" << w.object.friction << " 0.005 0.0001'/>\n"
     << "    </body>\n";
   for (const auto& f : w.fingers) {
     x << "    <body name='" << f.name << "' pos='" << v3(f.base_W) << "' euler='0 0 " << f.yaw
@@ -86,7 +89,7 @@ std::string mjcf(const WorldModel& w) {
           << v3(l.to) << "' size='" << l.radius << "' mass='" << l.mass << "' contype='2'/>\n";
     }
     x << std::string(12, ' ') << "<geom type='sphere' pos='" << v3(f.tip_F) << "' size='"
-      << f.tip_radius << "' mass='" << f.tip_mass << "' contype='2' friction='" << w.box.friction
+      << f.tip_radius << "' mass='" << f.tip_mass << "' contype='2' friction='" << w.object.friction
       << " 0.005 0.0001'/>\n";
     for (int k = handsim::model::kJointsPerFinger - 1; k >= 0; --k)
       x << std::string(6 + 2 * k, ' ') << "</body>\n";

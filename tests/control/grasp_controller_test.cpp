@@ -19,7 +19,7 @@ struct Grasp {
   model::Sensors sensors;
 
   Grasp() {
-    const model::BoxModel& box = sc.world.box;
+    const model::ObjectModel& box = sc.world.object;
     sensors.p_WO = box.position_W;
     const double hx = 0.5 * box.size.x(), hy = 0.5 * box.size.y();
     // Fingers 1-4 sit at +x, +y, -x and -y of the box (scenes/screwing.yaml).
@@ -54,8 +54,8 @@ TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones
   EXPECT_EQ(std::string(out.solve_status), "converged");
   EXPECT_EQ(out.phase, Phase::kGrasp);
 
-  const double m = g.sc.world.box.mass, gravity = g.sc.world.physics.gravity;
-  const double mu = cfg.friction_margin * g.sc.world.box.friction;
+  const double m = g.sc.world.object.mass, gravity = g.sc.world.physics.gravity;
+  const double mu = cfg.friction_margin * g.sc.world.object.friction;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
   for (int f = 0; f < 4; ++f) {
     const FingerCommand& c = out.fingers[f];
@@ -98,7 +98,7 @@ TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
   for (int f = 1; f < 4; ++f) force += out.fingers[f].desired_force_W;
   EXPECT_EQ(std::string(out.solve_status), "converged");
   EXPECT_LT(
-      (force - Eigen::Vector3d(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity)).norm(),
+      (force - Eigen::Vector3d(0, 0, g.sc.world.object.mass * g.sc.world.physics.gravity)).norm(),
       1e-9);
 }
 
@@ -178,14 +178,14 @@ TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
     }
     EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
     EXPECT_GT(out.exact_iterations, 0);
-    const double mu = g.sc.control.grasp.friction_margin * g.sc.world.box.friction;
+    const double mu = g.sc.control.grasp.friction_margin * g.sc.world.object.friction;
     for (int f = 0; f < 4; ++f) {
       const Eigen::Vector3d F = out.fingers[f].desired_force_W;
       const Eigen::Vector3d n = g.sensors.fingers[f].normal_W;
       EXPECT_GE(F.dot(n), 1.0 * (1 - 1e-6)) << "finger " << f + 1;
       EXPECT_LE((F - F.dot(n) * n).norm(), mu * F.dot(n) * (1 + 1e-6)) << "finger " << f + 1;
     }
-    const Eigen::Vector3d weight(0, 0, g.sc.world.box.mass * g.sc.world.physics.gravity);
+    const Eigen::Vector3d weight(0, 0, g.sc.world.object.mass * g.sc.world.physics.gravity);
     EXPECT_LT((total_force(out) - weight).norm(), 1e-6);
     // For the next periods the exact solver serves the same contacts directly.
     controller->update(0.71, g.sensors, out);
@@ -219,7 +219,7 @@ TEST(GraspController, AnInfeasibleGraspIsLostOnTheExactSolversWord) {
 // The controller plans with control.model, not with the scene's object.
 TEST(GraspController, TheForcesCarryTheModelsMassNotTheTruths) {
   Grasp g;
-  g.sc.control.model.mass = 2 * g.sc.world.box.mass;
+  g.sc.control.model.mass = 2 * g.sc.world.object.mass;
   const auto controller = make_controller(g.sc.control, g.sc.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);

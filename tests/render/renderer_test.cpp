@@ -54,6 +54,40 @@ TEST(Renderer, DrawsTheBoxWhereItIsInAnImageOfTheRightSize) {
   EXPECT_GT(img.pixel(140, 2)[0], 150);
 }
 
+// A cylinder and a mesh (a cube's twelve triangles) drawn where they are: red over the
+// camera's target, background beside it.
+TEST(Renderer, DrawsCylindersAndMeshes) {
+  const std::vector<Eigen::Vector3d> corners = {{-0.015, -0.015, -0.015}, {0.015, -0.015, -0.015},
+                                                {-0.015, 0.015, -0.015},  {0.015, 0.015, -0.015},
+                                                {-0.015, -0.015, 0.015},  {0.015, -0.015, 0.015},
+                                                {-0.015, 0.015, 0.015},   {0.015, 0.015, 0.015}};
+  const std::vector<std::array<int, 3>> triangles = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6},
+                                                     {0, 1, 5}, {0, 5, 4}, {2, 6, 7}, {2, 7, 3},
+                                                     {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+  std::array<int, 2> red_rows{};  // the cylinder's, the mesh's
+  for (const Shape::Kind kind : {Shape::Kind::kCylinder, Shape::Kind::kMesh}) {
+    SCOPED_TRACE(static_cast<int>(kind));
+    Scene scene = red_box();
+    Shape& s = scene.shapes.front();
+    s.kind = kind;
+    s.size = Eigen::Vector3d(0.015, 0.06, 0);  // the cylinder's radius and height
+    s.vertices = &corners;
+    s.triangles = &triangles;
+    Renderer r(160, 120);
+    Image img;
+    r.render(scene, camera(160, 120), img);
+    const unsigned char* c = img.pixel(80, 60);
+    EXPECT_GT(c[0], 100);
+    EXPECT_GT(c[0], 2 * c[1]);
+    EXPECT_GT(img.pixel(20, 60)[1], 200) << "beside it: background";
+    for (int y = 0; y < 120; ++y)
+      red_rows[kind == Shape::Kind::kMesh] += img.pixel(80, y)[0] > 2 * img.pixel(80, y)[1];
+  }
+  // The cylinder is 6 cm tall, the cube 3 cm: about twice as many rows of the image.
+  EXPECT_GT(red_rows[0], 1.6 * red_rows[1]) << red_rows[0] << " " << red_rows[1];
+  EXPECT_GT(red_rows[1], 10);
+}
+
 TEST(Renderer, NotBlankAndWritesAPng) {
   Renderer r(64, 48);
   Image img;

@@ -198,7 +198,7 @@ TEST(Runner, ContactPointsLieOnTheObjectAndTheirTravelIsSummarised) {
   const RunSummary summary = run_scenario(sc, {dir.string(), false, false, false});
   ASSERT_EQ(summary.status, RunStatus::kCompleted);
   const Log log = read_log(dir / "log.csv");
-  const Eigen::Vector3d half = 0.5 * sc.world.box.size;
+  const Eigen::Vector3d half = 0.5 * sc.world.object.size;
   constexpr double kPenetration = 1e-3;  // m: far above the contacts' (~0.2 mm)
   ASSERT_EQ(summary.contact_travel_m.size(), 4u);
   for (int f = 1; f <= 4; ++f) {

@@ -29,7 +29,7 @@ TEST(SceneView, ForceArrowsEndAtTheirContactsAndLieOutsideTheObject) {
     const model::Sensors& sensors = s.world.sensors();
     render::Scene scene;
     describe(s.world, sensors, s.out, 0.5, 0.01, scene);
-    const Eigen::Vector3d half = 0.5 * s.sc.world.box.size;
+    const Eigen::Vector3d half = 0.5 * s.sc.world.object.size;
     std::size_t next = 0;
     int in_contact = 0;
     for (std::size_t f = 0; f < sensors.fingers.size(); ++f) {

@@ -267,6 +267,59 @@ TEST(World, SensorsAverageTheSupportForceOverThePeriod) {
   for (const auto& f : s.fingers) EXPECT_FALSE(f.in_contact);
 }
 
+// Every shape stands on the support still and upright, its weight on the support, its
+// lowest point a spring's sink below the support's top. ODE gives a cylinder's rim contacts
+// in an order of its own; the world keeps a spread subset of them, or it would rock.
+TEST(World, EveryShapeRestsOnTheSupport) {
+  for (const char* scene : {"box_on_table.yaml", "cylinder.yaml", "capsule.yaml", "cup.yaml"}) {
+    for (const ShapeKind kind : {ShapeKind::kBox, ShapeKind::kSphere}) {
+      WorldModel m = testing::load_scene(scene).world;
+      if (kind == ShapeKind::kSphere) {
+        if (m.object.shape != ShapeKind::kBox) continue;
+        m.object.shape = ShapeKind::kSphere;
+        m.object.radius = 0.02;
+        m.object.position_W.z() = 0.037;
+      }
+      SCOPED_TRACE(std::string(scene) + " " + kShapeNames[static_cast<int>(m.object.shape)]);
+      World w(m);
+      for (int p = 0; p < 50; ++p) {
+        w.begin_period();
+        for (int k = 0; k < 10; ++k) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
+      }
+      const Sensors& s = w.sensors();
+      const ObjectModel& o = m.object;
+      EXPECT_NEAR(s.support_force_W.z(), o.mass * 9.81, 1e-3 * o.mass * 9.81);
+      EXPECT_LT(s.v_WO.norm(), 1e-5);
+      EXPECT_LT(s.w_WO.norm(), 1e-4);
+      EXPECT_LT(Eigen::AngleAxisd(s.q_WO).angle(), 1e-6) << "it tilted";
+      double below = 0;  // from the centre of mass to the lowest point
+      switch (o.shape) {
+        case ShapeKind::kBox:
+          below = 0.5 * o.size.z();
+          break;
+        case ShapeKind::kCylinder:
+          below = 0.5 * o.length;
+          break;
+        case ShapeKind::kSphere:
+          below = o.radius;
+          break;
+        case ShapeKind::kCapsule:
+          below = 0.5 * o.length + o.radius;
+          break;
+        case ShapeKind::kMesh:
+          for (const Eigen::Vector3d& v : w.object_geometry().mesh_vertices_O())
+            below = std::max(below, -v.z());
+          break;
+      }
+      const double top = m.support.position_W.z() + 0.5 * m.support.size.z();
+      const double sink = top - (s.p_WO.z() - below);
+      EXPECT_GT(sink, 0);
+      EXPECT_LT(sink, 1e-3);
+      EXPECT_EQ(w.counters().ode_messages, 0);
+    }
+  }
+}
+
 // A contact is a spring: a 2 kg box settles on its four corners at depth
 // (m g / 4) / kp + surface layer, and stays. ODE's correcting-velocity cap also caps that
 // spring's force, at v (h kp + kd) per contact. The old default of 0.1 m/s allowed 2.2 N,
@@ -275,7 +328,7 @@ TEST(World, ContactsCarryLoadsAsSpringsAndReportTheCap) {
   for (const double cap : {1.0, 0.1}) {
     SCOPED_TRACE(cap);
     WorldModel m = hand();
-    m.box.mass = 2.0;
+    m.object.mass = 2.0;
     m.physics.max_correcting_velocity = cap;
     World w(m);
     for (int p = 0; p < 50; ++p) {
@@ -284,7 +337,7 @@ TEST(World, ContactsCarryLoadsAsSpringsAndReportTheCap) {
     }
     const Sensors& s = w.sensors();
     const double top = m.support.position_W.z() + 0.5 * m.support.size.z();
-    const double sink = top + 0.5 * m.box.size.z() - s.p_WO.z();
+    const double sink = top + 0.5 * m.object.size.z() - s.p_WO.z();
     const double spring = 2.0 * 9.81 / 4 / m.physics.contact_stiffness + m.physics.surface_layer;
     if (cap == 1.0) {
       EXPECT_NEAR(sink, spring, 2e-5);

@@ -74,7 +74,7 @@ inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast
 //   object:  Q_f = M (a_d + kv (v_d - v) + kp (p_d - p) + ki int(p_d - p) + g e_z)  [N]
 //            Q_m = I_W (dw_d + kw (w_d - w) + kr e_R) + w x I_W w                   [N m]
 //            with (p_d, R_d) a minimum-jerk path from the pose at `lift` to the target,
-//            e_R the rotation vector of R_d R^T, I_W the box's inertia in world axes;
+//            e_R the rotation vector of R_d R^T, I_W the object's inertia in world axes;
 //   forces:  F_d from the solver (`solver`) on the sensed contacts with friction_margin x
 //            mu, ramped in over squeeze_ramp after first contact, out over break_ramp;
 //   fingers: tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q)                        [N m]
@@ -114,14 +114,14 @@ struct GraspConfig {
 // What the controller believes about the object: by default the truth (the scene's
 // object), set apart from it to study a wrong model. A mass of 0 (a config made in code
 // without one) stands for the truth in all three.
-struct ObjectModel {
+struct ObjectBelief {
   double mass = 0;                                    // kg
   double friction = 1;                                // Coulomb coefficient at the fingertips
-  Eigen::Vector3d inertia = Eigen::Vector3d::Zero();  // kg m^2, about the centre, body axes
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // kg m^2, about the centre, object axes
 };
-// The object model that is the truth for `box`: its mass, friction and the inertia of a
-// uniform box.
-ObjectModel true_object_model(const model::BoxModel& box);
+// The belief that is the truth for `object`: its mass, friction and inertia
+// (model::object_inertia()).
+ObjectBelief true_object_model(const model::ObjectModel& object);
 
 // The share of gravity the object loop's integral may add or take away: enough for a
 // model mass half the truth's, or half again as large.
@@ -137,7 +137,7 @@ struct ControlConfig {
   Eigen::Vector3d press_force_W = Eigen::Vector3d::Zero();
   double force_ramp = 0.1;  // s
   GraspConfig grasp;
-  ObjectModel model;  // the grasp controller's; the loader fills in the truth by default
+  ObjectBelief model;  // the grasp controller's; the loader fills in the truth by default
 };
 
 // What a controller returns for one period, per finger: held over the period, while the

@@ -1,4 +1,4 @@
-// The physical description of a scene: support, object, the hand's fingers and the
+// The physical description of a scene: support, object (object_model.h), the hand's fingers and the
 // physics settings. Plain structs with SI defaults, filled from a scenario file (see
 // scenario/scene_file.h); the world (world.h) and the kinematics (finger_kinematics.h)
 // are built from them and never change them.
@@ -9,6 +9,8 @@
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "handsim/model/object_model.h"
 
 namespace handsim::model {
 
@@ -68,14 +70,6 @@ inline bool uses_universal_knuckle(const FingerModel& f) {
   return f.knuckle != Knuckle::kHinges && universal_knuckle_fits(f);
 }
 
-struct BoxModel {
-  Eigen::Vector3d size = Eigen::Vector3d(0.03, 0.03, 0.06);   // m, full edge lengths
-  double mass = 0.1;                                          // kg
-  Eigen::Vector3d position_W = Eigen::Vector3d(0, 0, 0.047);  // centre at start
-  double yaw = 0;                                             // rad, about z at start
-  double friction = 1.0;                                      // with the fingertips
-};
-
 // A static block whose top face supports the object.
 struct SupportModel {
   Eigen::Vector3d size = Eigen::Vector3d(0.2, 0.2, 0.017);
@@ -116,7 +110,7 @@ struct CollisionModel {
 struct WorldModel {
   PhysicsModel physics;
   SupportModel support;
-  BoxModel box;
+  ObjectModel object;
   std::vector<FingerModel> fingers;
   CollisionModel collisions;
 };

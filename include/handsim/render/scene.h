@@ -3,6 +3,7 @@
 // layer; drawn by render/renderer.h. Nothing here knows ODE or OpenGL.
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -16,15 +17,20 @@ struct Color {
 };
 
 struct Shape {
-  enum class Kind { kBox, kSphere, kCapsule };
+  enum class Kind { kBox, kSphere, kCapsule, kCylinder, kMesh };
   Kind kind = Kind::kBox;
-  Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();  // box/sphere centre; capsule:
-                                                             // centre, axis along local z
-  Eigen::Vector3d size = Eigen::Vector3d::Zero();            // box: edges; sphere: (radius);
-                                                   // capsule: (radius, length between caps)
+  // The shape's frame: its centre, the axis of a capsule or a cylinder along local z.
+  Eigen::Isometry3d pose_W = Eigen::Isometry3d::Identity();
+  // box: edges; sphere: (radius); capsule: (radius, length between the caps' centres);
+  // cylinder: (radius, height).
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
   Color color;
   // false for the fingers (their own force arrows start inside them) and the floor
   bool hides_arrows = true;
+  // mesh: closed triangles, wound counter-clockwise seen from outside, in the shape's
+  // frame. Owned by whoever filled the scene, alive until it is drawn.
+  const std::vector<Eigen::Vector3d>* vertices = nullptr;
+  const std::vector<std::array<int, 3>>* triangles = nullptr;
 };
 
 // An arrow whose head ends at `tip_W`: drawn from tip_W - vector_W to tip_W, with a thin

@@ -1,4 +1,4 @@
-// The ODE world of a scene: a static support, the object (a box) and the hand's
+// The ODE world of a scene: a static support, the object (object_model.h) and the hand's
 // fingers (a universal knuckle or two hinges, then a hinge; hand_model.h), stepped with
 // dWorldStep or dWorldQuickStep. Torque control of
 // every joint, held between control periods and re-applied at every physics step; the
@@ -56,6 +56,8 @@ class World {
   // "LCP internal error") while this world stepped.
   model::RunCounters counters() const;
   const model::WorldModel& model() const { return model_; }
+  // The object's geometry in its frame (a mesh's vertices about its centre of mass).
+  const model::ObjectGeometry& object_geometry() const { return geometry_; }
   const model::FingerKinematics& kinematics(int finger) const { return kinematics_[finger]; }
   // World pose of finger k's link j (body frame), for tests and rendering.
   Eigen::Isometry3d link_pose(int finger, int link) const;
@@ -64,6 +66,7 @@ class World {
 
  private:
   model::WorldModel model_;
+  model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
   std::unique_ptr<Impl> impl_;
   model::Sensors sensors_;

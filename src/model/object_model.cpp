@@ -1,0 +1,212 @@
+#include "handsim/model/object_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <utility>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+namespace handsim::model {
+namespace {
+
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g", x);
+  return buf;
+}
+
+// The diagonal of the mesh's bounding box: the scale of its tolerances.
+double extent(const ConvexMesh& mesh) {
+  Vector3d lo = mesh.vertices.front(), hi = lo;
+  for (const Vector3d& v : mesh.vertices) {
+    lo = lo.cwiseMin(v);
+    hi = hi.cwiseMax(v);
+  }
+  return (hi - lo).norm();
+}
+
+Vector3d corner(const ConvexMesh& mesh, int triangle, int k) {
+  return mesh.vertices[mesh.triangles[triangle][k]];
+}
+
+}  // namespace
+
+std::string mesh_problem(const ConvexMesh& mesh) {
+  const int nv = static_cast<int>(mesh.vertices.size());
+  const int nt = static_cast<int>(mesh.triangles.size());
+  if (nv < 4 || nt < 4)
+    return "a solid needs at least 4 vertices and 4 triangles (this mesh has " +
+           std::to_string(nv) + " and " + std::to_string(nt) + ")";
+  for (int t = 0; t < nt; ++t)
+    for (int i : mesh.triangles[t])
+      if (i < 0 || i >= nv)
+        return "triangle " + std::to_string(t + 1) + ": no vertex " + std::to_string(i + 1) +
+               " (the mesh has " + std::to_string(nv) + ")";
+  const double size = extent(mesh);
+  const double tol = 1e-4 * size;
+  for (int t = 0; t < nt; ++t) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    const Vector3d n =
+        (mesh.vertices[b] - mesh.vertices[a]).cross(mesh.vertices[c] - mesh.vertices[a]);
+    if (a == b || b == c || a == c || !(n.norm() > 1e-12 * size * size))
+      return "triangle " + std::to_string(t + 1) + " has no area";
+  }
+  // Closed and consistently wound: every directed edge once, and its reverse once.
+  std::map<std::pair<int, int>, int> edges;  // directed edge -> its triangle
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const std::pair<int, int> e{mesh.triangles[t][k], mesh.triangles[t][(k + 1) % 3]};
+      if (const auto [it, inserted] = edges.emplace(e, t); !inserted)
+        return "triangles " + std::to_string(it->second + 1) + " and " + std::to_string(t + 1) +
+               " run along edge " + std::to_string(e.first + 1) + "-" +
+               std::to_string(e.second + 1) +
+               " the same way (their winding differs, or more than two meet there)";
+    }
+  for (const auto& [e, t] : edges)
+    if (edges.find({e.second, e.first}) == edges.end())
+      return "triangle " + std::to_string(t + 1) + ": no other triangle shares its edge " +
+             std::to_string(e.first + 1) + "-" + std::to_string(e.second + 1) +
+             " (the mesh is not closed)";
+  const MeshProperties p = mesh_properties(mesh);
+  if (!(std::abs(p.volume) > 1e-9 * size * size * size)) return "the mesh encloses no volume";
+  if (p.volume < 0)
+    return "the triangles are wound clockwise seen from outside (their normals point in)";
+  for (int t = 0; t < nt; ++t) {
+    const Vector3d a = corner(mesh, t, 0);
+    const Vector3d n = (corner(mesh, t, 1) - a).cross(corner(mesh, t, 2) - a).normalized();
+    for (int i = 0; i < nv; ++i) {
+      const double out = n.dot(mesh.vertices[i] - a);
+      if (out > tol)
+        return "not convex: vertex " + std::to_string(i + 1) + " is " + number(out) +
+               " m outside the plane of triangle " + std::to_string(t + 1);
+    }
+  }
+  return "";
+}
+
+MeshProperties mesh_properties(const ConvexMesh& mesh) {
+  // Sums over the tetrahedra from a reference point to each triangle; the reference is
+  // the mean vertex, near the solid, so that the sums lose little to cancellation.
+  Vector3d ref = Vector3d::Zero();
+  for (const Vector3d& v : mesh.vertices) ref += v;
+  ref /= static_cast<double>(mesh.vertices.size());
+  double volume = 0;
+  Vector3d first = Vector3d::Zero();   // integral of x
+  Matrix3d second = Matrix3d::Zero();  // integral of x x^T
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const Vector3d a = corner(mesh, static_cast<int>(t), 0) - ref;
+    const Vector3d b = corner(mesh, static_cast<int>(t), 1) - ref;
+    const Vector3d c = corner(mesh, static_cast<int>(t), 2) - ref;
+    const double d = a.dot(b.cross(c));  // 6 x the signed volume
+    const Vector3d s = a + b + c;
+    volume += d / 6;
+    first += d / 24 * s;
+    second +=
+        d / 120 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  MeshProperties p;
+  p.volume = volume;
+  if (volume == 0) return p;
+  const Vector3d c = first / volume;
+  const Matrix3d central = second - volume * c * c.transpose();
+  p.centroid = ref + c;
+  p.unit_inertia = central.trace() * Matrix3d::Identity() - central;
+  return p;
+}
+
+Matrix3d object_inertia(const ObjectModel& o) {
+  if (o.inertia) return *o.inertia;
+  const double m = o.mass, r2 = o.radius * o.radius, l = o.length;
+  switch (o.shape) {
+    case ShapeKind::kBox: {
+      const Vector3d s2 = o.size.cwiseProduct(o.size);
+      return (Vector3d(s2.y() + s2.z(), s2.x() + s2.z(), s2.x() + s2.y()) * (m / 12)).asDiagonal();
+    }
+    case ShapeKind::kCylinder:
+      return Vector3d(m * (3 * r2 + l * l) / 12, m * (3 * r2 + l * l) / 12, m * r2 / 2)
+          .asDiagonal();
+    case ShapeKind::kSphere:
+      return Matrix3d::Identity() * (0.4 * m * r2);
+    case ShapeKind::kCapsule: {
+      // The cylinder and the two half-spheres share the mass by volume; each half-sphere's
+      // centre of mass is 3r/8 beyond its end of the cylinder.
+      const double cylinder = M_PI * r2 * l, spheres = 4.0 / 3.0 * M_PI * r2 * o.radius;
+      const double mc = m * cylinder / (cylinder + spheres), ms = m - mc;
+      const double across =
+          mc * (3 * r2 + l * l) / 12 + ms * (0.4 * r2 + 0.25 * l * l + 0.375 * o.radius * l);
+      return Vector3d(across, across, mc * r2 / 2 + ms * 0.4 * r2).asDiagonal();
+    }
+    case ShapeKind::kMesh: {
+      const MeshProperties p = mesh_properties(o.mesh);
+      return p.unit_inertia * (m / p.volume);
+    }
+  }
+  return Matrix3d::Zero();
+}
+
+std::string inertia_problem(const Matrix3d& I) {
+  if (!I.allFinite()) return "not finite";
+  const double scale = I.cwiseAbs().maxCoeff();
+  if (!((I - I.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale)) return "not symmetric";
+  const Vector3d l =
+      Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues();
+  if (!(l.minCoeff() > 0))
+    return "not positive definite (smallest principal moment " + number(l.minCoeff()) + " kg m^2)";
+  // Ascending: the largest is the only one that can exceed the sum of the other two.
+  if (l(2) > (l(0) + l(1)) * (1 + 1e-9))
+    return "no rigid body has these principal moments (" + number(l(2)) + " > " + number(l(0)) +
+           " + " + number(l(1)) + " kg m^2)";
+  return "";
+}
+
+ObjectGeometry::ObjectGeometry(const ObjectModel& object) : object_(object) {
+  if (object_.shape != ShapeKind::kMesh) return;
+  const Vector3d c = mesh_properties(object_.mesh).centroid;
+  for (const Vector3d& v : object_.mesh.vertices) vertices_O_.push_back(v - c);
+  for (const auto& [a, b, t] : object_.mesh.triangles) {
+    const Vector3d& p = vertices_O_[a];
+    const Vector3d n = (vertices_O_[b] - p).cross(vertices_O_[t] - p).normalized();
+    planes_O_.push_back({n, n.dot(p)});
+  }
+}
+
+SurfacePoint ObjectGeometry::grasp_point(const Vector3d& direction_O) const {
+  Vector3d d(direction_O.x(), direction_O.y(), 0);
+  d = d.norm() > 1e-12 ? Vector3d(d.normalized()) : Vector3d(Vector3d::UnitX());
+  switch (object_.shape) {
+    case ShapeKind::kBox: {
+      const int axis = std::abs(d.x()) >= std::abs(d.y()) ? 0 : 1;
+      Vector3d n = Vector3d::Zero();
+      n(axis) = d(axis) >= 0 ? 1 : -1;
+      return {0.5 * object_.size(axis) * n, n};
+    }
+    case ShapeKind::kCylinder:
+    case ShapeKind::kSphere:
+    case ShapeKind::kCapsule:
+      return {object_.radius * d, d};
+    case ShapeKind::kMesh: {
+      // The ray from the centre of mass (inside) leaves through the nearest plane it
+      // crosses.
+      double best = HUGE_VAL;
+      Vector3d normal = d;
+      for (const Plane& p : planes_O_) {
+        const double along = p.n.dot(d);
+        if (along <= 1e-12) continue;
+        if (const double t = p.offset / along; t < best) {
+          best = t;
+          normal = p.n;
+        }
+      }
+      return {best * d, normal};
+    }
+  }
+  return {Vector3d::Zero(), d};
+}
+
+}  // namespace handsim::model
