@@ -55,12 +55,12 @@ void expect_error(const std::string& path, const std::vector<std::string>& overr
 TEST(SceneFile, ShippedScenesLoadWithTheTaskGeometry) {
   const Scenario s = testing::load_scene("box_on_table.yaml");
   EXPECT_EQ(s.name, "box_on_table");
-  EXPECT_EQ(s.world.box.size, Eigen::Vector3d(0.03, 0.03, 0.06));
-  EXPECT_DOUBLE_EQ(s.world.box.mass, 0.1);
-  EXPECT_DOUBLE_EQ(s.world.box.position_W.z(), 0.047);
+  EXPECT_EQ(s.world.object.size, Eigen::Vector3d(0.03, 0.03, 0.06));
+  EXPECT_DOUBLE_EQ(s.world.object.mass, 0.1);
+  EXPECT_DOUBLE_EQ(s.world.object.position_W.z(), 0.047);
   // Bottom of the box on top of the support.
   EXPECT_NEAR(s.world.support.position_W.z() + 0.5 * s.world.support.size.z(),
-              s.world.box.position_W.z() - 0.5 * s.world.box.size.z(), 1e-12);
+              s.world.object.position_W.z() - 0.5 * s.world.object.size.z(), 1e-12);
   ASSERT_EQ(s.world.fingers.size(), 4u);
   EXPECT_DOUBLE_EQ(s.control.period, 0.01);
   EXPECT_EQ(s.output_dir, "runs/box_on_table");
@@ -81,7 +81,7 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
   const Scenario s = testing::load_scene(
       "box_on_table.yaml",
       {"object.mass=0.2", "hand.fingers[2].base=[0, 0.091, 0.1]", "physics.stepper=quickstep"});
-  EXPECT_DOUBLE_EQ(s.world.box.mass, 0.2);
+  EXPECT_DOUBLE_EQ(s.world.object.mass, 0.2);
   EXPECT_DOUBLE_EQ(s.world.fingers[1].base_W.y(), 0.091);
   EXPECT_EQ(s.world.physics.stepper, model::Stepper::kQuickStep);
   const std::string path = testing::scene_path("box_on_table.yaml");
@@ -110,7 +110,8 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
 
 // The resolved scenario holds every value: loading it gives the same scenario.
 TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
-  for (const char* name : {"box_on_table.yaml", "finger_press.yaml", "screwing.yaml"}) {
+  for (const char* name : {"box_on_table.yaml", "finger_press.yaml", "screwing.yaml",
+                           "cylinder.yaml", "capsule.yaml", "cup.yaml"}) {
     const Scenario a = testing::load_scene(name, {"physics.max_speed=40"});
     const std::string path = write_scene(resolved_yaml(a));
     const Scenario b = load_scenario(path);
@@ -123,7 +124,76 @@ TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
       EXPECT_LT((b.world.fingers[f].initial_joints - a.world.fingers[f].initial_joints).norm(),
                 1e-14);
     EXPECT_EQ(b.timeline.size(), a.timeline.size());
+    EXPECT_EQ(b.world.object.mesh.vertices, a.world.object.mesh.vertices) << name;
+    EXPECT_EQ(b.world.object.mesh.triangles, a.world.object.mesh.triangles) << name;
   }
+}
+
+// The shipped objects: their dimensions, and the cup's mesh read from its OBJ file beside
+// the scene, with the centre of mass of its solid.
+TEST(SceneFile, ObjectShapesAndAMeshFile) {
+  const Scenario cyl = testing::load_scene("cylinder.yaml");
+  EXPECT_EQ(cyl.world.object.shape, model::ShapeKind::kCylinder);
+  EXPECT_EQ(cyl.world.object.radius, 0.015);
+  EXPECT_EQ(cyl.world.object.length, 0.06);
+  EXPECT_EQ(testing::load_scene("capsule.yaml").world.object.shape, model::ShapeKind::kCapsule);
+  const Scenario cup = testing::load_scene("cup.yaml");
+  const model::ObjectModel& o = cup.world.object;
+  ASSERT_EQ(o.shape, model::ShapeKind::kMesh);
+  EXPECT_EQ(o.mesh.vertices.size(), 16u);
+  EXPECT_EQ(o.mesh.triangles.size(), 28u);  // 8 side quads and two octagons, as fans
+  // A frustum of face areas A0 below and A1 above, height h: its centroid is
+  // h (A0 + 2 sqrt(A0 A1) + 3 A1) / (4 (A0 + sqrt(A0 A1) + A1)) above its base, and the
+  // areas go as the square of the faces' distance to the axis (1.4 and 1.8 cm).
+  const double a0 = 0.014 * 0.014, a1 = 0.018 * 0.018, g = std::sqrt(a0 * a1), h = 0.06;
+  const model::MeshProperties p = model::mesh_properties(o.mesh);
+  EXPECT_NEAR(p.centroid.z(), h * (a0 + 2 * g + 3 * a1) / (4 * (a0 + g + a1)), 1e-8);
+  EXPECT_NEAR(p.volume, 8 * std::tan(M_PI / 8) * h / 3 * (a0 + g + a1), 1e-12);
+  // The scene puts that centre where the cup's bottom rests on the support's top.
+  const double top = cup.world.support.position_W.z() + 0.5 * cup.world.support.size.z();
+  EXPECT_NEAR(o.position_W.z() - p.centroid.z(), top, 2e-5);
+}
+
+TEST(SceneFile, ShapeKeysAndMeshesAreChecked) {
+  const std::string box = "  size: [0.03, 0.03, 0.06]\n";
+  expect_error(edited(box, "  shape: cylinder\n" + box), {},
+               "key 'object.size': 'size' belongs to a box object, not to a cylinder");
+  expect_error(edited(box, "  shape: sphere\n"), {}, "key 'object': a sphere needs 'radius'");
+  expect_error(edited(box, "  shape: capsule\n  radius: 0.01\n"), {},
+               "key 'object': a capsule needs 'length'");
+  expect_error(
+      edited(box, box + "  radius: 0.01\n"), {},
+      "key 'object.radius': 'radius' belongs to a cylinder, sphere, capsule object, not to a box");
+  expect_error(edited(box, "  shape: mesh\n"), {},
+               "a mesh needs either 'mesh' (a file) or 'vertices' and 'triangles'");
+  expect_error(edited(box, "  shape: mesh\n  mesh: nothing_here.obj\n"), {},
+               "nothing_here.obj: no such file");
+  // A cube with one corner pushed in, beside the scene.
+  const std::string dir = ::testing::TempDir();
+  std::ofstream(dir + "dented.obj")
+      << "v 0 0 0\nv 0.02 0 0\nv 0.02 0.02 0\nv 0 0.02 0\nv 0 0 0.02\nv 0.02 0 0.02\n"
+         "v 0.01 0.01 0.01\nv 0 0.02 0.02\n"
+         "f 4 3 2 1\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  expect_error(edited(box, "  shape: mesh\n  mesh: dented.obj\n"), {},
+               "key 'object.mesh': " + dir + "dented.obj: not convex: vertex");
+  expect_error(edited(box, "  shape: cube\n  mesh: dented.obj\n"), {},
+               "key 'object.shape': expected one of");
+  expect_error(edited(box, "  shape: mesh\n  vertices: [[0, 0, 0]]\n"), {},
+               "key 'object.vertices': 1 vertices; at least 4");
+  expect_error(
+      edited(box, "  shape: mesh\n  vertices: [[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"), {},
+      "key 'object.vertices': a mesh needs both 'vertices' and 'triangles'");
+  expect_error(edited(box, box + "  inertia: [1e-5, -1e-5, 1e-5]\n"), {},
+               "key 'object.inertia': not positive definite");
+  expect_error(edited(box, box + "  inertia: [1e-5, 1e-5]\n"), {},
+               "key 'object.inertia': expected 3 numbers (the diagonal) or 6");
+  // A given inertia, with products of inertia, is the world's and the controller's.
+  const Scenario s =
+      load_scenario(edited(box, box + "  inertia: [2e-5, 3e-5, 4e-5, 1e-6, 0, -2e-6]\n"));
+  ASSERT_TRUE(s.world.object.inertia);
+  EXPECT_EQ((*s.world.object.inertia)(1, 2), -2e-6);
+  EXPECT_EQ(s.control.model.inertia, *s.world.object.inertia);
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
 }
 
 // Variants of a scene run with --set do not share the scene's default directory.
@@ -201,8 +271,8 @@ TEST(SceneFile, PushesTheObjectModelAndNoise) {
   EXPECT_EQ(s.timeline[1].point_O, Eigen::Vector3d(0, 0, 0.01));
   EXPECT_DOUBLE_EQ(s.timeline[1].duration, 0.2);
   EXPECT_DOUBLE_EQ(s.control.model.mass, 0.13);
-  EXPECT_DOUBLE_EQ(s.control.model.friction, s.world.box.friction) << "the truth by default";
-  const control::ObjectModel truth = control::true_object_model(s.world.box);
+  EXPECT_DOUBLE_EQ(s.control.model.friction, s.world.object.friction) << "the truth by default";
+  const control::ObjectBelief truth = control::true_object_model(s.world.object);
   EXPECT_EQ(s.control.model.inertia, truth.inertia);
   EXPECT_EQ(s.sensors.seed, 7u);
   const Scenario back = parse_scenario(resolved_yaml(s), "resolved.yaml");
