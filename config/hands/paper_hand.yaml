@@ -11,6 +11,8 @@ finger:                     # finger frame: x toward the object, z up, origin at
     - {from: [0, 0, 0], to: [0.05, 0, 0], radius: 0.006, mass: 0.02}
     - {from: [0.05, 0, 0], to: [0.092, 0, 0], radius: 0.006, mass: 0.015}
   tip: {position: [0.1, 0, 0], radius: 0.008, mass: 0.005}
+  # initial_tip is solved from here, elbow up and out: (0, -0.3, 1.8) rad
+  ik_start_deg: [0, -17.188733853924695, 103.13240312354819]
   knuckle: auto             # joints 1 and 2 as one universal joint where they cross
 fingers:                    # one per vertical face, bases around and above the box
   - {name: f1, base: [0.09, 0, 0.1], yaw_deg: 180, initial_tip: [0.05, 0, 0.06]}

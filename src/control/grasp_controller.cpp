@@ -31,6 +31,10 @@ constexpr double kReplanDistance = 1e-3, kReplanAngle = 0.02;
 // contact set for this many periods before the sigma method is tried again, rather than
 // spend the whole evaluation budget every period on a grasp it cannot solve.
 constexpr int kSigmaRetryPeriods = 10;
+// 1/s: how fast a redundant finger's extra joints return to their posture (its
+// null-space rule, command_finger()): a tenth of the control rate, so that a period's
+// held rates overshoot nothing.
+constexpr double kPostureRate = 10;
 // A grasping fingertip that has not touched the object for this many periods no longer
 // holds it (a contact flickers for a period or two as a tip rolls over a face).
 constexpr int kContactLostPeriods = 5;
@@ -376,7 +380,7 @@ class GraspController final : public Controller {
   void command_finger(int f, double t, const model::Sensors& s, const Matrix3d& R,
                       const ContactSet& set, bool solved, FingerCommand& cmd) {
     const model::FingerSensors& fs = s.fingers[f];
-    const Vector3d gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
+    const model::JointVector gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
     cmd.sigma = sigma_[f];
     cmd.kd = config_.joint_kd;
     cmd.has_desired_force = false;
@@ -416,27 +420,50 @@ class GraspController final : public Controller {
         break;
       }
     }
+    const int n = kinematics_[f].dof();
     if (!force_control) {
       cmd.tau_ff = gq;
       cmd.kp = config_.joint_kp;
       cmd.q_ref = q_ref_[f];
-      cmd.qd_ref.setZero();
+      cmd.qd_ref.setZero(n);
       return;
     }
     const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
-    const Matrix3d J = fs.in_contact ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
-                                     : kinematics_[f].tip_jacobian(fs.q);
+    const model::PointJacobian J = fs.in_contact
+                                       ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
+                                       : kinematics_[f].tip_jacobian(fs.q);
     cmd.tau_ff = J.transpose() * F_cmd + gq;
     cmd.kp = 0;
     cmd.q_ref = fs.q;
     // Damp relative to the object: a finger in contact moves with its contact point, and
-    // plain joint damping would eat part of the force it must apply.
-    if (fs.in_contact) {
-      const Vector3d v_point = s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO);
+    // plain joint damping would eat part of the force it must apply. The joint rates that
+    // follow the point are the smallest that do (a redundant finger), or the closest to
+    // it (fewer than three joints).
+    const Vector3d v_point = fs.in_contact
+                                 ? Vector3d(s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO))
+                                 : Vector3d::Zero();
+    const Eigen::FullPivLU<Matrix3d> jjt(n > 3 ? Matrix3d(J * J.transpose()) : Matrix3d::Zero());
+    if (n == 3) {
+      // Square: solved as it is (J J^T would square its condition number).
       const Eigen::FullPivLU<Matrix3d> lu(J);
-      cmd.qd_ref = lu.isInvertible() ? Vector3d(lu.solve(v_point)) : Vector3d::Zero();
-    } else {
-      cmd.qd_ref.setZero();
+      cmd.qd_ref = lu.isInvertible() ? model::JointVector(lu.solve(v_point))
+                                     : model::JointVector(model::JointVector::Zero(n));
+    } else if (n > 3 && jjt.isInvertible()) {
+      // A redundant finger's joints beyond three return to the posture its pre-grasp
+      // point was reached in, at kPostureRate, through the servo's damping: the rates
+      // toward it, projected onto those that do not move the contact point (N = I -
+      // J^T (J J^T)^-1 J), join the rates that follow it. They push nothing at the
+      // contact (J N = 0), and the damping the servo solves stably carries them.
+      const model::JointVector toward = kPostureRate * (q_ref_[f] - fs.q);
+      cmd.qd_ref =
+          J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
+    } else {  // fewer than three joints, or a redundant finger at a singular pose
+      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxJointsPerFinger,
+                          model::kMaxJointsPerFinger>
+          jtj = J.transpose() * J;
+      const Eigen::FullPivLU<decltype(jtj)::PlainObject> lu(jtj);
+      cmd.qd_ref = lu.isInvertible() ? model::JointVector(lu.solve(J.transpose() * v_point))
+                                     : model::JointVector(model::JointVector::Zero(n));
     }
     cmd.has_desired_force = true;
     cmd.desired_force_W = F_d;
@@ -462,7 +489,7 @@ class GraspController final : public Controller {
       const model::SurfacePoint sp = grasp_point_of(static_cast<int>(f), R);
       const Vector3d target = p_start_ + R * sp.point_O +
                               R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
-      Vector3d q;
+      model::JointVector q;
       if (kinematics_[f].inverse(target, q_ref_[f], q, kTargetTolerance))
         q_ref_[f] = q;
       else if (unreachable < 0)
@@ -491,7 +518,7 @@ class GraspController final : public Controller {
     if (state_[f] == FingerState::kWithdrawn) return;
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
     const Vector3d target = tip - face_normal_in(f, R) * grasp_.withdraw;
-    Vector3d q;
+    model::JointVector q;
     kinematics_[f].inverse(target, fs.q, q, kTargetTolerance);
     q_ref_[f] = q;
     state_[f] = FingerState::kWithdrawn;
@@ -512,7 +539,7 @@ class GraspController final : public Controller {
   model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<FingerState> state_;
-  std::vector<Vector3d> q_ref_;
+  std::vector<model::JointVector> q_ref_;
   std::vector<double> sigma_;  // per finger: kept when it leaves the solve
   std::vector<double> contact_time_, break_time_;
   std::vector<Vector3d> last_force_;

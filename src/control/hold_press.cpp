@@ -34,7 +34,7 @@ class HoldPressController final : public Controller {
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
       const model::FingerSensors& fs = s.fingers[f];
       FingerCommand& cmd = out.fingers[f];
-      const Eigen::Vector3d g = kinematics_[f].gravity_torques(fs.q, gravity_);
+      const model::JointVector g = kinematics_[f].gravity_torques(fs.q, gravity_);
       const double scale = force_scale(f, t);
       if (scale > 0) {
         // Force control: tau = J^T F + g(q), with joint damping only.
@@ -42,10 +42,11 @@ class HoldPressController final : public Controller {
         cmd.desired_force_W = scale * config_.press_force_W;
         cmd.has_desired_force = true;
         // The force acts at the contact point, not at the tip's centre.
-        const Eigen::Matrix3d J = fs.in_contact
-                                      ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
-                                      : kinematics_[f].tip_jacobian(fs.q);
+        const model::PointJacobian J = fs.in_contact
+                                           ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
+                                           : kinematics_[f].tip_jacobian(fs.q);
         cmd.tau_ff = J.transpose() * cmd.desired_force_W + g;
+        cmd.q_ref = fs.q;
         cmd.kp = 0;
         cmd.kd = config_.joint_kd;
         hold_q_[f] = fs.q;  // after a release, hold where the finger is
@@ -57,6 +58,7 @@ class HoldPressController final : public Controller {
         cmd.kp = config_.joint_kp;
         cmd.kd = config_.joint_kd;
       }
+      cmd.qd_ref.setZero(fs.q.size());
       cmd.sigma = 0;
     }
     out.phase = pressing ? Phase::kPress : Phase::kHold;
@@ -79,7 +81,7 @@ class HoldPressController final : public Controller {
   ControlConfig config_;
   double gravity_;
   std::vector<model::FingerKinematics> kinematics_;
-  std::vector<Eigen::Vector3d> hold_q_;
+  std::vector<model::JointVector> hold_q_;
   std::vector<double> press_start_, release_start_;
 };
 

@@ -13,7 +13,7 @@ FingerKinematics::FingerKinematics(const FingerModel& model) : model_(model) {
 
 // Product of exponentials: joint j rotates everything after it about its axis through its
 // anchor (both given at zero angles), so link k's pose is the product of the first k+1.
-Eigen::Isometry3d FingerKinematics::link_pose(const Vector3& q, int k) const {
+Eigen::Isometry3d FingerKinematics::link_pose(const JointVector& q, int k) const {
   Eigen::Isometry3d T = base_;
   for (int j = 0; j <= k; ++j) {
     const JointModel& jm = model_.joints[j];
@@ -23,14 +23,16 @@ Eigen::Isometry3d FingerKinematics::link_pose(const Vector3& q, int k) const {
   return T;
 }
 
-Vector3 FingerKinematics::tip_W(const Vector3& q) const {
-  return link_pose(q, kJointsPerFinger - 1) * model_.tip_F;
+Vector3 FingerKinematics::tip_W(const JointVector& q) const {
+  return link_pose(q, dof() - 1) * model_.tip_F;
 }
 
 namespace {
-// Jacobian of a point fixed to link k: column j <= k is w_j x (p - a_j).
-Matrix3 point_jacobian(const FingerKinematics& kin, const Vector3& q, int k, const Vector3& p_W) {
-  Matrix3 J = Matrix3::Zero();
+// Jacobian of a point fixed to link k: column j <= k is w_j x (p - a_j), columns after k
+// are zero.
+PointJacobian point_jacobian(const FingerKinematics& kin, const JointVector& q, int k,
+                             const Vector3& p_W) {
+  PointJacobian J = PointJacobian::Zero(3, kin.dof());
   for (int j = 0; j <= k; ++j) {
     // Joint j's axis and anchor move with the links before it.
     const Eigen::Isometry3d before = kin.link_pose(q, j - 1);  // j = 0: the base
@@ -43,17 +45,17 @@ Matrix3 point_jacobian(const FingerKinematics& kin, const Vector3& q, int k, con
 }
 }  // namespace
 
-Matrix3 FingerKinematics::tip_jacobian(const Vector3& q) const {
-  return point_jacobian(*this, q, kJointsPerFinger - 1, tip_W(q));
+PointJacobian FingerKinematics::tip_jacobian(const JointVector& q) const {
+  return point_jacobian(*this, q, dof() - 1, tip_W(q));
 }
 
-Matrix3 FingerKinematics::jacobian_at(const Vector3& q, const Vector3& p_W) const {
-  return point_jacobian(*this, q, kJointsPerFinger - 1, p_W);
+PointJacobian FingerKinematics::jacobian_at(const JointVector& q, const Vector3& p_W) const {
+  return point_jacobian(*this, q, dof() - 1, p_W);
 }
 
-Vector3 FingerKinematics::gravity_torques(const Vector3& q, double g) const {
-  Vector3 tau = Vector3::Zero();
-  for (int k = 0; k < kJointsPerFinger; ++k) {
+JointVector FingerKinematics::gravity_torques(const JointVector& q, double g) const {
+  JointVector tau = JointVector::Zero(dof());
+  for (int k = 0; k < dof(); ++k) {
     const LinkModel& l = model_.links[k];
     const Eigen::Isometry3d T = link_pose(q, k);
     const Vector3 up_force(0, 0, l.mass * g);  // what must hold link k up
@@ -64,7 +66,7 @@ Vector3 FingerKinematics::gravity_torques(const Vector3& q, double g) const {
   return tau;
 }
 
-bool FingerKinematics::inverse(const Vector3& target_W, const Vector3& q_start, Vector3& q,
+bool FingerKinematics::inverse(const Vector3& target_W, const JointVector& q_start, JointVector& q,
                                double tolerance) const {
   // Damping keeps steps bounded near singular poses (stretched finger).
   constexpr double kDamping2 = 1e-6;  // m^2
@@ -73,11 +75,9 @@ bool FingerKinematics::inverse(const Vector3& target_W, const Vector3& q_start, 
   for (int step = 0; step < kMaxSteps; ++step) {
     const Vector3 e = target_W - tip_W(q);
     if (e.norm() < tolerance) return true;
-    const Matrix3 J = tip_jacobian(q);
-    const Vector3 dq =
-        J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
-    q += dq;
-    for (int j = 0; j < kJointsPerFinger; ++j)
+    const PointJacobian J = tip_jacobian(q);
+    q += J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
+    for (int j = 0; j < dof(); ++j)
       q(j) = std::clamp(q(j), model_.joints[j].lower, model_.joints[j].upper);
   }
   return (target_W - tip_W(q)).norm() < tolerance;

@@ -6,6 +6,7 @@ namespace handsim::model {
 
 bool universal_knuckle_fits(const FingerModel& f) {
   constexpr double kTol = 1e-9;
+  if (f.dof() < 2) return false;
   const JointModel& j1 = f.joints[0];
   const JointModel& j2 = f.joints[1];
   const LinkModel& l1 = f.links[0];

@@ -186,10 +186,8 @@ constexpr FingerColumn kFingerColumns[] = {
     {"p_z", [](Row& r, const Finger& f) { contact_point(r, f, 2); }},
     // How far the fingertip slid over the object this period, m (rolling excluded).
     {"slip", [](Row& r, const Finger& f) { r.number(f.sensors.slip); }},
-    {"q1", [](Row& r, const Finger& f) { r.number(f.sensors.q(0)); }},
-    {"q2", [](Row& r, const Finger& f) { r.number(f.sensors.q(1)); }},
-    {"q3", [](Row& r, const Finger& f) { r.number(f.sensors.q(2)); }},
 };
+// Then the finger's joint angles, q1 to qn.
 
 // The contact point of finger f in the object frame.
 Eigen::Vector3d point_in_object(const model::Sensors& s, int f) {
@@ -238,13 +236,15 @@ class ContactTravel {
 // log.csv, growing as log.csv.partial and renamed when complete.
 class LogWriter {
  public:
-  LogWriter(const fs::path& dir, int num_fingers)
-      : dir_(dir), partial_(dir / "log.csv.partial"), num_fingers_(num_fingers) {
+  LogWriter(const fs::path& dir, const std::vector<model::FingerModel>& fingers)
+      : dir_(dir),
+        partial_(dir / "log.csv.partial"),
+        num_fingers_(static_cast<int>(fingers.size())) {
     file_.reset(std::fopen(partial_.c_str(), "wb"));
     if (file_ == nullptr)
       throw WriteError(partial_.string() + ": cannot write: " + std::strerror(errno));
     std::string header;
-    for (const auto& c : log_columns(num_fingers)) header += (header.empty() ? "" : ",") + c;
+    for (const auto& c : log_columns(fingers)) header += (header.empty() ? "" : ",") + c;
     header += "\n";
     std::fputs(header.c_str(), file_.get());
   }
@@ -254,6 +254,7 @@ class LogWriter {
       const FingerView finger{p.sensors.fingers[f], p.out.fingers[f],
                               point_in_object(p.sensors, f)};
       for (const FingerColumn& c : kFingerColumns) c.write(row_, finger);
+      for (int j = 0; j < finger.sensors.q.size(); ++j) row_.number(finger.sensors.q(j));
     }
     row_.write(file_.get());
   }
@@ -309,7 +310,7 @@ class FrameRecorder {
     const std::size_t fingers = sc.world.fingers.size();
     recorded_.resize(static_cast<std::size_t>(std::ceil(sc.duration * sc.render.fps)) + 6);
     for (Recorded& r : recorded_) {
-      r.scene.shapes.reserve(2 + fingers * (model::kJointsPerFinger + 1));
+      r.scene.shapes.reserve(2 + fingers * (model::kMaxJointsPerFinger + 1));
       r.scene.arrows.reserve(2 * fingers);
     }
   }
@@ -522,13 +523,11 @@ bool step_period(const Scenario& sc, double t, std::size_t& next_event,
   controller.update(t, sensors.read(world.sensors()), out);
   controller_s += seconds_since(c0);
   world.begin_period();
-  const int num_fingers = static_cast<int>(out.fingers.size());
+  for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
+    const control::FingerCommand& c = out.fingers[f];
+    world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
+  }
   for (int k = 0; k < sc.steps_per_period(); ++k) {
-    for (int f = 0; f < num_fingers; ++f) {
-      Eigen::Vector3d q, qd;
-      world.joint_state(f, q, qd);
-      world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
-    }
     const double ts = world.time() + kTimeTolerance;
     for (const control::TimelineEvent& e : pushes)
       if (ts >= e.time && ts < e.time + e.duration) world.push_object(e.force_W, e.point_O);
@@ -539,12 +538,14 @@ bool step_period(const Scenario& sc, double t, std::size_t& next_event,
 
 }  // namespace
 
-std::vector<std::string> log_columns(int num_fingers) {
+std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fingers) {
   std::vector<std::string> names;
   for (const Column& c : kColumns) names.push_back(c.name);
-  for (int k = 1; k <= num_fingers; ++k)
-    for (const FingerColumn& c : kFingerColumns)
-      names.push_back("f" + std::to_string(k) + "_" + c.name);
+  for (std::size_t k = 1; k <= fingers.size(); ++k) {
+    const std::string f = "f" + std::to_string(k) + "_";
+    for (const FingerColumn& c : kFingerColumns) names.push_back(f + c.name);
+    for (int j = 1; j <= fingers[k - 1].dof(); ++j) names.push_back(f + "q" + std::to_string(j));
+  }
   return names;
 }
 
@@ -562,7 +563,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                    "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
                        resolved_yaml(sc));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
-  LogWriter log(dir, num_fingers);
+  LogWriter log(dir, sc.world.fingers);
 
   sim::World world(sc.world);
   auto controller = control::make_controller(sc.control, sc.world);

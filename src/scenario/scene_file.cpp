@@ -409,16 +409,41 @@ void fields(A& a, model::LinkModel& l) {
   a.field("mass", l.mass, kMass, Presence::kRequired);
 }
 
+// One angle per joint of the finger, in degrees, stored in rad.
+struct JointAngles {
+  int joints;
+  void read(const YamlNode& n, model::JointVector& q) const {
+    if (n.as_list().size() != static_cast<std::size_t>(joints))
+      n.error("expected " + std::to_string(joints) + " numbers, one per joint of the finger");
+    q = n.as_vector(joints) * kDeg;
+  }
+  void write(YAML::Emitter& out, const model::JointVector& q) const {
+    emit_vector(out, Eigen::VectorXd(q / kDeg));
+  }
+  std::string describe() const { return "one number per joint, deg"; }
+};
+
 // The design every finger shares (hand.finger).
 template <typename A>
 void design_fields(A& a, model::FingerModel& f) {
-  constexpr std::size_t kJoints = model::kJointsPerFinger;
+  constexpr std::size_t kMax = model::kMaxJointsPerFinger;
   a.list(
-      "joints", f.joints, Count{kJoints, kJoints, "joints"},
+      "joints", f.joints, Count{1, kMax, "joints"},
       [](auto& j, model::JointModel& joint) { fields(j, joint); }, Presence::kRequired);
   a.list(
-      "links", f.links, Count{kJoints, kJoints, "links"},
+      "links", f.links, Count{1, kMax, "links"},
       [](auto& l, model::LinkModel& link) { fields(l, link); }, Presence::kRequired);
+  a.check("links", [&]() -> std::string {
+    if (f.links.size() == f.joints.size()) return "";
+    return std::to_string(f.links.size()) + " links for " + std::to_string(f.joints.size()) +
+           " joints: joint k moves link k";
+  });
+  if constexpr (A::kReading) {
+    // Defaults sized to the joints: zero angles, and inverse kinematics from mid-range.
+    f.initial_joints = model::JointVector::Zero(f.dof());
+    f.ik_start.resize(f.dof());
+    for (int k = 0; k < f.dof(); ++k) f.ik_start(k) = 0.5 * (f.joints[k].lower + f.joints[k].upper);
+  }
   a.section(
       "tip",
       [&](auto& t) {
@@ -427,6 +452,13 @@ void design_fields(A& a, model::FingerModel& f) {
         t.field("mass", f.tip_mass, kMass, Presence::kRequired);
       },
       Presence::kRequired);
+  a.field("ik_start_deg", f.ik_start, JointAngles{f.dof()});
+  a.check("ik_start_deg", [&]() -> std::string {
+    for (int k = 0; k < f.dof(); ++k)
+      if (f.ik_start(k) < f.joints[k].lower || f.ik_start(k) > f.joints[k].upper)
+        return "joint " + std::to_string(k + 1) + " is outside its limits";
+    return "";
+  });
   a.field("knuckle", f.knuckle, choice<model::Knuckle>(model::kKnuckleNames));
   a.check("knuckle", [&]() -> std::string {
     if (f.knuckle != model::Knuckle::kUniversal || model::universal_knuckle_fits(f)) return "";
@@ -436,13 +468,14 @@ void design_fields(A& a, model::FingerModel& f) {
 }
 
 // One finger of hand.fingers: where it is and its initial pose, as joint angles or as a
-// fingertip position (solved by inverse kinematics; the resolved file has the angles).
+// fingertip position (solved by inverse kinematics from the design's ik_start_deg; the
+// resolved file has the angles).
 template <typename A>
 void finger_fields(A& a, model::FingerModel& f) {
   a.field("name", f.name, Text{}, Presence::kRequired);
   a.field("base", f.base_W, kPosition, Presence::kRequired);
   a.field("yaw_deg", f.yaw, kYaw, Presence::kRequired);
-  a.field("initial_joints_deg", f.initial_joints, Vector3{.unit = "deg", .scale = kDeg});
+  a.field("initial_joints_deg", f.initial_joints, JointAngles{f.dof()});
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   a.field("initial_tip", tip, Vector3{.unit = "m"}, Presence::kInputOnly);
   a.check(nullptr, [&]() -> std::string {
@@ -450,16 +483,14 @@ void finger_fields(A& a, model::FingerModel& f) {
     return "give exactly one of initial_joints_deg and initial_tip";
   });
   a.check("initial_joints_deg", [&]() -> std::string {
-    for (int k = 0; k < model::kJointsPerFinger; ++k)
+    for (int k = 0; k < f.dof(); ++k)
       if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
         return "joint " + std::to_string(k + 1) + " is outside its limits";
     return "";
   });
   a.check("initial_tip", [&]() -> std::string {
     if (!a.has("initial_tip")) return "";
-    // Elbow up and out, away from the object: the branch the IK starts on.
-    const Eigen::Vector3d q_start(0.0, -0.3, 1.8);
-    if (!model::FingerKinematics(f).inverse(tip, q_start, f.initial_joints, kIkTolerance))
+    if (!model::FingerKinematics(f).inverse(tip, f.ik_start, f.initial_joints, kIkTolerance))
       return "the fingertip cannot reach this point within the joint limits";
     return "";
   });

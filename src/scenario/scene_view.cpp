@@ -93,7 +93,7 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
   scene.shapes.push_back(shape);
   for (int f = 0; f < static_cast<int>(m.fingers.size()); ++f) {
     const model::FingerModel& fm = m.fingers[f];
-    for (int k = 0; k < model::kJointsPerFinger; ++k) {
+    for (int k = 0; k < fm.dof(); ++k) {
       const Eigen::Isometry3d T = world.link_pose(f, k);
       const model::LinkModel& l = fm.links[k];
       const Eigen::Vector3d a = T * l.from, b = T * l.to;
@@ -115,8 +115,8 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
     }
     render::Shape tip;
     tip.kind = render::Shape::Kind::kSphere;
-    tip.pose_W = Eigen::Isometry3d(
-        Eigen::Translation3d(world.link_pose(f, model::kJointsPerFinger - 1) * fm.tip_F));
+    tip.pose_W =
+        Eigen::Isometry3d(Eigen::Translation3d(world.link_pose(f, fm.dof() - 1) * fm.tip_F));
     tip.size = Eigen::Vector3d(fm.tip_radius, 0, 0);
     tip.color = finger_color(f);
     tip.hides_arrows = false;

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include <ode/ode.h>
+#include <Eigen/Cholesky>
 
 namespace handsim::sim {
 
@@ -15,7 +16,8 @@ using model::FingerKinematics;
 using model::FingerModel;
 using model::FingerSensors;
 using model::JointModel;
-using model::kJointsPerFinger;
+using model::JointVector;
+using model::kMaxJointsPerFinger;
 using model::Knuckle;
 using model::LinkModel;
 using model::ObjectModel;
@@ -45,6 +47,9 @@ void ensure_ode() {
   if (!dCheckConfiguration("ODE_double_precision"))
     throw std::runtime_error("ODE is not built in double precision (libode-dev is required)");
 }
+
+using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJointsPerFinger,
+                                  kMaxJointsPerFinger>;
 
 // Feedback storage: contact joints point into it during a step, so it never reallocates.
 constexpr int kMaxContacts = 128;
@@ -105,23 +110,22 @@ void set_bits(dGeomID g, unsigned long category, unsigned long collide) {
   dGeomSetCollideBits(g, collide);
 }
 
-// Keeps `wanted` of the first n contacts, spread over the patch: the deepest, then each
+// Keeps `wanted` of the first n contacts, spread over the patch: ODE's first, then each
 // time the one farthest from those kept. ODE lists a patch's contacts in an order of its
 // own (a cylinder on a face: around its rim), and its first few can all lie on one side,
-// which rocks the object. Returns how many are kept, at the front.
+// which rocks the object. A farther contact must be farther by a margin: a square's
+// corners tie, and a rounding-level change of the state must not flip the choice. Returns
+// how many are kept, at the front.
 int keep_spread(std::array<dContactGeom, 8>& c, int n, int wanted) {
   if (n <= wanted) return n;
-  int deepest = 0;
-  for (int i = 1; i < n; ++i)
-    if (c[i].depth > c[deepest].depth) deepest = i;
-  std::swap(c[0], c[deepest]);
+  constexpr double kMargin = 1e-6;  // relative, on squared distances
   for (int k = 1; k < wanted; ++k) {
     int best = k;
     double best_d = -1;
     for (int i = k; i < n; ++i) {
       double d = HUGE_VAL;  // to the nearest contact kept so far
       for (int j = 0; j < k; ++j) d = std::min(d, (vec(c[i].pos) - vec(c[j].pos)).squaredNorm());
-      if (d > best_d) {
+      if (d > best_d * (1 + kMargin)) {
         best_d = d;
         best = i;
       }
@@ -156,15 +160,26 @@ struct World::Impl {
   dTriMeshDataID mesh_data = nullptr;
   struct Finger {
     // bodies[0] is null with a universal knuckle: link 1 has no body then.
-    std::array<dBodyID, kJointsPerFinger> bodies{};
+    std::array<dBodyID, kMaxJointsPerFinger> bodies{};
     // Hinges; with a universal knuckle joints[0] is the universal joint (ODE's axis 1 is
     // joint 2, fixed in link 2; axis 2 is joint 1, fixed in the world) and joints[1] is
     // null.
-    std::array<dJointID, kJointsPerFinger> joints{};
+    std::array<dJointID, kMaxJointsPerFinger> joints{};
     bool universal = false;
-    Eigen::Vector3d torque = Eigen::Vector3d::Zero();
+    JointVector torque;   // feed-forward, within the torque limits
+    JointVector applied;  // this step's: feed-forward and PD, within the limits
+    // The servo's PD (set_servo(), servo_pd()).
+    JointVector q_ref, qd_ref;
+    double kp = 0, kd = 0;
+    // Per body (link k; none for link 1 of a universal knuckle): mass, and inertia about
+    // the centre of mass in the body's axes.
+    std::array<double, kMaxJointsPerFinger> mass{};
+    std::array<Eigen::Matrix3d, kMaxJointsPerFinger> inertia_B;
+    // M + h kd I at the servo's last set_servo(), factored (servo_pd()).
+    Eigen::LDLT<JointMatrix> spd;
     // Body origin (the centre of mass) in the link's frame at zero angles.
-    std::array<Eigen::Vector3d, kJointsPerFinger> com_F;
+    std::array<Eigen::Vector3d, kMaxJointsPerFinger> com_F;
+    int dof = 0;
   };
   std::vector<Finger> fingers;
   std::vector<GeomTag> tags;  // sized before any geom points into it
@@ -386,12 +401,18 @@ World::World(const WorldModel& model)
     const FingerKinematics& kin = kinematics_.back();
     Impl::Finger fg;
     fg.universal = uses_universal_knuckle(fm);
-    const Eigen::Vector3d q0 = fm.initial_joints;
-    for (int k = 0; k < kJointsPerFinger; ++k) {
+    fg.dof = fm.dof();
+    fg.torque = JointVector::Zero(fg.dof);
+    fg.applied = JointVector::Zero(fg.dof);
+    fg.q_ref = fm.initial_joints;
+    fg.qd_ref = JointVector::Zero(fg.dof);
+    const JointVector q0 = fm.initial_joints;
+    const int last = fg.dof - 1;
+    for (int k = 0; k < fg.dof; ++k) {
       const LinkModel& l = fm.links[k];
       if (fg.universal && k == 0) continue;  // its mass goes to link 2, below
       dBodyID b = dBodyCreate(w.world);
-      // Mass: capsule (or sphere) of the link, plus the fingertip on link 3; the body's
+      // Mass: capsule (or sphere) of the link, plus the fingertip on the last; the body's
       // origin must be its centre of mass.
       dMass m;
       const Eigen::Vector3d d = l.to - l.from;
@@ -412,7 +433,7 @@ World::World(const WorldModel& model)
         dMassTranslate(&l1, fm.links[0].from.x(), fm.links[0].from.y(), fm.links[0].from.z());
         dMassAdd(&m, &l1);
       }
-      if (k == kJointsPerFinger - 1) {
+      if (k == last) {
         dMass tip;
         dMassSetSphereTotal(&tip, fm.tip_mass, fm.tip_radius);
         dMassTranslate(&tip, fm.tip_F.x(), fm.tip_F.y(), fm.tip_F.z());
@@ -422,6 +443,8 @@ World::World(const WorldModel& model)
       dMassTranslate(&m, -com.x(), -com.y(), -com.z());
       dBodySetMass(b, &m);
       fg.com_F[k] = com;
+      fg.mass[k] = m.mass;
+      fg.inertia_B[k] << m.I[0], m.I[1], m.I[2], m.I[4], m.I[5], m.I[6], m.I[8], m.I[9], m.I[10];
       const Eigen::Isometry3d T = kin.link_pose(q0, k);
       const Eigen::Vector3d p = T * com;
       dBodySetPosition(b, p.x(), p.y(), p.z());
@@ -436,7 +459,7 @@ World::World(const WorldModel& model)
         dGeomSetData(g, &w.tags.back());
         set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
       }
-      if (k == kJointsPerFinger - 1) {
+      if (k == last) {
         w.tags.push_back({GeomKind::kTip, f, k});
         dGeomID g = dCreateSphere(w.space, fm.tip_radius);
         dGeomSetBody(g, b);
@@ -467,7 +490,7 @@ World::World(const WorldModel& model)
       dJointSetUniversalParam(j, dParamHiStop2, fm.joints[0].upper - q0(0));
       fg.joints[0] = j;
     }
-    for (int k = fg.universal ? 2 : 0; k < kJointsPerFinger; ++k) {
+    for (int k = fg.universal ? 2 : 0; k < fg.dof; ++k) {
       const JointModel& jm = fm.joints[k];
       dJointID j = dJointCreateHinge(w.world, nullptr);
       dJointAttach(j, fg.bodies[k], k == 0 ? nullptr : fg.bodies[k - 1]);
@@ -498,25 +521,101 @@ World::Impl::~Impl() {
   if (world) dWorldDestroy(world);                    // destroys bodies and joints
 }
 
-void World::set_torques(int finger, const Eigen::Vector3d& tau) {
+void World::set_torques(int finger, const JointVector& tau) {
+  set_servo(finger, tau, impl_->fingers[finger].q_ref, impl_->fingers[finger].qd_ref, 0, 0);
+}
+
+void World::set_servo(int finger, const JointVector& tau_ff, const JointVector& q_ref,
+                      const JointVector& qd_ref, double kp, double kd) {
   // ODE aborts on NaN in its own assertions: a non-finite command never reaches it.
-  if (!tau.allFinite()) {
+  const int n = model_.fingers[finger].dof();
+  const bool sized = tau_ff.size() == n && q_ref.size() == n && qd_ref.size() == n;
+  if (!sized || !tau_ff.allFinite() || !q_ref.allFinite() || !qd_ref.allFinite() ||
+      !std::isfinite(kp) || !std::isfinite(kd) || kp < 0 || kd < 0) {
     if (bad_command_ < 0) bad_command_ = finger;
     return;
   }
   const FingerModel& fm = model_.fingers[finger];
-  Eigen::Vector3d t;
-  for (int k = 0; k < kJointsPerFinger; ++k) {
+  Impl::Finger& f = impl_->fingers[finger];
+  for (int k = 0; k < n; ++k) {
     const double lim = fm.joints[k].torque_limit;
-    t(k) = std::clamp(tau(k), -lim, lim);
+    f.torque(k) = std::clamp(tau_ff(k), -lim, lim);
   }
-  impl_->fingers[finger].torque = t;
+  f.q_ref = q_ref;
+  f.qd_ref = qd_ref;
+  f.kp = kp;
+  f.kd = kd;
+  if (kd > 0) factor_servo(finger);
+}
+
+// The servo's PD as a stable PD controller (Tan, Liu and Turk 2011): the torque that the PD
+// gives at the end of the step, kp (q_ref - q - h qd') + kd (qd_ref - qd'), with qd' =
+// qd + h qdd and qdd predicted from the finger's joint-space inertia M:
+//   (M + h kd I) qdd = kp (q_ref - q - h qd) + kd (qd_ref - qd).
+// It is stable for any gains on any links; a PD on the state at the start of the step is
+// not once kd h or kp h^2 exceed the smallest inertia a joint moves (light distal links).
+// The prediction leaves out gravity, contacts and the feed-forward, which the PD does not
+// cause. M is that of the simulated bodies (their poses and ODE's joint axes) when the
+// servo was set, once per control period: a finger's pose changes little over one, and
+// the stability does not need M exactly.
+JointVector World::servo_pd(int finger) const {
+  const Impl::Finger& f = impl_->fingers[finger];
+  JointVector q, qd;
+  joint_state(finger, q, qd);
+  const JointVector b =
+      f.kp * (f.q_ref - q - model_.physics.time_step * qd) + f.kd * (f.qd_ref - qd);
+  if (f.kd == 0) return b;
+  return b - model_.physics.time_step * f.kd * f.spd.solve(b);
+}
+
+// M + h kd I of finger `finger` now, factored into its servo.
+void World::factor_servo(int finger) {
+  Impl::Finger& f = impl_->fingers[finger];
+  const int n = f.dof;
+  // Each joint's axis and anchor in world axes, in joint order.
+  std::array<Eigen::Vector3d, kMaxJointsPerFinger> axis, anchor;
+  dVector3 v;
+  int k = 0;
+  if (f.universal) {
+    dJointGetUniversalAnchor(f.joints[0], v);
+    anchor[0] = anchor[1] = vec(v);
+    dJointGetUniversalAxis2(f.joints[0], v);
+    axis[0] = vec(v);
+    dJointGetUniversalAxis1(f.joints[0], v);
+    axis[1] = vec(v);
+    k = 2;
+  }
+  for (; k < n; ++k) {
+    dJointGetHingeAnchor(f.joints[k], v);
+    anchor[k] = vec(v);
+    dJointGetHingeAxis(f.joints[k], v);
+    axis[k] = vec(v);
+  }
+  JointMatrix M = JointMatrix::Zero(n, n);
+  for (int body = 0; body < n; ++body) {
+    if (!f.bodies[body]) continue;
+    const Eigen::Vector3d c = vec(dBodyGetPosition(f.bodies[body]));
+    const dReal* R = dBodyGetRotation(f.bodies[body]);
+    Eigen::Matrix3d Rw;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) Rw(i, j) = R[4 * i + j];
+    const Eigen::Matrix3d I_W = Rw * f.inertia_B[body] * Rw.transpose();
+    model::PointJacobian Jv = model::PointJacobian::Zero(3, n);
+    model::PointJacobian Jw = model::PointJacobian::Zero(3, n);
+    for (int j = 0; j <= body; ++j) {
+      Jv.col(j) = axis[j].cross(c - anchor[j]);
+      Jw.col(j) = axis[j];
+    }
+    M += f.mass[body] * Jv.transpose() * Jv + Jw.transpose() * I_W * Jw;
+  }
+  M.diagonal().array() += model_.physics.time_step * f.kd;
+  f.spd.compute(M);
 }
 
 Eigen::Isometry3d World::link_pose(int finger, int link) const {
   const dBodyID b = impl_->fingers[finger].bodies[link];
   if (!b) {  // link 1 of a universal knuckle: it turns with joint 1 alone
-    Eigen::Vector3d q, qd;
+    JointVector q, qd;
     joint_state(finger, q, qd);
     return kinematics_[finger].link_pose(q, link);
   }
@@ -530,9 +629,11 @@ Eigen::Isometry3d World::link_pose(int finger, int link) const {
   return T;
 }
 
-void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const {
+void World::joint_state(int finger, JointVector& q, JointVector& qd) const {
   const Impl::Finger& f = impl_->fingers[finger];
-  const Eigen::Vector3d& q0 = model_.fingers[finger].initial_joints;
+  const JointVector& q0 = model_.fingers[finger].initial_joints;
+  q.resize(f.dof);
+  qd.resize(f.dof);
   // ODE measures the angles from the pose at creation.
   int k = 0;
   if (f.universal) {
@@ -542,7 +643,7 @@ void World::joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) con
     qd(1) = dJointGetUniversalAngle1Rate(f.joints[0]);
     k = 2;
   }
-  for (; k < kJointsPerFinger; ++k) {
+  for (; k < f.dof; ++k) {
     q(k) = q0(k) + dJointGetHingeAngle(f.joints[k]);
     qd(k) = dJointGetHingeAngleRate(f.joints[k]);
   }
@@ -560,18 +661,23 @@ StepStatus World::step() {
   if (bad_command_ >= 0) {
     char buf[160];
     std::snprintf(buf, sizeof buf,
-                  "diverged at t = %.4f s: non-finite torque command for finger %d", time_,
-                  bad_command_ + 1);
+                  "diverged at t = %.4f s: a non-finite or ill-sized servo command for finger %d",
+                  time_, bad_command_ + 1);
     divergence_ = buf;
     return StepStatus::kDiverged;
   }
-  for (auto& f : w.fingers) {
+  for (int fi = 0; fi < static_cast<int>(w.fingers.size()); ++fi) {
+    Impl::Finger& f = w.fingers[fi];
+    const FingerModel& fm = model_.fingers[fi];
+    const JointVector tau = f.torque + servo_pd(fi);
+    for (int k = 0; k < f.dof; ++k)
+      f.applied(k) = std::clamp(tau(k), -fm.joints[k].torque_limit, fm.joints[k].torque_limit);
     int k = 0;
     if (f.universal) {
-      dJointAddUniversalTorques(f.joints[0], f.torque(1), f.torque(0));
+      dJointAddUniversalTorques(f.joints[0], f.applied(1), f.applied(0));
       k = 2;
     }
-    for (; k < kJointsPerFinger; ++k) dJointAddHingeTorque(f.joints[k], f.torque(k));
+    for (; k < f.dof; ++k) dJointAddHingeTorque(f.joints[k], f.applied(k));
   }
   w.num_contacts = 0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
@@ -608,7 +714,7 @@ StepStatus World::step() {
       w.finger_sum[r.finger] += on_object;
       if (!s.in_contact) {
         ++s.contact_steps;
-        s.slip += tangential_slip(w.fingers[r.finger].bodies[kJointsPerFinger - 1], w.object,
+        s.slip += tangential_slip(w.fingers[r.finger].bodies[w.fingers[r.finger].dof - 1], w.object,
                                   r.point_W, r.normal_W) *
                   model_.physics.time_step;
       }
@@ -645,7 +751,7 @@ StepStatus World::step() {
   };
   if (!check(w.object, "the object", -1, -1)) return StepStatus::kDiverged;
   for (int f = 0; f < static_cast<int>(w.fingers.size()); ++f)
-    for (int k = 0; k < kJointsPerFinger; ++k)
+    for (int k = 0; k < w.fingers[f].dof; ++k)
       if (w.fingers[f].bodies[k] && !check(w.fingers[f].bodies[k], "link", f, k))
         return StepStatus::kDiverged;
   return StepStatus::kOk;

@@ -74,7 +74,7 @@ std::string mjcf(const WorldModel& w) {
   for (const auto& f : w.fingers) {
     x << "    <body name='" << f.name << "' pos='" << v3(f.base_W) << "' euler='0 0 " << f.yaw
       << "'>\n";
-    for (int k = 0; k < handsim::model::kJointsPerFinger; ++k) {
+    for (int k = 0; k < f.dof(); ++k) {
       const auto& j = f.joints[k];
       const auto& l = f.links[k];
       x << std::string(6 + 2 * k, ' ') << "<body>\n"
@@ -91,8 +91,7 @@ std::string mjcf(const WorldModel& w) {
     x << std::string(12, ' ') << "<geom type='sphere' pos='" << v3(f.tip_F) << "' size='"
       << f.tip_radius << "' mass='" << f.tip_mass << "' contype='2' friction='" << w.object.friction
       << " 0.005 0.0001'/>\n";
-    for (int k = handsim::model::kJointsPerFinger - 1; k >= 0; --k)
-      x << std::string(6 + 2 * k, ' ') << "</body>\n";
+    for (int k = f.dof() - 1; k >= 0; --k) x << std::string(6 + 2 * k, ' ') << "</body>\n";
     x << "    </body>\n";
   }
   x << "  </worldbody>\n</mujoco>\n";
@@ -171,7 +170,7 @@ int main(int argc, char** argv) {
   for (int i = 0; i < 3; ++i) vo[i] = s.v_WO(i), vo[3 + i] = w_B(i);
   std::vector<int> qadr(3 * n), dadr(3 * n);
   for (int f = 0; f < n; ++f) {
-    Eigen::Vector3d q, qd;
+    handsim::model::JointVector q, qd;
     ode0.joint_state(f, q, qd);
     for (int k = 0; k < 3; ++k) {
       const std::string name = model.fingers[f].name + "_q" + std::to_string(k + 1);
@@ -195,26 +194,28 @@ int main(int argc, char** argv) {
   for (int r = 0; r < rounds; ++r) {
     std::unique_ptr<handsim::sim::World> fresh = r == 0 ? std::move(ode_start) : replay();
     handsim::sim::World& ode = *fresh;
+    for (int f = 0; f < n; ++f) {
+      const handsim::control::FingerCommand& c = held[f];
+      ode.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
+    }
     mj_resetData(m, d);
     std::copy(qpos0.begin(), qpos0.end(), d->qpos);
     std::copy(qvel0.begin(), qvel0.end(), d->qvel);
     mj_forward(m, d);
     const auto t0 = Clock::now();
     for (int k = 0; k < steps; ++k) {
-      for (int f = 0; f < n; ++f) {
-        Eigen::Vector3d q, qd;
-        ode.joint_state(f, q, qd);
-        ode.set_torques(f, handsim::control::servo_torque(held[f], q, qd));
-      }
       ode.step();
     }
     const auto t1 = Clock::now();
     for (int k = 0; k < steps; ++k) {
       for (int f = 0; f < n; ++f) {
+        // The same servo, explicit: MuJoCo gets the torques, as a hand's drivers would
+        // send them.
         Eigen::Vector3d q, qd;
         for (int j = 0; j < 3; ++j)
           q(j) = d->qpos[qadr[3 * f + j]], qd(j) = d->qvel[dadr[3 * f + j]];
-        const Eigen::Vector3d tau = handsim::control::servo_torque(held[f], q, qd);
+        const handsim::control::FingerCommand& c = held[f];
+        const Eigen::Vector3d tau = c.tau_ff + c.kp * (c.q_ref - q) + c.kd * (c.qd_ref - qd);
         for (int j = 0; j < 3; ++j) {
           const double limit = model.fingers[f].joints[j].torque_limit;
           d->qfrc_applied[dadr[3 * f + j]] = std::clamp(tau(j), -limit, limit);

@@ -21,7 +21,7 @@ void BM_PhysicsStepBoxOnTable(benchmark::State& state) {
   sim::World w(sc.world);
   for (auto _ : state) {
     for (int f = 0; f < 4; ++f) {
-      Eigen::Vector3d q, qd;
+      handsim::model::JointVector q, qd;
       w.joint_state(f, q, qd);
       w.set_torques(f, w.kinematics(f).gravity_torques(q, 9.81));
     }

@@ -137,7 +137,7 @@ std::vector<FileCase> scenario_cases() {
        "{file}:41:24: key 'timeline[3].event': expected one of"},
       {"unreachable_tip",
        edited_hand("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
-       "{file}:31:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
+       "{file}:33:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
       {"bad_stepper", e("stepper: step", "stepper: euler"),
        "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
       // Finite values outside the physical ranges, which would make ODE abort.

@@ -15,10 +15,11 @@ namespace handsim::control {
 namespace {
 
 struct Grasp {
-  scenario::Scenario sc = testing::load_scene("screwing.yaml");
+  scenario::Scenario sc;
   model::Sensors sensors;
 
-  Grasp() {
+  explicit Grasp(const std::vector<std::string>& overrides = {})
+      : sc(testing::load_scene("screwing.yaml", overrides)) {
     const model::ObjectModel& box = sc.world.object;
     sensors.p_WO = box.position_W;
     const double hx = 0.5 * box.size.x(), hy = 0.5 * box.size.y();
@@ -244,6 +245,35 @@ TEST(GraspController, ThePreGraspPointsFollowTheSensedBox) {
   EXPECT_LT((after - before - Eigen::Vector3d(0, 0.01, 0)).norm(), 1e-5);
 }
 
+// A finger with more joints than the fingertip's three coordinates: its joint rates
+// return it to its posture without moving the contact point (J qd_ref = 0 for an object at
+// rest), so the servo's damping toward them pushes nothing at the contact, and the
+// torques are J^T F + g(q) alone.
+TEST(GraspController, ARedundantFingerReturnsToItsPostureWithoutPushingAtTheContact) {
+  Grasp g({"hand.file=" + std::string(HANDSIM_SOURCE_DIR) + "/config/hands/redundant_hand.yaml"});
+  ASSERT_EQ(g.sc.world.fingers[0].dof(), 4);
+  for (auto& f : g.sensors.fingers) f.q(3) += 0.1;  // off the posture, in every finger
+  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ControlOutput out;
+  out.fingers.resize(4);
+  controller->on_event({0.5, Event::kGrasp, -1});
+  controller->update(0.5, g.sensors, out);
+  controller->update(0.5 + g.sc.control.grasp.squeeze_ramp + 0.05, g.sensors, out);
+  ASSERT_EQ(std::string(out.solve_status), "converged");
+  for (int f = 0; f < 4; ++f) {
+    const model::FingerSensors& fs = g.sensors.fingers[f];
+    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const model::PointJacobian J = kin.jacobian_at(fs.q, fs.contact_point_W);
+    const FingerCommand& c = out.fingers[f];
+    ASSERT_EQ(c.qd_ref.size(), 4);
+    EXPECT_GT(c.qd_ref.norm(), 0.1) << "finger " << f + 1 << ": no return to the posture";
+    EXPECT_LT((J * c.qd_ref).norm(), 1e-12) << "finger " << f + 1;
+    const model::JointVector rest = c.tau_ff - J.transpose() * c.desired_force_W -
+                                    kin.gravity_torques(fs.q, g.sc.world.physics.gravity);
+    EXPECT_LT(rest.norm(), 1e-12) << "finger " << f + 1;
+  }
+}
+
 TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
   const scenario::Scenario sc = testing::load_scene("box_on_table.yaml");
   ASSERT_EQ(sc.control.controller, ControllerKind::kHold);
@@ -264,8 +294,7 @@ TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
     EXPECT_EQ(c.q_ref, sc.world.fingers[f].initial_joints);
     EXPECT_EQ(c.kp, sc.control.joint_kp);
     EXPECT_FALSE(c.has_desired_force);
-    // At the reference and at rest the servo adds nothing to the feed-forward.
-    EXPECT_EQ(servo_torque(c, c.q_ref, Eigen::Vector3d::Zero()), c.tau_ff);
+    EXPECT_EQ(c.qd_ref, model::JointVector::Zero(3));
   }
 }
 

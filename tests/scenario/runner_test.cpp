@@ -177,8 +177,14 @@ TEST(Runner, LogHasTheDocumentedColumns) {
           "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
   ASSERT_EQ(expected.size(), 25u + 4 * 18u);
-  EXPECT_EQ(log_columns(4), expected);
-  EXPECT_EQ(log_columns(2).size(), 25u + 2 * 18u);
+  const std::vector<model::FingerModel> fingers =
+      testing::load_scene("box_on_table.yaml").world.fingers;
+  EXPECT_EQ(log_columns(fingers), expected);
+  // A finger's joint angles: one column per joint.
+  std::vector<model::FingerModel> two(fingers.begin(), fingers.begin() + 2);
+  two[1].joints.resize(5);
+  EXPECT_EQ(log_columns(two).size(), 25u + 18u + 20u);
+  EXPECT_EQ(log_columns(two).back(), "f2_q5");
 
   const fs::path dir = fresh_dir("columns");
   ASSERT_EQ(run("box_on_table.yaml", dir).status, RunStatus::kCompleted);

@@ -301,6 +301,40 @@ TEST(SceneFile, PushesTheObjectModelAndNoise) {
 // hand: {file: ...} takes the hand from a file, relative to the file that names it; the
 // scene's own keys win, --set reaches the included values, and errors inside the hand
 // file name that file.
+// Fingers of any number of joints from 1 to 6: the redundant hand loads, round-trips, and
+// its per-joint keys are checked against the number of joints.
+TEST(SceneFile, FingersHaveOneToSixJoints) {
+  const std::string redundant =
+      "hand.file=" + testing::scene_path("../config/hands/redundant_hand.yaml");
+  const Scenario s = testing::load_scene("screwing.yaml", {redundant});
+  ASSERT_EQ(s.world.fingers[2].dof(), 4);
+  EXPECT_EQ(s.world.fingers[2].initial_joints.size(), 4);
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
+  // The initial tip is where inverse kinematics put it.
+  const model::FingerKinematics kin(s.world.fingers[0]);
+  EXPECT_LT((kin.tip_W(s.world.fingers[0].initial_joints) - Eigen::Vector3d(0.05, 0, 0.06)).norm(),
+            1e-6);
+  const std::string path = testing::scene_path("screwing.yaml");
+  expect_error(path,
+               {redundant,
+                "hand.finger.links=[{from: [0, 0, 0], to: [0, 0, 0], radius: 0.008, mass: 0.01}]"},
+               "key 'hand.finger.links': 1 links for 4 joints: joint k moves link k");
+  expect_error(path, {redundant, "hand.finger.ik_start_deg=[0, 0, 0]"},
+               "key 'hand.finger.ik_start_deg': expected 4 numbers, one per joint of the finger");
+  expect_error(path, {redundant, "hand.finger.ik_start_deg=[0, 0, 0, 100]"},
+               "key 'hand.finger.ik_start_deg': joint 4 is outside its limits");
+  expect_error(
+      path,
+      {"hand.fingers[2]={name: f3, base: [-0.09, 0, 0.1], yaw_deg: 0, initial_joints_deg: [0, "
+       "10]}"},
+      "key 'hand.fingers[2].initial_joints_deg': expected 3 numbers, one per joint of the finger");
+  const std::string joint =
+      "{anchor: [0, 0, 0], axis: [0, 1, 0], limits_deg: [-90, 90], torque_limit: 0.5}";
+  std::string seven = "hand.finger.joints=[" + joint;
+  for (int k = 1; k < 7; ++k) seven += ", " + joint;
+  expect_error(path, {seven + "]"}, "key 'hand.finger.joints': 7 joints; at most 6");
+}
+
 TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");

@@ -22,8 +22,8 @@ from handsim import screwing_report  # noqa: E402
 SCENE = os.path.join(SOURCE, "scenes", "screwing.yaml")
 
 
-def run(out, *overrides, exit_code=0):
-    args = [HANDSIM, "run", SCENE, "--quiet", "--force", "--no-render", "--out", out]
+def run(out, *overrides, exit_code=0, scene=SCENE):
+    args = [HANDSIM, "run", scene, "--quiet", "--force", "--no-render", "--out", out]
     for o in overrides:
         args += ["--set", o]
     p = subprocess.run(args, capture_output=True, text=True)
@@ -248,6 +248,37 @@ class Robustness(unittest.TestCase):
             c = screwing_report.analyze(self.out)["force_tracking"]
             rms[gain] = sum(c[f"f{k}"]["rms_error_N"] for k in (2, 3, 4)) / 3
         self.assertGreater(rms[0.3], 1.3 * rms[0])
+
+
+class HandsAndObjects(unittest.TestCase):
+    """The task on the other shapes and with four-joint fingers: every criterion."""
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.tmp.name, "run")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def check(self, scene, *overrides):
+        run(self.out, *overrides, scene=os.path.join(SOURCE, "scenes", scene))
+        c = screwing_report.analyze(self.out)
+        self.assertTrue(c["ok"], f"{scene} {overrides}: {c}")
+
+    def test_shipped_shapes(self):
+        for scene in ("cylinder.yaml", "capsule.yaml", "cup.yaml"):
+            with self.subTest(scene=scene):
+                self.check(scene)
+
+    def test_a_sphere(self):
+        self.check("cylinder.yaml", "object={shape: sphere, radius: 0.02, mass: 0.1, "
+                   "position: [0, 0, 0.037]}")
+
+    def test_redundant_fingers(self):
+        hand = "hand.file=" + os.path.abspath(os.path.join(SOURCE, "config", "hands", "redundant_hand.yaml"))
+        for scene in ("screwing.yaml", "cup.yaml"):
+            with self.subTest(scene=scene):
+                self.check(scene, hand)
 
 
 if __name__ == "__main__":

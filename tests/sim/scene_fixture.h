@@ -54,14 +54,11 @@ inline void step_scene_to(const scenario::Scenario& sc, sim::World& world,
       controller->on_event(sc.timeline[next++]);
     controller->update(t, world.sensors(), out);
     world.begin_period();
-    for (int k = 0; k < sc.steps_per_period(); ++k) {
-      for (std::size_t f = 0; f < out.fingers.size(); ++f) {
-        Eigen::Vector3d q, qd;
-        world.joint_state(static_cast<int>(f), q, qd);
-        world.set_torques(static_cast<int>(f), control::servo_torque(out.fingers[f], q, qd));
-      }
-      world.step();
+    for (std::size_t f = 0; f < out.fingers.size(); ++f) {
+      const control::FingerCommand& c = out.fingers[f];
+      world.set_servo(static_cast<int>(f), c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
     }
+    for (int k = 0; k < sc.steps_per_period(); ++k) world.step();
   }
 }
 

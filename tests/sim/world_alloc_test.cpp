@@ -30,14 +30,11 @@ TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
       controller->on_event(sc.timeline[next_event++]);
     controller->update(t, world.sensors(), out);
     world.begin_period();
-    for (int k = 0; k < 10; ++k) {
-      for (int f = 0; f < 4; ++f) {
-        Eigen::Vector3d q, qd;
-        world.joint_state(f, q, qd);
-        world.set_torques(f, control::servo_torque(out.fingers[f], q, qd));
-      }
-      ASSERT_EQ(world.step(), sim::StepStatus::kOk);
+    for (int f = 0; f < 4; ++f) {
+      const control::FingerCommand& c = out.fingers[f];
+      world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
     }
+    for (int k = 0; k < 10; ++k) ASSERT_EQ(world.step(), sim::StepStatus::kOk);
   };
   int p = 0;
   for (; p < 100; ++p) period(p);  // to 1.0 s: grasped, lifting

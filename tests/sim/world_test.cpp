@@ -52,7 +52,7 @@ TEST(World, ShippedFingersUseTheUniversalKnuckle) {
 }
 
 Eigen::Vector3d ode_tip(const World& w, int f) {
-  return w.link_pose(f, kJointsPerFinger - 1) * w.model().fingers[f].tip_F;
+  return w.link_pose(f, w.model().fingers[f].dof() - 1) * w.model().fingers[f].tip_F;
 }
 
 // The ODE bodies are built from the same model as the kinematics: they must agree.
@@ -60,7 +60,7 @@ TEST_P(WorldKnuckle, BodiesMatchTheKinematicsAtTheInitialPose) {
   const WorldModel m = hand(GetParam());
   World w(m);
   for (int f = 0; f < 4; ++f)
-    for (int k = 0; k < kJointsPerFinger; ++k) {
+    for (int k = 0; k < m.fingers[f].dof(); ++k) {
       const Eigen::Isometry3d a = w.link_pose(f, k);
       const Eigen::Isometry3d b = w.kinematics(f).link_pose(m.fingers[f].initial_joints, k);
       EXPECT_LT((a.matrix() - b.matrix()).norm(), 1e-12) << f << k;
@@ -75,7 +75,7 @@ TEST_P(WorldKnuckle, TipJacobianMatchesFiniteDifferencesOfTheSimulatedBodies) {
   for (int f : {0, 2}) {
     const Eigen::Matrix3d J =
         FingerKinematics(m.fingers[f]).tip_jacobian(m.fingers[f].initial_joints);
-    for (int j = 0; j < kJointsPerFinger; ++j) {
+    for (int j = 0; j < m.fingers[f].dof(); ++j) {
       WorldModel plus = m, minus = m;
       plus.fingers[f].initial_joints(j) += delta;
       minus.fingers[f].initial_joints(j) -= delta;
@@ -94,7 +94,7 @@ TEST_P(WorldKnuckle, JointAnglesReadBackMatchTheBodiesAfterMotion) {
     w.set_torques(0, Eigen::Vector3d(0.01, -0.02, 0.015));  // no gravity compensation: it moves
     ASSERT_EQ(w.step(), StepStatus::kOk) << w.divergence_message();
   }
-  Eigen::Vector3d q, qd;
+  model::JointVector q, qd;
   w.joint_state(0, q, qd);
   EXPECT_GT((q - w.model().fingers[0].initial_joints).norm(), 0.05);  // it did move
   EXPECT_LT((w.kinematics(0).tip_W(q) - ode_tip(w, 0)).norm(), 1e-9);
@@ -103,7 +103,7 @@ TEST_P(WorldKnuckle, JointAnglesReadBackMatchTheBodiesAfterMotion) {
 // One step with every finger's torques from gravity compensation alone (no feedback).
 StepStatus step_compensated(World& w) {
   for (int f = 0; f < 4; ++f) {
-    Eigen::Vector3d q, qd;
+    model::JointVector q, qd;
     w.joint_state(f, q, qd);
     w.set_torques(f, w.kinematics(f).gravity_torques(q, w.model().physics.gravity));
   }
@@ -113,7 +113,7 @@ StepStatus step_compensated(World& w) {
 TEST_P(WorldKnuckle, GravityCompensationHoldsAFingerStill) {
   World w(hand(GetParam()));
   for (int step = 0; step < 500; ++step) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
-  Eigen::Vector3d q, qd;
+  model::JointVector q, qd;
   w.joint_state(1, q, qd);
   // Pure feed-forward, no feedback: only the exactness of g(q) keeps it there.
   EXPECT_LT((q - w.model().fingers[1].initial_joints).norm(), 1e-9);
@@ -128,7 +128,7 @@ TEST_P(WorldKnuckle, RatesAndTorquesActOnTheRightJointWithTheRightSign) {
     w.set_torques(0, Eigen::Vector3d(0.004, -0.003, 0.002));
     ASSERT_EQ(w.step(), StepStatus::kOk);
   }
-  Eigen::Vector3d q0, qd0, q1, qd1;
+  model::JointVector q0, qd0, q1, qd1;
   w.joint_state(0, q0, qd0);
   ASSERT_EQ(w.step(), StepStatus::kOk);
   w.joint_state(0, q1, qd1);
@@ -136,11 +136,11 @@ TEST_P(WorldKnuckle, RatesAndTorquesActOnTheRightJointWithTheRightSign) {
   // update's O(h |w|^2).
   EXPECT_GT(qd1.cwiseAbs().minCoeff(), 0.05);
   EXPECT_LT(((q1 - q0) / h - qd1).norm(), 1e-3 * qd1.norm()) << qd1.transpose();
-  for (int k = 0; k < kJointsPerFinger; ++k) {
+  for (int k = 0; k < 3; ++k) {
     World still(hand(GetParam()));
-    Eigen::Vector3d q, qd;
+    model::JointVector q, qd;
     still.joint_state(1, q, qd);
-    Eigen::Vector3d tau = still.kinematics(1).gravity_torques(q, 9.81);
+    model::JointVector tau = still.kinematics(1).gravity_torques(q, 9.81);
     tau(k) += 0.01;
     still.set_torques(1, tau);
     ASSERT_EQ(still.step(), StepStatus::kOk);
@@ -163,13 +163,13 @@ TEST(World, UniversalKnuckleMovesLikeTwoHinges) {
       const Eigen::Vector3d pattern(0.003 * std::sin(0.02 * step), -0.004,
                                     0.002 * std::cos(0.03 * step));
       for (World* w : {&u, &h}) {
-        Eigen::Vector3d q, qd;
+        model::JointVector q, qd;
         w->joint_state(0, q, qd);
         w->set_torques(0, w->kinematics(0).gravity_torques(q, 9.81) + pattern);
         ASSERT_EQ(w->step(), StepStatus::kOk);
       }
     }
-    Eigen::Vector3d qu, qdu, qh, qdh;
+    model::JointVector qu, qdu, qh, qdh;
     u.joint_state(0, qu, qdu);
     h.joint_state(0, qh, qdh);
     const double motion = (qh - mh.fingers[0].initial_joints).norm();
@@ -194,10 +194,11 @@ TEST(World, FingersStandOnTheSupportUnlessExcluded) {
     // the others hold their pose.
     const Eigen::Vector3d down(0, 1.45, 0.1);
     for (int k = 0; k < 1500; ++k) {
-      Eigen::Vector3d q, qd;
+      model::JointVector q, qd;
       for (int f = 0; f < 4; ++f) {
         w.joint_state(f, q, qd);
-        const Eigen::Vector3d target = f == 2 ? down : m.fingers[f].initial_joints;
+        const model::JointVector target =
+            f == 2 ? model::JointVector(down) : m.fingers[f].initial_joints;
         w.set_torques(f, 0.03 * (target - q) - 0.003 * qd +
                              w.kinematics(f).gravity_torques(q, m.physics.gravity));
       }
@@ -265,6 +266,102 @@ TEST(World, SensorsAverageTheSupportForceOverThePeriod) {
   // The box has settled after 0.5 s: the support carries its weight (0.1 kg).
   EXPECT_NEAR(s.support_force_W.z(), 0.1 * 9.81, 0.01 * 0.981);
   for (const auto& f : s.fingers) EXPECT_FALSE(f.in_contact);
+}
+
+// Finger 1 of the shipped hand rebuilt with n joints (the others removed): joint 1 about z
+// and joint 2 about y at the knuckle, the rest about y, spread along x between 4 and 8 cm;
+// links of `mass` each, the last ending 8 mm before the tip's centre at 10 cm. Bent a
+// little at every joint, passing through the box and the support.
+WorldModel finger_of(int n, double mass = 0.015) {
+  WorldModel m = hand();
+  m.fingers.resize(1);
+  m.collisions.exclude = {{"f1", "object"}, {"f1", "support"}};
+  FingerModel& f = m.fingers[0];
+  f.joints.assign(n, JointModel{});
+  f.links.assign(n, LinkModel{});
+  f.initial_joints = JointVector::Zero(n);
+  for (int k = 0; k < n; ++k) {
+    JointModel& j = f.joints[k];
+    j.axis = k == 0 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitY();
+    j.anchor = Eigen::Vector3d(k < 2 ? 0.0 : 0.04 + 0.04 * (k - 2) / std::max(1, n - 3), 0, 0);
+    j.lower = -1.5;
+    j.upper = 1.5;
+    f.initial_joints(k) = k == 0 ? 0.1 : 0.25;
+  }
+  for (int k = 0; k < n; ++k) {
+    LinkModel& l = f.links[k];
+    l.from = f.joints[k].anchor;
+    l.to = k + 1 < n ? f.joints[k + 1].anchor : Eigen::Vector3d(0.092, 0, 0);
+    l.mass = mass;
+  }
+  f.tip_F = Eigen::Vector3d(0.1, 0, 0);
+  f.knuckle = Knuckle::kAuto;
+  return m;
+}
+
+// Chains of 1 to 6 joints: ODE's bodies where the kinematics puts them, the Jacobian equal
+// to finite differences of the simulated bodies, gravity compensation holding them still.
+TEST(World, FingersOfOneToSixJoints) {
+  for (int n = 1; n <= kMaxJointsPerFinger; ++n) {
+    SCOPED_TRACE(n);
+    const WorldModel m = finger_of(n);
+    const FingerModel& f = m.fingers[0];
+    World w(m);
+    EXPECT_EQ(w.counters().ode_messages, 0);
+    for (int k = 0; k < n; ++k)
+      EXPECT_LT(
+          (w.link_pose(0, k).matrix() - w.kinematics(0).link_pose(f.initial_joints, k).matrix())
+              .norm(),
+          1e-12);
+    const PointJacobian J = FingerKinematics(f).tip_jacobian(f.initial_joints);
+    ASSERT_EQ(J.cols(), n);
+    const double delta = 1e-6;
+    for (int j = 0; j < n; ++j) {
+      WorldModel plus = m, minus = m;
+      plus.fingers[0].initial_joints(j) += delta;
+      minus.fingers[0].initial_joints(j) -= delta;
+      const Eigen::Vector3d column =
+          (ode_tip(World(plus), 0) - ode_tip(World(minus), 0)) / (2 * delta);
+      EXPECT_LT((column - J.col(j)).norm(), 1e-7) << "joint " << j;
+    }
+    for (int step = 0; step < 500; ++step) {
+      JointVector q, qd;
+      w.joint_state(0, q, qd);
+      w.set_torques(0, w.kinematics(0).gravity_torques(q, m.physics.gravity));
+      ASSERT_EQ(w.step(), StepStatus::kOk);
+    }
+    JointVector q, qd;
+    w.joint_state(0, q, qd);
+    ASSERT_EQ(q.size(), n);
+    EXPECT_LT((q - f.initial_joints).norm(), 1e-9);
+  }
+}
+
+// The finger servo's PD is solved within the step: it holds a chain of light links that
+// the same PD applied as torques computed before each step (explicitly) throws off.
+TEST(World, TheServoHoldsLightLinksThatAnExplicitPdThrowsOff) {
+  const WorldModel m = finger_of(6, 0.002);
+  const double kp = 0.5, kd = 0.005;  // the scenes' joint gains
+  const JointVector q_ref = m.fingers[0].initial_joints, zero = JointVector::Zero(6);
+  World implicit(m), explicit_pd(m);
+  bool explicit_diverged = false;
+  for (int step = 0; step < 1000; ++step) {
+    JointVector q, qd;
+    implicit.joint_state(0, q, qd);
+    implicit.set_servo(0, implicit.kinematics(0).gravity_torques(q, m.physics.gravity), q_ref, zero,
+                       kp, kd);
+    ASSERT_EQ(implicit.step(), StepStatus::kOk) << implicit.divergence_message();
+    if (explicit_diverged) continue;
+    explicit_pd.joint_state(0, q, qd);
+    explicit_pd.set_torques(0, explicit_pd.kinematics(0).gravity_torques(q, m.physics.gravity) +
+                                   kp * (q_ref - q) - kd * qd);
+    explicit_diverged = explicit_pd.step() == StepStatus::kDiverged;
+  }
+  EXPECT_TRUE(explicit_diverged);
+  JointVector q, qd;
+  implicit.joint_state(0, q, qd);
+  EXPECT_LT((q - q_ref).norm(), 1e-6);
+  EXPECT_LT(qd.norm(), 1e-6);
 }
 
 // Every shape stands on the support still and upright, its weight on the support, its

@@ -141,13 +141,14 @@ struct ControlConfig {
 };
 
 // What a controller returns for one period, per finger: held over the period, while the
-// finger servo (servo_torque) closes the joint loop at every physics step.
+// finger servo (sim::World::set_servo()) closes the joint loop at every physics step. The
+// joint vectors have one entry per joint of the finger; a controller fills all three.
 struct FingerCommand {
-  Eigen::Vector3d tau_ff = Eigen::Vector3d::Zero();  // feed-forward torques, N m
-  Eigen::Vector3d q_ref = Eigen::Vector3d::Zero();   // joint reference, rad
-  Eigen::Vector3d qd_ref = Eigen::Vector3d::Zero();  // rad/s: damping acts on qd - qd_ref
-  double kp = 0;  // N m/rad on q_ref - q (0 while force-controlled)
-  double kd = 0;  // N m s/rad on qd_ref - qd
+  model::JointVector tau_ff;  // feed-forward torques, N m (one per joint)
+  model::JointVector q_ref;   // joint reference, rad
+  model::JointVector qd_ref;  // rad/s: damping acts on qd - qd_ref
+  double kp = 0;              // N m/rad on q_ref - q (0 while force-controlled)
+  double kd = 0;              // N m s/rad on qd_ref - qd
   bool has_desired_force = false;
   Eigen::Vector3d desired_force_W = Eigen::Vector3d::Zero();  // on the object, N
   double sigma = 0;                                           // the grasp-force weight, 0 if none
@@ -179,13 +180,6 @@ class Controller {
   // just ended; fills `out` (already sized). Must not allocate.
   virtual void update(double t, const model::Sensors& sensors, ControlOutput& out) = 0;
 };
-
-// The joint torques of the finger servo at the physics rate: feed-forward plus a PD on
-// the joint reference. Inline and allocation-free: it runs at every physics step.
-inline Eigen::Vector3d servo_torque(const FingerCommand& c, const Eigen::Vector3d& q,
-                                    const Eigen::Vector3d& qd) {
-  return c.tau_ff + c.kp * (c.q_ref - q) + c.kd * (c.qd_ref - qd);
-}
 
 // The controller of config.controller.
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,

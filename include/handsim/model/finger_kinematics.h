@@ -1,6 +1,7 @@
-// Kinematics of one 3-DOF finger from its FingerModel, in world axes: forward
-// kinematics of every joint and of the fingertip, the 3x3 fingertip Jacobian, the joint
-// torques that hold the finger against gravity, and inverse kinematics of the tip.
+// Kinematics of one finger from its FingerModel, in world axes: forward kinematics of
+// every link and of the fingertip, the 3 x n Jacobians of points on the last link, the
+// joint torques that hold the finger against gravity, and inverse kinematics of the tip.
+// Nothing here allocates: joint vectors have a fixed capacity (hand_model.h).
 // Eigen only; the same model builds the ODE bodies (world.h), and a test checks one
 // against the other.
 #pragma once
@@ -21,21 +22,23 @@ class FingerKinematics {
 
   // Pose of link k (0-based) at joint angles q: rotation and the translation that maps
   // points of the finger frame at zero angles to world.
-  Eigen::Isometry3d link_pose(const Vector3& q, int k) const;
-  Vector3 tip_W(const Vector3& q) const;  // fingertip centre, world
+  Eigen::Isometry3d link_pose(const JointVector& q, int k) const;
+  Vector3 tip_W(const JointVector& q) const;  // fingertip centre, world
   // d tip_W / d q (world axes), columns per joint.
-  Matrix3 tip_jacobian(const Vector3& q) const;
-  // Jacobian of the point of the distal link (link 3) that is at p_W now: a contact force
-  // F applied there needs joint torques J^T F (the tip centre's Jacobian would miss the
-  // moment of F about the centre, radius x F).
-  Matrix3 jacobian_at(const Vector3& q, const Vector3& p_W) const;
+  PointJacobian tip_jacobian(const JointVector& q) const;
+  // Jacobian of the point of the last link that is at p_W now: a contact force F applied
+  // there needs joint torques J^T F (the tip centre's Jacobian would miss the moment of F
+  // about the centre, radius x F).
+  PointJacobian jacobian_at(const JointVector& q, const Vector3& p_W) const;
   // Torques that balance gravity on the finger's own links (gravity g along -z).
-  Vector3 gravity_torques(const Vector3& q, double g) const;
+  JointVector gravity_torques(const JointVector& q, double g) const;
   // Joint angles that put the tip centre at `target_W`, by damped least squares from
-  // `q_start` (which also selects the elbow branch). Returns false if the residual stays
-  // above `tolerance` (m); q is the best found, within the joint limits.
-  bool inverse(const Vector3& target_W, const Vector3& q_start, Vector3& q,
+  // `q_start` (which also selects the elbow branch); a redundant finger takes the
+  // smallest steps, so it stays near q_start's posture. Returns false if the residual
+  // stays above `tolerance` (m); q is the best found, within the joint limits.
+  bool inverse(const Vector3& target_W, const JointVector& q_start, JointVector& q,
                double tolerance = 1e-7) const;
+  int dof() const { return model_.dof(); }
 
   const FingerModel& model() const { return model_; }
 

@@ -14,7 +14,15 @@
 
 namespace handsim::model {
 
-inline constexpr int kJointsPerFinger = 3;
+// A finger has 1 to kMaxJointsPerFinger revolute joints. Joint-space vectors and
+// Jacobians have that many entries at most, on the stack: nothing in a control period or
+// a physics step allocates for them.
+inline constexpr int kMaxJointsPerFinger = 6;
+using JointVector =
+    Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJointsPerFinger, 1>;
+// d (a point) / d q: 3 rows, a column per joint.
+using PointJacobian =
+    Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::ColMajor, 3, kMaxJointsPerFinger>;
 
 // A revolute joint of a finger, in the finger's own frame at zero joint angles
 // (x toward the object, z up).
@@ -48,22 +56,27 @@ enum class Knuckle {
 // The scenario files' words for Knuckle, indexed by its value.
 inline constexpr std::array<const char*, 3> kKnuckleNames = {"auto", "universal", "hinges"};
 
-// One 3-DOF finger: joint k moves link k; the fingertip sphere is fixed to link 3.
+// One finger, a serial chain: joint k moves link k and every link after it; the fingertip
+// sphere is fixed to the last link.
 struct FingerModel {
   std::string name;
-  Eigen::Vector3d base_W = Eigen::Vector3d::Zero();  // finger frame origin, world (m)
-  double yaw = 0;                                    // rad: finger frame = Rz(yaw)
-  std::array<JointModel, kJointsPerFinger> joints;
-  std::array<LinkModel, kJointsPerFinger> links;
-  Eigen::Vector3d tip_F = Eigen::Vector3d::Zero();           // fingertip centre, finger frame
-  double tip_radius = 0.008;                                 // m
-  double tip_mass = 0.005;                                   // kg (part of link 3)
-  Eigen::Vector3d initial_joints = Eigen::Vector3d::Zero();  // rad
+  Eigen::Vector3d base_W = Eigen::Vector3d::Zero();             // finger frame origin, world (m)
+  double yaw = 0;                                               // rad: finger frame = Rz(yaw)
+  std::vector<JointModel> joints = std::vector<JointModel>(3);  // 1 to kMaxJointsPerFinger
+  std::vector<LinkModel> links = std::vector<LinkModel>(3);     // one per joint
+  Eigen::Vector3d tip_F = Eigen::Vector3d::Zero();              // fingertip centre, finger frame
+  double tip_radius = 0.008;                                    // m
+  double tip_mass = 0.005;                                      // kg (part of the last link)
+  JointVector initial_joints = JointVector::Zero(3);            // rad
+  // rad: where inverse kinematics starts when a scene gives an initial fingertip position
+  // (it picks the elbow's branch).
+  JointVector ik_start = JointVector::Zero(3);
   Knuckle knuckle = Knuckle::kAuto;
+  int dof() const { return static_cast<int>(joints.size()); }
 };
 
-// Joints 1 and 2 share their anchor with perpendicular axes, and link 1 has no length and
-// sits on that anchor (to 1e-9 m, 1e-9 rad).
+// The finger has at least two joints, joints 1 and 2 share their anchor with perpendicular
+// axes, and link 1 has no length and sits on that anchor (to 1e-9 m, 1e-9 rad).
 bool universal_knuckle_fits(const FingerModel& f);
 // What the world builds for this finger.
 inline bool uses_universal_knuckle(const FingerModel& f) {

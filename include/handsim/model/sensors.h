@@ -8,12 +8,14 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "handsim/model/hand_model.h"
+
 namespace handsim::model {
 
 // One finger over one control period.
 struct FingerSensors {
-  Eigen::Vector3d q = Eigen::Vector3d::Zero();   // joint angles at the end of the period, rad
-  Eigen::Vector3d qd = Eigen::Vector3d::Zero();  // joint rates, rad/s
+  JointVector q;            // joint angles at the end of the period, rad (one per joint)
+  JointVector qd;           // joint rates, rad/s
   bool in_contact = false;  // fingertip touches the object at the last step of the period
   Eigen::Vector3d contact_point_W = Eigen::Vector3d::Zero();  // last step with contact, m
   Eigen::Vector3d normal_W = Eigen::Vector3d::Zero();         // inward: into the object

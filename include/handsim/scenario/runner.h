@@ -74,8 +74,9 @@ struct RunSummary {
   double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
 };
 
-// The header of log.csv for `num_fingers` fingers.
-std::vector<std::string> log_columns(int num_fingers);
+// The header of log.csv for these fingers: the columns of the run, then per finger its
+// contact, forces and joint angles (one column per joint).
+std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fingers);
 
 // Throws OutputError (run_dir.h) when the outputs cannot be written: an unusable
 // directory, a previous run without `force`, a run holding the lock, a failed write. A

@@ -1,9 +1,9 @@
 // The ODE world of a scene: a static support, the object (object_model.h) and the hand's
-// fingers (a universal knuckle or two hinges, then a hinge; hand_model.h), stepped with
-// dWorldStep or dWorldQuickStep. Torque control of
-// every joint, held between control periods and re-applied at every physics step; the
-// sensors a controller would get, the contact force on the object measured with joint
-// feedback and averaged over the physics steps of a control period; divergence detection.
+// fingers (hinges, joints 1 and 2 as one universal joint where they fit; hand_model.h),
+// stepped with dWorldStep or dWorldQuickStep. Torque control of every joint, held between
+// control periods and re-applied at every physics step; the sensors a controller would
+// get, the contact force on the object measured with joint feedback and averaged over the
+// physics steps of a control period; divergence detection.
 #pragma once
 
 #include <array>
@@ -31,14 +31,20 @@ class World {
   World(const World&) = delete;
   World& operator=(const World&) = delete;
 
-  // Joint torques of finger k, clamped to its torque limits, applied at every step until
-  // set again. A non-finite torque makes the next step() report a divergence.
-  void set_torques(int finger, const Eigen::Vector3d& tau);
+  // Finger k's joint servo, applied at every step until set again: joint torques
+  // tau_ff + kp (q_ref - q) + kd (qd_ref - qd), the PD taken at the end of the step
+  // (servo_pd() in world.cpp), so that it is stable for any gains on any links; the sum is
+  // clamped to the torque limits. A non-finite command, or vectors not of the finger's
+  // joints, make the next step() report a divergence.
+  void set_servo(int finger, const model::JointVector& tau_ff, const model::JointVector& q_ref,
+                 const model::JointVector& qd_ref, double kp, double kd);
+  // Torques alone: set_servo() without the PD.
+  void set_torques(int finger, const model::JointVector& tau);
   // A force on the object (world axes, N) at a point of it (object frame, m), for the next
   // step only: a disturbance from outside the hand.
   void push_object(const Eigen::Vector3d& force_W, const Eigen::Vector3d& point_O);
   // Joint angles and rates of finger k now (cheap: for a servo at the physics rate).
-  void joint_state(int finger, Eigen::Vector3d& q, Eigen::Vector3d& qd) const;
+  void joint_state(int finger, model::JointVector& q, model::JointVector& qd) const;
   // One physics step. kDiverged: non-finite state or a body faster than max_speed;
   // divergence_message() says which. The world must not be stepped again after that.
   StepStatus step();
@@ -65,6 +71,8 @@ class World {
   struct Impl;  // ODE handles; opaque so that no ODE header leaks out of sim/
 
  private:
+  model::JointVector servo_pd(int finger) const;
+  void factor_servo(int finger);
   model::WorldModel model_;
   model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
