@@ -142,8 +142,7 @@ class Parser {
     }
   }
 
-  model::ConvexMesh read() {
-    const std::string data = read_all();
+  model::ConvexMesh parse(const std::string& data) {
     const std::string ext = lower(std::filesystem::path(path_).extension().string());
     if (ext == ".obj") {
       obj(data);
@@ -172,7 +171,14 @@ class Parser {
 }  // namespace
 
 model::ConvexMesh read_mesh_file(const std::filesystem::path& path, double scale) {
-  return Parser(path, scale).read();
+  Parser parser(path, scale);
+  return parser.parse(parser.read_all());
+}
+
+model::ConvexMesh parse_mesh(const std::string& data, const std::string& name, double scale) {
+  if (data.size() > kMaxMeshFileBytes)
+    throw LoadError(name + ": more than " + std::to_string(kMaxMeshFileBytes) + " bytes");
+  return Parser(name, scale).parse(data);
 }
 
 }  // namespace handsim::scenario

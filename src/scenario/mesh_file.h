@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
 
 #include "handsim/model/object_model.h"
 
@@ -21,5 +22,7 @@ inline constexpr std::size_t kMaxMeshTriangles = 5000;
 // parsed, or that has more than kMaxMeshTriangles triangles. Whether the mesh is a closed
 // convex solid is model::mesh_problem()'s to say.
 model::ConvexMesh read_mesh_file(const std::filesystem::path& path, double scale);
+// The same for a file's bytes; `name`'s extension says the format, and messages name it.
+model::ConvexMesh parse_mesh(const std::string& data, const std::string& name, double scale);
 
 }  // namespace handsim::scenario

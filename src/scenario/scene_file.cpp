@@ -225,7 +225,6 @@ constexpr unsigned kRound = shape_bit(model::ShapeKind::kCylinder) |
                             shape_bit(model::ShapeKind::kCapsule);
 constexpr unsigned kLong =
     shape_bit(model::ShapeKind::kCylinder) | shape_bit(model::ShapeKind::kCapsule);
-constexpr unsigned kMeshOnly = shape_bit(model::ShapeKind::kMesh);
 
 std::string shape_names(unsigned shapes) {
   std::string s;

@@ -61,6 +61,22 @@ struct FileCase {
 const char* kScene = "scenes/screwing.yaml";
 const char* kGrasp = "scenes/grasps/paper_example1.yaml";
 
+// Where the cases' mesh files go: "{dir}" in a message.
+std::string mesh_dir() { return ::testing::TempDir() + std::to_string(getpid()) + "_"; }
+
+// A mesh file with `text`, in mesh_dir(); its path.
+std::string mesh_file(const std::string& name, const std::string& text) {
+  const std::string path = mesh_dir() + name;
+  std::ofstream(path) << text;
+  return path;
+}
+
+// The cup scene naming `mesh` (relative paths: to /nonexistent, where the scene is not).
+std::string cup(const std::string& mesh) {
+  const std::string path = mesh[0] == '/' ? mesh : "/nonexistent/" + mesh;
+  return edited("scenes/cup.yaml", "mesh: meshes/cup.obj", "mesh: " + path);
+}
+
 std::vector<FileCase> scenario_cases() {
   auto e = [](const char* from, const char* to) { return edited(kScene, from, to); };
   return {
@@ -138,6 +154,29 @@ std::vector<FileCase> scenario_cases() {
       {"unreachable_tip",
        edited_hand("initial_tip: [0.05, 0, 0.06]", "initial_tip: [0.5, 0, 0.06]"),
        "{file}:33:67: key 'hand.fingers[1].initial_tip': the fingertip cannot reach this point"},
+      // Objects: a key of another shape, an impossible inertia, meshes that are missing,
+      // do not parse or are not convex.
+      {"shape_key",
+       e("  size: [0.03, 0.03, 0.06]\n", "  shape: cylinder\n  size: [0.03, 0.03, 0.06]\n"),
+       "{file}:15:9: key 'object.size': 'size' belongs to a box object, not to a cylinder"},
+      {"negative_inertia", e("  mass: 0.1\n", "  mass: 0.1\n  inertia: [1e-5, -1e-5, 1e-5]\n"),
+       "{file}:16:12: key 'object.inertia': not positive definite"},
+      {"mesh_missing", cup("meshes/missing.obj"),
+       "{file}:16:9: key 'object.mesh': /nonexistent/meshes/missing.obj: no such file"},
+      {"mesh_not_parsed", cup(mesh_file("unparsed.obj", "v 0 0 0\nv 1 0\n")),
+       "{file}:16:9: key 'object.mesh': {dir}unparsed.obj: line 2: expected 'v x y z'"},
+      {"mesh_not_convex",
+       cup(mesh_file("dented.obj",
+                     "v 0 0 0\nv 0.02 0 0\nv 0.02 0.02 0\nv 0 0.02 0\nv 0 0 0.02\nv 0.02 0 0.02\n"
+                     "v 0.01 0.01 0.01\nv 0 0.02 0.02\nf 4 3 2 1\nf 5 6 7 8\nf 1 2 6 5\n"
+                     "f 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")),
+       "{file}:16:9: key 'object.mesh': {dir}dented.obj: not convex: vertex"},
+      {"mesh_open",  // a cube without its top
+       cup(mesh_file("open.obj",
+                     "v 0 0 0\nv 0.02 0 0\nv 0.02 0.02 0\nv 0 0.02 0\nv 0 0 0.02\nv 0.02 0 0.02\n"
+                     "v 0.02 0.02 0.02\nv 0 0.02 0.02\nf 4 3 2 1\nf 1 2 6 5\n"
+                     "f 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n")),
+       "{file}:16:9: key 'object.mesh': {dir}open.obj: triangle"},
       {"bad_stepper", e("stepper: step", "stepper: euler"),
        "{file}:11:12: key 'physics.stepper': expected one of step, quickstep"},
       // Finite values outside the physical ranges, which would make ODE abort.
@@ -236,6 +275,7 @@ std::string case_file(const std::string& suite, const FileCase& c) {
 std::string expected(const FileCase& c, const std::string& file) {
   std::string m = c.message;
   replace_all(m, "{file}", file);
+  replace_all(m, "{dir}", mesh_dir());
   return m;
 }
 
