@@ -15,4 +15,20 @@ bool universal_knuckle_fits(const FingerModel& f) {
          (l1.to - l1.from).norm() <= kTol && (l1.from - j1.anchor).norm() <= kTol;
 }
 
+bool same_design(const FingerModel& a, const FingerModel& b) {
+  if (a.dof() != b.dof() || a.links.size() != b.links.size()) return false;
+  for (int k = 0; k < a.dof(); ++k) {
+    const JointModel &x = a.joints[k], &y = b.joints[k];
+    if (x.anchor != y.anchor || x.axis != y.axis || x.lower != y.lower || x.upper != y.upper ||
+        x.torque_limit != y.torque_limit)
+      return false;
+  }
+  for (std::size_t k = 0; k < a.links.size(); ++k) {
+    const LinkModel &x = a.links[k], &y = b.links[k];
+    if (x.from != y.from || x.to != y.to || x.radius != y.radius || x.mass != y.mass) return false;
+  }
+  return a.tip_F == b.tip_F && a.tip_radius == b.tip_radius && a.tip_mass == b.tip_mass &&
+         a.ik_start == b.ik_start && a.knuckle == b.knuckle;
+}
+
 }  // namespace handsim::model

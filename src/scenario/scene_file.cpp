@@ -422,22 +422,23 @@ struct JointAngles {
   std::string describe() const { return "one number per joint, deg"; }
 };
 
-// The design every finger shares (hand.finger).
+// A finger's design: hand.finger (every key required), or a finger's own (every key
+// optional: what it does not give is hand.finger's).
 template <typename A>
-void design_fields(A& a, model::FingerModel& f) {
+void design_fields(A& a, model::FingerModel& f, Presence p) {
   constexpr std::size_t kMax = model::kMaxJointsPerFinger;
   a.list(
       "joints", f.joints, Count{1, kMax, "joints"},
-      [](auto& j, model::JointModel& joint) { fields(j, joint); }, Presence::kRequired);
+      [](auto& j, model::JointModel& joint) { fields(j, joint); }, p);
   a.list(
       "links", f.links, Count{1, kMax, "links"},
-      [](auto& l, model::LinkModel& link) { fields(l, link); }, Presence::kRequired);
-  a.check("links", [&]() -> std::string {
+      [](auto& l, model::LinkModel& link) { fields(l, link); }, p);
+  a.check(a.has("links") || !a.has("joints") ? "links" : "joints", [&]() -> std::string {
     if (f.links.size() == f.joints.size()) return "";
     return std::to_string(f.links.size()) + " links for " + std::to_string(f.joints.size()) +
            " joints: joint k moves link k";
   });
-  if constexpr (A::kReading) {
+  if (A::kReading && (p == Presence::kRequired || a.has("joints"))) {
     // Defaults sized to the joints: zero angles, and inverse kinematics from mid-range.
     f.initial_joints = model::JointVector::Zero(f.dof());
     f.ik_start.resize(f.dof());
@@ -450,7 +451,7 @@ void design_fields(A& a, model::FingerModel& f) {
         t.field("radius", f.tip_radius, kLength, Presence::kRequired);
         t.field("mass", f.tip_mass, kMass, Presence::kRequired);
       },
-      Presence::kRequired);
+      p);
   a.field("ik_start_deg", f.ik_start, JointAngles{f.dof()});
   a.check("ik_start_deg", [&]() -> std::string {
     for (int k = 0; k < f.dof(); ++k)
@@ -466,14 +467,17 @@ void design_fields(A& a, model::FingerModel& f) {
   });
 }
 
-// One finger of hand.fingers: where it is and its initial pose, as joint angles or as a
-// fingertip position (solved by inverse kinematics from the design's ik_start_deg; the
-// resolved file has the angles).
+// One finger of hand.fingers: where it is, its own design keys where it differs from
+// hand.finger (a thumb), and its initial pose, as joint angles or as a fingertip position
+// (solved by inverse kinematics from ik_start_deg; the resolved file has the angles).
 template <typename A>
-void finger_fields(A& a, model::FingerModel& f) {
+void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design) {
   a.field("name", f.name, Text{}, Presence::kRequired);
   a.field("base", f.base_W, kPosition, Presence::kRequired);
   a.field("yaw_deg", f.yaw, kYaw, Presence::kRequired);
+  // Written only for a finger whose design is not hand.finger's.
+  if (!std::is_same_v<A, Writer> || !model::same_design(f, design))
+    design_fields(a, f, Presence::kOptional);
   a.field("initial_joints_deg", f.initial_joints, JointAngles{f.dof()});
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   a.field("initial_tip", tip, Vector3{.unit = "m"}, Presence::kInputOnly);
@@ -500,11 +504,12 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
   // Read: every finger starts as the design. Written: finger 1's design stands for all.
   model::FingerModel design = fingers.empty() ? model::FingerModel{} : fingers.front();
   a.section(
-      "finger", [&](auto& d) { design_fields(d, design); }, Presence::kRequired);
+      "finger", [&](auto& d) { design_fields(d, design, Presence::kRequired); },
+      Presence::kRequired);
   a.list(
       "fingers", fingers, Count{1, 8, "fingers"},
-      [](auto& item, model::FingerModel& f) { finger_fields(item, f); }, Presence::kRequired,
-      [&] { return design; });
+      [&](auto& item, model::FingerModel& f) { finger_fields(item, f, design); },
+      Presence::kRequired, [&] { return design; });
 }
 
 template <typename A>

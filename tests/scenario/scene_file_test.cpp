@@ -335,6 +335,39 @@ TEST(SceneFile, FingersHaveOneToSixJoints) {
   expect_error(path, {seven + "]"}, "key 'hand.finger.joints': 7 joints; at most 6");
 }
 
+// A finger may have a design of its own (a thumb): keys it gives replace hand.finger's
+// for it alone, and the resolved file writes them for that finger only.
+TEST(SceneFile, AFingerMayHaveItsOwnDesign) {
+  const std::string joint =
+      "{anchor: [0, 0, 0], axis: [0, 0, 1], limits_deg: [-60, 60], torque_limit: 0.5}, "
+      "{anchor: [0, 0, 0], axis: [0, 1, 0], limits_deg: [-90, 120], torque_limit: 0.5}, "
+      "{anchor: [0.05, 0, 0], axis: [0, 1, 0], limits_deg: [-10, 170], torque_limit: 0.5}, "
+      "{anchor: [0.07, 0, 0], axis: [0, 1, 0], limits_deg: [-30, 90], torque_limit: 0.5}";
+  const std::string link =
+      "{from: [0, 0, 0], to: [0, 0, 0], radius: 0.008, mass: 0.01}, "
+      "{from: [0, 0, 0], to: [0.05, 0, 0], radius: 0.006, mass: 0.02}, "
+      "{from: [0.05, 0, 0], to: [0.07, 0, 0], radius: 0.006, mass: 0.008}, "
+      "{from: [0.07, 0, 0], to: [0.092, 0, 0], radius: 0.006, mass: 0.008}";
+  const std::string f4 =
+      "hand.fingers[4]={name: thumb, base: [0, -0.09, 0.1], yaw_deg: 90, joints: [" + joint +
+      "], links: [" + link + "], ik_start_deg: [0, -17, 80, 20], initial_tip: [0, -0.05, 0.06]}";
+  const Scenario s = testing::load_scene("screwing.yaml", {f4});
+  ASSERT_EQ(s.world.fingers[3].dof(), 4);
+  EXPECT_EQ(s.world.fingers[0].dof(), 3);
+  EXPECT_EQ(s.world.fingers[3].tip_radius, s.world.fingers[0].tip_radius) << "hand.finger's tip";
+  const std::string yaml = resolved_yaml(s);
+  EXPECT_EQ(resolved_yaml(parse_scenario(yaml, "resolved.yaml")), yaml);
+  // joints: in hand.finger and in the thumb's item, not in the other three fingers'.
+  std::size_t count = 0;
+  for (auto at = yaml.find("joints:"); at != std::string::npos; at = yaml.find("joints:", at + 1))
+    ++count;
+  EXPECT_EQ(count, 2u) << yaml;
+  expect_error(testing::scene_path("screwing.yaml"),
+               {"hand.fingers[4]={name: f4, base: [0, -0.09, 0.1], yaw_deg: 90, joints: [" + joint +
+                "], initial_tip: [0, -0.05, 0.06]}"},
+               "key 'hand.fingers[4].joints': 3 links for 4 joints");
+}
+
 TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");

@@ -75,6 +75,10 @@ struct FingerModel {
   int dof() const { return static_cast<int>(joints.size()); }
 };
 
+// Whether two fingers have the same design: joints, links, tip, ik_start and knuckle (not
+// their names, places or initial angles).
+bool same_design(const FingerModel& a, const FingerModel& b);
+
 // The finger has at least two joints, joints 1 and 2 share their anchor with perpendicular
 // axes, and link 1 has no length and sits on that anchor (to 1e-9 m, 1e-9 rad).
 bool universal_knuckle_fits(const FingerModel& f);
