@@ -59,7 +59,7 @@ JointVector FingerKinematics::gravity_torques(const JointVector& q, double g) co
     const LinkModel& l = model_.links[k];
     const Eigen::Isometry3d T = link_pose(q, k);
     const Vector3 up_force(0, 0, l.mass * g);  // what must hold link k up
-    tau += point_jacobian(*this, q, k, T * (0.5 * (l.from + l.to))).transpose() * up_force;
+    tau += point_jacobian(*this, q, k, T * l.centre_of_mass()).transpose() * up_force;
   }
   const Vector3 tip_force(0, 0, model_.tip_mass * g);
   tau += tip_jacobian(q).transpose() * tip_force;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 namespace handsim::model {
 
 bool universal_knuckle_fits(const FingerModel& f) {
@@ -10,9 +12,16 @@ bool universal_knuckle_fits(const FingerModel& f) {
   const JointModel& j1 = f.joints[0];
   const JointModel& j2 = f.joints[1];
   const LinkModel& l1 = f.links[0];
-  return (j1.anchor - j2.anchor).norm() <= kTol &&
+  return l1.capsule() && (j1.anchor - j2.anchor).norm() <= kTol &&
          std::abs(j1.axis.normalized().dot(j2.axis.normalized())) <= kTol &&
          (l1.to - l1.from).norm() <= kTol && (l1.from - j1.anchor).norm() <= kTol;
+}
+
+Eigen::Matrix3d LinkShape::rotation_F() const {
+  return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+          Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
 }
 
 bool same_design(const FingerModel& a, const FingerModel& b) {
@@ -25,7 +34,14 @@ bool same_design(const FingerModel& a, const FingerModel& b) {
   }
   for (std::size_t k = 0; k < a.links.size(); ++k) {
     const LinkModel &x = a.links[k], &y = b.links[k];
-    if (x.from != y.from || x.to != y.to || x.radius != y.radius || x.mass != y.mass) return false;
+    if (x.from != y.from || x.to != y.to || x.radius != y.radius || x.mass != y.mass ||
+        x.com != y.com || x.inertia != y.inertia || x.shapes.size() != y.shapes.size())
+      return false;
+    for (std::size_t i = 0; i < x.shapes.size(); ++i) {
+      const LinkShape &u = x.shapes[i], &v = y.shapes[i];
+      if (u.kind != v.kind || u.size != v.size || u.position_F != v.position_F || u.rpy != v.rpy)
+        return false;
+    }
   }
   return a.tip_F == b.tip_F && a.tip_radius == b.tip_radius && a.tip_mass == b.tip_mass &&
          a.ik_start == b.ik_start && a.knuckle == b.knuckle;

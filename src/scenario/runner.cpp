@@ -308,9 +308,14 @@ class FrameRecorder {
     sheet_.rgb.assign(static_cast<std::size_t>(sheet_.width) * sheet_.height * 3, 255);
     // Every description the run will record, sized now: recording never allocates.
     const std::size_t fingers = sc.world.fingers.size();
+    std::size_t shapes = 2;  // support, object; per finger its links' shapes and its tip
+    for (const model::FingerModel& f : sc.world.fingers) {
+      shapes += 1;
+      for (const model::LinkModel& l : f.links) shapes += l.capsule() ? 1 : l.shapes.size();
+    }
     recorded_.resize(static_cast<std::size_t>(std::ceil(sc.duration * sc.render.fps)) + 6);
     for (Recorded& r : recorded_) {
-      r.scene.shapes.reserve(2 + fingers * (model::kMaxJointsPerFinger + 1));
+      r.scene.shapes.reserve(shapes);
       r.scene.arrows.reserve(2 * fingers);
     }
   }

@@ -400,12 +400,77 @@ void fields(A& a, model::JointModel& j) {
           Number{.lo = 0, .hi = kMaxTorque, .lo_open = true, .unit = "N m"}, Presence::kRequired);
 }
 
+constexpr std::array<const char*, 4> kLinkShapeNames = {"box", "cylinder", "sphere", "capsule"};
+
+// A link shape's dimensions, as many as its kind has: a box's 3 edges, a cylinder's or
+// a capsule's radius and length, a sphere's radius.
+struct ShapeSize {
+  model::ShapeKind kind;
+  int count() const {
+    return kind == model::ShapeKind::kBox ? 3 : kind == model::ShapeKind::kSphere ? 1 : 2;
+  }
+  void read(const YamlNode& n, Eigen::Vector3d& v) const {
+    const int c = count();
+    if (n.as_list().size() != static_cast<std::size_t>(c))
+      n.error("expected " + std::to_string(c) + (c == 1 ? " number" : " numbers") + " for a " +
+              kLinkShapeNames[static_cast<int>(kind)] + " (" + describe() + ")");
+    v.setZero();
+    v.head(c) = n.as_vector(c);
+    if (!(v.head(c).minCoeff() >= kMinLength && v.head(c).maxCoeff() <= kMaxLength))
+      n.error("every number must be in [" + format_number(kMinLength) + ", " +
+              format_number(kMaxLength) + "] m");
+  }
+  void write(YAML::Emitter& out, const Eigen::Vector3d& v) const {
+    emit_vector(out, Eigen::VectorXd(v.head(count())));
+  }
+  std::string describe() const {
+    return "box: 3 edges; cylinder, capsule: radius, length; sphere: radius; m";
+  }
+};
+
+template <typename A>
+void fields(A& a, model::LinkShape& shape) {
+  a.field("shape", shape.kind, choice<model::ShapeKind>(kLinkShapeNames), Presence::kRequired);
+  a.field("size", shape.size, ShapeSize{shape.kind}, Presence::kRequired);
+  a.field("position", shape.position_F, kPosition);
+  // Roll, pitch and yaw: about x, then y, then z (URDF's rpy).
+  a.field("rpy_deg", shape.rpy, Vector3{.bound = 360, .unit = "deg", .scale = kDeg});
+}
+
+// A link: a capsule (from, to, radius, mass), or `shapes` with its mass, centre of mass
+// and inertia.
 template <typename A>
 void fields(A& a, model::LinkModel& l) {
-  a.field("from", l.from, kPosition, Presence::kRequired);
-  a.field("to", l.to, kPosition, Presence::kRequired);
-  a.field("radius", l.radius, kLength, Presence::kRequired);
   a.field("mass", l.mass, kMass, Presence::kRequired);
+  // The Writer writes one kind of link's keys; the other archives see both.
+  const bool capsule = !std::is_same_v<A, Writer> || l.capsule();
+  const bool solid = !std::is_same_v<A, Writer> || !l.capsule();
+  if (solid)
+    a.list("shapes", l.shapes, Count{1, 16, "shapes"},
+           [](auto& item, model::LinkShape& shape) { fields(item, shape); });
+  if (capsule) {
+    a.field("from", l.from, kPosition);
+    a.field("to", l.to, kPosition);
+    a.field("radius", l.radius, kLength);
+  }
+  if (solid) {
+    a.field("com", l.com, kPosition);
+    a.field("inertia", l.inertia, Inertia{});
+  }
+  a.check(nullptr, [&]() -> std::string {
+    const bool shapes = a.has("shapes");
+    for (const char* key : {"from", "to", "radius"}) {
+      if (shapes && a.has(key))
+        return std::string("'") + key +
+               "' is a capsule link's; a link with shapes has com and inertia";
+      if (!shapes && !a.has(key)) return std::string("missing required key '") + key + "'";
+    }
+    for (const char* key : {"com", "inertia"}) {
+      if (!shapes && a.has(key)) return std::string("'") + key + "' belongs to a link with shapes";
+      if (shapes && !a.has(key)) return std::string("missing required key '") + key + "'";
+    }
+    return "";
+  });
 }
 
 // One angle per joint of the finger, in degrees, stored in rad.

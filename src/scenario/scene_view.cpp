@@ -101,6 +101,19 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
       render::Shape link;
       link.color = kLink;
       link.hides_arrows = false;
+      for (const model::LinkShape& part : l.shapes) {
+        Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+        local.linear() = part.rotation_F();
+        local.translation() = part.position_F;
+        link.pose_W = T * local;
+        link.size = part.size;
+        link.kind = part.kind == model::ShapeKind::kBox        ? render::Shape::Kind::kBox
+                    : part.kind == model::ShapeKind::kCylinder ? render::Shape::Kind::kCylinder
+                    : part.kind == model::ShapeKind::kSphere   ? render::Shape::Kind::kSphere
+                                                               : render::Shape::Kind::kCapsule;
+        scene.shapes.push_back(link);
+      }
+      if (!l.capsule()) continue;
       if (len > 1e-9) {
         link.kind = render::Shape::Kind::kCapsule;
         link.pose_W = Eigen::Translation3d(0.5 * (a + b)) *

@@ -372,8 +372,15 @@ World::World(const WorldModel& model)
   w.soft_cfm = 1.0 / (hk + ph.contact_damping);
   w.space = dSimpleSpaceCreate(nullptr);  // insertion order: deterministic pair order
   w.contacts = dJointGroupCreate(0);
-  // Tags: support, object, then per finger tip and links. Reserved: geoms point in.
-  w.tags.reserve(2 + 4 * model_.fingers.size());
+  // Tags: support, object, then per finger its links' geoms and its tip. Reserved, and
+  // never reallocated: geoms point in.
+  std::size_t tags = 2;
+  for (const FingerModel& fm : model_.fingers) {
+    tags += 1;
+    for (const LinkModel& l : fm.links)
+      tags += l.capsule() ? ((l.to - l.from).norm() > 1e-9 ? 1 : 0) : l.shapes.size();
+  }
+  w.tags.reserve(tags);
 
   w.tags.push_back({GeomKind::kSupport, -1});
   const SupportModel& s = model_.support;
@@ -418,15 +425,21 @@ World::World(const WorldModel& model)
       const Eigen::Vector3d d = l.to - l.from;
       const double len = d.norm();
       const Eigen::Vector3d mid = 0.5 * (l.from + l.to);
-      if (len > 1e-9) {
+      if (!l.capsule()) {
+        const Eigen::Matrix3d& I = l.inertia;
+        dMassSetParameters(&m, l.mass, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2),
+                           I(1, 2));
+        dMassTranslate(&m, l.com.x(), l.com.y(), l.com.z());
+      } else if (len > 1e-9) {
         dMassSetCapsuleTotal(&m, l.mass, 3, l.radius, len);
         dMatrix3 R;
         fill(R, z_to(d / len));
         dMassRotate(&m, R);
+        dMassTranslate(&m, mid.x(), mid.y(), mid.z());
       } else {
         dMassSetSphereTotal(&m, l.mass, l.radius);
+        dMassTranslate(&m, mid.x(), mid.y(), mid.z());
       }
-      dMassTranslate(&m, mid.x(), mid.y(), mid.z());
       if (fg.universal && k == 1) {  // link 1: a sphere on the knuckle's centre
         dMass l1;
         dMassSetSphereTotal(&l1, fm.links[0].mass, fm.links[0].radius);
@@ -450,7 +463,34 @@ World::World(const WorldModel& model)
       dBodySetPosition(b, p.x(), p.y(), p.z());
       set_rotation(b, T.linear());
       // Geoms, offset from the centre of mass, in the link's frame.
-      if (len > 1e-9) {
+      for (const model::LinkShape& shape : l.shapes) {
+        w.tags.push_back({GeomKind::kLink, f, k});
+        dGeomID g = nullptr;
+        const Eigen::Vector3d& z = shape.size;
+        switch (shape.kind) {
+          case ShapeKind::kBox:
+            g = dCreateBox(w.space, z.x(), z.y(), z.z());
+            break;
+          case ShapeKind::kCylinder:
+            g = dCreateCylinder(w.space, z.x(), z.y());
+            break;
+          case ShapeKind::kSphere:
+            g = dCreateSphere(w.space, z.x());
+            break;
+          case ShapeKind::kCapsule:
+            g = dCreateCapsule(w.space, z.x(), z.y());
+            break;
+          case ShapeKind::kMesh:  // the loader allows none on links
+            throw std::invalid_argument("finger " + fm.name + ": a link cannot be a mesh");
+        }
+        dGeomSetBody(g, b);
+        const Eigen::Vector3d o = shape.position_F - com;
+        dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
+        set_offset_rotation(g, shape.rotation_F());
+        dGeomSetData(g, &w.tags.back());
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
+      }
+      if (l.capsule() && len > 1e-9) {
         w.tags.push_back({GeomKind::kLink, f, k});
         dGeomID g = dCreateCapsule(w.space, l.radius, len);
         dGeomSetBody(g, b);

@@ -368,6 +368,43 @@ TEST(SceneFile, AFingerMayHaveItsOwnDesign) {
                "key 'hand.fingers[4].joints': 3 links for 4 joints");
 }
 
+// Links made of shapes with their own mass properties: they load, round-trip, and their
+// keys are checked.
+TEST(SceneFile, LinksOfShapes) {
+  const std::string link =
+      "hand.finger.links[3]={mass: 0.015, shapes: [{shape: cylinder, size: [0.006, 0.042], "
+      "position: [0.071, 0, 0], rpy_deg: [0, 90, 0]}], com: [0.071, 0, 0], "
+      "inertia: [2.7e-7, 2.34e-6, 2.34e-6]}";
+  const Scenario s = testing::load_scene("screwing.yaml", {link});
+  const model::LinkModel& l = s.world.fingers[1].links[2];
+  ASSERT_EQ(l.shapes.size(), 1u);
+  EXPECT_EQ(l.shapes[0].kind, model::ShapeKind::kCylinder);
+  EXPECT_NEAR(l.shapes[0].rpy.y(), M_PI / 2, 1e-15);
+  EXPECT_EQ(l.inertia(1, 1), 2.34e-6);
+  EXPECT_TRUE(s.world.fingers[1].links[1].capsule());
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
+  const std::string path = testing::scene_path("screwing.yaml");
+  auto bad = [&](const std::string& value, const std::string& message) {
+    expect_error(path, {"hand.finger.links[3]=" + value}, message);
+  };
+  bad("{mass: 0.015, shapes: [{shape: box, size: [0.01, 0.01, 0.01]}], com: [0, 0, 0], "
+      "inertia: [1e-6, 1e-6, 1e-6], radius: 0.01}",
+      "'radius' is a capsule link's; a link with shapes has com and inertia");
+  bad("{mass: 0.015, shapes: [{shape: box, size: [0.01, 0.01, 0.01]}], inertia: [1e-6, 1e-6, "
+      "1e-6]}",
+      "missing required key 'com'");
+  bad("{mass: 0.015, shapes: [{shape: cylinder, size: [0.01, 0.01, 0.01]}], com: [0, 0, 0], "
+      "inertia: [1e-6, 1e-6, 1e-6]}",
+      "key 'hand.finger.links[3].shapes[1].size': expected 2 numbers for a cylinder");
+  bad("{mass: 0.015, shapes: [{shape: mesh, size: [0.01]}], com: [0, 0, 0], inertia: [1e-6, 1e-6, "
+      "1e-6]}",
+      "key 'hand.finger.links[3].shapes[1].shape': expected one of box, cylinder, sphere, capsule");
+  bad("{mass: 0.015, shapes: [{shape: sphere, size: [0.01]}], com: [0, 0, 0], inertia: [1e-6, "
+      "1e-6, 3e-6]}",
+      "key 'hand.finger.links[3].inertia': no rigid body has these principal moments");
+  bad("{mass: 0.015, to: [0.09, 0, 0], radius: 0.006}", "missing required key 'from'");
+}
+
 TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");

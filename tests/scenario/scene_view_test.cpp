@@ -61,5 +61,34 @@ TEST(SceneView, ForceArrowsEndAtTheirContactsAndLieOutsideTheObject) {
   }
 }
 
+// A link made of shapes is drawn as those shapes, where the link carries them: a
+// cylinder turned onto the link's x axis, centred where the world's body puts it.
+TEST(SceneView, LinksOfShapesAreDrawnAsTheirShapes) {
+  Scenario sc = testing::load_scene("screwing.yaml");
+  for (model::FingerModel& f : sc.world.fingers) {
+    model::LinkModel& l = f.links[2];
+    l.shapes = {{model::ShapeKind::kCylinder, Eigen::Vector3d(0.006, 0.042, 0),
+                 Eigen::Vector3d(0.071, 0, 0), Eigen::Vector3d(0, M_PI / 2, 0)}};
+    l.com = Eigen::Vector3d(0.071, 0, 0);
+    l.inertia = Eigen::Vector3d(2.7e-7, 2.34e-6, 2.34e-6).asDiagonal();
+  }
+  sim::World world(sc.world);
+  control::ControlOutput out;
+  out.fingers.resize(4);
+  render::Scene scene;
+  describe(world, world.sensors(), out, 0, 0.01, scene);
+  int cylinders = 0;
+  for (const render::Shape& shape : scene.shapes) {
+    if (shape.kind != render::Shape::Kind::kCylinder) continue;
+    const int f = cylinders++;
+    const Eigen::Isometry3d T = world.link_pose(f, 2);
+    EXPECT_LT((shape.pose_W.translation() - T * Eigen::Vector3d(0.071, 0, 0)).norm(), 1e-12);
+    // Its axis (local z) along the link's x.
+    EXPECT_LT((shape.pose_W.linear().col(2) - T.linear().col(0)).norm(), 1e-12);
+    EXPECT_EQ(shape.size.head<2>(), Eigen::Vector2d(0.006, 0.042));
+  }
+  EXPECT_EQ(cylinders, 4);
+}
+
 }  // namespace
 }  // namespace handsim::scenario

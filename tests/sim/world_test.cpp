@@ -364,6 +364,46 @@ TEST(World, TheServoHoldsLightLinksThatAnExplicitPdThrowsOff) {
   EXPECT_LT(qd.norm(), 1e-6);
 }
 
+// Links made of shapes with their own mass properties (as a URDF gives them): a box and
+// a cylinder along x. Gravity compensation from the kinematics holds the finger still,
+// which it does only if the world's bodies have the mass and centre of mass the
+// kinematics uses; the link's geoms are where the kinematics puts them.
+TEST(World, LinksOfShapesWithTheirOwnInertia) {
+  WorldModel m = hand();
+  for (FingerModel& f : m.fingers) {
+    LinkModel& box = f.links[1];
+    box.shapes = {{ShapeKind::kBox, Eigen::Vector3d(0.05, 0.012, 0.012),
+                   Eigen::Vector3d(0.025, 0, 0), Eigen::Vector3d::Zero()}};
+    box.com = Eigen::Vector3d(0.02, 0, 0.001);  // off the box's centre: a given one
+    box.inertia = Eigen::Vector3d(4.8e-7, 4.4e-6, 4.4e-6).asDiagonal();
+    LinkModel& cylinder = f.links[2];
+    cylinder.shapes = {{ShapeKind::kCylinder, Eigen::Vector3d(0.006, 0.042, 0),
+                        Eigen::Vector3d(0.071, 0, 0), Eigen::Vector3d(0, M_PI / 2, 0)}};
+    cylinder.com = Eigen::Vector3d(0.071, 0, 0);
+    cylinder.inertia = Eigen::Vector3d(2.7e-7, 2.34e-6, 2.34e-6).asDiagonal();
+  }
+  World w(m);
+  for (int step = 0; step < 500; ++step) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
+  for (int f = 0; f < 4; ++f) {
+    JointVector q, qd;
+    w.joint_state(f, q, qd);
+    EXPECT_LT((q - m.fingers[f].initial_joints).norm(), 1e-9) << "finger " << f + 1;
+  }
+  // Moving the given centre of mass without telling the kinematics makes it drift.
+  WorldModel off = m;
+  off.fingers[0].links[1].com.x() += 0.01;
+  World w_off(off);
+  for (int step = 0; step < 500; ++step) {
+    JointVector q, qd;
+    w_off.joint_state(0, q, qd);
+    w_off.set_torques(0, FingerKinematics(m.fingers[0]).gravity_torques(q, 9.81));
+    ASSERT_EQ(w_off.step(), StepStatus::kOk);
+  }
+  JointVector q, qd;
+  w_off.joint_state(0, q, qd);
+  EXPECT_GT((q - m.fingers[0].initial_joints).norm(), 1e-3);
+}
+
 // Every shape stands on the support still and upright, its weight on the support, its
 // lowest point a spring's sink below the support's top. ODE gives a cylinder's rim contacts
 // in an order of its own; the world keeps a spread subset of them, or it would rock.

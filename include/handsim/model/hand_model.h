@@ -34,13 +34,35 @@ struct JointModel {
   double torque_limit = 0.5;                         // N m, the actuator saturates here
 };
 
-// The body moved by joint k: a capsule from `from` to `to` (a sphere of `radius` at `from`
-// if they coincide), in the finger's frame at zero joint angles.
+// A solid part of a link: a box, cylinder, sphere or capsule (ShapeKind, object_model.h;
+// not a mesh), placed in the finger's frame at zero joint angles. Cylinders and capsules
+// lie along the shape's z.
+struct LinkShape {
+  ShapeKind kind = ShapeKind::kBox;
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: edges; (radius, length); (radius)
+  Eigen::Vector3d position_F = Eigen::Vector3d::Zero();
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // rad: roll, pitch, yaw, as URDF's
+  // Its axes in the finger's frame: Rz(yaw) Ry(pitch) Rx(roll).
+  Eigen::Matrix3d rotation_F() const;
+};
+
+// The body moved by joint k, in the finger's frame at zero joint angles. By default a
+// uniform capsule from `from` to `to` (a sphere of `radius` at `from` if they coincide)
+// of `mass`; with `shapes`, those parts collide and are drawn instead, and `com` and
+// `inertia` (about the centre of mass, finger axes) give its mass properties.
 struct LinkModel {
   Eigen::Vector3d from = Eigen::Vector3d::Zero();
   Eigen::Vector3d to = Eigen::Vector3d::Zero();
   double radius = 0.006;  // m
   double mass = 0.02;     // kg
+  std::vector<LinkShape> shapes;
+  Eigen::Vector3d com = Eigen::Vector3d::Zero();          // with shapes
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity();  // kg m^2, with shapes
+  bool capsule() const { return shapes.empty(); }
+  // Where its centre of mass is: the capsule's middle, or `com`.
+  Eigen::Vector3d centre_of_mass() const {
+    return capsule() ? Eigen::Vector3d(0.5 * (from + to)) : com;
+  }
 };
 
 // How ODE builds joints 1 and 2. Two hinges need a body between them (link 1); when the
