@@ -100,6 +100,7 @@ pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 find_package(PNG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(RE2 REQUIRED IMPORTED_TARGET re2)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)  # hands from URDF files
 find_package(Threads REQUIRED)
 
 # model: what describes the hand, the object and the world, finger kinematics, and what a
@@ -140,11 +141,11 @@ handsim_layer(control
 # scenario: scenario and grasp files, the runner, its outputs and log comparison.
 handsim_layer(scenario
   SOURCES src/scenario/yaml_reader.cpp src/scenario/fields.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
-    src/scenario/mesh_file.cpp
+    src/scenario/mesh_file.cpp src/scenario/urdf_hand.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render
-  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2 Threads::Threads)
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2 PkgConfig::URDFDOM Threads::Threads)
 
 # cli: the handsim executable. Its headers are private (src/cli/).
 add_library(handsim_cli STATIC

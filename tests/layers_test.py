@@ -35,6 +35,8 @@ LIBRARIES = {
     "yaml-cpp": {"scenario"},
     "nlohmann": {"scenario", "cli"},
     "re2": {"scenario"},
+    "urdf_parser": {"scenario"},  # hands from URDF files (urdfdom)
+    "console_bridge": {"scenario"},  # urdfdom's messages
     "sys": {"scenario"},  # POSIX files and processes: the run directory, ffmpeg
 }
 # Private (src/) files only: public headers may name no library but Eigen.

@@ -10,7 +10,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
 shift || true
-all=(grasp_file_fuzz solver_fuzz scenario_fuzz run_fuzz compare_fuzz set_fuzz mesh_fuzz)
+all=(grasp_file_fuzz solver_fuzz scenario_fuzz run_fuzz compare_fuzz set_fuzz mesh_fuzz urdf_fuzz)
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=("${all[@]}")
 build=${FUZZ_BUILD_DIR:-build-fuzz}
@@ -27,6 +27,7 @@ seeds() {  # the corpus folder of a target, and where its seeds come from
     compare_fuzz) echo compare tests/fuzz/corpus/compare ;;
     set_fuzz) echo set tests/fuzz/corpus/set ;;
     mesh_fuzz) echo mesh tests/fuzz/corpus/mesh ;;
+    urdf_fuzz) echo urdf tests/fuzz/corpus/urdf tests/scenario/hands ;;
   esac
 }
 export LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp"

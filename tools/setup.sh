@@ -7,6 +7,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git
   libeigen3-dev libode-dev libyaml-cpp-dev libosmesa6-dev libpng-dev nlohmann-json3-dev libre2-dev
+  liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev clang-format-14
   python3 python3-numpy python3-yaml python3-matplotlib python3-cvxopt
   ffmpeg

@@ -77,7 +77,11 @@ class GraspController final : public Controller {
     periods_apart_.assign(n, 0);
     break_time_.assign(n, -1.0);
     last_force_.assign(n, Vector3d::Zero());
-    for (int f = 0; f < n; ++f) q_ref_[f] = world.fingers[f].initial_joints;
+    for (int f = 0; f < n; ++f) {
+      q_ref_[f] = world.fingers[f].initial_joints;
+      root_W_.push_back(kinematics_[f].link_pose(q_ref_[f], -1) *
+                        world.fingers[f].joints[0].anchor);
+    }
     // A config made in code without a model (mass 0) gets the truth, as the loader's
     // default does.
     const ObjectBelief model =
@@ -470,9 +474,10 @@ class GraspController final : public Controller {
   }
 
   // Where finger f grasps the object (model::ObjectGeometry::grasp_point(), for the
-  // direction from the object to the finger's base), with the object in orientation R.
+  // direction from the object to the finger's first joint), with the object in
+  // orientation R.
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const {
-    return geometry_.grasp_point(R.transpose() * (world_.fingers[f].base_W - p_start_));
+    return geometry_.grasp_point(R.transpose() * (root_W_[f] - p_start_));
   }
   // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const {
@@ -538,6 +543,7 @@ class GraspController final : public Controller {
   model::WorldModel world_;
   model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
+  std::vector<Vector3d> root_W_;  // per finger: its first joint's anchor, world
   std::vector<FingerState> state_;
   std::vector<model::JointVector> q_ref_;
   std::vector<double> sigma_;  // per finger: kept when it leaves the solve

@@ -11,6 +11,7 @@
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
 #include "mesh_file.h"
+#include "urdf_hand.h"
 #include "yaml_reader.h"
 
 #include <yaml-cpp/yaml.h>
@@ -535,14 +536,47 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
 // One finger of hand.fingers: where it is, its own design keys where it differs from
 // hand.finger (a thumb), and its initial pose, as joint angles or as a fingertip position
 // (solved by inverse kinematics from ik_start_deg; the resolved file has the angles).
+// A hand read from a URDF (hand.urdf), and where its palm is.
+struct UrdfContext {
+  const UrdfHand* hand = nullptr;  // null: the hand is hand.finger and hand.fingers
+  std::string palm;                // a link's name, "" for the URDF's root
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+};
+
 template <typename A>
-void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design) {
+void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design,
+                   const UrdfContext& urdf) {
   a.field("name", f.name, Text{}, Presence::kRequired);
-  a.field("base", f.base_W, kPosition, Presence::kRequired);
-  a.field("yaw_deg", f.yaw, kYaw, Presence::kRequired);
+  // A URDF finger's place is the palm's.
+  const Presence placed = urdf.hand ? Presence::kOptional : Presence::kRequired;
+  a.field("base", f.base_W, kPosition, placed);
+  a.field("yaw_deg", f.yaw, kYaw, placed);
+  std::string tip_link;
+  a.field("tip_link", tip_link, Text{}, Presence::kInputOnly);
+  Eigen::Isometry3d tip_frame = Eigen::Isometry3d::Identity();
+  a.check("tip_link", [&]() -> std::string {
+    if (!urdf.hand) return a.has("tip_link") ? "'tip_link' names a link of hand.urdf" : "";
+    if (!a.has("tip_link")) return "missing required key 'tip_link' (a link of hand.urdf)";
+    if (a.has("base") || a.has("yaw_deg"))
+      return "a URDF finger is placed by hand.position and hand.rpy_deg, not by base or yaw_deg";
+    if (a.has("joints") || a.has("links"))
+      return "a URDF finger's joints and links come from the URDF";
+    if (!a.has("tip")) return "missing required key 'tip' (its sphere, in the tip link's frame)";
+    const std::string why = urdf.hand->finger(urdf.palm, tip_link, urdf.rotation, f, tip_frame);
+    if (!why.empty()) return why;
+    f.base_W = urdf.position;
+    f.yaw = 0;
+    f.initial_joints = model::JointVector::Zero(f.dof());
+    f.ik_start.resize(f.dof());
+    for (int k = 0; k < f.dof(); ++k) f.ik_start(k) = 0.5 * (f.joints[k].lower + f.joints[k].upper);
+    return "";
+  });
   // Written only for a finger whose design is not hand.finger's.
   if (!std::is_same_v<A, Writer> || !model::same_design(f, design))
     design_fields(a, f, Presence::kOptional);
+  // A URDF tip's position is in its link's frame.
+  if (A::kReading && urdf.hand) f.tip_F = tip_frame * f.tip_F;
   a.field("initial_joints_deg", f.initial_joints, JointAngles{f.dof()});
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   a.field("initial_tip", tip, Vector3{.unit = "m"}, Presence::kInputOnly);
@@ -564,16 +598,53 @@ void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design
   });
 }
 
+// hand.urdf: a URDF file, relative to the file naming it.
+struct UrdfFile {
+  void read(const YamlNode& n, std::optional<UrdfHand>& hand) const {
+    const std::filesystem::path path = n.as_file_path();
+    try {
+      hand.emplace(path);
+    } catch (const LoadError& e) {
+      n.error(e.what());
+    }
+  }
+  std::string describe() const { return "a URDF file, relative to the file naming it"; }
+};
+
 template <typename A>
 void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
   // Read: every finger starts as the design. Written: finger 1's design stands for all.
   model::FingerModel design = fingers.empty() ? model::FingerModel{} : fingers.front();
+  // A hand from a URDF: read only; the resolved file holds what was read from it.
+  std::optional<UrdfHand> urdf;
+  UrdfContext context;
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();
+  a.field("urdf", urdf, UrdfFile{}, Presence::kInputOnly);
+  a.field("palm", context.palm, Text{}, Presence::kInputOnly);
+  a.field("position", context.position, kPosition, Presence::kInputOnly);
+  a.field("rpy_deg", rpy, Vector3{.bound = 360, .unit = "deg", .scale = kDeg},
+          Presence::kInputOnly);
+  a.check(nullptr, [&]() -> std::string {
+    if (a.has("urdf") && a.has("finger")) return "a hand is hand.urdf or hand.finger, not both";
+    for (const char* key : {"palm", "position", "rpy_deg"})
+      if (a.has(key) && !a.has("urdf"))
+        return std::string("'") + key + "' places a hand from hand.urdf";
+    return "";
+  });
+  if (urdf) {
+    context.hand = &*urdf;
+    context.rotation = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                        Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                        Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
+                           .toRotationMatrix();
+  }
+  const bool from_urdf = A::kReading && a.has("urdf");
   a.section(
       "finger", [&](auto& d) { design_fields(d, design, Presence::kRequired); },
-      Presence::kRequired);
+      from_urdf ? Presence::kOptional : Presence::kRequired);
   a.list(
       "fingers", fingers, Count{1, 8, "fingers"},
-      [&](auto& item, model::FingerModel& f) { finger_fields(item, f, design); },
+      [&](auto& item, model::FingerModel& f) { finger_fields(item, f, design, context); },
       Presence::kRequired, [&] { return design; });
 }
 

@@ -405,6 +405,111 @@ TEST(SceneFile, LinksOfShapes) {
   bad("{mass: 0.015, to: [0.09, 0, 0], radius: 0.006}", "missing required key 'from'");
 }
 
+// Hands from URDF files: what each finger's chain becomes, and every way a URDF or its
+// use can be wrong, named with the file and the element.
+TEST(SceneFile, UrdfHands) {
+  const std::string dir = ::testing::TempDir() + std::to_string(getpid()) + "_";
+  // One finger of two revolute joints and a fixed one to a fingertip link.
+  const auto urdf = [&](const std::string& name, const std::string& middle) {
+    std::ofstream(dir + name)
+        << "<robot name='r'><link name='palm'/>"
+           "<joint name='j1' type='revolute'><parent link='palm'/><child link='l1'/>"
+           "<origin xyz='0.09 0 0.1' rpy='0 0 3.141592653589793'/><axis xyz='0 1 0'/>"
+           "<limit lower='-1' upper='2' effort='0.5' velocity='1'/></joint>"
+           "<link name='l1'><inertial><origin xyz='0.025 0 0'/><mass value='0.02'/>"
+           "<inertia ixx='1e-6' iyy='5e-6' izz='5e-6' ixy='0' ixz='0' iyz='0'/></inertial>"
+           "<collision><origin xyz='0.025 0 0'/><geometry><box size='0.05 0.01 0.01'/></geometry>"
+           "</collision></link>" +
+               middle +
+               "<joint name='tipj' type='fixed'><parent link='l2'/><child link='tip'/>"
+               "<origin xyz='0.04 0 0'/></joint>"
+               "<link name='tip'><inertial><mass value='0.005'/>"
+               "<inertia ixx='1e-7' iyy='1e-7' izz='1e-7' ixy='0' ixz='0' "
+               "iyz='0'/></inertial></link>"
+               "</robot>";
+    return dir + name;
+  };
+  const std::string joint2 =
+      "<joint name='j2' type='revolute'><parent link='l1'/><child link='l2'/>"
+      "<origin xyz='0.05 0 0'/><axis xyz='0 1 0'/><limit lower='-1' upper='2' effort='0.5' "
+      "velocity='1'/></joint>";
+  const std::string link2 =
+      "<link name='l2'><inertial><origin xyz='0.02 0 0'/><mass value='0.015'/>"
+      "<inertia ixx='1e-6' iyy='3e-6' izz='3e-6' ixy='0' ixz='0' iyz='0'/></inertial>"
+      "<collision><origin xyz='0.02 0 0' rpy='0 1.5707963267948966 0'/><geometry>"
+      "<cylinder radius='0.006' length='0.04'/></geometry></collision></link>";
+  const auto hand = [&](const std::string& file, const std::string& finger) {
+    return "hand={urdf: " + file + ", fingers: [{name: a, " + finger + "}]}";
+  };
+  const std::string tip = "tip: {position: [0.01, 0, 0], radius: 0.008, mass: 0.005}";
+  const std::string good = urdf("good.urdf", joint2 + link2);
+  const Scenario s =
+      testing::load_scene("box_on_table.yaml",
+                          {hand(good, "tip_link: tip, " + tip + ", initial_joints_deg: [10, 20]")});
+  ASSERT_EQ(s.world.fingers.size(), 1u);
+  const model::FingerModel& f = s.world.fingers[0];
+  ASSERT_EQ(f.dof(), 2);
+  // Joint 2's anchor: 5 cm from joint 1 along the palm's turned x, i.e. toward -x.
+  EXPECT_LT((f.joints[1].anchor - Eigen::Vector3d(0.04, 0, 0.1)).norm(), 1e-12);
+  EXPECT_LT((f.joints[1].axis - Eigen::Vector3d(0, -1, 0)).norm(), 1e-12);
+  // The fixed tip link's 5 g folds into link 2, and the tip sphere sits 1 cm beyond it.
+  EXPECT_NEAR(f.links[1].mass, 0.02, 1e-15);
+  EXPECT_LT((f.tip_F - Eigen::Vector3d(-0.01, 0, 0.1)).norm(), 1e-12);
+  EXPECT_EQ(f.links[0].shapes.at(0).kind, model::ShapeKind::kBox);
+  EXPECT_EQ(f.links[1].shapes.at(0).kind, model::ShapeKind::kCylinder);
+  // The resolved file replays without the URDF.
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
+  EXPECT_EQ(resolved_yaml(s).find("urdf"), std::string::npos);
+
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  const std::string finger = "tip_link: tip, " + tip + ", initial_joints_deg: [10, 20]";
+  std::ofstream(dir + "broken.urdf") << "<robot name='r'><link name='palm'>";
+  expect_error(path, {hand(dir + "broken.urdf", finger)},
+               dir + "broken.urdf: not a URDF that parses");
+  expect_error(path, {hand(dir + "none.urdf", finger)},
+               "key 'hand.urdf': " + dir + "none.urdf: no such file");
+  std::string prismatic = joint2;
+  prismatic.replace(prismatic.find("revolute"), 8, "prismatic");
+  expect_error(path, {hand(urdf("prismatic.urdf", prismatic + link2), finger)},
+               "key 'hand.fingers[1].tip_link': a prismatic joint; a finger's joints are "
+               "revolute, continuous or fixed (joint 'j2' of " +
+                   dir + "prismatic.urdf)");
+  expect_error(path, {hand(good, "tip_link: thumb, " + tip)}, "no link 'thumb' in " + good);
+  expect_error(
+      path,
+      {"hand={urdf: " + good + ", palm: l2, fingers: [{name: a, tip_link: l1, " + tip + "}]}"},
+      "link 'l1' does not hang from the palm 'l2' in " + good);
+  std::string meshed = link2;
+  meshed.replace(meshed.find("<cylinder radius='0.006' length='0.04'/>"), 40,
+                 "<mesh filename='x.stl'/>");
+  expect_error(path, {hand(urdf("mesh.urdf", joint2 + meshed), finger)},
+               "link 'l2': a mesh for collision");
+  std::string massless = link2;
+  massless.replace(massless.find("value='0.015'"), 13, "value='0'");
+  expect_error(path, {hand(urdf("massless.urdf", joint2 + massless), finger)},
+               "link 'l2' has no mass");
+  std::string flat = link2;
+  flat.replace(flat.find("ixx='1e-6'"), 10, "ixx='-1e-6'");
+  expect_error(path, {hand(urdf("flat.urdf", joint2 + flat), finger)},
+               "link 'l2': inertia not positive definite");
+  // A link that is its own ancestor (urdfdom takes it).
+  std::ofstream(dir + "loop.urdf")
+      << "<robot name='r'><link name='palm'/><link name='a'/><link name='b'/>"
+         "<joint name='j1' type='revolute'><parent link='palm'/><child link='a'/><axis xyz='0 1 "
+         "0'/>"
+         "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+         "<joint name='j2' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 1 0'/>"
+         "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+         "<joint name='j3' type='revolute'><parent link='b'/><child link='a'/><axis xyz='0 1 0'/>"
+         "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
+  expect_error(path, {hand(dir + "loop.urdf", "tip_link: b, " + tip)},
+               "a closed loop: link 'b' is its own ancestor");
+  expect_error(path, {hand(good, "base: [0, 0, 0], " + finger)}, "placed by hand.position");
+  expect_error(path, {hand(good, tip + ", initial_joints_deg: [10, 20]")},
+               "missing required key 'tip_link'");
+  expect_error(path, {"hand.palm=l1"}, "'palm' places a hand from hand.urdf");
+}
+
 TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");

@@ -274,6 +274,28 @@ class HandsAndObjects(unittest.TestCase):
         self.check("cylinder.yaml", "object={shape: sphere, radius: 0.02, mass: 0.1, "
                    "position: [0, 0, 0.037]}")
 
+    def test_a_urdf_hand_runs_as_its_yaml_twin(self):
+        # tests/scenario/hands/paper_hand.urdf is config/hands/paper_hand.yaml as a URDF
+        # (links of cylinders and spheres, with the capsules' mass properties); a URDF's
+        # links are never a universal knuckle, so the YAML hand runs with hinges.
+        urdf = os.path.abspath(os.path.join(SOURCE, "tests", "scenario", "hands", "paper_hand.urdf"))
+        tips = {"f1": "[0.05, 0, 0.06]", "f2": "[0, 0.05, 0.06]", "f3": "[-0.05, 0, 0.06]",
+                "f4": "[0, -0.05, 0.06]"}
+        fingers = ", ".join(
+            f"{{name: {n}, tip_link: {n}_l3, tip: {{position: [0.05, 0, 0], radius: 0.008, mass: 0.005}}, "
+            f"ik_start_deg: [0, -17.188733853924695, 103.13240312354819], initial_tip: {t}}}"
+            for n, t in tips.items())
+        scene = os.path.join(SOURCE, "scenes", "cylinder.yaml")
+        yaml_out = os.path.join(self.tmp.name, "yaml")
+        run(self.out, f"hand={{urdf: {urdf}, fingers: [{fingers}]}}", scene=scene)
+        run(yaml_out, "hand.finger.knuckle=hinges", scene=scene)
+        p = subprocess.run([HANDSIM, "compare", os.path.join(self.out, "log.csv"),
+                            os.path.join(yaml_out, "log.csv"), "--columns",
+                            "^(obj_[xyz]|f[0-9]_(des|meas)_[xyz]|f[0-9]_q[0-9])$",
+                            "--atol", "1e-9", "--rtol", "0"], capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+        self.assertTrue(screwing_report.analyze(self.out)["ok"])
+
     def test_redundant_fingers(self):
         hand = "hand.file=" + os.path.abspath(os.path.join(SOURCE, "config", "hands", "redundant_hand.yaml"))
         for scene in ("screwing.yaml", "cup.yaml"):

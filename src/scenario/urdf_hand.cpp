@@ -1,0 +1,216 @@
+#include "urdf_hand.h"
+
+#include <cmath>
+#include <mutex>
+#include <set>
+#include <vector>
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include "handsim/model/object_model.h"
+#include "handsim/scenario/load_error.h"
+
+namespace handsim::scenario {
+namespace {
+
+using Eigen::Isometry3d;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+
+Vector3d vec(const urdf::Vector3& v) { return {v.x, v.y, v.z}; }
+
+Isometry3d pose(const urdf::Pose& p) {
+  double x, y, z, w;
+  p.rotation.getQuaternion(x, y, z, w);
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond(w, x, y, z).normalized().toRotationMatrix();
+  T.translation() = vec(p.position);
+  return T;
+}
+
+// urdfdom reports why a file does not parse through console_bridge, whose handler is
+// process-wide: while one file is parsed, its messages are kept for the error.
+class Collect final : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && first.empty()) first = text;
+  }
+  std::string first;
+};
+std::mutex g_parse;
+
+// Roll, pitch and yaw of R = Rz(yaw) Ry(pitch) Rx(roll).
+Vector3d rpy(const Matrix3d& R) {
+  return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
+          std::atan2(R(1, 0), R(0, 0))};
+}
+
+}  // namespace
+
+UrdfHand::UrdfHand(const std::filesystem::path& path) : path_(path.string()) { parse(nullptr); }
+
+UrdfHand::UrdfHand(const std::string& xml, const std::string& name) : path_(name) { parse(&xml); }
+
+std::vector<std::string> UrdfHand::link_names() const {
+  std::vector<urdf::LinkSharedPtr> links;
+  model_->getLinks(links);
+  std::vector<std::string> names;
+  for (const auto& l : links) names.push_back(l->name);
+  return names;
+}
+
+// From the text if given, else from the file.
+void UrdfHand::parse(const std::string* xml) {
+  Collect messages;
+  {
+    std::lock_guard<std::mutex> lock(g_parse);
+    console_bridge::useOutputHandler(&messages);
+    model_ = xml ? urdf::parseURDF(*xml) : urdf::parseURDFFile(path_);
+    console_bridge::restorePreviousOutputHandler();
+  }
+  if (!model_)
+    throw LoadError(path_ + ": not a URDF that parses" +
+                    (messages.first.empty() ? std::string() : ": " + messages.first));
+}
+
+UrdfHand::~UrdfHand() = default;
+
+std::string UrdfHand::finger(const std::string& palm, const std::string& tip_link,
+                             const Matrix3d& palm_rotation, model::FingerModel& f,
+                             Isometry3d& tip_link_pose) const {
+  const std::string root = palm.empty() ? model_->getRoot()->name : palm;
+  if (!model_->getLink(root)) return "no link '" + root + "' in " + path_;
+  urdf::LinkConstSharedPtr tip = model_->getLink(tip_link);
+  if (!tip) return "no link '" + tip_link + "' in " + path_;
+  // The chain, from the tip up to the palm.
+  std::vector<urdf::LinkConstSharedPtr> chain;
+  std::set<std::string> seen;
+  for (urdf::LinkConstSharedPtr l = tip; l->name != root; l = l->getParent()) {
+    if (!l->getParent() || !l->parent_joint)
+      return "link '" + tip_link + "' does not hang from the palm '" + root + "' in " + path_;
+    // urdfdom accepts a link that is its own ancestor; walking up from it never ends.
+    if (!seen.insert(l->name).second)
+      return "a closed loop: link '" + l->name + "' is its own ancestor, above '" + tip_link +
+             "' in " + path_;
+    chain.push_back(l);
+  }
+  std::reverse(chain.begin(), chain.end());  // palm side first
+  // Each link's frame in the palm's at zero angles, turned into world axes.
+  Isometry3d T = Isometry3d::Identity();
+  T.linear() = palm_rotation;
+  f.joints.clear();
+  f.links.clear();
+  std::vector<Isometry3d> frames;
+  for (const urdf::LinkConstSharedPtr& l : chain) {
+    const urdf::JointConstSharedPtr j = l->parent_joint;
+    T = T * pose(j->parent_to_joint_origin_transform);
+    const std::string where = "joint '" + j->name + "' of " + path_;
+    if (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) {
+      if (static_cast<int>(f.joints.size()) == model::kMaxJointsPerFinger)
+        return "more than " + std::to_string(model::kMaxJointsPerFinger) +
+               " revolute joints from the palm to '" + tip_link + "' (" + where + ")";
+      model::JointModel jm;
+      jm.anchor = T.translation();
+      const Vector3d axis = vec(j->axis);
+      if (!(axis.norm() > 1e-9)) return "no axis (" + where + ")";
+      jm.axis = (T.linear() * axis).normalized();
+      if (j->type == urdf::Joint::REVOLUTE) {
+        if (!j->limits) return "a revolute joint without limits (" + where + ")";
+        jm.lower = std::max(j->limits->lower, -M_PI);
+        jm.upper = std::min(j->limits->upper, M_PI);
+        if (!(jm.lower < jm.upper)) return "its limits leave no motion (" + where + ")";
+      } else {
+        jm.lower = -M_PI;
+        jm.upper = M_PI;
+      }
+      if (!j->limits || !(j->limits->effort > 0))
+        return "an effort limit that is not positive (" + where + ")";
+      jm.torque_limit = j->limits->effort;
+      f.joints.push_back(jm);
+      f.links.emplace_back();
+      f.links.back().mass = 0;
+    } else if (j->type != urdf::Joint::FIXED) {
+      const char* kind = j->type == urdf::Joint::PRISMATIC  ? "prismatic"
+                         : j->type == urdf::Joint::FLOATING ? "floating"
+                         : j->type == urdf::Joint::PLANAR   ? "planar"
+                                                            : "of an unknown type";
+      return std::string("a ") + kind +
+             " joint; a finger's joints are revolute, continuous or fixed (" + where + ")";
+    } else if (f.joints.empty()) {
+      continue;  // fixed to the palm: not part of the moving finger
+    }
+    if (f.joints.empty()) continue;
+    // The link joins the last revolute joint's link: its mass and its shapes.
+    model::LinkModel& link = f.links.back();
+    if (l->inertial) {
+      const urdf::Inertial& in = *l->inertial;
+      if (!(in.mass > 0)) return "link '" + l->name + "' has no mass (" + path_ + ")";
+      Matrix3d I;
+      I << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+      if (const std::string why = model::inertia_problem(I); !why.empty())
+        return "link '" + l->name + "': inertia " + why + " (" + path_ + ")";
+      const Isometry3d C = T * pose(in.origin);
+      const Matrix3d I_F = C.linear() * I * C.linear().transpose();
+      // Combined about the new centre of mass (parallel axes).
+      const double m0 = link.mass, m = m0 + in.mass;
+      const Vector3d c = (m0 * link.com + in.mass * C.translation()) / m;
+      auto shift = [](double mass, const Vector3d& d) {
+        return Matrix3d(mass * (d.squaredNorm() * Matrix3d::Identity() - d * d.transpose()));
+      };
+      const Matrix3d I0 = m0 > 0 ? link.inertia : Matrix3d::Zero();
+      link.inertia = I0 + shift(m0, link.com - c) + I_F + shift(in.mass, C.translation() - c);
+      link.com = c;
+      link.mass = m;
+    }
+    for (const urdf::CollisionSharedPtr& col : l->collision_array) {
+      if (!col || !col->geometry) continue;
+      const Isometry3d G = T * pose(col->origin);
+      model::LinkShape shape;
+      shape.position_F = G.translation();
+      shape.rpy = rpy(G.linear());
+      switch (col->geometry->type) {
+        case urdf::Geometry::BOX: {
+          shape.kind = model::ShapeKind::kBox;
+          shape.size = vec(static_cast<const urdf::Box&>(*col->geometry).dim);
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(*col->geometry);
+          shape.kind = model::ShapeKind::kCylinder;
+          shape.size = Vector3d(c.radius, c.length, 0);
+          break;
+        }
+        case urdf::Geometry::SPHERE:
+          shape.kind = model::ShapeKind::kSphere;
+          shape.size = Vector3d(static_cast<const urdf::Sphere&>(*col->geometry).radius, 0, 0);
+          break;
+        case urdf::Geometry::MESH:
+          return "link '" + l->name +
+                 "': a mesh for collision; give its links boxes, cylinders and "
+                 "spheres (" +
+                 path_ + ")";
+      }
+      link.shapes.push_back(shape);
+    }
+  }
+  if (f.joints.empty())
+    return "no revolute joint from the palm '" + root + "' to '" + tip_link + "' in " + path_;
+  for (std::size_t k = 0; k < f.links.size(); ++k) {
+    model::LinkModel& link = f.links[k];
+    if (!(link.mass > 0))
+      return "the links moved by revolute joint " + std::to_string(k + 1) + " toward '" + tip_link +
+             "' have no mass (" + path_ + ")";
+    if (link.shapes.empty()) {  // nothing to collide with: a point of its mass
+      model::LinkShape point;
+      point.kind = model::ShapeKind::kSphere;
+      point.size = Vector3d(1e-3, 0, 0);
+      point.position_F = link.com;
+      link.shapes.push_back(point);
+    }
+  }
+  tip_link_pose = T;
+  return "";
+}
+
+}  // namespace handsim::scenario

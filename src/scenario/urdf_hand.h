@@ -1,0 +1,52 @@
+// Private to the scenario layer: a hand from a URDF file (urdfdom). Each finger is the
+// chain of joints from the palm to a tip link that the scene names; fixed joints are
+// folded into the links they join, and the chain's links become the finger's links with
+// their collision shapes and mass properties (model::LinkModel).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "handsim/model/hand_model.h"
+
+namespace urdf {
+class ModelInterface;
+}
+
+namespace handsim::scenario {
+
+class UrdfHand {
+ public:
+  // Reads and parses `path`. Throws LoadError ("PATH: ...", with urdfdom's own message)
+  // if it does not parse.
+  explicit UrdfHand(const std::filesystem::path& path);
+  // The same from a file's text, named `name` in messages.
+  UrdfHand(const std::string& xml, const std::string& name);
+  ~UrdfHand();
+  // The names of its links, for tests and fuzzing.
+  std::vector<std::string> link_names() const;
+
+  // Fills `f`'s joints and links with the chain from link `palm` ("" for the URDF's root)
+  // to `tip_link`, in the palm's frame turned by `palm_rotation` (world axes), and sets
+  // `tip_link_pose` to the tip link's frame in those axes at zero angles. Returns "" or
+  // what is wrong, naming the URDF element: no such link, a chain that does not reach the
+  // palm, a joint that is not revolute, continuous or fixed, more than 6 joints or none,
+  // a link without mass or with an impossible inertia, a mesh for collision, an effort
+  // limit that is not positive.
+  std::string finger(const std::string& palm, const std::string& tip_link,
+                     const Eigen::Matrix3d& palm_rotation, model::FingerModel& f,
+                     Eigen::Isometry3d& tip_link_pose) const;
+
+  const std::string& path() const { return path_; }
+
+ private:
+  void parse(const std::string* xml);
+  std::string path_;
+  std::shared_ptr<urdf::ModelInterface> model_;
+};
+
+}  // namespace handsim::scenario

@@ -1,0 +1,5 @@
+<robot name="r"><link name="palm"/><link name="a"/><link name="b"/>
+<joint name="j1" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+<joint name="j3" type="revolute"><parent link="b"/><child link="a"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>
