@@ -107,8 +107,8 @@ add_test(NAME screwing_task
 set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 
 # The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,
-# regeneration): the paper's box, and the other shapes.
-foreach(scene screwing cylinder capsule cup)
+# regeneration): the paper's box, the other shapes, and the hands from URDF files.
+foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup)
   add_test(NAME ${scene}_golden
     COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim>
       ${PROJECT_SOURCE_DIR} ${scene})

@@ -110,8 +110,9 @@ TEST(SceneFile, OverridesChangeValuesAndNameThemselvesInErrors) {
 
 // The resolved scenario holds every value: loading it gives the same scenario.
 TEST(SceneFile, ResolvedScenarioLoadsBackToTheSameValues) {
-  for (const char* name : {"box_on_table.yaml", "finger_press.yaml", "screwing.yaml",
-                           "cylinder.yaml", "capsule.yaml", "cup.yaml"}) {
+  for (const char* name :
+       {"box_on_table.yaml", "finger_press.yaml", "screwing.yaml", "cylinder.yaml", "capsule.yaml",
+        "cup.yaml", "gripper_cylinder.yaml", "allegro_cup.yaml"}) {
     const Scenario a = testing::load_scene(name, {"physics.max_speed=40"});
     const std::string path = write_scene(resolved_yaml(a));
     const Scenario b = load_scenario(path);

@@ -266,7 +266,8 @@ class HandsAndObjects(unittest.TestCase):
         self.assertTrue(c["ok"], f"{scene} {overrides}: {c}")
 
     def test_shipped_shapes(self):
-        for scene in ("cylinder.yaml", "capsule.yaml", "cup.yaml"):
+        for scene in ("cylinder.yaml", "capsule.yaml", "cup.yaml", "gripper_cylinder.yaml",
+                      "allegro_cup.yaml"):
             with self.subTest(scene=scene):
                 self.check(scene)
 
