@@ -401,17 +401,29 @@ void fields(A& a, model::JointModel& j) {
           Number{.lo = 0, .hi = kMaxTorque, .lo_open = true, .unit = "N m"}, Presence::kRequired);
 }
 
-constexpr std::array<const char*, 4> kLinkShapeNames = {"box", "cylinder", "sphere", "capsule"};
+constexpr std::array<const char*, 5> kLinkShapeNames = {"box", "cylinder", "sphere", "capsule",
+                                                        "mesh"};
 
 // A link shape's dimensions, as many as its kind has: a box's 3 edges, a cylinder's or
 // a capsule's radius and length, a sphere's radius.
 struct ShapeSize {
   model::ShapeKind kind;
   int count() const {
-    return kind == model::ShapeKind::kBox ? 3 : kind == model::ShapeKind::kSphere ? 1 : 2;
+    switch (kind) {
+      case model::ShapeKind::kBox:
+        return 3;
+      case model::ShapeKind::kSphere:
+        return 1;
+      case model::ShapeKind::kMesh:
+        return 0;
+      default:
+        return 2;
+    }
   }
+  bool omit(const Eigen::Vector3d&) const { return count() == 0; }
   void read(const YamlNode& n, Eigen::Vector3d& v) const {
     const int c = count();
+    if (c == 0) n.error("a mesh has no 'size': its vertices give it");
     if (n.as_list().size() != static_cast<std::size_t>(c))
       n.error("expected " + std::to_string(c) + (c == 1 ? " number" : " numbers") + " for a " +
               kLinkShapeNames[static_cast<int>(kind)] + " (" + describe() + ")");
@@ -425,14 +437,37 @@ struct ShapeSize {
     emit_vector(out, Eigen::VectorXd(v.head(count())));
   }
   std::string describe() const {
-    return "box: 3 edges; cylinder, capsule: radius, length; sphere: radius; m";
+    return "box: 3 edges; cylinder, capsule: radius, length; sphere: radius; m (not a mesh)";
   }
 };
 
 template <typename A>
 void fields(A& a, model::LinkShape& shape) {
   a.field("shape", shape.kind, choice<model::ShapeKind>(kLinkShapeNames), Presence::kRequired);
-  a.field("size", shape.size, ShapeSize{shape.kind}, Presence::kRequired);
+  const bool mesh = shape.kind == model::ShapeKind::kMesh;
+  a.field("size", shape.size, ShapeSize{shape.kind});
+  // A mesh as the object's is: a file, or its vertices and triangles (in the shape's frame).
+  double scale = 1;
+  a.field("mesh_scale", scale, Number{.lo = 1e-6, .hi = 1e6}, Presence::kInputOnly);
+  a.field("mesh", shape.mesh, MeshFile{scale}, Presence::kInputOnly);
+  if (!std::is_same_v<A, Writer> || mesh) {
+    a.list("vertices", shape.mesh.vertices, Count{4, 3 * kMaxMeshTriangles, "vertices"},
+           [](auto& item, Eigen::Vector3d& v) { item.value(v, VertexRule{}); });
+    a.list("triangles", shape.mesh.triangles, Count{4, kMaxMeshTriangles, "triangles"},
+           [](auto& item, std::array<int, 3>& t) { item.value(t, TriangleRule{}); });
+  }
+  a.check(nullptr, [&]() -> std::string {
+    const bool given = a.has("mesh") || a.has("vertices") || a.has("triangles");
+    if (!mesh && given) return "'mesh', 'vertices' and 'triangles' belong to a mesh shape";
+    if (!mesh && !a.has("size")) return "missing required key 'size'";
+    if (mesh && a.has("size")) return "a mesh has no 'size': its vertices give it";
+    if (mesh && a.has("mesh") == (a.has("vertices") || a.has("triangles")))
+      return "a mesh needs either 'mesh' (a file) or 'vertices' and 'triangles'";
+    if (mesh && !a.has("mesh") && !(a.has("vertices") && a.has("triangles")))
+      return "a mesh needs both 'vertices' and 'triangles'";
+    if (mesh && !a.has("mesh")) return mesh_error(shape.mesh);
+    return "";
+  });
   a.field("position", shape.position_F, kPosition);
   // Roll, pitch and yaw: about x, then y, then z (URDF's rpy).
   a.field("rpy_deg", shape.rpy, Vector3{.bound = 360, .unit = "deg", .scale = kDeg});

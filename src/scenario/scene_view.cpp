@@ -110,7 +110,10 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
         link.kind = part.kind == model::ShapeKind::kBox        ? render::Shape::Kind::kBox
                     : part.kind == model::ShapeKind::kCylinder ? render::Shape::Kind::kCylinder
                     : part.kind == model::ShapeKind::kSphere   ? render::Shape::Kind::kSphere
+                    : part.kind == model::ShapeKind::kMesh     ? render::Shape::Kind::kMesh
                                                                : render::Shape::Kind::kCapsule;
+        link.vertices = &part.mesh.vertices;
+        link.triangles = &part.mesh.triangles;
         scene.shapes.push_back(link);
       }
       if (!l.capsule()) continue;

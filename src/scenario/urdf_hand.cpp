@@ -10,6 +10,7 @@
 
 #include "handsim/model/object_model.h"
 #include "handsim/scenario/load_error.h"
+#include "mesh_file.h"
 
 namespace handsim::scenario {
 namespace {
@@ -185,11 +186,31 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
           shape.kind = model::ShapeKind::kSphere;
           shape.size = Vector3d(static_cast<const urdf::Sphere&>(*col->geometry).radius, 0, 0);
           break;
-        case urdf::Geometry::MESH:
-          return "link '" + l->name +
-                 "': a mesh for collision; give its links boxes, cylinders and "
-                 "spheres (" +
-                 path_ + ")";
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(*col->geometry);
+          const std::string where =
+              "link '" + l->name + "': mesh '" + m.filename + "' (" + path_ + ")";
+          std::string file = m.filename;
+          if (file.rfind("file://", 0) == 0) file = file.substr(7);
+          if (file.find("://") != std::string::npos)
+            return where + ": only paths, absolute or relative to the URDF, are read (not " +
+                   file.substr(0, file.find("://") + 3) + " URIs)";
+          std::filesystem::path mesh_path(file);
+          if (mesh_path.is_relative())
+            mesh_path = std::filesystem::path(path_).parent_path() / mesh_path;
+          std::error_code ec;
+          if (!std::filesystem::is_regular_file(mesh_path, ec)) return where + ": no such file";
+          try {
+            shape.mesh = read_mesh_file(mesh_path, 1.0);
+          } catch (const LoadError& e) {
+            return where + ": " + e.what();
+          }
+          for (Vector3d& v : shape.mesh.vertices) v = v.cwiseProduct(vec(m.scale));
+          if (const std::string why = model::mesh_problem(shape.mesh); !why.empty())
+            return where + ": " + why;
+          shape.kind = model::ShapeKind::kMesh;
+          break;
+        }
       }
       link.shapes.push_back(shape);
     }

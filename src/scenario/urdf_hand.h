@@ -35,8 +35,9 @@ class UrdfHand {
   // `tip_link_pose` to the tip link's frame in those axes at zero angles. Returns "" or
   // what is wrong, naming the URDF element: no such link, a chain that does not reach the
   // palm, a joint that is not revolute, continuous or fixed, more than 6 joints or none,
-  // a link without mass or with an impossible inertia, a mesh for collision, an effort
-  // limit that is not positive.
+  // a link without mass or with an impossible inertia, a collision mesh that cannot be
+  // read or is not a closed convex solid, an effort limit that is not positive. Collision
+  // meshes are read from paths relative to the URDF's directory, at their scale.
   std::string finger(const std::string& palm, const std::string& tip_link,
                      const Eigen::Matrix3d& palm_rotation, model::FingerModel& f,
                      Eigen::Isometry3d& tip_link_pose) const;

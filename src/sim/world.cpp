@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdarg>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 
@@ -152,6 +153,12 @@ struct World::Impl {
   dBodyID object = nullptr;
   dGeomID object_geom = nullptr;
   dGeomID object_base_geom = nullptr;  // a mesh's triangles, for the support
+  // Link meshes' convex data, which their geoms point into (one per mesh shape).
+  struct ConvexData {
+    std::vector<dReal> planes, points;
+    std::vector<unsigned> polygons;
+  };
+  std::vector<std::unique_ptr<ConvexData>> link_convex;
   // A mesh object's points, planes and polygons, and its triangles: ODE's convex geom and
   // its triangle mesh point into them.
   std::vector<dReal> mesh_points, mesh_planes;
@@ -263,6 +270,26 @@ struct World::Impl {
                                 static_cast<int>(mesh_indices.size()), 3 * sizeof(dTriIndex));
     object_base_geom = attach(dCreateTriMesh(space, mesh_data, nullptr, nullptr, nullptr),
                               kObjectBaseBit, kSupportBit);
+  }
+
+  // A convex geom of a mesh in its own frame (a link's part).
+  dGeomID create_convex(const model::ConvexMesh& mesh) {
+    auto data = std::make_unique<ConvexData>();
+    for (const Eigen::Vector3d& v : mesh.vertices)
+      data->points.insert(data->points.end(), {v.x(), v.y(), v.z()});
+    for (const auto& t : mesh.triangles) {
+      const Eigen::Vector3d& p = mesh.vertices[t[0]];
+      const Eigen::Vector3d n =
+          (mesh.vertices[t[1]] - p).cross(mesh.vertices[t[2]] - p).normalized();
+      data->planes.insert(data->planes.end(), {n.x(), n.y(), n.z(), n.dot(p)});
+      data->polygons.push_back(3);  // a count, then the indices
+      for (int i : t) data->polygons.push_back(static_cast<unsigned>(i));
+    }
+    dGeomID g = dCreateConvex(space, data->planes.data(),
+                              static_cast<unsigned>(mesh.triangles.size()), data->points.data(),
+                              static_cast<unsigned>(mesh.vertices.size()), data->polygons.data());
+    link_convex.push_back(std::move(data));
+    return g;
   }
 
   static void near_callback(void* data, dGeomID a, dGeomID b) {
@@ -480,8 +507,9 @@ World::World(const WorldModel& model)
           case ShapeKind::kCapsule:
             g = dCreateCapsule(w.space, z.x(), z.y());
             break;
-          case ShapeKind::kMesh:  // the loader allows none on links
-            throw std::invalid_argument("finger " + fm.name + ": a link cannot be a mesh");
+          case ShapeKind::kMesh:
+            g = w.create_convex(shape.mesh);
+            break;
         }
         dGeomSetBody(g, b);
         const Eigen::Vector3d o = shape.position_F - com;

@@ -399,7 +399,21 @@ TEST(SceneFile, LinksOfShapes) {
       "key 'hand.finger.links[3].shapes[1].size': expected 2 numbers for a cylinder");
   bad("{mass: 0.015, shapes: [{shape: mesh, size: [0.01]}], com: [0, 0, 0], inertia: [1e-6, 1e-6, "
       "1e-6]}",
-      "key 'hand.finger.links[3].shapes[1].shape': expected one of box, cylinder, sphere, capsule");
+      "key 'hand.finger.links[3].shapes[1].size': a mesh has no 'size'");
+  bad("{mass: 0.015, shapes: [{shape: cone, size: [0.01]}], com: [0, 0, 0], inertia: [1e-6, 1e-6, "
+      "1e-6]}",
+      "key 'hand.finger.links[3].shapes[1].shape': expected one of box, cylinder, sphere, capsule, "
+      "mesh");
+  // A mesh part, from its vertices and triangles: a tetrahedron.
+  const Scenario meshed = testing::load_scene(
+      "screwing.yaml",
+      {"hand.finger.links[3]={mass: 0.015, shapes: [{shape: mesh, position: [0.06, 0, 0], "
+       "vertices: "
+       "[[0, 0, 0], [0.02, 0, 0], [0, 0.01, 0], [0, 0, 0.01]], triangles: [[1, 3, 2], [1, 2, 4], "
+       "[1, 4, 3], [2, 3, 4]]}], com: [0.065, 0, 0], inertia: [1e-6, 1e-6, 1e-6]}"});
+  EXPECT_EQ(meshed.world.fingers[0].links[2].shapes[0].mesh.triangles.size(), 4u);
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(meshed), "resolved.yaml")),
+            resolved_yaml(meshed));
   bad("{mass: 0.015, shapes: [{shape: sphere, size: [0.01]}], com: [0, 0, 0], inertia: [1e-6, "
       "1e-6, 3e-6]}",
       "key 'hand.finger.links[3].inertia': no rigid body has these principal moments");
@@ -480,11 +494,30 @@ TEST(SceneFile, UrdfHands) {
       path,
       {"hand={urdf: " + good + ", palm: l2, fingers: [{name: a, tip_link: l1, " + tip + "}]}"},
       "link 'l1' does not hang from the palm 'l2' in " + good);
-  std::string meshed = link2;
-  meshed.replace(meshed.find("<cylinder radius='0.006' length='0.04'/>"), 40,
-                 "<mesh filename='x.stl'/>");
-  expect_error(path, {hand(urdf("mesh.urdf", joint2 + meshed), finger)},
-               "link 'l2': a mesh for collision");
+  // Collision meshes: read beside the URDF, at its scale; missing, not convex, or a URI.
+  std::ofstream(dir + "part.obj")
+      << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const auto with_mesh = [&](const std::string& name, const std::string& file) {
+    std::string l = link2;
+    l.replace(l.find("<cylinder radius='0.006' length='0.04'/>"), 40,
+              "<mesh filename='" + file + "' scale='0.02 0.01 0.01'/>");
+    return urdf(name, joint2 + l);
+  };
+  const Scenario with_part = testing::load_scene(
+      "box_on_table.yaml",
+      {hand(with_mesh("meshed.urdf", std::to_string(getpid()) + "_part.obj"), finger)});
+  const model::LinkShape& part = with_part.world.fingers[0].links[1].shapes.at(0);
+  EXPECT_EQ(part.kind, model::ShapeKind::kMesh);
+  EXPECT_EQ(part.mesh.vertices.at(1), Eigen::Vector3d(0.02, 0, 0)) << "scaled as the URDF says";
+  expect_error(path, {hand(with_mesh("missing_mesh.urdf", "nothing.stl"), finger)},
+               "link 'l2': mesh 'nothing.stl' (" + dir + "missing_mesh.urdf): no such file");
+  expect_error(path, {hand(with_mesh("uri_mesh.urdf", "package://hand/part.stl"), finger)},
+               "only paths, absolute or relative to the URDF, are read (not package:// URIs)");
+  std::ofstream(dir + "dent.obj")
+      << "v 0 0 0\nv 0.02 0 0\nv 0.02 0.02 0\nv 0 0.02 0\nv 0 0 0.02\nv 0.02 0 0.02\n"
+         "v 0.01 0.01 0.01\nv 0 0.02 0.02\nf 4 3 2 1\nf 5 6 7 8\nf 1 2 6 5\n"
+         "f 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  expect_error(path, {hand(with_mesh("dent_mesh.urdf", dir + "dent.obj"), finger)}, "not convex");
   std::string massless = link2;
   massless.replace(massless.find("value='0.015'"), 13, "value='0'");
   expect_error(path, {hand(urdf("massless.urdf", joint2 + massless), finger)},

@@ -382,7 +382,16 @@ TEST(World, LinksOfShapesWithTheirOwnInertia) {
     cylinder.com = Eigen::Vector3d(0.071, 0, 0);
     cylinder.inertia = Eigen::Vector3d(2.7e-7, 2.34e-6, 2.34e-6).asDiagonal();
   }
+  // Finger 2's distal part is a convex mesh instead (a tetrahedron along the link).
+  LinkShape& tetra = m.fingers[1].links[2].shapes[0];
+  tetra.kind = ShapeKind::kMesh;
+  tetra.rpy.setZero();
+  tetra.mesh.vertices = {
+      {-0.02, -0.006, -0.006}, {0.02, 0, 0}, {-0.02, 0.006, -0.006}, {-0.02, 0, 0.006}};
+  tetra.mesh.triangles = {{0, 2, 1}, {0, 1, 3}, {0, 3, 2}, {1, 2, 3}};
+  ASSERT_EQ(mesh_problem(tetra.mesh), "");
   World w(m);
+  EXPECT_EQ(w.counters().ode_messages, 0);
   for (int step = 0; step < 500; ++step) ASSERT_EQ(step_compensated(w), StepStatus::kOk);
   for (int f = 0; f < 4; ++f) {
     JointVector q, qd;

@@ -34,14 +34,15 @@ struct JointModel {
   double torque_limit = 0.5;                         // N m, the actuator saturates here
 };
 
-// A solid part of a link: a box, cylinder, sphere or capsule (ShapeKind, object_model.h;
-// not a mesh), placed in the finger's frame at zero joint angles. Cylinders and capsules
-// lie along the shape's z.
+// A solid part of a link: a box, cylinder, sphere, capsule or convex mesh (ShapeKind,
+// object_model.h), placed in the finger's frame at zero joint angles. Cylinders and
+// capsules lie along the shape's z.
 struct LinkShape {
   ShapeKind kind = ShapeKind::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  // box: edges; (radius, length); (radius)
   Eigen::Vector3d position_F = Eigen::Vector3d::Zero();
   Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // rad: roll, pitch, yaw, as URDF's
+  ConvexMesh mesh;                                // kMesh: in the shape's frame
   // Its axes in the finger's frame: Rz(yaw) Ry(pitch) Rx(roll).
   Eigen::Matrix3d rotation_F() const;
 };
