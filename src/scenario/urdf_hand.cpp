@@ -75,7 +75,16 @@ void UrdfHand::parse(const std::string* xml) {
                     (messages.first.empty() ? std::string() : ": " + messages.first));
 }
 
-UrdfHand::~UrdfHand() = default;
+// urdfdom's links hold their children by shared pointers: a link that is its own
+// ancestor (which it accepts) would keep its cycle alive. Cutting every link's children
+// frees any model.
+UrdfHand::~UrdfHand() {
+  if (!model_) return;
+  for (auto& [name, link] : model_->links_) {
+    link->child_links.clear();
+    link->child_joints.clear();
+  }
+}
 
 std::string UrdfHand::finger(const std::string& palm, const std::string& tip_link,
                              const Matrix3d& palm_rotation, model::FingerModel& f,
