@@ -17,12 +17,14 @@ bool universal_knuckle_fits(const FingerModel& f) {
          (l1.to - l1.from).norm() <= kTol && (l1.from - j1.anchor).norm() <= kTol;
 }
 
-Eigen::Matrix3d LinkShape::rotation_F() const {
+Eigen::Matrix3d rotation_rpy(const Eigen::Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
       .toRotationMatrix();
 }
+
+Eigen::Matrix3d LinkShape::rotation_F() const { return rotation_rpy(rpy); }
 
 bool same_design(const FingerModel& a, const FingerModel& b) {
   if (a.dof() != b.dof() || a.links.size() != b.links.size()) return false;

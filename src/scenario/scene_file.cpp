@@ -523,6 +523,14 @@ struct JointAngles {
   std::string describe() const { return "one number per joint, deg"; }
 };
 
+// Defaults sized to a finger's joints: zero angles, and inverse kinematics from the middle
+// of every joint's range.
+void joint_defaults(model::FingerModel& f) {
+  f.initial_joints = model::JointVector::Zero(f.dof());
+  f.ik_start.resize(f.dof());
+  for (int k = 0; k < f.dof(); ++k) f.ik_start(k) = 0.5 * (f.joints[k].lower + f.joints[k].upper);
+}
+
 // A finger's design: hand.finger (every key required), or a finger's own (every key
 // optional: what it does not give is hand.finger's).
 template <typename A>
@@ -539,12 +547,7 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
     return std::to_string(f.links.size()) + " links for " + std::to_string(f.joints.size()) +
            " joints: joint k moves link k";
   });
-  if (A::kReading && (p == Presence::kRequired || a.has("joints"))) {
-    // Defaults sized to the joints: zero angles, and inverse kinematics from mid-range.
-    f.initial_joints = model::JointVector::Zero(f.dof());
-    f.ik_start.resize(f.dof());
-    for (int k = 0; k < f.dof(); ++k) f.ik_start(k) = 0.5 * (f.joints[k].lower + f.joints[k].upper);
-  }
+  if (A::kReading && (p == Presence::kRequired || a.has("joints"))) joint_defaults(f);
   a.section(
       "tip",
       [&](auto& t) {
@@ -602,9 +605,7 @@ void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design
     if (!why.empty()) return why;
     f.base_W = urdf.position;
     f.yaw = 0;
-    f.initial_joints = model::JointVector::Zero(f.dof());
-    f.ik_start.resize(f.dof());
-    for (int k = 0; k < f.dof(); ++k) f.ik_start(k) = 0.5 * (f.joints[k].lower + f.joints[k].upper);
+    joint_defaults(f);
     return "";
   });
   // Written only for a finger whose design is not hand.finger's.
@@ -668,10 +669,7 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
   });
   if (urdf) {
     context.hand = &*urdf;
-    context.rotation = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
-                        Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
-                        Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
-                           .toRotationMatrix();
+    context.rotation = model::rotation_rpy(rpy);
   }
   const bool from_urdf = A::kReading && a.has("urdf");
   a.section(

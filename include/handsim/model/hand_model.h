@@ -34,6 +34,9 @@ struct JointModel {
   double torque_limit = 0.5;                         // N m, the actuator saturates here
 };
 
+// Rz(yaw) Ry(pitch) Rx(roll) of rpy = (roll, pitch, yaw), rad: URDF's convention.
+Eigen::Matrix3d rotation_rpy(const Eigen::Vector3d& rpy);
+
 // A solid part of a link: a box, cylinder, sphere, capsule or convex mesh (ShapeKind,
 // object_model.h), placed in the finger's frame at zero joint angles. Cylinders and
 // capsules lie along the shape's z.
