@@ -120,6 +120,21 @@ MeshProperties mesh_properties(const ConvexMesh& mesh) {
   return p;
 }
 
+Vector3d shape_size(const ObjectModel& o) {
+  switch (o.shape) {
+    case ShapeKind::kBox:
+      return o.size;
+    case ShapeKind::kCylinder:
+    case ShapeKind::kCapsule:
+      return {o.radius, o.length, 0};
+    case ShapeKind::kSphere:
+      return {o.radius, 0, 0};
+    case ShapeKind::kMesh:
+      break;
+  }
+  return Vector3d::Zero();
+}
+
 Matrix3d object_inertia(const ObjectModel& o) {
   if (o.inertia) return *o.inertia;
   const double m = o.mass, r2 = o.radius * o.radius, l = o.length;

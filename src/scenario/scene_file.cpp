@@ -335,6 +335,20 @@ struct VertexRule {
   std::string describe() const { return "3 numbers within +-" + format_number(kMaxLength) + " m"; }
 };
 
+// A mesh's keys, the object's or a link shape's: `mesh` (a file) and `mesh_scale`, read
+// only; `vertices` and `triangles`, which the resolved file writes for a mesh (`is_mesh`).
+template <typename A>
+void mesh_fields(A& a, model::ConvexMesh& mesh, bool is_mesh) {
+  double scale = 1;
+  a.field("mesh_scale", scale, Number{.lo = 1e-6, .hi = 1e6}, Presence::kInputOnly);
+  a.field("mesh", mesh, MeshFile{scale}, Presence::kInputOnly);
+  if (std::is_same_v<A, Writer> && !is_mesh) return;
+  a.list("vertices", mesh.vertices, Count{4, 3 * kMaxMeshTriangles, "vertices"},
+         [](auto& item, Eigen::Vector3d& v) { item.value(v, VertexRule{}); });
+  a.list("triangles", mesh.triangles, Count{4, kMaxMeshTriangles, "triangles"},
+         [](auto& item, std::array<int, 3>& t) { item.value(t, TriangleRule{}); });
+}
+
 template <typename A>
 void fields(A& a, model::ObjectModel& o) {
   using model::ShapeKind;
@@ -343,17 +357,7 @@ void fields(A& a, model::ObjectModel& o) {
   a.field("size", o.size, only(kSize, kBoxOnly));
   a.field("radius", o.radius, only(kLength, kRound));
   a.field("length", o.length, only(kLength, kLong));
-  double scale = 1;
-  a.field("mesh_scale", scale, Number{.lo = 1e-6, .hi = 1e6, .lo_open = false},
-          Presence::kInputOnly);
-  a.field("mesh", o.mesh, MeshFile{scale}, Presence::kInputOnly);
-  const bool write_mesh = !std::is_same_v<A, Writer> || o.shape == ShapeKind::kMesh;
-  if (write_mesh) {
-    a.list("vertices", o.mesh.vertices, Count{4, 3 * kMaxMeshTriangles, "vertices"},
-           [](auto& item, Eigen::Vector3d& v) { item.value(v, VertexRule{}); });
-    a.list("triangles", o.mesh.triangles, Count{4, kMaxMeshTriangles, "triangles"},
-           [](auto& item, std::array<int, 3>& t) { item.value(t, TriangleRule{}); });
-  }
+  mesh_fields(a, o.mesh, o.shape == ShapeKind::kMesh);
   const std::string shape = model::kShapeNames[static_cast<int>(o.shape)];
   const bool mesh = o.shape == ShapeKind::kMesh;
   for (const char* key : {"mesh", "mesh_scale", "vertices", "triangles"})
@@ -447,15 +451,7 @@ void fields(A& a, model::LinkShape& shape) {
   const bool mesh = shape.kind == model::ShapeKind::kMesh;
   a.field("size", shape.size, ShapeSize{shape.kind});
   // A mesh as the object's is: a file, or its vertices and triangles (in the shape's frame).
-  double scale = 1;
-  a.field("mesh_scale", scale, Number{.lo = 1e-6, .hi = 1e6}, Presence::kInputOnly);
-  a.field("mesh", shape.mesh, MeshFile{scale}, Presence::kInputOnly);
-  if (!std::is_same_v<A, Writer> || mesh) {
-    a.list("vertices", shape.mesh.vertices, Count{4, 3 * kMaxMeshTriangles, "vertices"},
-           [](auto& item, Eigen::Vector3d& v) { item.value(v, VertexRule{}); });
-    a.list("triangles", shape.mesh.triangles, Count{4, kMaxMeshTriangles, "triangles"},
-           [](auto& item, std::array<int, 3>& t) { item.value(t, TriangleRule{}); });
-  }
+  mesh_fields(a, shape.mesh, mesh);
   a.check(nullptr, [&]() -> std::string {
     const bool given = a.has("mesh") || a.has("vertices") || a.has("triangles");
     if (!mesh && given) return "'mesh', 'vertices' and 'triangles' belong to a mesh shape";
@@ -523,6 +519,14 @@ struct JointAngles {
   std::string describe() const { return "one number per joint, deg"; }
 };
 
+// "" if every angle of q is within its joint's limits, else the first joint that is not.
+std::string outside_limits(const model::FingerModel& f, const model::JointVector& q) {
+  for (int k = 0; k < f.dof(); ++k)
+    if (q(k) < f.joints[k].lower || q(k) > f.joints[k].upper)
+      return "joint " + std::to_string(k + 1) + " is outside its limits";
+  return "";
+}
+
 // Defaults sized to a finger's joints: zero angles, and inverse kinematics from the middle
 // of every joint's range.
 void joint_defaults(model::FingerModel& f) {
@@ -557,12 +561,7 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
       },
       p);
   a.field("ik_start_deg", f.ik_start, JointAngles{f.dof()});
-  a.check("ik_start_deg", [&]() -> std::string {
-    for (int k = 0; k < f.dof(); ++k)
-      if (f.ik_start(k) < f.joints[k].lower || f.ik_start(k) > f.joints[k].upper)
-        return "joint " + std::to_string(k + 1) + " is outside its limits";
-    return "";
-  });
+  a.check("ik_start_deg", [&] { return outside_limits(f, f.ik_start); });
   a.field("knuckle", f.knuckle, choice<model::Knuckle>(model::kKnuckleNames));
   a.check("knuckle", [&]() -> std::string {
     if (f.knuckle != model::Knuckle::kUniversal || model::universal_knuckle_fits(f)) return "";
@@ -620,12 +619,7 @@ void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design
     if (a.has("initial_joints_deg") != a.has("initial_tip")) return "";
     return "give exactly one of initial_joints_deg and initial_tip";
   });
-  a.check("initial_joints_deg", [&]() -> std::string {
-    for (int k = 0; k < f.dof(); ++k)
-      if (f.initial_joints(k) < f.joints[k].lower || f.initial_joints(k) > f.joints[k].upper)
-        return "joint " + std::to_string(k + 1) + " is outside its limits";
-    return "";
-  });
+  a.check("initial_joints_deg", [&] { return outside_limits(f, f.initial_joints); });
   a.check("initial_tip", [&]() -> std::string {
     if (!a.has("initial_tip")) return "";
     if (!model::FingerKinematics(f).inverse(tip, f.ik_start, f.initial_joints, kIkTolerance))

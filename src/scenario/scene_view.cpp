@@ -18,6 +18,23 @@ constexpr render::Color kFingers[8] = {
     {0.0f, 0.45f, 0.70f},  {0.0f, 0.62f, 0.45f}, {0.80f, 0.47f, 0.65f}, {0.94f, 0.89f, 0.26f},
     {0.34f, 0.71f, 0.91f}, {0.84f, 0.37f, 0.0f}, {0.45f, 0.45f, 0.45f}, {0.55f, 0.35f, 0.2f}};
 
+// What the renderer draws for a shape of the model (sizes as model::LinkShape's).
+render::Shape::Kind drawn_as(model::ShapeKind k) {
+  switch (k) {
+    case model::ShapeKind::kBox:
+      break;
+    case model::ShapeKind::kCylinder:
+      return render::Shape::Kind::kCylinder;
+    case model::ShapeKind::kSphere:
+      return render::Shape::Kind::kSphere;
+    case model::ShapeKind::kCapsule:
+      return render::Shape::Kind::kCapsule;
+    case model::ShapeKind::kMesh:
+      return render::Shape::Kind::kMesh;
+  }
+  return render::Shape::Kind::kBox;
+}
+
 render::Color darker(const render::Color& c) { return {0.55f * c.r, 0.55f * c.g, 0.55f * c.b}; }
 
 render::Color phase_color(control::Phase phase) {
@@ -67,28 +84,10 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
   shape.hides_arrows = true;
   shape.pose_W = Eigen::Translation3d(s.p_WO) * s.q_WO;
   const model::ObjectModel& o = m.object;
-  switch (o.shape) {
-    case model::ShapeKind::kBox:
-      shape.size = o.size;
-      break;
-    case model::ShapeKind::kCylinder:
-      shape.kind = render::Shape::Kind::kCylinder;
-      shape.size = Eigen::Vector3d(o.radius, o.length, 0);
-      break;
-    case model::ShapeKind::kSphere:
-      shape.kind = render::Shape::Kind::kSphere;
-      shape.size = Eigen::Vector3d(o.radius, 0, 0);
-      break;
-    case model::ShapeKind::kCapsule:
-      shape.kind = render::Shape::Kind::kCapsule;
-      shape.size = Eigen::Vector3d(o.radius, o.length, 0);
-      break;
-    case model::ShapeKind::kMesh:
-      shape.kind = render::Shape::Kind::kMesh;
-      shape.vertices = &world.object_geometry().mesh_vertices_O();
-      shape.triangles = &o.mesh.triangles;
-      break;
-  }
+  shape.kind = drawn_as(o.shape);
+  shape.size = model::shape_size(o);
+  shape.vertices = &world.object_geometry().mesh_vertices_O();
+  shape.triangles = &o.mesh.triangles;
   shape.color = kObject;
   scene.shapes.push_back(shape);
   for (int f = 0; f < static_cast<int>(m.fingers.size()); ++f) {
@@ -107,11 +106,7 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
         local.translation() = part.position_F;
         link.pose_W = T * local;
         link.size = part.size;
-        link.kind = part.kind == model::ShapeKind::kBox        ? render::Shape::Kind::kBox
-                    : part.kind == model::ShapeKind::kCylinder ? render::Shape::Kind::kCylinder
-                    : part.kind == model::ShapeKind::kSphere   ? render::Shape::Kind::kSphere
-                    : part.kind == model::ShapeKind::kMesh     ? render::Shape::Kind::kMesh
-                                                               : render::Shape::Kind::kCapsule;
+        link.kind = drawn_as(part.kind);
         link.vertices = &part.mesh.vertices;
         link.triangles = &part.mesh.triangles;
         scene.shapes.push_back(link);

@@ -153,16 +153,14 @@ struct World::Impl {
   dBodyID object = nullptr;
   dGeomID object_geom = nullptr;
   dGeomID object_base_geom = nullptr;  // a mesh's triangles, for the support
-  // Link meshes' convex data, which their geoms point into (one per mesh shape).
+  // Convex meshes' data, which their geoms point into (one per convex geom).
   struct ConvexData {
     std::vector<dReal> planes, points;
     std::vector<unsigned> polygons;
   };
-  std::vector<std::unique_ptr<ConvexData>> link_convex;
-  // A mesh object's points, planes and polygons, and its triangles: ODE's convex geom and
-  // its triangle mesh point into them.
-  std::vector<dReal> mesh_points, mesh_planes;
-  std::vector<unsigned> mesh_polygons;
+  std::vector<std::unique_ptr<ConvexData>> convex;
+  // A mesh object's points and triangles, which its triangle mesh points into.
+  std::vector<dReal> mesh_points;
   std::vector<dTriIndex> mesh_indices;
   dTriMeshDataID mesh_data = nullptr;
   struct Finger {
@@ -227,52 +225,43 @@ struct World::Impl {
       set_bits(g, category, collide);
       return g;
     };
-    constexpr unsigned long kBoth = kObjectBit | kObjectBaseBit;
-    switch (o.shape) {
-      case ShapeKind::kBox:
-        object_geom = attach(dCreateBox(space, o.size.x(), o.size.y(), o.size.z()), kBoth,
-                             kFingerBit | kSupportBit);
-        return;
-      case ShapeKind::kCylinder:
-        object_geom =
-            attach(dCreateCylinder(space, o.radius, o.length), kBoth, kFingerBit | kSupportBit);
-        return;
-      case ShapeKind::kSphere:
-        object_geom = attach(dCreateSphere(space, o.radius), kBoth, kFingerBit | kSupportBit);
-        return;
-      case ShapeKind::kCapsule:
-        object_geom =
-            attach(dCreateCapsule(space, o.radius, o.length), kBoth, kFingerBit | kSupportBit);
-        return;
-      case ShapeKind::kMesh:
-        break;
+    if (o.shape != ShapeKind::kMesh) {
+      object_geom = attach(create_shape(o.shape, model::shape_size(o), o.mesh),
+                           kObjectBit | kObjectBaseBit, kFingerBit | kSupportBit);
+      return;
     }
-    const std::vector<Eigen::Vector3d>& vertices = geometry.mesh_vertices_O();
-    for (const Eigen::Vector3d& v : vertices)
+    const model::ConvexMesh centred{geometry.mesh_vertices_O(), o.mesh.triangles};
+    object_geom = attach(create_convex(centred), kObjectBit, kFingerBit);
+    for (const Eigen::Vector3d& v : centred.vertices)
       mesh_points.insert(mesh_points.end(), {v.x(), v.y(), v.z()});
-    for (const model::Plane& p : geometry.mesh_planes_O())
-      mesh_planes.insert(mesh_planes.end(), {p.n.x(), p.n.y(), p.n.z(), p.offset});
-    for (const auto& t : o.mesh.triangles) {
-      mesh_polygons.push_back(3);  // a count, then the indices
-      for (int i : t) {
-        mesh_polygons.push_back(static_cast<unsigned>(i));
-        mesh_indices.push_back(static_cast<dTriIndex>(i));
-      }
-    }
-    object_geom =
-        attach(dCreateConvex(space, mesh_planes.data(),
-                             static_cast<unsigned>(o.mesh.triangles.size()), mesh_points.data(),
-                             static_cast<unsigned>(vertices.size()), mesh_polygons.data()),
-               kObjectBit, kFingerBit);
+    for (const auto& t : o.mesh.triangles)
+      for (int i : t) mesh_indices.push_back(static_cast<dTriIndex>(i));
     mesh_data = dGeomTriMeshDataCreate();
     dGeomTriMeshDataBuildDouble(mesh_data, mesh_points.data(), 3 * sizeof(dReal),
-                                static_cast<int>(vertices.size()), mesh_indices.data(),
+                                static_cast<int>(centred.vertices.size()), mesh_indices.data(),
                                 static_cast<int>(mesh_indices.size()), 3 * sizeof(dTriIndex));
     object_base_geom = attach(dCreateTriMesh(space, mesh_data, nullptr, nullptr, nullptr),
                               kObjectBaseBit, kSupportBit);
   }
 
-  // A convex geom of a mesh in its own frame (a link's part).
+  // A geom of a shape in its own frame: `size` as model::LinkShape's, `mesh` for a mesh.
+  dGeomID create_shape(ShapeKind kind, const Eigen::Vector3d& size, const model::ConvexMesh& mesh) {
+    switch (kind) {
+      case ShapeKind::kBox:
+        return dCreateBox(space, size.x(), size.y(), size.z());
+      case ShapeKind::kCylinder:
+        return dCreateCylinder(space, size.x(), size.y());
+      case ShapeKind::kSphere:
+        return dCreateSphere(space, size.x());
+      case ShapeKind::kCapsule:
+        return dCreateCapsule(space, size.x(), size.y());
+      case ShapeKind::kMesh:
+        break;
+    }
+    return create_convex(mesh);
+  }
+
+  // A convex geom of a mesh in its own frame.
   dGeomID create_convex(const model::ConvexMesh& mesh) {
     auto data = std::make_unique<ConvexData>();
     for (const Eigen::Vector3d& v : mesh.vertices)
@@ -288,7 +277,7 @@ struct World::Impl {
     dGeomID g = dCreateConvex(space, data->planes.data(),
                               static_cast<unsigned>(mesh.triangles.size()), data->points.data(),
                               static_cast<unsigned>(mesh.vertices.size()), data->polygons.data());
-    link_convex.push_back(std::move(data));
+    convex.push_back(std::move(data));
     return g;
   }
 
@@ -492,25 +481,7 @@ World::World(const WorldModel& model)
       // Geoms, offset from the centre of mass, in the link's frame.
       for (const model::LinkShape& shape : l.shapes) {
         w.tags.push_back({GeomKind::kLink, f, k});
-        dGeomID g = nullptr;
-        const Eigen::Vector3d& z = shape.size;
-        switch (shape.kind) {
-          case ShapeKind::kBox:
-            g = dCreateBox(w.space, z.x(), z.y(), z.z());
-            break;
-          case ShapeKind::kCylinder:
-            g = dCreateCylinder(w.space, z.x(), z.y());
-            break;
-          case ShapeKind::kSphere:
-            g = dCreateSphere(w.space, z.x());
-            break;
-          case ShapeKind::kCapsule:
-            g = dCreateCapsule(w.space, z.x(), z.y());
-            break;
-          case ShapeKind::kMesh:
-            g = w.create_convex(shape.mesh);
-            break;
-        }
+        dGeomID g = w.create_shape(shape.kind, shape.size, shape.mesh);
         dGeomSetBody(g, b);
         const Eigen::Vector3d o = shape.position_F - com;
         dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());

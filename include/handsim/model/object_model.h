@@ -68,6 +68,10 @@ struct ObjectModel {
   double friction = 1.0;                                      // with the fingertips
 };
 
+// The object's dimensions as a link shape's `size` (hand_model.h) has them: a box's edges;
+// a cylinder's or a capsule's (radius, length); a sphere's (radius); none for a mesh.
+Eigen::Vector3d shape_size(const ObjectModel& o);
+
 // The inertia that is the truth: as given, or that of a uniform solid of the shape with
 // the object's mass.
 Eigen::Matrix3d object_inertia(const ObjectModel& o);
