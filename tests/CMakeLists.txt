@@ -108,7 +108,7 @@ set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 
 # The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,
 # regeneration): the paper's box, the other shapes, and the hands from URDF files.
-foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup)
+foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup allegro_sphere)
   add_test(NAME ${scene}_golden
     COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim>
       ${PROJECT_SOURCE_DIR} ${scene})

@@ -72,6 +72,7 @@ class GraspController final : public Controller {
     const int n = static_cast<int>(world.fingers.size());
     state_.assign(n, FingerState::kApproach);
     q_ref_.resize(n);
+    qd_ref_.assign(n, model::JointVector());
     sigma_.assign(n, 0.0);
     contact_time_.assign(n, -1.0);
     periods_apart_.assign(n, 0);
@@ -79,9 +80,13 @@ class GraspController final : public Controller {
     last_force_.assign(n, Vector3d::Zero());
     for (int f = 0; f < n; ++f) {
       q_ref_[f] = world.fingers[f].initial_joints;
+      qd_ref_[f].setZero(kinematics_[f].dof());
+      goal_q_.push_back(q_ref_[f]);
+      approach_from_W_.push_back(kinematics_[f].tip_W(q_ref_[f]));
       root_W_.push_back(kinematics_[f].link_pose(q_ref_[f], -1) *
                         world.fingers[f].joints[0].anchor);
     }
+    approach_to_W_ = approach_from_W_;
     // A config made in code without a model (mass 0) gets the truth, as the loader's
     // default does.
     const ObjectBelief model =
@@ -118,6 +123,7 @@ class GraspController final : public Controller {
 
   void update(double t, const model::Sensors& s, ControlOutput& out) override {
     follow_sensed_pose(s);
+    follow_approach_path(t);
     const ObjectTarget target = object_target(t, s);
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = solve_forces(set, out);
@@ -396,10 +402,14 @@ class GraspController final : public Controller {
       case FingerState::kWithdrawn:
         break;
       case FingerState::kClosing:
-        // Close in along the face's inward normal until the simulator reports contact.
-        F_d = grasp_.close_force * face_normal_in(f, R);
-        force_control = true;
-        break;
+        // Close in along the face's inward normal at close_speed until the simulator
+        // reports contact: a velocity command through the joints' damping, so that the tip
+        // meets the face moving along its normal and nothing pushes it along the face.
+        cmd.tau_ff = gq;
+        cmd.kp = 0;
+        cmd.q_ref = fs.q;
+        cmd.qd_ref = kinematics_[f].rates_for(fs.q, grasp_.close_speed * face_normal_in(f, R));
+        return;
       case FingerState::kGrasping: {
         F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
         if (!solved && set.enough() && had_solution_)
@@ -429,7 +439,9 @@ class GraspController final : public Controller {
       cmd.tau_ff = gq;
       cmd.kp = config_.joint_kp;
       cmd.q_ref = q_ref_[f];
-      cmd.qd_ref.setZero(n);
+      cmd.qd_ref = state_[f] == FingerState::kApproach && !stopped_
+                       ? qd_ref_[f]
+                       : model::JointVector(model::JointVector::Zero(n));
       return;
     }
     const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
@@ -458,7 +470,7 @@ class GraspController final : public Controller {
       // toward it, projected onto those that do not move the contact point (N = I -
       // J^T (J J^T)^-1 J), join the rates that follow it. They push nothing at the
       // contact (J N = 0), and the damping the servo solves stably carries them.
-      const model::JointVector toward = kPostureRate * (q_ref_[f] - fs.q);
+      const model::JointVector toward = kPostureRate * (goal_q_[f] - fs.q);
       cmd.qd_ref =
           J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
     } else {  // fewer than three joints, or a redundant finger at a singular pose
@@ -485,8 +497,8 @@ class GraspController final : public Controller {
   }
 
   // Pre-grasp: the tip `clearance` off its grasp point along the outward normal, for the
-  // object at p_start_, yaw_start_. Returns the first finger that cannot reach its point
-  // (its target is left as it was), or -1.
+  // object at p_start_, yaw_start_: approach_to_W_ and its joints goal_q_. Returns the
+  // first finger that cannot reach its point (its goal is left as it was), or -1.
   int approach_targets() {
     int unreachable = -1;
     const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
@@ -495,10 +507,12 @@ class GraspController final : public Controller {
       const Vector3d target = p_start_ + R * sp.point_O +
                               R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
       model::JointVector q;
-      if (kinematics_[f].inverse(target, q_ref_[f], q, kTargetTolerance))
-        q_ref_[f] = q;
-      else if (unreachable < 0)
+      if (kinematics_[f].inverse(target, goal_q_[f], q, kTargetTolerance)) {
+        goal_q_[f] = q;
+        approach_to_W_[f] = target;
+      } else if (unreachable < 0) {
         unreachable = static_cast<int>(f);
+      }
     }
     planned_p_ = p_start_;
     planned_yaw_ = yaw_start_;
@@ -517,6 +531,29 @@ class GraspController final : public Controller {
     const double dyaw = std::remainder(yaw_start_ - planned_yaw_, 2 * M_PI);
     if ((p_start_ - planned_p_).norm() > kReplanDistance || std::abs(dyaw) > kReplanAngle)
       unreachable_ = approach_targets();
+  }
+
+  // While they approach, the fingers' joint targets follow their tips' minimum-jerk lines
+  // from where they started (approach_from_W_) to the pre-grasp points (approach_to_W_,
+  // which follow the sensed object), with the joint rates of the line's velocity, so that
+  // no finger sweeps through the object on its way, as a step of the joint targets can.
+  void follow_approach_path(double t) {
+    if (approach_t0_ < 0) approach_t0_ = t;
+    const Blend b = min_jerk(t - approach_t0_, grasp_.approach_duration);
+    for (std::size_t f = 0; f < kinematics_.size(); ++f) {
+      if (state_[f] != FingerState::kApproach) continue;
+      qd_ref_[f].setZero(kinematics_[f].dof());
+      if (b.s >= 1 || grasp_.approach_duration <= 0) {
+        q_ref_[f] = goal_q_[f];
+        continue;
+      }
+      const Vector3d line = approach_to_W_[f] - approach_from_W_[f];
+      model::JointVector q;
+      // Off the line's end only where a point of it is out of reach: then the nearest pose.
+      kinematics_[f].inverse(approach_from_W_[f] + b.s * line, q_ref_[f], q, kTargetTolerance);
+      q_ref_[f] = q;
+      qd_ref_[f] = kinematics_[f].rates_for(q, b.ds * line);
+    }
   }
 
   void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {
@@ -545,7 +582,10 @@ class GraspController final : public Controller {
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<Vector3d> root_W_;  // per finger: its first joint's anchor, world
   std::vector<FingerState> state_;
-  std::vector<model::JointVector> q_ref_;
+  std::vector<model::JointVector> q_ref_, qd_ref_;         // position control's joint targets
+  std::vector<model::JointVector> goal_q_;                 // the joints at the pre-grasp points
+  std::vector<Vector3d> approach_from_W_, approach_to_W_;  // per finger: its approach line
+  double approach_t0_ = -1;                                // s: the first period's time
   std::vector<double> sigma_;  // per finger: kept when it leaves the solve
   std::vector<double> contact_time_, break_time_;
   std::vector<Vector3d> last_force_;

@@ -66,17 +66,28 @@ JointVector FingerKinematics::gravity_torques(const JointVector& q, double g) co
   return tau;
 }
 
+namespace {
+// m^2: damping of the least-squares steps and rates, keeping them bounded near singular
+// poses (a stretched finger).
+constexpr double kDamping2 = 1e-6;
+
+JointVector damped_solve(const PointJacobian& J, const Vector3& v) {
+  return J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * v;
+}
+}  // namespace
+
+JointVector FingerKinematics::rates_for(const JointVector& q, const Vector3& v_W) const {
+  return damped_solve(tip_jacobian(q), v_W);
+}
+
 bool FingerKinematics::inverse(const Vector3& target_W, const JointVector& q_start, JointVector& q,
                                double tolerance) const {
-  // Damping keeps steps bounded near singular poses (stretched finger).
-  constexpr double kDamping2 = 1e-6;  // m^2
   constexpr int kMaxSteps = 200;
   q = q_start;
   for (int step = 0; step < kMaxSteps; ++step) {
     const Vector3 e = target_W - tip_W(q);
     if (e.norm() < tolerance) return true;
-    const PointJacobian J = tip_jacobian(q);
-    q += J.transpose() * (J * J.transpose() + kDamping2 * Matrix3::Identity()).inverse() * e;
+    q += damped_solve(tip_jacobian(q), e);
     for (int j = 0; j < dof(); ++j)
       q(j) = std::clamp(q(j), model_.joints[j].lower, model_.joints[j].upper);
   }

@@ -36,7 +36,7 @@ constexpr double kMaxSpeed = 1e4;
 constexpr double kMaxTorque = 1e4;  // N m
 constexpr double kMaxForce = 1e4;   // N: a push, a force floor
 constexpr double kMaxYawDeg = 360;
-constexpr double kMaxBreakRamp = 10;   // s
+constexpr double kMaxRampTime = 10;    // s: the longest approach or break ramp
 constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
 
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
@@ -678,6 +678,9 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
 template <typename A>
 void fields(A& a, control::GraspConfig& g) {
   a.field("clearance", g.clearance, Positive{"m"});
+  a.field("approach_duration", g.approach_duration,
+          Number{.lo = 0, .hi = kMaxRampTime, .unit = "s"});
+  a.field("close_speed", g.close_speed, Number{.lo = 0, .hi = 1, .lo_open = true, .unit = "m/s"});
   a.field("close_force", g.close_force, Positive{"N"});
   a.field("squeeze_ramp", g.squeeze_ramp, kSeconds);
   a.field("target_position", g.target_position_W, kPosition);
@@ -689,7 +692,7 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("kr", g.kr, Positive{"1/s^2"});
   a.field("kw", g.kw, Positive{"1/s"});
   a.field("force_gain", g.force_gain, Number{.lo = 0, .hi = 10});
-  a.field("break_ramp", g.break_ramp, Number{.lo = 0, .hi = kMaxBreakRamp, .unit = "s"});
+  a.field("break_ramp", g.break_ramp, Number{.lo = 0, .hi = kMaxRampTime, .unit = "s"});
   a.field("withdraw", g.withdraw, Positive{"m"});
   a.field("friction_margin", g.friction_margin, Number{.lo = 0, .hi = 1, .lo_open = true});
   a.field("alpha", g.alpha, Number{.lo = 0, .hi = 1, .lo_open = true, .hi_open = true});

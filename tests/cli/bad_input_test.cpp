@@ -481,12 +481,12 @@ TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
   }
 }
 
-// A run that diverges (here an object loop 100 times too stiff) stops with exit 4, a
+// A run that diverges (here an object loop 1000 times too stiff) stops with exit 4, a
 // message, a complete log up to that point and a summary that says so.
 TEST(BadInput, ADivergingRunLeavesACompleteLogAndItsStatus) {
   const fs::path dir = fresh_path("diverged");
   const CliRun r =
-      handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.kp=1e5 --out '" +
+      handsim("run scenes/screwing.yaml --quiet --no-render --set control.grasp.kp=1e6 --out '" +
               dir.string() + "'");
   EXPECT_EQ(r.exit_code, 4) << r.err;
   EXPECT_NE(r.err.find("diverged at t ="), std::string::npos) << r.err;

@@ -37,6 +37,14 @@ struct Grasp {
   }
 };
 
+// A controller for g, with room in out for its four fingers' commands, and every tip off
+// the box.
+std::unique_ptr<Controller> controller_off_the_box(Grasp& g, ControlOutput& out) {
+  out.fingers.resize(4);
+  for (auto& f : g.sensors.fingers) f.in_contact = false;
+  return make_controller(g.sc.control, g.sc.world);
+}
+
 TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones) {
   Grasp g;
   ASSERT_EQ(g.sc.control.controller, ControllerKind::kGrasp);
@@ -232,17 +240,68 @@ TEST(GraspController, TheForcesCarryTheModelsMassNotTheTruths) {
 // Before the grasp the pre-grasp points follow the sensed box, not the file's pose.
 TEST(GraspController, ThePreGraspPointsFollowTheSensedBox) {
   Grasp g;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
   ControlOutput out;
-  out.fingers.resize(4);
-  for (auto& f : g.sensors.fingers) f.in_contact = false;
+  const auto controller = controller_off_the_box(g, out);
+  const double done = g.sc.control.grasp.approach_duration + 0.1;  // the approach line ended
   controller->update(0.0, g.sensors, out);
+  controller->update(done, g.sensors, out);
   const model::FingerKinematics kin(g.sc.world.fingers[0]);
   const Eigen::Vector3d before = kin.tip_W(out.fingers[0].q_ref);
   g.sensors.p_WO += Eigen::Vector3d(0, 0.01, 0);
-  controller->update(0.01, g.sensors, out);
+  controller->update(done + 0.01, g.sensors, out);
   const Eigen::Vector3d after = kin.tip_W(out.fingers[0].q_ref);
   EXPECT_LT((after - before - Eigen::Vector3d(0, 0.01, 0)).norm(), 1e-5);
+}
+
+// On its way to the pre-grasp point a fingertip's target runs along the straight line
+// from where it started, at the minimum-jerk blend's place and speed: halfway through the
+// approach it is at the line's middle, moving at 15/8 of the line's mean speed.
+TEST(GraspController, TheApproachRunsAlongAStraightLine) {
+  Grasp g;
+  ControlOutput out;
+  const auto controller = controller_off_the_box(g, out);
+  const double duration = g.sc.control.grasp.approach_duration;
+  controller->update(0.0, g.sensors, out);
+  controller->update(0.5 * duration, g.sensors, out);
+  std::vector<model::JointVector> middle_q, middle_qd;
+  for (const FingerCommand& c : out.fingers) {
+    middle_q.push_back(c.q_ref);
+    middle_qd.push_back(c.qd_ref);
+  }
+  controller->update(duration, g.sensors, out);
+  for (int f = 0; f < 4; ++f) {
+    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const Eigen::Vector3d from = kin.tip_W(g.sc.world.fingers[f].initial_joints);
+    const Eigen::Vector3d to = kin.tip_W(out.fingers[f].q_ref);
+    ASSERT_GT((to - from).norm(), 0.005) << "finger " << f + 1 << " has no way to go";
+    EXPECT_LT((kin.tip_W(middle_q[f]) - 0.5 * (from + to)).norm(), 1e-5) << "finger " << f + 1;
+    const Eigen::Vector3d v = kin.tip_jacobian(middle_q[f]) * middle_qd[f];
+    EXPECT_LT((v - 15.0 / 8 * (to - from) / duration).norm(), 1e-3 * v.norm())
+        << "finger " << f + 1;
+    EXPECT_TRUE(out.fingers[f].qd_ref.isZero()) << "finger " << f + 1 << " at the end";
+  }
+}
+
+// Closing in, a fingertip is driven at close_speed along its face's inward normal, with
+// gravity compensated and no push of its own: it meets the face moving along the normal.
+TEST(GraspController, AClosingFingertipMovesAlongTheFaceNormal) {
+  Grasp g;
+  ControlOutput out;
+  const auto controller = controller_off_the_box(g, out);
+  controller->on_event({0.5, Event::kGrasp, -1});
+  controller->update(0.5, g.sensors, out);
+  const Eigen::Vector3d inward[4] = {-Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY(),
+                                     Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
+  for (int f = 0; f < 4; ++f) {
+    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const model::FingerSensors& fs = g.sensors.fingers[f];
+    const FingerCommand& c = out.fingers[f];
+    const Eigen::Vector3d v = kin.tip_jacobian(fs.q) * c.qd_ref;
+    EXPECT_LT((v - g.sc.control.grasp.close_speed * inward[f]).norm(), 1e-4) << "finger " << f + 1;
+    EXPECT_EQ(c.kp, 0);
+    EXPECT_FALSE(c.has_desired_force);
+    EXPECT_LT((c.tau_ff - kin.gravity_torques(fs.q, g.sc.world.physics.gravity)).norm(), 1e-12);
+  }
 }
 
 // A finger with more joints than the fingertip's three coordinates: its joint rates

@@ -27,7 +27,7 @@ def run(out, *overrides, exit_code=0, scene=SCENE):
     for o in overrides:
         args += ["--set", o]
     p = subprocess.run(args, capture_output=True, text=True)
-    if p.returncode != exit_code:
+    if p.returncode not in (exit_code if isinstance(exit_code, tuple) else (exit_code,)):
         raise AssertionError(f"handsim run {' '.join(overrides)}: exit {p.returncode}: {p.stderr}")
     return p
 
@@ -134,11 +134,13 @@ class Screwing(unittest.TestCase):
     def test_friction_045_holds_with_the_exact_fallback_only(self):
         self.check("object.friction=0.45")
         out = os.path.join(self.tmp.name, "sigma")
-        run(out, "object.friction=0.45", "control.grasp.solver=sigma", exit_code=4)
+        # The sigma method alone lets the box slip away: the run ends diverged (exit 4)
+        # or with the grasp lost (exit 3), whichever comes first.
+        run(out, "object.friction=0.45", "control.grasp.solver=sigma", exit_code=(3, 4))
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
-        self.assertEqual(summary["status"], "diverged")
-        self.assertGreater(summary["slip_mm"]["f3"], 1.0)
+        self.assertIn(summary["status"], ("diverged", "grasp_lost"))
+        self.assertGreater(max(summary["slip_mm"].values()), 1.0)
         self.assertFalse(screwing_report.analyze(out)["ok"])
 
     def test_two_runs_identical_apart_from_timing(self):
@@ -267,13 +269,17 @@ class HandsAndObjects(unittest.TestCase):
 
     def test_shipped_shapes(self):
         for scene in ("cylinder.yaml", "capsule.yaml", "cup.yaml", "gripper_cylinder.yaml",
-                      "allegro_cup.yaml"):
+                      "allegro_cup.yaml", "allegro_sphere.yaml"):
             with self.subTest(scene=scene):
                 self.check(scene)
 
     def test_a_sphere(self):
         self.check("cylinder.yaml", "object={shape: sphere, radius: 0.02, mass: 0.1, "
                    "position: [0, 0, 0.037]}")
+
+    def test_the_allegro_like_hand_on_a_capsule(self):
+        self.check("allegro_sphere.yaml", "object={shape: capsule, radius: 0.02, length: 0.03, "
+                   "mass: 0.1, position: [0, 0, 0.052]}")
 
     def test_a_urdf_hand_runs_as_its_yaml_twin(self):
         # tests/scenario/hands/paper_hand.urdf is config/hands/paper_hand.yaml as a URDF

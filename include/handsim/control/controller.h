@@ -79,10 +79,16 @@ inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast
 //            mu, ramped in over squeeze_ramp after first contact, out over break_ramp;
 //   fingers: tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q)                        [N m]
 //            with J_c the Jacobian at the contact point and g(q) gravity compensation;
-//            out of contact a joint PD (joint_kp, joint_kd) to inverse-kinematics targets.
+//            out of contact a joint PD (joint_kp, joint_kd) to inverse-kinematics targets,
+//            along a minimum-jerk straight line from the start to the pre-grasp point;
+//            closing in, the joint rates of close_speed along the face's inward normal.
 struct GraspConfig {
-  double clearance = 0.01;    // m: fingertip surface off its face before the grasp
-  double close_force = 0.1;   // N: along the face normal while closing in
+  double clearance = 0.01;  // m: fingertip surface off its face before the grasp
+  // s: each fingertip moves from where it starts to its pre-grasp point along a straight
+  // line in this time (minimum jerk); 0 steps the joint targets there at once.
+  double approach_duration = 0.3;
+  double close_speed = 0.1;   // m/s: a fingertip closes in along the face normal
+  double close_force = 0.1;   // N: along the normal at first contact, then ramped
   double squeeze_ramp = 0.1;  // s: from first contact to the solver's forces
   Eigen::Vector3d target_position_W = Eigen::Vector3d(0, 0, 0.08);
   double target_yaw = M_PI / 8;  // rad, about z

@@ -38,6 +38,9 @@ class FingerKinematics {
   // stays above `tolerance` (m); q is the best found, within the joint limits.
   bool inverse(const Vector3& target_W, const JointVector& q_start, JointVector& q,
                double tolerance = 1e-7) const;
+  // Joint rates that move the tip centre at v_W, by the same damped least squares: the
+  // smallest for a redundant finger, the closest for one of fewer than three joints.
+  JointVector rates_for(const JointVector& q, const Vector3& v_W) const;
   int dof() const { return model_.dof(); }
 
   const FingerModel& model() const { return model_; }
