@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- A hand of four four-joint fingers in the proportions of the Allegro hand's (a knuckle turning about the palm's normal, then links of 5.4, 3.8 and 3.6 cm flexing), set around the object at 90 degrees. Written for handsim. Metres, kilograms, radians. -->
 <robot name="allegro_like">
-  <link name="palm"><visual><geometry><cylinder radius="0.12" length="0.01"/></geometry></visual></link>
+  <link name="palm"><!-- the back of the hand: a plate above the fingers --><visual><origin xyz="0 0 0.035"/><geometry><cylinder radius="0.1" length="0.01"/></geometry></visual><collision><origin xyz="0 0 0.035"/><geometry><cylinder radius="0.1" length="0.01"/></geometry></collision></link>
   <joint name="f1_abduct" type="revolute"><parent link="palm"/><child link="f1_knuckle"/>
     <origin xyz="0.11 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/><axis xyz="0 0 1"/>
     <limit lower="-1.047197551196598" upper="1.047197551196598" effort="0.7" velocity="8"/></joint>

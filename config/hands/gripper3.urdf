@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!-- A three-finger gripper written for handsim: fingers at 120 degrees on a palm 8.5 cm in radius, each a knuckle turning about the palm's normal and two flexing links (a 5 cm box, a 4.2 cm rod), then its tip link. Metres, kilograms, radians. -->
 <robot name="gripper3">
-  <link name="palm"><visual><geometry><cylinder radius="0.095" length="0.01"/></geometry></visual></link>
+  <link name="palm"><!-- the back of the hand: a plate above the fingers --><visual><origin xyz="0 0 0.035"/><geometry><cylinder radius="0.075" length="0.01"/></geometry></visual><collision><origin xyz="0 0 0.035"/><geometry><cylinder radius="0.075" length="0.01"/></geometry></collision></link>
   <joint name="f1_abduct" type="revolute"><parent link="palm"/><child link="f1_knuckle"/>
     <origin xyz="0.085 0.0 0.0" rpy="0.0 0.0 3.141592653589793"/><axis xyz="0 0 1"/>
     <limit lower="-1.047197551196598" upper="1.047197551196598" effort="0.6" velocity="8"/></joint>

@@ -308,7 +308,8 @@ class FrameRecorder {
     sheet_.rgb.assign(static_cast<std::size_t>(sheet_.width) * sheet_.height * 3, 255);
     // Every description the run will record, sized now: recording never allocates.
     const std::size_t fingers = sc.world.fingers.size();
-    std::size_t shapes = 2;  // support, object; per finger its links' shapes and its tip
+    // Support, object, the palm's shapes; per finger its links' shapes and its tip.
+    std::size_t shapes = 2 + sc.world.palm.size();
     for (const model::FingerModel& f : sc.world.fingers) {
       shapes += 1;
       for (const model::LinkModel& l : f.links) shapes += l.capsule() ? 1 : l.shapes.size();

@@ -166,18 +166,18 @@ struct BodyPair {
     if (items.size() != 2) n.error("expected a pair [a, b] of body names");
     for (int i = 0; i < 2; ++i) {
       pair[i] = items[i].as_string();
-      bool known = pair[i] == "support" || pair[i] == "object";
+      bool known = pair[i] == "support" || pair[i] == "object" || pair[i] == "palm";
       for (const auto& f : fingers) known = known || f.name == pair[i];
       if (!known)
         items[i].error("no body named '" + cut_for_message(pair[i]) +
-                       "' (a finger's name, support or object)");
+                       "' (a finger's name, support, object or palm)");
     }
     if (pair[0] == pair[1]) n.error("a body does not collide with itself");
   }
   void write(YAML::Emitter& out, const std::array<std::string, 2>& pair) const {
     out << YAML::Flow << YAML::BeginSeq << pair[0] << pair[1] << YAML::EndSeq;
   }
-  std::string describe() const { return "[a, b]: finger names, support or object"; }
+  std::string describe() const { return "[a, b]: finger names, support, object or palm"; }
 };
 
 // A push event's key: written only for push events.
@@ -642,7 +642,8 @@ struct UrdfFile {
 };
 
 template <typename A>
-void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
+void hand_fields(A& a, std::vector<model::FingerModel>& fingers,
+                 std::vector<model::LinkShape>& palm) {
   // Read: every finger starts as the design. Written: finger 1's design stands for all.
   model::FingerModel design = fingers.empty() ? model::FingerModel{} : fingers.front();
   // A hand from a URDF: read only; the resolved file holds what was read from it.
@@ -665,6 +666,17 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers) {
     context.hand = &*urdf;
     context.rotation = model::rotation_rpy(rpy);
   }
+  // The palm's shapes, in world axes: a URDF's palm, or as the resolved file wrote them.
+  a.list("palm_shapes", palm, Count{.max = 64, .noun = "shapes"},
+         [](auto& item, model::LinkShape& shape) { fields(item, shape); });
+  a.check("palm_shapes", [&]() -> std::string {
+    if (!urdf) return "";
+    if (a.has("palm_shapes")) return "a URDF hand's palm shapes come from hand.urdf";
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.linear() = context.rotation;
+    pose.translation() = context.position;
+    return urdf->palm_shapes(context.palm, pose, palm);
+  });
   const bool from_urdf = A::kReading && a.has("urdf");
   a.section(
       "finger", [&](auto& d) { design_fields(d, design, Presence::kRequired); },
@@ -815,7 +827,7 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
   a.section(
       "object", [&](auto& o) { fields(o, w.object); }, Presence::kRequired);
   a.section(
-      "hand", [&](auto& h) { hand_fields(h, w.fingers); }, Presence::kRequired);
+      "hand", [&](auto& h) { hand_fields(h, w.fingers, w.palm); }, Presence::kRequired);
   a.section("collisions", [&](auto& c) {
     c.list("exclude", w.collisions.exclude, Count{.noun = "pairs"},
            [&](auto& item, std::array<std::string, 2>& pair) {

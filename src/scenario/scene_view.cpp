@@ -35,6 +35,22 @@ render::Shape::Kind drawn_as(model::ShapeKind k) {
   return render::Shape::Kind::kBox;
 }
 
+// A hand's shape, of a link at T (the palm's: the identity), as the renderer draws it.
+render::Shape drawn(const Eigen::Isometry3d& T, const model::LinkShape& part) {
+  render::Shape shape;
+  shape.color = kLink;
+  shape.hides_arrows = false;
+  Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
+  local.linear() = part.rotation_F();
+  local.translation() = part.position_F;
+  shape.pose_W = T * local;
+  shape.size = part.size;
+  shape.kind = drawn_as(part.kind);
+  shape.vertices = &part.mesh.vertices;
+  shape.triangles = &part.mesh.triangles;
+  return shape;
+}
+
 render::Color darker(const render::Color& c) { return {0.55f * c.r, 0.55f * c.g, 0.55f * c.b}; }
 
 render::Color phase_color(control::Phase phase) {
@@ -90,6 +106,8 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
   shape.triangles = &o.mesh.triangles;
   shape.color = kObject;
   scene.shapes.push_back(shape);
+  for (const model::LinkShape& part : m.palm)
+    scene.shapes.push_back(drawn(Eigen::Isometry3d::Identity(), part));
   for (int f = 0; f < static_cast<int>(m.fingers.size()); ++f) {
     const model::FingerModel& fm = m.fingers[f];
     for (int k = 0; k < fm.dof(); ++k) {
@@ -100,17 +118,7 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
       render::Shape link;
       link.color = kLink;
       link.hides_arrows = false;
-      for (const model::LinkShape& part : l.shapes) {
-        Eigen::Isometry3d local = Eigen::Isometry3d::Identity();
-        local.linear() = part.rotation_F();
-        local.translation() = part.position_F;
-        link.pose_W = T * local;
-        link.size = part.size;
-        link.kind = drawn_as(part.kind);
-        link.vertices = &part.mesh.vertices;
-        link.triangles = &part.mesh.triangles;
-        scene.shapes.push_back(link);
-      }
+      for (const model::LinkShape& part : l.shapes) scene.shapes.push_back(drawn(T, part));
       if (!l.capsule()) continue;
       if (len > 1e-9) {
         link.kind = render::Shape::Kind::kCapsule;

@@ -86,6 +86,84 @@ UrdfHand::~UrdfHand() {
   }
 }
 
+std::string UrdfHand::collision_shapes(const urdf::Link& l, const Isometry3d& T,
+                                       std::vector<model::LinkShape>& shapes) const {
+  for (const urdf::CollisionSharedPtr& col : l.collision_array) {
+    if (!col || !col->geometry) continue;
+    const Isometry3d G = T * pose(col->origin);
+    model::LinkShape shape;
+    shape.position_F = G.translation();
+    shape.rpy = rpy(G.linear());
+    switch (col->geometry->type) {
+      case urdf::Geometry::BOX: {
+        shape.kind = model::ShapeKind::kBox;
+        shape.size = vec(static_cast<const urdf::Box&>(*col->geometry).dim);
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& c = static_cast<const urdf::Cylinder&>(*col->geometry);
+        shape.kind = model::ShapeKind::kCylinder;
+        shape.size = Vector3d(c.radius, c.length, 0);
+        break;
+      }
+      case urdf::Geometry::SPHERE:
+        shape.kind = model::ShapeKind::kSphere;
+        shape.size = Vector3d(static_cast<const urdf::Sphere&>(*col->geometry).radius, 0, 0);
+        break;
+      case urdf::Geometry::MESH: {
+        const auto& m = static_cast<const urdf::Mesh&>(*col->geometry);
+        const std::string where =
+            "link '" + l.name + "': mesh '" + m.filename + "' (" + path_ + ")";
+        std::string file = m.filename;
+        if (file.rfind("file://", 0) == 0) file = file.substr(7);
+        if (file.find("://") != std::string::npos)
+          return where + ": only paths, absolute or relative to the URDF, are read (not " +
+                 file.substr(0, file.find("://") + 3) + " URIs)";
+        std::filesystem::path mesh_path(file);
+        if (mesh_path.is_relative())
+          mesh_path = std::filesystem::path(path_).parent_path() / mesh_path;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(mesh_path, ec)) return where + ": no such file";
+        try {
+          shape.mesh = read_mesh_file(mesh_path, 1.0);
+        } catch (const LoadError& e) {
+          return where + ": " + e.what();
+        }
+        for (Vector3d& v : shape.mesh.vertices) v = v.cwiseProduct(vec(m.scale));
+        if (const std::string why = model::mesh_problem(shape.mesh); !why.empty())
+          return where + ": " + why;
+        shape.kind = model::ShapeKind::kMesh;
+        break;
+      }
+    }
+    shapes.push_back(shape);
+  }
+  return "";
+}
+
+std::string UrdfHand::palm_shapes(const std::string& palm, const Isometry3d& palm_pose,
+                                  std::vector<model::LinkShape>& shapes) const {
+  const std::string root = palm.empty() ? model_->getRoot()->name : palm;
+  const urdf::LinkConstSharedPtr link = model_->getLink(root);
+  if (!link) return "no link '" + root + "' in " + path_;
+  shapes.clear();
+  // The palm and what hangs from it by fixed joints, depth first; a closed loop was
+  // refused by finger() or stops at a link seen before.
+  std::vector<std::pair<urdf::LinkConstSharedPtr, Isometry3d>> open{{link, palm_pose}};
+  std::set<std::string> seen;
+  while (!open.empty()) {
+    const auto [l, T] = open.back();
+    open.pop_back();
+    if (!seen.insert(l->name).second) continue;
+    if (const std::string why = collision_shapes(*l, T, shapes); !why.empty()) return why;
+    for (const urdf::JointSharedPtr& j : l->child_joints)
+      if (j && j->type == urdf::Joint::FIXED)
+        if (const urdf::LinkConstSharedPtr child = model_->getLink(j->child_link_name))
+          open.emplace_back(child, T * pose(j->parent_to_joint_origin_transform));
+  }
+  return "";
+}
+
 std::string UrdfHand::finger(const std::string& palm, const std::string& tip_link,
                              const Matrix3d& palm_rotation, model::FingerModel& f,
                              Isometry3d& tip_link_pose) const {
@@ -173,56 +251,7 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
       link.com = c;
       link.mass = m;
     }
-    for (const urdf::CollisionSharedPtr& col : l->collision_array) {
-      if (!col || !col->geometry) continue;
-      const Isometry3d G = T * pose(col->origin);
-      model::LinkShape shape;
-      shape.position_F = G.translation();
-      shape.rpy = rpy(G.linear());
-      switch (col->geometry->type) {
-        case urdf::Geometry::BOX: {
-          shape.kind = model::ShapeKind::kBox;
-          shape.size = vec(static_cast<const urdf::Box&>(*col->geometry).dim);
-          break;
-        }
-        case urdf::Geometry::CYLINDER: {
-          const auto& c = static_cast<const urdf::Cylinder&>(*col->geometry);
-          shape.kind = model::ShapeKind::kCylinder;
-          shape.size = Vector3d(c.radius, c.length, 0);
-          break;
-        }
-        case urdf::Geometry::SPHERE:
-          shape.kind = model::ShapeKind::kSphere;
-          shape.size = Vector3d(static_cast<const urdf::Sphere&>(*col->geometry).radius, 0, 0);
-          break;
-        case urdf::Geometry::MESH: {
-          const auto& m = static_cast<const urdf::Mesh&>(*col->geometry);
-          const std::string where =
-              "link '" + l->name + "': mesh '" + m.filename + "' (" + path_ + ")";
-          std::string file = m.filename;
-          if (file.rfind("file://", 0) == 0) file = file.substr(7);
-          if (file.find("://") != std::string::npos)
-            return where + ": only paths, absolute or relative to the URDF, are read (not " +
-                   file.substr(0, file.find("://") + 3) + " URIs)";
-          std::filesystem::path mesh_path(file);
-          if (mesh_path.is_relative())
-            mesh_path = std::filesystem::path(path_).parent_path() / mesh_path;
-          std::error_code ec;
-          if (!std::filesystem::is_regular_file(mesh_path, ec)) return where + ": no such file";
-          try {
-            shape.mesh = read_mesh_file(mesh_path, 1.0);
-          } catch (const LoadError& e) {
-            return where + ": " + e.what();
-          }
-          for (Vector3d& v : shape.mesh.vertices) v = v.cwiseProduct(vec(m.scale));
-          if (const std::string why = model::mesh_problem(shape.mesh); !why.empty())
-            return where + ": " + why;
-          shape.kind = model::ShapeKind::kMesh;
-          break;
-        }
-      }
-      link.shapes.push_back(shape);
-    }
+    if (const std::string why = collision_shapes(*l, T, link.shapes); !why.empty()) return why;
   }
   if (f.joints.empty())
     return "no revolute joint from the palm '" + root + "' to '" + tip_link + "' in " + path_;

@@ -15,7 +15,8 @@
 
 namespace urdf {
 class ModelInterface;
-}
+class Link;
+}  // namespace urdf
 
 namespace handsim::scenario {
 
@@ -42,10 +43,19 @@ class UrdfHand {
                      const Eigen::Matrix3d& palm_rotation, model::FingerModel& f,
                      Eigen::Isometry3d& tip_link_pose) const;
 
+  // Fills `shapes` with the collision shapes of link `palm` ("" for the root) and of the
+  // links fixed to it (through fixed joints only), in world axes for the palm at
+  // `palm_pose`. Returns "" or what is wrong, as finger() does.
+  std::string palm_shapes(const std::string& palm, const Eigen::Isometry3d& palm_pose,
+                          std::vector<model::LinkShape>& shapes) const;
+
   const std::string& path() const { return path_; }
 
  private:
   void parse(const std::string* xml);
+  // Appends link l's collision shapes, with l's frame at T, to `shapes`.
+  std::string collision_shapes(const urdf::Link& l, const Eigen::Isometry3d& T,
+                               std::vector<model::LinkShape>& shapes) const;
   std::string path_;
   std::shared_ptr<urdf::ModelInterface> model_;
 };

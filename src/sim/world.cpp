@@ -55,20 +55,31 @@ using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMa
 // Feedback storage: contact joints point into it during a step, so it never reallocates.
 constexpr int kMaxContacts = 128;
 
-enum class GeomKind { kSupport, kObject, kTip, kLink };
+enum class GeomKind { kSupport, kObject, kPalm, kTip, kLink };
 struct GeomTag {
   GeomKind kind;
-  int finger;    // -1 for support and object
+  int finger;    // -1 for support, object and palm
   int link = 0;  // the finger's link (the tip is on its last)
 };
 
 // What a contact is between, for the sensors.
 enum class ContactPair { kObject, kFingerSupport, kFingerFinger };
 
-// Who a geom belongs to, for the exclusion table: 0 the object, 1 the support, 2 + f
-// finger f.
+// Who a geom belongs to, for the exclusion table: 0 the object, 1 the support, 2 the
+// palm, 3 + f finger f.
 int owner(const GeomTag& t) {
-  return t.kind == GeomKind::kObject ? 0 : t.kind == GeomKind::kSupport ? 1 : 2 + t.finger;
+  switch (t.kind) {
+    case GeomKind::kObject:
+      return 0;
+    case GeomKind::kSupport:
+      return 1;
+    case GeomKind::kPalm:
+      return 2;
+    case GeomKind::kTip:
+    case GeomKind::kLink:
+      break;
+  }
+  return 3 + t.finger;
 }
 
 // ODE's rotation matrices are 3x4, row-major.
@@ -105,7 +116,8 @@ double tangential_slip(dBodyID tip, dBodyID object, const Eigen::Vector3d& p,
 // itself. The space tests these bits before any bounding box. The object's geoms carry
 // kObjectBit where the fingers meet them and kObjectBaseBit where the support does: one
 // geom for both, except for a mesh (Impl::create_object_geoms()).
-constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4, kObjectBaseBit = 8;
+constexpr unsigned long kObjectBit = 1, kFingerBit = 2, kSupportBit = 4, kObjectBaseBit = 8,
+                        kPalmBit = 16;
 void set_bits(dGeomID g, unsigned long category, unsigned long collide) {
   dGeomSetCategoryBits(g, category);
   dGeomSetCollideBits(g, collide);
@@ -211,6 +223,9 @@ struct World::Impl {
   // excluded[a * owners + b]: owners a and b pass through each other (owner()).
   std::vector<char> excluded;
   int owners = 0;
+  // Per finger: its last link jointed to the world (the first body's), which the palm
+  // does not meet.
+  std::vector<int> palm_adjacent;
 
   // The object's geoms on its body, in its frame (centre of mass at the origin, z up:
   // ODE's cylinders and capsules lie along their local z). A mesh is two: a convex geom
@@ -227,11 +242,11 @@ struct World::Impl {
     };
     if (o.shape != ShapeKind::kMesh) {
       object_geom = attach(create_shape(o.shape, model::shape_size(o), o.mesh),
-                           kObjectBit | kObjectBaseBit, kFingerBit | kSupportBit);
+                           kObjectBit | kObjectBaseBit, kFingerBit | kPalmBit | kSupportBit);
       return;
     }
     const model::ConvexMesh centred{geometry.mesh_vertices_O(), o.mesh.triangles};
-    object_geom = attach(create_convex(centred), kObjectBit, kFingerBit);
+    object_geom = attach(create_convex(centred), kObjectBit, kFingerBit | kPalmBit);
     for (const Eigen::Vector3d& v : centred.vertices)
       mesh_points.insert(mesh_points.end(), {v.x(), v.y(), v.z()});
     for (const auto& t : o.mesh.triangles)
@@ -288,15 +303,20 @@ struct World::Impl {
   void collide(dGeomID a, dGeomID b) {
     const GeomTag* ta = static_cast<const GeomTag*>(dGeomGetData(a));
     const GeomTag* tb = static_cast<const GeomTag*>(dGeomGetData(b));
-    // A finger's adjacent links share a joint: they never meet.
+    // A finger's adjacent links share a joint: they never meet. Nor does the palm meet
+    // the links that hang from it (palm_adjacent).
     if (ta->finger >= 0 && ta->finger == tb->finger && std::abs(ta->link - tb->link) < 2) return;
+    if (ta->kind == GeomKind::kPalm && tb->finger >= 0 && tb->link <= palm_adjacent[tb->finger])
+      return;
+    if (tb->kind == GeomKind::kPalm && ta->finger >= 0 && ta->link <= palm_adjacent[ta->finger])
+      return;
     if (excluded[owner(*ta) * owners + owner(*tb)]) return;
     const bool with_object = ta->kind == GeomKind::kObject || tb->kind == GeomKind::kObject;
     const GeomTag* other = ta->kind == GeomKind::kObject ? tb : ta;
     ContactPair pair = ContactPair::kObject;
     double mu =
         other->kind == GeomKind::kSupport ? model->support.friction : model->object.friction;
-    if (!with_object) {
+    if (!with_object) {  // a finger on the support, another finger or the palm
       const bool support = ta->kind == GeomKind::kSupport || tb->kind == GeomKind::kSupport;
       pair = support ? ContactPair::kFingerSupport : ContactPair::kFingerFinger;
       mu = support ? model->support.friction : model->collisions.finger_friction;
@@ -363,13 +383,14 @@ World::World(const WorldModel& model)
   Impl& w = *impl_;
   w.model = &model_;
   // The exclusion table, by owner(); the names were checked when the scene loaded.
-  w.owners = 2 + static_cast<int>(model_.fingers.size());
+  w.owners = 3 + static_cast<int>(model_.fingers.size());
   w.excluded.assign(static_cast<std::size_t>(w.owners * w.owners), 0);
   auto owner_of = [&](const std::string& name) {
     if (name == "object") return 0;
     if (name == "support") return 1;
+    if (name == "palm") return 2;
     for (std::size_t f = 0; f < model_.fingers.size(); ++f)
-      if (model_.fingers[f].name == name) return 2 + static_cast<int>(f);
+      if (model_.fingers[f].name == name) return 3 + static_cast<int>(f);
     throw std::invalid_argument("collisions.exclude: no body named '" + name + "'");
   };
   for (const auto& [x, y] : model_.collisions.exclude) {
@@ -388,9 +409,9 @@ World::World(const WorldModel& model)
   w.soft_cfm = 1.0 / (hk + ph.contact_damping);
   w.space = dSimpleSpaceCreate(nullptr);  // insertion order: deterministic pair order
   w.contacts = dJointGroupCreate(0);
-  // Tags: support, object, then per finger its links' geoms and its tip. Reserved, and
-  // never reallocated: geoms point in.
-  std::size_t tags = 2;
+  // Tags: support, object, the palm's shapes, then per finger its links' geoms and its
+  // tip. Reserved, and never reallocated: geoms point in.
+  std::size_t tags = 2 + model_.palm.size();
   for (const FingerModel& fm : model_.fingers) {
     tags += 1;
     for (const LinkModel& l : fm.links)
@@ -416,6 +437,18 @@ World::World(const WorldModel& model)
   w.tags.push_back({GeomKind::kObject, -1});
   w.create_object_geoms(ob, geometry_, &w.tags.back());
 
+  // The palm: fixed geoms, no body.
+  for (const model::LinkShape& shape : model_.palm) {
+    w.tags.push_back({GeomKind::kPalm, -1});
+    dGeomID g = w.create_shape(shape.kind, shape.size, shape.mesh);
+    dGeomSetPosition(g, shape.position_F.x(), shape.position_F.y(), shape.position_F.z());
+    dMatrix3 R;
+    fill(R, shape.rotation_F());
+    dGeomSetRotation(g, R);
+    dGeomSetData(g, &w.tags.back());
+    set_bits(g, kPalmBit, kObjectBit | kFingerBit);
+  }
+
   sensors_.fingers.resize(model_.fingers.size());
   w.finger_sum.assign(model_.fingers.size(), Eigen::Vector3d::Zero());
   for (int f = 0; f < static_cast<int>(model_.fingers.size()); ++f) {
@@ -424,6 +457,7 @@ World::World(const WorldModel& model)
     const FingerKinematics& kin = kinematics_.back();
     Impl::Finger fg;
     fg.universal = uses_universal_knuckle(fm);
+    w.palm_adjacent.push_back(fg.universal ? 1 : 0);
     fg.dof = fm.dof();
     fg.torque = JointVector::Zero(fg.dof);
     fg.applied = JointVector::Zero(fg.dof);
@@ -487,7 +521,7 @@ World::World(const WorldModel& model)
         dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
         set_offset_rotation(g, shape.rotation_F());
         dGeomSetData(g, &w.tags.back());
-        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit | kPalmBit);
       }
       if (l.capsule() && len > 1e-9) {
         w.tags.push_back({GeomKind::kLink, f, k});
@@ -496,7 +530,7 @@ World::World(const WorldModel& model)
         dGeomSetOffsetPosition(g, mid.x() - com.x(), mid.y() - com.y(), mid.z() - com.z());
         set_offset_rotation(g, z_to(d / len));
         dGeomSetData(g, &w.tags.back());
-        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit | kPalmBit);
       }
       if (k == last) {
         w.tags.push_back({GeomKind::kTip, f, k});
@@ -505,7 +539,7 @@ World::World(const WorldModel& model)
         const Eigen::Vector3d o = fm.tip_F - com;
         dGeomSetOffsetPosition(g, o.x(), o.y(), o.z());
         dGeomSetData(g, &w.tags.back());
-        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit);
+        set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit | kPalmBit);
       }
       fg.bodies[k] = b;
     }
@@ -761,9 +795,9 @@ StepStatus World::step() {
       s.contact_point_W = r.point_W;
       s.normal_W = r.normal_W;
     } else {
-      ++sensors_.link_contacts;
+      ++sensors_.link_contacts;  // a finger's link, or the palm
       // A link pushing the object is still that finger's force on it.
-      w.finger_sum[r.finger] += on_object;
+      if (r.finger >= 0) w.finger_sum[r.finger] += on_object;
     }
   }
   dJointGroupEmpty(w.contacts);

@@ -544,6 +544,50 @@ TEST(SceneFile, UrdfHands) {
   expect_error(path, {"hand.palm=l1"}, "'palm' places a hand from hand.urdf");
 }
 
+// A URDF hand's palm: its collision shapes and those of the links fixed to it, placed in
+// the world by hand.position and hand.rpy_deg, written into the resolved file.
+TEST(SceneFile, UrdfPalmsCollideWhereTheHandPutsThem) {
+  const std::string file = ::testing::TempDir() + std::to_string(getpid()) + "_palm.urdf";
+  std::ofstream(file)
+      << "<robot name='r'><link name='palm'><collision><origin xyz='0.01 0 0'/>"
+         "<geometry><box size='0.04 0.02 0.01'/></geometry></collision></link>"
+         "<joint name='c' type='fixed'><parent link='palm'/><child link='cover'/>"
+         "<origin xyz='0 0 0.02'/></joint>"
+         "<link name='cover'><collision><geometry><sphere radius='0.03'/></geometry>"
+         "</collision></link>"
+         "<joint name='j1' type='revolute'><parent link='palm'/><child link='l1'/>"
+         "<origin xyz='0.09 0 0' rpy='0 0 3.141592653589793'/><axis xyz='0 1 0'/>"
+         "<limit lower='-1' upper='2' effort='0.5' velocity='1'/></joint>"
+         "<link name='l1'><inertial><origin xyz='0.025 0 0'/><mass value='0.02'/>"
+         "<inertia ixx='1e-6' iyy='5e-6' izz='5e-6' ixy='0' ixz='0' iyz='0'/></inertial>"
+         "<collision><origin xyz='0.025 0 0'/><geometry><box size='0.05 0.01 0.01'/></geometry>"
+         "</collision></link></robot>";
+  const std::string hand = "hand={urdf: " + file +
+                           ", position: [0, 0, 0.2], rpy_deg: [0, 0, 90], fingers: [{name: a, "
+                           "tip_link: l1, tip: {position: [0.05, 0, 0], radius: 0.008, mass: "
+                           "0.005}, initial_joints_deg: [10]}]}";
+  const Scenario s = testing::load_scene("box_on_table.yaml", {hand});
+  const std::vector<model::LinkShape>& palm = s.world.palm;
+  ASSERT_EQ(palm.size(), 2u);
+  EXPECT_EQ(palm[0].kind, model::ShapeKind::kBox);
+  EXPECT_LT((palm[0].position_F - Eigen::Vector3d(0, 0.01, 0.2)).norm(), 1e-12);
+  EXPECT_LT((palm[0].rotation_F() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+            1e-12);
+  EXPECT_EQ(palm[1].kind, model::ShapeKind::kSphere);
+  EXPECT_LT((palm[1].position_F - Eigen::Vector3d(0, 0, 0.22)).norm(), 1e-12);
+  // The finger's own shapes are not the palm's.
+  EXPECT_EQ(s.world.fingers[0].links[0].shapes.size(), 1u);
+  const Scenario replayed = parse_scenario(resolved_yaml(s), "resolved.yaml");
+  EXPECT_EQ(replayed.world.palm.size(), 2u);
+  EXPECT_EQ(resolved_yaml(replayed), resolved_yaml(s));
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  expect_error(path,
+               {hand.substr(0, hand.size() - 1) +
+                ", palm_shapes: [{shape: sphere, size: [0.01], position: [0, 0, 0.3]}]}"},
+               "a URDF hand's palm shapes come from hand.urdf");
+  expect_error(path, {"collisions.exclude=[[palm, hand]]"}, "no body named 'hand'");
+}
+
 TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
   const std::filesystem::path dir =
       std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_include");
@@ -600,8 +644,8 @@ TEST(SceneFile, CollisionExclusionsNameBodies) {
   EXPECT_DOUBLE_EQ(s.world.collisions.finger_friction, 0.3);
   EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
   expect_error(path, {"collisions.exclude=[[f1, f9]]"},
-               "key 'collisions.exclude[1][2]': no body named 'f9' (a finger's name, support or "
-               "object)");
+               "key 'collisions.exclude[1][2]': no body named 'f9' (a finger's name, support, "
+               "object or palm)");
   expect_error(path, {"collisions.exclude=[[f1]]"}, "expected a pair [a, b] of body names");
   expect_error(path, {"collisions.exclude=[[f1, f1]]"}, "a body does not collide with itself");
 }

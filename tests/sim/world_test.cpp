@@ -240,6 +240,61 @@ TEST(World, FingersMeetEachOtherUnlessExcluded) {
   }
 }
 
+// The palm is fixed: the box rests on a palm plate put under it in place of the
+// support, unless the pair is excluded. A palm-object contact is a link's, unplanned.
+TEST(World, TheBoxRestsOnThePalmUnlessExcluded) {
+  for (const bool excluded : {false, true}) {
+    SCOPED_TRACE(excluded ? "excluded" : "colliding");
+    WorldModel m = hand();
+    const double bottom = m.object.position_W.z() - 0.5 * m.object.size.z();
+    m.support.position_W.z() -= 0.5;  // out of the way
+    LinkShape plate;
+    plate.kind = ShapeKind::kBox;
+    plate.size = Eigen::Vector3d(0.04, 0.04, 0.01);
+    plate.position_F = Eigen::Vector3d(m.object.position_W.x(), m.object.position_W.y(),
+                                       bottom - 0.5 * plate.size.z());
+    m.palm.push_back(plate);
+    if (excluded) m.collisions.exclude.push_back({"object", "palm"});
+    World w(m);
+    int link_contacts = 0;
+    for (int k = 0; k < 300; ++k) {
+      ASSERT_EQ(step_compensated(w), StepStatus::kOk) << w.divergence_message();
+      link_contacts += w.sensors().link_contacts;
+    }
+    const double drop = m.object.position_W.z() - w.sensors().p_WO.z();
+    if (excluded) {
+      EXPECT_EQ(link_contacts, 0);
+      EXPECT_GT(drop, 0.1) << "falls through";
+    } else {
+      EXPECT_GT(link_contacts, 0);
+      EXPECT_LT(drop, 1e-3) << "rests on the plate, a spring's depth at most";
+    }
+  }
+}
+
+// A finger meets the palm with every link but the one jointed to it: a palm sphere put on
+// finger 1's tip touches it, one on its first body (link 2, on the universal knuckle)
+// does not.
+TEST(World, FingersMeetThePalmExceptWhereTheyHangFromIt) {
+  for (const bool on_tip : {true, false}) {
+    SCOPED_TRACE(on_tip ? "on the tip" : "on the first body");
+    WorldModel m = hand();
+    const FingerKinematics kin(m.fingers[0]);
+    const JointVector& q0 = m.fingers[0].initial_joints;
+    const LinkModel& first = m.fingers[0].links[1];
+    LinkShape ball;
+    ball.kind = ShapeKind::kSphere;
+    ball.size = Eigen::Vector3d(0.004, 0, 0);
+    ball.position_F = on_tip
+                          ? kin.tip_W(q0)
+                          : Eigen::Vector3d(kin.link_pose(q0, 1) * (0.5 * (first.from + first.to)));
+    m.palm.push_back(ball);
+    World w(m);
+    ASSERT_EQ(w.step(), StepStatus::kOk);
+    EXPECT_EQ(w.sensors().finger_finger_contacts > 0, on_tip);
+  }
+}
+
 TEST(World, TorquesAreClampedToTheLimits) {
   World w(hand());
   // A huge torque saturates at 0.5 N m and the world stays sane for a short while.

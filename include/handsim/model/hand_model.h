@@ -155,6 +155,9 @@ struct WorldModel {
   SupportModel support;
   ObjectModel object;
   std::vector<FingerModel> fingers;
+  // The hand's fixed part (a URDF's palm): shapes that collide with the object and the
+  // fingers and are drawn, at rest, their position_F and rpy in world axes.
+  std::vector<LinkShape> palm;
   CollisionModel collisions;
 };
 
