@@ -1,7 +1,8 @@
 // libFuzzer target: any bytes as a URDF, then every link of it as a finger's tip link from
-// the root and from every other link as the palm. Must end in a LoadError or a problem
-// named, or in a finger of 1 to 6 joints with finite, unit axes: never a crash, a hang or
-// an allocation without end (a link that is its own ancestor once looped forever).
+// the root and from every other link as the palm, and every link's palm shapes. Must end
+// in a LoadError or a problem named, or in a finger of 1 to 6 joints with finite, unit
+// axes and a palm of finite shapes: never a crash, a hang or an allocation without end (a
+// link that is its own ancestor once looped forever).
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -22,6 +23,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   const std::vector<std::string> links = hand->link_names();
   if (links.size() > 50) return 0;
+  for (const std::string& palm : links) {
+    std::vector<model::LinkShape> shapes;
+    if (hand->palm_shapes(palm, Eigen::Isometry3d::Identity(), shapes).empty())
+      for (const model::LinkShape& shape : shapes)
+        if (!shape.position_F.allFinite() || !shape.rpy.allFinite()) std::abort();
+  }
   for (const std::string& palm : links)
     for (const std::string& tip : links) {
       model::FingerModel f;
