@@ -135,7 +135,7 @@ install(TARGETS handsim_render_gl LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/ha
 
 # control: controllers called once per control period. No ODE: they see the model layer.
 handsim_layer(control
-  SOURCES src/control/hold_press.cpp src/control/grasp_controller.cpp
+  SOURCES src/control/hold_press.cpp src/control/grasp_controller.cpp src/control/gait_planner.cpp
   PUBLIC handsim_model handsim_gfo)
 
 # scenario: scenario and grasp files, the runner, its outputs and log comparison.

@@ -61,7 +61,7 @@ target_include_directories(args_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 gtest_discover_tests(args_test PROPERTIES LABELS unit)
 
 # Controllers on made-up sensor readings (no ODE in the loop); scenes give the models.
-add_executable(control_test control/grasp_controller_test.cpp)
+add_executable(control_test control/grasp_controller_test.cpp control/gait_planner_test.cpp)
 target_link_libraries(control_test PRIVATE handsim_control handsim_scenario GTest::gtest_main)
 target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -108,7 +108,7 @@ set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 
 # The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,
 # regeneration): the paper's box, the other shapes, and the hands from URDF files.
-foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup allegro_sphere)
+foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup allegro_sphere gaiting)
   add_test(NAME ${scene}_golden
     COMMAND ${PROJECT_SOURCE_DIR}/tests/golden/golden_test.sh $<TARGET_FILE:handsim>
       ${PROJECT_SOURCE_DIR} ${scene})

@@ -5,6 +5,8 @@
                           the finger that breaks its contact (the paper's Fig. 6)
     iterations.png        grasp-force evaluations per control period (the paper's Fig. 7)
     pose.png              the box's height and yaw against the desired path and targets
+    schedule.png          with regrasp events (finger gaiting): per finger, when it holds,
+                          ramps its force out or in, and moves, under the box's yaw
 
     tools/plot_run.py RUN_DIR [--finger K]
 """
@@ -109,7 +111,55 @@ def main():
         mark_events(ax)
     fig.tight_layout()
     save(fig, os.path.join(out, "pose.png"))
+    if any(e["event"] == "regrasp" for e in events):
+        schedule(rows, sc, t, yaw, mark_events, os.path.join(out, "schedule.png"))
     print(f"plots in {out}/")
+
+
+def schedule(rows, sc, t, yaw, mark_events, path):
+    """One row per finger: holding, ramping out (from its regrasp or break event, over
+    break_ramp), moving (until its tip touches again), ramping in (squeeze_ramp after the
+    touch); the box's yaw below."""
+    g = sc["control"]["grasp"]
+    ramp_out, ramp_in = float(g.get("break_ramp", 0.05)), float(g.get("squeeze_ramp", 0.1))
+    fingers = sorted({int(k[1:].split("_")[0]) for k in rows[0] if k.endswith("_contact")})
+    colours = {"holding": "#4c9a2a", "ramping": "#f0a030", "moving": "#c0392b"}
+    fig, (a1, a2) = plt.subplots(2, 1, figsize=(9, 5), sharex=True,
+                                 gridspec_kw={"height_ratios": [len(fingers), 3]})
+    end = t[-1]
+    for row, k in enumerate(fingers):
+        y = len(fingers) - 1 - row
+        touches = [t[i] for i in range(1, len(rows))
+                   if rows[i][f"f{k}_contact"] == "1" and rows[i - 1][f"f{k}_contact"] != "1"]
+        lets_go = [float(e["time"]) for e in sc.get("timeline") or []
+                   if e["event"] in ("regrasp", "break") and int(e["finger"]) == k]
+        spans = []  # (start, end, what)
+        first = touches[0] if touches else end
+        spans.append((first, min(first + ramp_in, end), "ramping"))
+        held_from = min(first + ramp_in, end)
+        for go in lets_go:
+            spans.append((held_from, go, "holding"))
+            back = next((x for x in touches if x > go), end)
+            spans += [(go, go + ramp_out, "ramping"), (go + ramp_out, back, "moving"),
+                      (back, min(back + ramp_in, end), "ramping")]
+            held_from = min(back + ramp_in, end)
+        spans.append((held_from, end, "holding"))
+        for a, b, what in spans:
+            if b > a:
+                a1.broken_barh([(a, b - a)], (y - 0.35, 0.7), color=colours[what])
+    a1.set_yticks(range(len(fingers)))
+    a1.set_yticklabels([f"f{k}" for k in reversed(fingers)])
+    a1.set_title(f"{sc['name']}: contact schedule (green holds, orange ramps, red moves)")
+    a2.plot(t, [math.degrees(yaw(r, "obj_")) for r in rows], label="box")
+    a2.plot(t, [math.degrees(yaw(r, "des_")) if r["des_qw"] != "" else math.nan for r in rows], "--",
+            label="desired")
+    a2.set_ylabel("yaw (deg)")
+    a2.set_xlabel("t (s)")
+    a2.legend(loc="upper left", fontsize=8)
+    for ax in (a1, a2):
+        mark_events(ax)
+    fig.tight_layout()
+    save(fig, path)
 
 
 if __name__ == "__main__":

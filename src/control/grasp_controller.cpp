@@ -13,6 +13,7 @@
 #include <string>
 
 #include "handsim/control/controller.h"
+#include "handsim/control/gait_planner.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 
@@ -62,7 +63,9 @@ Blend min_jerk(double t, double duration) {
           x * (60 - 180 * x + 120 * x * x) / (duration * duration)};
 }
 
-enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn };
+// A finger's course: approach, closing, grasping; a break releases and withdraws it; a
+// regrasp releases it, moves it to a new contact and closes it in again.
+enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn, kMoving };
 
 class GraspController final : public Controller {
  public:
@@ -78,6 +81,14 @@ class GraspController final : public Controller {
     periods_apart_.assign(n, 0);
     break_time_.assign(n, -1.0);
     last_force_.assign(n, Vector3d::Zero());
+    last_normal_out_.assign(n, Vector3d::Zero());
+    regrasping_.assign(n, 0);
+    join_force_.assign(n, Vector3d::Zero());
+    sigma_join_.assign(n, 0.0);
+    regrasped_.assign(n, 0);
+    target_O_.resize(n);
+    occupants_.reserve(n);
+    moves_.resize(n);
     for (int f = 0; f < n; ++f) {
       q_ref_[f] = world.fingers[f].initial_joints;
       qd_ref_[f].setZero(kinematics_[f].dof());
@@ -115,9 +126,17 @@ class GraspController final : public Controller {
         if (s == FingerState::kApproach) s = FingerState::kClosing;
     } else if (e.event == Event::kLift) {
       lift_time_ = e.time;
-    } else if (e.event == Event::kBreak && e.finger >= 0) {
+    } else if ((e.event == Event::kBreak || e.event == Event::kRegrasp) && e.finger >= 0) {
+      // A regrasp of a finger that does not hold the object (yet) is a no-op.
+      if (e.event == Event::kRegrasp && state_[e.finger] != FingerState::kGrasping) return;
       state_[e.finger] = FingerState::kReleasing;
       break_time_[e.finger] = e.time;
+      regrasping_[e.finger] = e.event == Event::kRegrasp;
+    } else if (e.event == Event::kTurn) {
+      turn_base_ += turn_amount_;  // the turn before it has ended (the loader checks)
+      turn_t0_ = e.time;
+      turn_amount_ = e.yaw;
+      turn_duration_ = e.duration;
     }
   }
 
@@ -126,7 +145,7 @@ class GraspController final : public Controller {
     follow_approach_path(t);
     const ObjectTarget target = object_target(t, s);
     ContactSet set = contacts_in_solve(t, s, target.Q);
-    const bool solved = solve_forces(set, out);
+    const bool solved = solve_forces(set, t, out);
     out.grasp_lost = lost_reason_ != nullptr;
     out.grasp_lost_reason = lost_reason_ != nullptr ? lost_reason_ : "";
     const int n = static_cast<int>(kinematics_.size());
@@ -156,14 +175,16 @@ class GraspController final : public Controller {
         lift_time_ >= 0 ? min_jerk(t - lift_time_, grasp_.lift_duration) : Blend{0, 0, 0};
     const Vector3d dp = grasp_.target_position_W - p_start_;
     const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
-    const double dyaw = grasp_.target_yaw - yaw_start_;
-    const double yaw_d = yaw_start_ + b.s * dyaw;
+    // The lift turns the object by what the turn events leave of the target yaw.
+    const double dyaw = grasp_.target_yaw - grasp_.turns_total - yaw_start_;
+    const Blend turn = turn_t0_ >= 0 ? min_jerk(t - turn_t0_, turn_duration_) : Blend{0, 0, 0};
+    const double yaw_d = yaw_start_ + b.s * dyaw + turn_base_ + turn.s * turn_amount_;
     if (lift_time_ >= 0 && grasp_.ki > 0 && lost_reason_ == nullptr) {
       const double cap = kIntegralShare * std::abs(world_.physics.gravity) / grasp_.ki;
       integral_ = (integral_ + config_.period * (p_d - s.p_WO)).cwiseMax(-cap).cwiseMin(cap);
     }
-    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw),
-                   dw_d = Vector3d::UnitZ() * (b.dds * dyaw);
+    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw + turn.ds * turn_amount_),
+                   dw_d = Vector3d::UnitZ() * (b.dds * dyaw + turn.dds * turn_amount_);
     ObjectTarget target;
     target.p_d = p_d;
     target.q_d = Quaterniond(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
@@ -187,7 +208,12 @@ class GraspController final : public Controller {
     std::array<int, gfo::kHandMaxContacts> ids{};  // finger of each contact
     std::array<gfo::Contact, gfo::kHandMaxContacts> contacts{};
     std::array<double, gfo::kHandMaxContacts> sigma0{};
-    gfo::Vector6d Q_rest;  // Q minus what releasing fingers still apply
+    gfo::Vector6d Q_rest;  // Q minus what releasing and joining fingers apply
+    // Regrasping fingers whose force still ramps in: out of the solve, their forces
+    // prescribed (join_forces()).
+    int joins = 0;
+    std::array<int, gfo::kHandMaxContacts> join_ids{};
+    std::array<gfo::Contact, gfo::kHandMaxContacts> join_contacts{};
     bool enough() const { return m >= gfo::min_contacts(gfo::ContactModel::kPoint); }
   };
   // Also advances the fingers that touched the object to kGrasping.
@@ -207,11 +233,21 @@ class GraspController final : public Controller {
         set.Q_rest.head<3>() -= F;
         set.Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
       }
-      if (state_[f] == FingerState::kGrasping && fs.in_contact && set.m < gfo::kHandMaxContacts) {
+      if (state_[f] == FingerState::kGrasping && fs.in_contact) last_normal_out_[f] = -fs.normal_W;
+      if (state_[f] != FingerState::kGrasping || !fs.in_contact) continue;
+      const double mu = grasp_.friction_margin * friction_;  // the planning mu
+      const gfo::Contact contact{fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
+      if (joining(f, t) && set.m + set.joins < gfo::kHandMaxContacts) {
+        set.join_ids[set.joins] = f;
+        set.join_contacts[set.joins++] = contact;
+        continue;
+      }
+      if (regrasped_[f] && sigma_[f] == 0)
+        sigma_[f] = sigma_join_[f];  // the weight it ramped in with
+      if (set.m + set.joins < gfo::kHandMaxContacts) {
         const int i = set.m++;
         set.ids[i] = f;
-        const double mu = grasp_.friction_margin * friction_;  // the planning mu
-        set.contacts[i] = {fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
+        set.contacts[i] = contact;
         set.sigma0[i] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
       }
     }
@@ -226,7 +262,7 @@ class GraspController final : public Controller {
   // friction margin is a preference: what cannot be solved with it is tried with the full
   // coefficient. A result that did not converge is never applied: the fingers keep their
   // last forces. True when solved_force_ holds this period's forces.
-  bool solve_forces(ContactSet& set, ControlOutput& out) {
+  bool solve_forces(ContactSet& set, double t, ControlOutput& out) {
     out.iterations = 0;
     out.exact_iterations = 0;
     out.solve_us = 0;
@@ -243,6 +279,7 @@ class GraspController final : public Controller {
       lose("fewer than three fingertips touch the object");
     if (!set.enough()) return false;
     const auto t0 = std::chrono::steady_clock::now();
+    join_forces(set, t, out);
     bool solved;
     if (grasp_.solver == SolverPolicy::kExact) {
       solved = solve_exact(set, out);
@@ -260,6 +297,60 @@ class GraspController final : public Controller {
     return true;
   }
 
+  // A regrasping finger back in contact ramps its force in over squeeze_ramp, from the
+  // closing force to its share of the grasp with it: the sigma method's on every contact
+  // (solver_join_, its own warm start), or the exact solver's where that does not
+  // converge. The others then share Q less what it applies, so the object feels no step;
+  // at the ramp's end it joins their solve with the weight it ramped in with.
+  void join_forces(ContactSet& set, double t, ControlOutput& out) {
+    if (set.joins == 0) return;
+    ContactSet all = set;
+    for (int j = 0; j < set.joins; ++j) {
+      all.ids[all.m] = set.join_ids[j];
+      all.contacts[all.m++] = set.join_contacts[j];
+    }
+    for (int i = 0; i < all.m; ++i) {
+      const int f = all.ids[i];
+      all.sigma0[i] = sigma_join_[f] > 0 ? sigma_join_[f] : sigma_[f];
+      if (all.sigma0[i] <= 0)
+        all.sigma0[i] = mass_ * world_.physics.gravity / (all.contacts[i].mu * all.m);
+    }
+    const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
+                                  world_.physics.gravity};
+    const double floor = grasp_.sigma_min_normal_force;
+    const auto& r = solver_join_.solve(floored(all, floor), params,
+                                       std::span<const double>(all.sigma0.data(), all.m));
+    out.iterations += r.iterations;
+    std::array<Vector3d, gfo::kHandMaxContacts> target{};
+    if (r.status == gfo::SolveStatus::kConverged) {
+      for (int i = 0; i < all.m; ++i) {
+        sigma_join_[all.ids[i]] = r.sigma(i);
+        target[i] = r.force(i) + floor * all.contacts[i].n_W;
+      }
+    } else {
+      const auto& e = exact_with_floor(all, grasp_.min_normal_force);
+      out.exact_iterations += e.iterations;
+      for (int i = 0; i < all.m; ++i)
+        target[i] = e.optimal()
+                        ? Vector3d(e.force(i) + grasp_.min_normal_force * all.contacts[i].n_W)
+                        : Vector3d(grasp_.close_force * all.contacts[i].n_W);
+    }
+    for (int j = 0; j < set.joins; ++j) {
+      const int f = set.join_ids[j];
+      const gfo::Contact& c = set.join_contacts[j];
+      const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
+      const Vector3d F = (1 - k) * grasp_.close_force * c.n_W + k * target[set.m + j];
+      join_force_[f] = F;
+      set.Q_rest.head<3>() -= F;
+      set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
+    }
+  }
+  // Finger f regrasped and touched the object less than squeeze_ramp ago.
+  bool joining(int f, double t) const {
+    return regrasped_[f] && state_[f] == FingerState::kGrasping &&
+           t - contact_time_[f] < grasp_.squeeze_ramp;
+  }
+
   static unsigned finger_bits(const ContactSet& set) {
     unsigned bits = 0;
     for (int i = 0; i < set.m; ++i) bits |= 1u << set.ids[i];
@@ -270,6 +361,18 @@ class GraspController final : public Controller {
     return {gfo::ContactModel::kPoint,
             std::span<const gfo::Contact>(set.contacts.data(), static_cast<std::size_t>(set.m)),
             set.Q_rest, mass_};
+  }
+  // The problem for the forces G_i beyond a floor of l along each normal: F_i = l n_i +
+  // G_i with G_i in the cone has f_n >= l and a friction ratio below mu. The G_i apply what
+  // the floor forces do not: Q - sum_i W_i l n_i.
+  gfo::GraspProblem floored(const ContactSet& set, double l) const {
+    gfo::GraspProblem problem = problem_of(set);
+    for (int i = 0; i < set.m; ++i) {
+      const Vector3d F = l * set.contacts[i].n_W;
+      problem.wrench_W.head<3>() -= F;
+      problem.wrench_W.tail<3>() -= set.contacts[i].p_OC_W.cross(F);
+    }
+    return problem;
   }
   void set_mu(ContactSet& set, double mu) const {
     for (int i = 0; i < set.m; ++i) set.contacts[i].mu = mu;
@@ -282,7 +385,8 @@ class GraspController final : public Controller {
     const int m = set.m;
     const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
                                   world_.physics.gravity};
-    const gfo::GraspProblem problem = problem_of(set);
+    const double floor = grasp_.sigma_min_normal_force;
+    const gfo::GraspProblem problem = floored(set, floor);
     const std::span<const double> sigma0(set.sigma0.data(), m);
     // A new contact set gets the margin again.
     const unsigned fingers = finger_bits(set);
@@ -308,7 +412,7 @@ class GraspController final : public Controller {
     if (r->status == gfo::SolveStatus::kConverged) {
       for (int i = 0; i < m; ++i) {
         sigma_[set.ids[i]] = r->sigma(i);
-        solved_force_[i] = r->force(i);
+        solved_force_[i] = r->force(i) + floor * set.contacts[i].n_W;
       }
       out.forces_from = ForcesFrom::kSigma;
       return true;
@@ -321,7 +425,7 @@ class GraspController final : public Controller {
     // exact solver can. Once the grasp is lost it has nothing to add.
     if (had_solution_ && lost_reason_ == nullptr) {
       set_mu(set, friction_);
-      if (exact_.solve(problem).status == gfo::ExactStatus::kInfeasible) lose(kInfeasible);
+      if (exact_.solve(problem_of(set)).status == gfo::ExactStatus::kInfeasible) lose(kInfeasible);
     }
     return false;
   }
@@ -358,15 +462,9 @@ class GraspController final : public Controller {
   // ratio stays below mu. The G_i are the smallest that apply what the floor forces do
   // not: Q - sum_i W_i l n_i. Returns the solver's result for the G_i.
   const gfo::HandExactSolver::Result& exact_with_floor(ContactSet& set, double l) {
-    gfo::GraspProblem problem = problem_of(set);
-    for (int i = 0; i < set.m; ++i) {
-      const Vector3d F = l * set.contacts[i].n_W;
-      problem.wrench_W.head<3>() -= F;
-      problem.wrench_W.tail<3>() -= set.contacts[i].p_OC_W.cross(F);
-    }
     gfo::ExactParams params;
     params.warm_start = 0.5;
-    return exact_.solve(problem, params);
+    return exact_.solve(floored(set, l), params);
   }
 
   static constexpr const char* kInfeasible =
@@ -412,6 +510,12 @@ class GraspController final : public Controller {
         return;
       case FingerState::kGrasping: {
         F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
+        if (fs.in_contact && joining(f, t)) {
+          F_d = join_force_[f];  // join_forces()
+          force_control = true;
+          last_force_[f] = F_d;
+          break;
+        }
         if (!solved && set.enough() && had_solution_)
           F_d = last_force_[f];  // the solver failed this period: hold the last forces
         if (solved) {
@@ -430,18 +534,28 @@ class GraspController final : public Controller {
         const double k = release_weight(f, t);
         F_d = k * last_force_[f];
         force_control = k > 0;
-        if (!force_control) withdraw(f, fs, R);
+        if (force_control) break;
+        if (regrasping_[f])
+          start_move(f, t, s);
+        else
+          withdraw(f, fs, R);
         break;
       }
+      case FingerState::kMoving:
+        if (follow_move(f, t)) {
+          state_[f] = FingerState::kClosing;
+          return command_finger(f, t, s, R, set, solved, cmd);
+        }
+        break;
     }
     const int n = kinematics_[f].dof();
     if (!force_control) {
       cmd.tau_ff = gq;
       cmd.kp = config_.joint_kp;
       cmd.q_ref = q_ref_[f];
-      cmd.qd_ref = state_[f] == FingerState::kApproach && !stopped_
-                       ? qd_ref_[f]
-                       : model::JointVector(model::JointVector::Zero(n));
+      const bool on_path = state_[f] == FingerState::kApproach || state_[f] == FingerState::kMoving;
+      cmd.qd_ref =
+          on_path && !stopped_ ? qd_ref_[f] : model::JointVector(model::JointVector::Zero(n));
       return;
     }
     const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
@@ -487,13 +601,86 @@ class GraspController final : public Controller {
 
   // Where finger f grasps the object (model::ObjectGeometry::grasp_point(), for the
   // direction from the object to the finger's first joint), with the object in
-  // orientation R.
+  // orientation R. After a regrasp: regrasp_contact() (a box turned under the hand is
+  // met off its faces' centres).
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const {
+    if (regrasped_[f]) return target_O_[f];
     return geometry_.grasp_point(R.transpose() * (root_W_[f] - p_start_));
   }
   // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const {
     return -(R * grasp_point_of(f, R).normal_O);
+  }
+
+  // A regrasping finger's move, once its force has ramped out: out along the normal of
+  // the contact it left by `withdraw`, around the object's vertical axis to the same
+  // distance off its new contact, then in to `clearance` off it (the pre-grasp point),
+  // each leg a minimum-jerk third of move_duration. The new contact is where the
+  // direction from the object to the finger's first joint meets the surface, for the
+  // sensed pose (the object holds still between turns).
+  void start_move(int f, double t, const model::Sensors& s) {
+    const Matrix3d R = s.q_WO.toRotationMatrix();
+    // Clear of the tips on the object now (regrasp_contact()).
+    std::vector<Occupant>& others = occupants_;
+    others.clear();
+    for (std::size_t j = 0; j < kinematics_.size(); ++j)
+      if (static_cast<int>(j) != f && s.fingers[j].in_contact)
+        others.push_back({R.transpose() * (s.fingers[j].contact_point_W - s.p_WO),
+                          world_.fingers[j].tip_radius});
+    bool fits;
+    target_O_[f] = regrasp_contact(geometry_, R, root_W_[f] - p_start_, grasp_,
+                                   world_.fingers[f].tip_radius, others, fits);
+    regrasped_[f] = 1;
+    const model::SurfacePoint sp = target_O_[f];
+    const Vector3d point = s.p_WO + R * sp.point_O, normal = R * sp.normal_O;
+    const double r = world_.fingers[f].tip_radius;
+    Move& m = moves_[f];
+    m.t0 = t;
+    m.center_W = s.p_WO;
+    m.via[0] = kinematics_[f].tip_W(s.fingers[f].q);
+    m.via[1] = m.via[0] + last_normal_out_[f] * grasp_.withdraw;
+    m.via[2] = point + normal * (r + grasp_.withdraw);
+    m.via[3] = point + normal * (r + grasp_.clearance);
+    sigma_[f] = 0;  // it joins the solve again with the weight it ramps in with
+    sigma_join_[f] = 0;
+    state_[f] = FingerState::kMoving;
+    follow_move(f, t);  // this period's joint targets: where the tip is
+  }
+
+  // Sets finger f's joint targets on its move at t; true once the move has ended.
+  bool follow_move(int f, double t) {
+    const Move& m = moves_[f];
+    const double third = grasp_.gait.move_duration / 3;
+    const double since = t - m.t0;
+    const int leg = std::min(2, static_cast<int>(since / third));
+    if (since >= 3 * third) {
+      model::JointVector q;
+      kinematics_[f].inverse(m.via[3], q_ref_[f], q, kTargetTolerance);
+      q_ref_[f] = q;
+      qd_ref_[f].setZero(kinematics_[f].dof());
+      return true;
+    }
+    const Blend b = min_jerk(since - leg * third, third);
+    Vector3d p, v;
+    if (leg != 1) {  // straight out, straight in
+      const Vector3d line = m.via[leg + 1] - m.via[leg];
+      p = m.via[leg] + b.s * line;
+      v = b.ds * line;
+    } else {  // around the object: radius, angle and height about its vertical axis
+      const Vector3d a = m.via[1] - m.center_W, c = m.via[2] - m.center_W;
+      const double ra = a.head<2>().norm(), rc = c.head<2>().norm();
+      const double tha = std::atan2(a.y(), a.x());
+      const double dth = std::remainder(std::atan2(c.y(), c.x()) - tha, 2 * M_PI);
+      const double rr = ra + b.s * (rc - ra), th = tha + b.s * dth;
+      const Vector3d e_r(std::cos(th), std::sin(th), 0), e_t(-std::sin(th), std::cos(th), 0);
+      p = m.center_W + rr * e_r + Vector3d::UnitZ() * (a.z() + b.s * (c.z() - a.z()));
+      v = b.ds * ((rc - ra) * e_r + rr * dth * e_t + Vector3d::UnitZ() * (c.z() - a.z()));
+    }
+    model::JointVector q;
+    kinematics_[f].inverse(p, q_ref_[f], q, kTargetTolerance);
+    q_ref_[f] = q;
+    qd_ref_[f] = kinematics_[f].rates_for(q, v);
+    return false;
   }
 
   // Pre-grasp: the tip `clearance` off its grasp point along the outward normal, for the
@@ -568,8 +755,13 @@ class GraspController final : public Controller {
 
   Phase phase_at(double t) const {
     if (lost_reason_ != nullptr) return Phase::kLost;
-    for (auto s : state_)
-      if (s == FingerState::kReleasing || s == FingerState::kWithdrawn) return Phase::kBroken;
+    for (std::size_t f = 0; f < state_.size(); ++f)
+      if (!regrasping_[f] &&
+          (state_[f] == FingerState::kReleasing || state_[f] == FingerState::kWithdrawn))
+        return Phase::kBroken;
+    for (std::size_t f = 0; f < state_.size(); ++f)
+      if (regrasping_[f] && state_[f] != FingerState::kGrasping) return Phase::kRegrasp;
+    if (turn_t0_ >= 0 && t - turn_t0_ < turn_duration_) return Phase::kTurn;
     if (lift_time_ >= 0) return t - lift_time_ < grasp_.lift_duration ? Phase::kLift : Phase::kHold;
     if (grasping_) return Phase::kGrasp;
     return Phase::kApproach;
@@ -589,7 +781,23 @@ class GraspController final : public Controller {
   std::vector<double> sigma_;  // per finger: kept when it leaves the solve
   std::vector<double> contact_time_, break_time_;
   std::vector<Vector3d> last_force_;
+  std::vector<Vector3d> last_normal_out_;      // per finger: its last contact's outward normal
+  std::vector<char> regrasping_;               // per finger: its release is a regrasp's
+  std::vector<char> regrasped_;                // per finger: it has regrasped (grasp_point_of())
+  std::vector<model::SurfacePoint> target_O_;  // per finger: its last regrasp's contact
+  std::vector<Occupant> occupants_;            // start_move()'s, reserved: no allocation
+  struct Move {                                // a regrasping finger's way to its new contact
+    double t0 = 0;
+    Vector3d center_W = Vector3d::Zero();  // the object's centre when it started
+    std::array<Vector3d, 4> via{};         // tip, out, around, the pre-grasp point
+  };
+  std::vector<Move> moves_;
+  // The turn events: the sum of those before the current one (rad), and the current one.
+  double turn_base_ = 0, turn_t0_ = -1, turn_amount_ = 0, turn_duration_ = 1;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
+  std::vector<Vector3d> join_force_;  // per finger: its force while it joins
+  std::vector<double> sigma_join_;    // per finger: join_forces()' weights
+  gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
   gfo::HandSigmaSolver solver_;
   gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
   const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())

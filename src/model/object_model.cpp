@@ -191,15 +191,52 @@ ObjectGeometry::ObjectGeometry(const ObjectModel& object) : object_(object) {
   }
 }
 
+namespace {
+// The horizontal unit vector of d, or x where d is vertical.
+Vector3d horizontal(const Vector3d& d) {
+  const Vector3d h(d.x(), d.y(), 0);
+  return h.norm() > 1e-12 ? Vector3d(h.normalized()) : Vector3d(Vector3d::UnitX());
+}
+}  // namespace
+
 SurfacePoint ObjectGeometry::grasp_point(const Vector3d& direction_O) const {
-  Vector3d d(direction_O.x(), direction_O.y(), 0);
-  d = d.norm() > 1e-12 ? Vector3d(d.normalized()) : Vector3d(Vector3d::UnitX());
+  if (object_.shape != ShapeKind::kBox) return surface_along(direction_O);
+  const Vector3d d = horizontal(direction_O);
+  const int axis = std::abs(d.x()) >= std::abs(d.y()) ? 0 : 1;
+  Vector3d n = Vector3d::Zero();
+  n(axis) = d(axis) >= 0 ? 1 : -1;
+  return {0.5 * object_.size(axis) * n, n};
+}
+
+double ObjectGeometry::horizontal_reach() const {
+  switch (object_.shape) {
+    case ShapeKind::kBox:
+      return 0.5 * object_.size.head<2>().norm();
+    case ShapeKind::kCylinder:
+    case ShapeKind::kSphere:
+    case ShapeKind::kCapsule:
+      return object_.radius;
+    case ShapeKind::kMesh:
+      break;
+  }
+  double r = 0;
+  for (const Vector3d& v : vertices_O_) r = std::max(r, v.head<2>().norm());
+  return r;
+}
+
+SurfacePoint ObjectGeometry::surface_along(const Vector3d& direction_O) const {
+  const Vector3d d = horizontal(direction_O);
   switch (object_.shape) {
     case ShapeKind::kBox: {
-      const int axis = std::abs(d.x()) >= std::abs(d.y()) ? 0 : 1;
+      // The side face the ray leaves through: the axis it reaches first.
+      const double tx =
+          std::abs(d.x()) > 1e-12 ? 0.5 * object_.size.x() / std::abs(d.x()) : HUGE_VAL;
+      const double ty =
+          std::abs(d.y()) > 1e-12 ? 0.5 * object_.size.y() / std::abs(d.y()) : HUGE_VAL;
+      const int axis = tx <= ty ? 0 : 1;
       Vector3d n = Vector3d::Zero();
       n(axis) = d(axis) >= 0 ? 1 : -1;
-      return {0.5 * object_.size(axis) * n, n};
+      return {std::min(tx, ty) * d, n};
     }
     case ShapeKind::kCylinder:
     case ShapeKind::kSphere:

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "fields.h"
+#include "handsim/control/gait_planner.h"
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
@@ -180,16 +181,17 @@ struct BodyPair {
   std::string describe() const { return "[a, b]: finger names, support, object or palm"; }
 };
 
-// A push event's key: written only for push events.
+// A key of some events only (a push's force, a turn's yaw): written only for them.
 template <typename Rule>
-struct PushOnly : Forwarding<Rule> {
-  bool push;
-  PushOnly(Rule r, bool is_push) : Forwarding<Rule>{r}, push(is_push) {}
+struct EventOnly : Forwarding<Rule> {
+  bool applies;
+  const char* which;  // "push events only"
+  EventOnly(Rule r, bool a, const char* w) : Forwarding<Rule>{r}, applies(a), which(w) {}
   template <typename T>
   bool omit(const T&) const {
-    return !push;
+    return !applies;
   }
-  std::string describe() const { return this->rule.describe() + " (push only)"; }
+  std::string describe() const { return this->rule.describe() + " (" + which + ")"; }
 };
 
 // ---- One field list per configuration struct. ----
@@ -713,6 +715,17 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("warm_start", g.warm_start, Boolean{});
   a.field("solver", g.solver, choice<control::SolverPolicy>(control::kSolverPolicyNames));
   a.field("min_normal_force", g.min_normal_force, Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
+  a.field("sigma_min_normal_force", g.sigma_min_normal_force,
+          Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
+  a.section("gait", [&](auto& t) {
+    control::GaitConfig& gait = g.gait;
+    t.field("plan", gait.plan, Boolean{});
+    t.field("max_step_deg", gait.max_step,
+            Number{.lo = 0, .hi = 90, .lo_open = true, .unit = "deg", .scale = kDeg});
+    t.field("turn_duration", gait.turn_duration, kSeconds);
+    t.field("move_duration", gait.move_duration, kSeconds);
+    t.field("settle", gait.settle, Number{.lo = 0, .hi = kMaxRampTime, .unit = "s"});
+  });
 }
 
 // What the controller believes about the object; the loader starts it at the truth.
@@ -758,23 +771,43 @@ void event_fields(A& a, control::TimelineEvent& e,
     return "";
   });
   a.field("finger", e.finger, FingerNumber{fingers});
-  const bool push = e.event == control::Event::kPush;
+  const bool push = e.event == control::Event::kPush, turn = e.event == control::Event::kTurn;
   a.check(nullptr, [&]() -> std::string {
-    for (const char* key : {"force", "point", "duration"})
+    for (const char* key : {"force", "point"})
       if (!push && a.has(key))
         return std::string("'") + key + "' belongs to a push event, not to '" + to_string(e.event) +
                "'";
+    if (!push && !turn && a.has("duration"))
+      return std::string("'duration' belongs to a push or turn event, not to '") +
+             to_string(e.event) + "'";
+    if (!turn && a.has("yaw_deg"))
+      return std::string("'yaw_deg' belongs to a turn event, not to '") + to_string(e.event) + "'";
     if (push && !a.has("force")) return "missing required key 'force'";
+    if (turn && !a.has("yaw_deg")) return "missing required key 'yaw_deg'";
+    if (turn && !a.has("duration")) return "missing required key 'duration'";
     return "";
   });
   if (push || !A::kReading) {
-    a.field("force", e.force_W, PushOnly<Vector3>{{.bound = kMaxForce, .unit = "N"}, push});
-    a.field("point", e.point_O, PushOnly<Vector3>{{.bound = kMaxLength, .unit = "m"}, push});
-    a.field(
-        "duration", e.duration,
-        PushOnly<Number>{
-            {.lo = 0, .hi = duration, .lo_open = true, .unit = "s", .hi_name = "duration"}, push});
+    a.field("force", e.force_W,
+            EventOnly<Vector3>{{.bound = kMaxForce, .unit = "N"}, push, "push events only"});
+    a.field("point", e.point_O,
+            EventOnly<Vector3>{{.bound = kMaxLength, .unit = "m"}, push, "push events only"});
   }
+  if (push || turn || !A::kReading)
+    a.field("duration", e.duration,
+            EventOnly<Number>{
+                {.lo = 0, .hi = duration, .lo_open = true, .unit = "s", .hi_name = "duration"},
+                push || turn,
+                "push and turn events only"});
+  if (turn || !A::kReading)
+    a.field("yaw_deg", e.yaw, EventOnly<Number>{kYaw, turn, "turn events only"});
+  a.check("time", [&]() -> std::string {
+    if (!turn) return "";
+    for (auto it = before.rbegin(); it != before.rend(); ++it)
+      if (it->event == control::Event::kTurn && it->time + it->duration > e.time + kTimeTolerance)
+        return "a turn starts before the turn at t = " + format_number(it->time) + " s has ended";
+    return "";
+  });
 }
 
 template <typename A>
@@ -815,6 +848,28 @@ void render_fields(A& a, RenderConfig& r, double duration) {
                         : "";
            });
          });
+}
+
+// control.grasp.gait.plan: the gait planner's turn and regrasp events join the timeline
+// (the resolved file holds them, and plan: false); then the sum of the turns, which the
+// lift's own turn leaves out.
+void add_gait_events(const YamlNode& root, Scenario& s) {
+  control::GraspConfig& g = s.control.grasp;
+  if (g.gait.plan) {
+    control::GaitPlan plan;
+    const std::string why = control::plan_gait(s.control, s.world, s.timeline, s.duration, plan);
+    if (!why.empty()) {
+      const auto node = root.find("control")->find("grasp")->find("gait")->find("plan");
+      node->error(why);
+    }
+    s.timeline.insert(s.timeline.end(), plan.events.begin(), plan.events.end());
+    std::stable_sort(s.timeline.begin(), s.timeline.end(),
+                     [](const auto& a, const auto& b) { return a.time < b.time; });
+    g.gait.plan = false;
+  }
+  g.turns_total = 0;
+  for (const control::TimelineEvent& e : s.timeline)
+    if (e.event == control::Event::kTurn) g.turns_total += e.yaw;
 }
 
 template <typename A>
@@ -861,6 +916,7 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
          [&](auto& e, control::TimelineEvent& event) {
            event_fields(e, event, s.timeline, s.duration, last_start, fingers);
          });
+  if constexpr (A::kReading) add_gait_events(a.node(), s);
   a.section("output", [&](auto& o) { o.field("dir", s.output_dir, Text{}); });
   a.section("render", [&](auto& r) { render_fields(r, s.render, s.duration); });
 }

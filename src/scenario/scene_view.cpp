@@ -65,6 +65,10 @@ render::Color phase_color(control::Phase phase) {
       return {0.85f, 0.2f, 0.2f};
     case control::Phase::kLost:
       return {0.45f, 0.1f, 0.5f};
+    case control::Phase::kTurn:
+      return {0.1f, 0.6f, 0.6f};
+    case control::Phase::kRegrasp:
+      return {0.9f, 0.5f, 0.1f};
     case control::Phase::kHold:
     case control::Phase::kPress:
       break;

@@ -199,6 +199,18 @@ TEST(ObjectModel, GraspPoints) {
   EXPECT_LT((p.normal_O - face_normal).norm(), 1e-12);
   EXPECT_NEAR(p.point_O.dot(face_normal), apothem, 1e-12);
   EXPECT_NEAR(p.point_O.normalized().dot(Vector3d(std::cos(a), std::sin(a), 0)), 1, 1e-12);
+  // Along a ray, a box is met off its face centres: 20 degrees off +x leaves through the
+  // +x face at 1.5 tan(20) cm along y; the widest section reaches the corners.
+  const ObjectGeometry b(box);
+  const double d = 20 * M_PI / 180;
+  p = b.surface_along(Vector3d(std::cos(d), std::sin(d), 3));
+  EXPECT_LT((p.point_O - Vector3d(0.015, 0.015 * std::tan(d), 0)).norm(), 1e-15);
+  EXPECT_EQ(p.normal_O, Vector3d(1, 0, 0));
+  p = b.surface_along(Vector3d(0.03, 0.04, 0));  // the corner: either face, on its edge
+  EXPECT_LT((p.point_O - Vector3d(0.015, 0.02, 0)).norm(), 1e-15);
+  EXPECT_NEAR(b.horizontal_reach(), 0.025, 1e-15);
+  EXPECT_NEAR(ObjectGeometry(cylinder).horizontal_reach(), 0.02, 1e-15);
+  EXPECT_NEAR(g.horizontal_reach(), circum, 1e-12);
 }
 
 }  // namespace

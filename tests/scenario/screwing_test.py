@@ -310,5 +310,67 @@ class HandsAndObjects(unittest.TestCase):
                 self.check(scene, hand)
 
 
+# Issue 20: the box turned by finger gaiting (scenes/gaiting.yaml), the planner's turn and
+# regrasp events in the resolved file, every criterion met.
+class Gaiting(unittest.TestCase):
+    SCENE = os.path.join(SOURCE, "scenes", "gaiting.yaml")
+
+    def setUp(self):
+        self.tmp = tempfile.TemporaryDirectory()
+        self.out = os.path.join(self.tmp.name, "run")
+
+    def tearDown(self):
+        self.tmp.cleanup()
+
+    def gait(self, *overrides):
+        run(self.out, *overrides, scene=self.SCENE)
+        c = screwing_report.analyze(self.out)
+        self.assertTrue(c["ok"], f"{overrides}: {c}")
+        return c
+
+    def test_90_degrees(self):
+        c = self.gait()
+        self.assertEqual(c["gait"]["turned_deg"], 90.0)
+        self.assertEqual(c["gait"]["turns"], 4)
+        self.assertGreaterEqual(c["gait"]["regrasps"], 4)  # every finger at least once
+        self.assertLess(c["tracking"]["end_orientation_error_rad"], 0.01)
+        self.assertLess(c["tracking"]["end_position_error_mm"], 1.0)
+        # The contacts broken and made: each its own settling of the solver.
+        after = c["solver"]["after_events"]
+        self.assertEqual(sum(1 for k in after if k.startswith("regrasp")), c["gait"]["regrasps"])
+        self.assertGreaterEqual(sum(1 for k in after if "touches" in k), c["gait"]["regrasps"])
+        # The resolved file holds the plan and replays it: the same log, but for the last
+        # bits of angles written in degrees.
+        replay = os.path.join(self.tmp.name, "replay")
+        run(replay, scene=os.path.join(self.out, "scenario.yaml"))
+        p = subprocess.run([HANDSIM, "compare", os.path.join(replay, "log.csv"),
+                            os.path.join(self.out, "log.csv"), "--atol", "1e-8", "--rtol", "0"],
+                           capture_output=True, text=True)
+        self.assertEqual(p.returncode, 0, p.stdout + p.stderr)
+
+    def test_180_degrees(self):
+        c = self.gait("control.grasp.target_yaw_deg=180", "duration=23")
+        self.assertEqual(c["gait"]["turned_deg"], 180.0)
+
+    def test_a_heavier_box_and_a_larger_one(self):
+        for overrides in (("object.mass=0.2",),
+                          ("object.size=[0.04, 0.04, 0.08]", "object.position=[0, 0, 0.057]")):
+            with self.subTest(overrides=overrides):
+                self.gait(*overrides)
+
+    # Joints that cannot turn the knuckle far enough: refused when the scene loads, with
+    # the key, the file's line and column, and the finger and the step that fail.
+    def test_an_unreachable_target_is_refused_before_the_run(self):
+        joints = ("hand.finger.joints=[{anchor: [0, 0, 0], axis: [0, 0, 1], limits_deg: [-5, 5], "
+                  "torque_limit: 0.5}, {anchor: [0, 0, 0], axis: [0, 1, 0], limits_deg: [-90, 120], "
+                  "torque_limit: 0.5}, {anchor: [0.05, 0, 0], axis: [0, 1, 0], limits_deg: [-10, 170], "
+                  "torque_limit: 0.5}]")
+        p = run(self.out, joints, scene=self.SCENE, exit_code=2)
+        self.assertRegex(p.stderr, r"gaiting\.yaml:\d+:\d+: key 'control\.grasp\.gait\.plan': "
+                                   r"control\.grasp\.target_yaw_deg 90: step \d of 4 .*finger f\d "
+                                   r"cannot reach")
+        self.assertFalse(os.path.exists(os.path.join(self.out, "log.csv")))
+
+
 if __name__ == "__main__":
     unittest.main(argv=sys.argv[:1], verbosity=2)

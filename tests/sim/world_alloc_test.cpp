@@ -16,13 +16,15 @@ namespace handsim {
 namespace {
 
 // The runner's inner loop: servo torques, a physics step, sensors; and once per 10 steps
-// the controller. After the grasp is established, nothing of ours allocates.
-TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
-  const auto sc = testing::load_scene("screwing.yaml");
+// the controller. Returns what our code allocated from period `from` to `to` of the
+// scene, run from the start.
+long allocations_between(const char* scene, int from, int to) {
+  const auto sc = testing::load_scene(scene);
   sim::World world(sc.world);
   auto controller = control::make_controller(sc.control, sc.world);
   control::ControlOutput out;
-  out.fingers.resize(sc.world.fingers.size());
+  const int fingers = static_cast<int>(sc.world.fingers.size());
+  out.fingers.resize(fingers);
   std::size_t next_event = 0;
   auto period = [&](int p) {
     const double t = p * sc.control.period;
@@ -30,18 +32,26 @@ TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
       controller->on_event(sc.timeline[next_event++]);
     controller->update(t, world.sensors(), out);
     world.begin_period();
-    for (int f = 0; f < 4; ++f) {
+    for (int f = 0; f < fingers; ++f) {
       const control::FingerCommand& c = out.fingers[f];
       world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
     }
-    for (int k = 0; k < 10; ++k) ASSERT_EQ(world.step(), sim::StepStatus::kOk);
+    for (int k = 0; k < 10; ++k) EXPECT_EQ(world.step(), sim::StepStatus::kOk);
   };
   int p = 0;
-  for (; p < 100; ++p) period(p);  // to 1.0 s: grasped, lifting
+  for (; p < from; ++p) period(p);
   const long before = allocations();
-  for (; p < 200; ++p) period(p);  // 1.0 s to 2.0 s: the break at 1.5 s included
-  EXPECT_EQ(allocations() - before, 0);
-  // The counter sees this binary's allocations: the check above can fail.
+  for (; p < to; ++p) period(p);
+  return allocations() - before;
+}
+
+// After the grasp is established, nothing of ours allocates: from 1.0 s to 2.0 s of the
+// screwing task (lifting, the break at 1.5 s), and through the gait's first regrasps,
+// their moves and their force ramps (4.7 s to 7.5 s of scenes/gaiting.yaml).
+TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
+  EXPECT_EQ(allocations_between("screwing.yaml", 100, 200), 0);
+  EXPECT_EQ(allocations_between("gaiting.yaml", 470, 750), 0);
+  // The counter sees this binary's allocations: the checks above can fail.
   const long probe = allocations();
   ::operator delete(::operator new(16));  // a direct call: unlike new-expressions, not elided
   EXPECT_EQ(allocations() - probe, 1);

@@ -25,22 +25,23 @@ namespace handsim::control {
 enum class ControllerKind { kHold, kPress, kGrasp };
 inline constexpr std::array<const char*, 3> kControllerNames = {"hold", "press", "grasp"};
 
-// press and release drive the press controller; grasp, lift and break the grasp
-// controller. push is a disturbance the world applies to the object: controllers never
-// receive it, and see it only through their sensors.
-enum class Event { kPress, kRelease, kGrasp, kLift, kBreak, kPush };
-inline constexpr std::array<const char*, 6> kEventNames = {"press", "release", "grasp",
-                                                           "lift",  "break",   "push"};
-// Whether an event names a finger (press, release, break) or concerns the whole hand.
+// press and release drive the press controller; grasp, lift, break, turn and regrasp
+// the grasp controller. push is a disturbance the world applies to the object:
+// controllers never receive it, and see it only through their sensors.
+enum class Event { kPress, kRelease, kGrasp, kLift, kBreak, kPush, kTurn, kRegrasp };
+inline constexpr std::array<const char*, 8> kEventNames = {"press", "release", "grasp", "lift",
+                                                           "break", "push",    "turn",  "regrasp"};
+// Whether an event names a finger (press, release, break, regrasp) or concerns the whole
+// hand.
 constexpr bool event_has_finger(Event e) {
-  return e == Event::kPress || e == Event::kRelease || e == Event::kBreak;
+  return e == Event::kPress || e == Event::kRelease || e == Event::kBreak || e == Event::kRegrasp;
 }
 
 // What the controller is doing, for the log and the colour of the frames' time bar.
 // kLost: the contacts left cannot hold the object (ControlOutput::grasp_lost).
-enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken, kLost };
-inline constexpr std::array<const char*, 7> kPhaseNames = {"hold", "press",  "approach", "grasp",
-                                                           "lift", "broken", "lost"};
+enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken, kLost, kTurn, kRegrasp };
+inline constexpr std::array<const char*, 9> kPhaseNames = {
+    "hold", "press", "approach", "grasp", "lift", "broken", "lost", "turn", "regrasp"};
 
 inline const char* to_string(ControllerKind k) { return kControllerNames[static_cast<int>(k)]; }
 inline const char* to_string(Event e) { return kEventNames[static_cast<int>(e)]; }
@@ -55,6 +56,21 @@ struct TimelineEvent {
   Eigen::Vector3d force_W = Eigen::Vector3d::Zero();
   Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
   double duration = 0.1;
+  // turn: the object's desired yaw changes by `yaw` (rad, about the vertical) along a
+  // minimum-jerk path of `duration` s, the fingers holding it.
+  double yaw = 0;
+};
+
+// Finger gaiting: turns of the object, each followed by a regrasp of every finger, one
+// at a time, planned by plan_gait() (gait_planner.h) from GraspConfig::target_yaw.
+struct GaitConfig {
+  bool plan = false;           // plan the turn and regrasp events when the scene loads
+  double max_step = M_PI / 8;  // rad: the largest turn made on one grasp
+  double turn_duration = 1.0;  // s: each turn's minimum-jerk path
+  // s: a regrasping finger's move from the face it left to its new contact's pre-grasp
+  // point (out along the old normal, around the object, in along the new one).
+  double move_duration = 0.45;
+  double settle = 0.15;  // s: after each turn and each regrasp, before the next event
 };
 
 // Which solver distributes the wrench over the contacts (GraspConfig::solver).
@@ -115,6 +131,14 @@ struct GraspConfig {
   // N: the exact solver plans every normal force at least this large, so that no contact
   // is planned to go slack (see GraspController::solve_exact).
   double min_normal_force = 0.1;
+  // N: the same floor for the sigma method's forces (0: the paper's method as published).
+  // A contact a grasp leaves lightly loaded (one whose opposite finger is regrasping)
+  // otherwise tracks its force as a large fraction of itself and slides.
+  double sigma_min_normal_force = 0;
+  GaitConfig gait;
+  // rad: the sum of the timeline's turn events (the loader's): the lift turns the object
+  // by the rest of target_yaw.
+  double turns_total = 0;
 };
 
 // What the controller believes about the object: by default the truth (the scene's

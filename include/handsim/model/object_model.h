@@ -97,6 +97,12 @@ class ObjectGeometry {
   // goes to the centre of the side face whose normal is closest to the direction; round
   // shapes and meshes are met along the direction itself.
   SurfacePoint grasp_point(const Eigen::Vector3d& direction_O) const;
+  // Where the ray from the centre along `direction_O` (its vertical part ignored) leaves
+  // the surface, for every shape (a box's too: anywhere on a side face).
+  SurfacePoint surface_along(const Eigen::Vector3d& direction_O) const;
+  // The largest distance of a point of the surface from the vertical line through the
+  // centre (m): a fingertip farther than this plus its radius clears the object.
+  double horizontal_reach() const;
   // The mesh's vertices in the object's frame (centre of mass at the origin); empty for
   // the other shapes.
   const std::vector<Eigen::Vector3d>& mesh_vertices_O() const { return vertices_O_; }

@@ -107,7 +107,12 @@ def analyze(run_dir):
     end_pos = norm(sub(vec(end, "obj_"), target))
     end_rot = abs(yaw(end) - math.radians(float(grasp["target_yaw_deg"])))
     lift = [float(e["time"]) for e in sc.get("timeline") or [] if e["event"] == "lift"]
-    hold = t[-1] - (lift[0] + float(grasp["lift_duration"])) if lift else 0.0
+    # The motion ends with the lift, or with the gait's last turn or regrasp (its force
+    # ramped in): the hold is what follows.
+    moving = [t[i] + float(grasp["squeeze_ramp"]) for i, r in enumerate(rows)
+              if r["phase"] in ("turn", "regrasp")]
+    end_of_motion = max([lift[0] + float(grasp["lift_duration"])] + moving) if lift else t[-1]
+    hold = t[-1] - end_of_motion
     tracking = {
         "max_position_error_mm": 1e3 * max(pos_err), "max_orientation_error_rad": max(rot_err),
         "end_position_error_mm": 1e3 * end_pos, "end_orientation_error_rad": end_rot,
@@ -119,11 +124,20 @@ def analyze(run_dir):
     def quiet(ti, window):
         return all(not (0 <= ti - te < window) for te, _ in ev)
     worst_ratio, worst_at = 0.0, None
+    # A finger that lets go (break, regrasp) is out of it while its force ramps out.
+    ramp_out = float(grasp.get("break_ramp", 0.05)) + SLIP_WINDOW_S
+    letting_go = {k: [float(e["time"]) for e in sc.get("timeline") or []
+                      if e["event"] in ("break", "regrasp") and int(e["finger"]) == k]
+                  for k in fingers(rows)}
     for i, r in enumerate(rows):
         if not quiet(t[i], SLIP_WINDOW_S):
             continue
         for k in fingers(rows):
-            if r[f"f{k}_contact"] != "1":
+            # A tip that touches with no force asked of it is leaving or arriving, not
+            # holding.
+            if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "":
+                continue
+            if any(0 <= t[i] - te < ramp_out for te in letting_go[k]):
                 continue
             F, n = vec(r, f"f{k}_meas_"), vec(r, f"f{k}_n_")
             fn = sum(a * b for a, b in zip(F, n))
@@ -169,6 +183,8 @@ def analyze(run_dir):
                               "periods": len(mags)}
     force_ok = all(v["fraction"] < FORCE_RMS_FRACTION for v in force.values()) and bool(force)
 
+    regrasps = sum(1 for e in sc.get("timeline") or [] if e["event"] == "regrasp")
+    turns = [e for e in sc.get("timeline") or [] if e["event"] == "turn"]
     # 4 The solver: every solve gives forces, and after the grasp and each break either the
     # sigma method's evaluations settle back to <= 2 within 0.2 s or the exact solver takes
     # over (policy sigma_exact) where the sigma method does not converge.
@@ -180,7 +196,9 @@ def analyze(run_dir):
     statuses = sorted({rows[i]["solve_status"] for i in solved})
     settle = {}
     for te, what in ev:
-        if what.startswith("break") or what == "grasp":
+        # The grasp, each break, and the gait's contacts broken and made.
+        if what.startswith(("break", "regrasp")) or what == "grasp" or (
+                regrasps and what.endswith("touches") and te > t_grasp):
             # From the first solve after the event: peak, and when it is back to <= 2.
             idx = [i for i in solved if t[i] >= te]
             if not idx:
@@ -191,7 +209,7 @@ def analyze(run_dir):
             back = next((t[i] for i in idx if sigma_its(i) <= SETTLE_ITERATIONS
                          and all(sigma_its(j) <= SETTLE_ITERATIONS
                                  for j in idx if t[i] <= t[j] < t[i] + 0.1)), None)
-            settle[what] = {"peak_iterations": peak, "first_solve_t": first,
+            settle[f"{what} at {te:g} s" if what in settle else what] = {"peak_iterations": peak, "first_solve_t": first,
                             "back_to_2_after_s": None if back is None else back - first,
                             "exact_periods": sum(1 for i in window if by(i) == "exact")}
     median = lambda v: v[len(v) // 2]
@@ -206,9 +224,13 @@ def analyze(run_dir):
     # A run that lost its grasp fails, whatever the other criteria say.
     status = {"status": summary["status"], "message": summary["message"],
               "ok": summary["status"] == "completed"}
-    return {"run": status, "tracking": tracking, "no_slip": slip,
-            "force_tracking": dict(force, ok=force_ok), "solver": solver,
-            "ok": status["ok"] and tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
+    result = {"run": status, "tracking": tracking, "no_slip": slip,
+              "force_tracking": dict(force, ok=force_ok), "solver": solver,
+              "ok": status["ok"] and tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
+    if turns or regrasps:
+        result["gait"] = {"turns": len(turns), "regrasps": regrasps,
+                          "turned_deg": sum(float(e["yaw_deg"]) for e in turns)}
+    return result
 
 
 def warm_vs_cold(run_dir):
