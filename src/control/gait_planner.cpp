@@ -127,6 +127,18 @@ struct Gait {
 
 }  // namespace
 
+Vector3d around_axis(const Vector3d& center_W, const Vector3d& a_W, const Vector3d& c_W, double s,
+                     Vector3d* d_ds) {
+  const Vector3d a = a_W - center_W, c = c_W - center_W;
+  const double ra = a.head<2>().norm(), rc = c.head<2>().norm();
+  const double tha = std::atan2(a.y(), a.x());
+  const double dth = std::remainder(std::atan2(c.y(), c.x()) - tha, 2 * M_PI);
+  const double r = ra + s * (rc - ra), th = tha + s * dth;
+  const Vector3d e_r(std::cos(th), std::sin(th), 0), e_t(-std::sin(th), std::cos(th), 0);
+  if (d_ds) *d_ds = (rc - ra) * e_r + r * dth * e_t + Vector3d::UnitZ() * (c.z() - a.z());
+  return center_W + r * e_r + Vector3d::UnitZ() * (a.z() + s * (c.z() - a.z()));
+}
+
 model::SurfacePoint regrasp_contact(const model::ObjectGeometry& geometry, const Matrix3d& R,
                                     const Vector3d& home_W, const GraspConfig& grasp, double radius,
                                     const std::vector<Occupant>& others, bool& fits) {
@@ -290,20 +302,14 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
     // Each move: out, around the object, in (GraspController::start_move()).
     for (const int f : orders[k]) {
       const double r = p.radius(f);
-      const Vector3d a = tip(before[f], f, R, g.withdraw) - p.center;
-      const Vector3d c = tip(now[f], f, R, g.withdraw) - p.center;
-      const double ra = a.head<2>().norm(), rc = c.head<2>().norm();
+      const Vector3d a = tip(before[f], f, R, g.withdraw), c = tip(now[f], f, R, g.withdraw);
+      const double ra = (a - p.center).head<2>().norm(), rc = (c - p.center).head<2>().norm();
       if (std::min(ra, rc) < clear + r + kMoveMargin)
         return where(k) + ": finger " + world.fingers[f].name +
                " would touch the object on its way round it: raise control.grasp.withdraw to " +
                format(clear + r + kMoveMargin - std::min(ra, rc) + g.withdraw) + " m";
-      const double tha = std::atan2(a.y(), a.x());
-      const double dth = std::remainder(std::atan2(c.y(), c.x()) - tha, 2 * M_PI);
       for (int i = 0; i <= kArcSamples; ++i) {
-        const double s = static_cast<double>(i) / kArcSamples, th = tha + s * dth;
-        const Vector3d point = p.center +
-                               (ra + s * (rc - ra)) * Vector3d(std::cos(th), std::sin(th), 0) +
-                               Vector3d::UnitZ() * (a.z() + s * (c.z() - a.z()));
+        const Vector3d point = around_axis(p.center, a, c, static_cast<double>(i) / kArcSamples);
         if (std::string why = reach(f, point, k, "a point of its way round the object");
             !why.empty())
           return why;

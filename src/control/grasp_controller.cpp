@@ -233,8 +233,8 @@ class GraspController final : public Controller {
         set.Q_rest.head<3>() -= F;
         set.Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
       }
-      if (state_[f] == FingerState::kGrasping && fs.in_contact) last_normal_out_[f] = -fs.normal_W;
       if (state_[f] != FingerState::kGrasping || !fs.in_contact) continue;
+      last_normal_out_[f] = -fs.normal_W;
       const double mu = grasp_.friction_margin * friction_;  // the planning mu
       const gfo::Contact contact{fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
       if (joining(f, t) && set.m + set.joins < gfo::kHandMaxContacts) {
@@ -251,10 +251,8 @@ class GraspController final : public Controller {
         set.sigma0[i] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
       }
     }
-    // Cold weights by the method's rule, M g / (mu_i m), m the contacts in this solve.
     for (int i = 0; i < set.m; ++i)
-      if (set.sigma0[i] == 0.0)
-        set.sigma0[i] = mass_ * world_.physics.gravity / (set.contacts[i].mu * set.m);
+      if (set.sigma0[i] == 0.0) set.sigma0[i] = cold_weight(set, i);
     return set;
   }
 
@@ -312,8 +310,7 @@ class GraspController final : public Controller {
     for (int i = 0; i < all.m; ++i) {
       const int f = all.ids[i];
       all.sigma0[i] = sigma_join_[f] > 0 ? sigma_join_[f] : sigma_[f];
-      if (all.sigma0[i] <= 0)
-        all.sigma0[i] = mass_ * world_.physics.gravity / (all.contacts[i].mu * all.m);
+      if (all.sigma0[i] <= 0) all.sigma0[i] = cold_weight(all, i);
     }
     const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
                                   world_.physics.gravity};
@@ -345,6 +342,11 @@ class GraspController final : public Controller {
       set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
     }
   }
+  // Contact i's cold weight by the method's rule, M g / (mu_i m), m the contacts in the
+  // solve.
+  double cold_weight(const ContactSet& set, int i) const {
+    return mass_ * world_.physics.gravity / (set.contacts[i].mu * set.m);
+  }
   // Finger f regrasped and touched the object less than squeeze_ramp ago.
   bool joining(int f, double t) const {
     return regrasped_[f] && state_[f] == FingerState::kGrasping &&
@@ -367,6 +369,7 @@ class GraspController final : public Controller {
   // the floor forces do not: Q - sum_i W_i l n_i.
   gfo::GraspProblem floored(const ContactSet& set, double l) const {
     gfo::GraspProblem problem = problem_of(set);
+    if (l == 0) return problem;  // the paper's method, every period of most runs
     for (int i = 0; i < set.m; ++i) {
       const Vector3d F = l * set.contacts[i].n_W;
       problem.wrench_W.head<3>() -= F;
@@ -615,9 +618,8 @@ class GraspController final : public Controller {
   // A regrasping finger's move, once its force has ramped out: out along the normal of
   // the contact it left by `withdraw`, around the object's vertical axis to the same
   // distance off its new contact, then in to `clearance` off it (the pre-grasp point),
-  // each leg a minimum-jerk third of move_duration. The new contact is where the
-  // direction from the object to the finger's first joint meets the surface, for the
-  // sensed pose (the object holds still between turns).
+  // each leg a minimum-jerk third of move_duration. The new contact is regrasp_contact()'s
+  // for the sensed pose (the object holds still between turns) and the tips on it now.
   void start_move(int f, double t, const model::Sensors& s) {
     const Matrix3d R = s.q_WO.toRotationMatrix();
     // Clear of the tips on the object now (regrasp_contact()).
@@ -654,32 +656,17 @@ class GraspController final : public Controller {
     const double since = t - m.t0;
     const int leg = std::min(2, static_cast<int>(since / third));
     if (since >= 3 * third) {
-      model::JointVector q;
-      kinematics_[f].inverse(m.via[3], q_ref_[f], q, kTargetTolerance);
-      q_ref_[f] = q;
-      qd_ref_[f].setZero(kinematics_[f].dof());
+      aim(f, m.via[3], Vector3d::Zero());
       return true;
     }
     const Blend b = min_jerk(since - leg * third, third);
-    Vector3d p, v;
     if (leg != 1) {  // straight out, straight in
-      const Vector3d line = m.via[leg + 1] - m.via[leg];
-      p = m.via[leg] + b.s * line;
-      v = b.ds * line;
-    } else {  // around the object: radius, angle and height about its vertical axis
-      const Vector3d a = m.via[1] - m.center_W, c = m.via[2] - m.center_W;
-      const double ra = a.head<2>().norm(), rc = c.head<2>().norm();
-      const double tha = std::atan2(a.y(), a.x());
-      const double dth = std::remainder(std::atan2(c.y(), c.x()) - tha, 2 * M_PI);
-      const double rr = ra + b.s * (rc - ra), th = tha + b.s * dth;
-      const Vector3d e_r(std::cos(th), std::sin(th), 0), e_t(-std::sin(th), std::cos(th), 0);
-      p = m.center_W + rr * e_r + Vector3d::UnitZ() * (a.z() + b.s * (c.z() - a.z()));
-      v = b.ds * ((rc - ra) * e_r + rr * dth * e_t + Vector3d::UnitZ() * (c.z() - a.z()));
+      aim_along(f, m.via[leg], m.via[leg + 1], b);
+      return false;
     }
-    model::JointVector q;
-    kinematics_[f].inverse(p, q_ref_[f], q, kTargetTolerance);
-    q_ref_[f] = q;
-    qd_ref_[f] = kinematics_[f].rates_for(q, v);
+    Vector3d d_ds;
+    const Vector3d p = around_axis(m.center_W, m.via[1], m.via[2], b.s, &d_ds);
+    aim(f, p, b.ds * d_ds);
     return false;
   }
 
@@ -734,13 +721,23 @@ class GraspController final : public Controller {
         q_ref_[f] = goal_q_[f];
         continue;
       }
-      const Vector3d line = approach_to_W_[f] - approach_from_W_[f];
-      model::JointVector q;
-      // Off the line's end only where a point of it is out of reach: then the nearest pose.
-      kinematics_[f].inverse(approach_from_W_[f] + b.s * line, q_ref_[f], q, kTargetTolerance);
-      q_ref_[f] = q;
-      qd_ref_[f] = kinematics_[f].rates_for(q, b.ds * line);
+      aim_along(f, approach_from_W_[f], approach_to_W_[f], b);
     }
+  }
+
+  // Finger f's joint targets for its tip at p_W moving at v_W: inverse kinematics from the
+  // last targets (off p_W only where it is out of reach: then the nearest pose), and the
+  // joint rates of v_W there.
+  void aim(int f, const Vector3d& p_W, const Vector3d& v_W) {
+    model::JointVector q;
+    kinematics_[f].inverse(p_W, q_ref_[f], q, kTargetTolerance);
+    q_ref_[f] = q;
+    qd_ref_[f] = kinematics_[f].rates_for(q, v_W);
+  }
+  // The same on the straight line from a_W to b_W at blend b.
+  void aim_along(int f, const Vector3d& a_W, const Vector3d& b_W, const Blend& b) {
+    const Vector3d line = b_W - a_W;
+    aim(f, a_W + b.s * line, b.ds * line);
   }
 
   void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {

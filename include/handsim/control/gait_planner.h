@@ -45,6 +45,12 @@ model::SurfacePoint regrasp_contact(const model::ObjectGeometry& geometry, const
                                     const Eigen::Vector3d& home_W, const GraspConfig& grasp,
                                     double radius, const std::vector<Occupant>& others, bool& fits);
 
+// A point of a regrasping fingertip's way round the object's vertical axis through
+// `center_W`, from a_W to c_W at s in [0, 1]: its radius, angle (the short way) and height
+// about the axis interpolated linearly. *d_ds, if given, gets the point's derivative in s.
+Eigen::Vector3d around_axis(const Eigen::Vector3d& center_W, const Eigen::Vector3d& a_W,
+                            const Eigen::Vector3d& c_W, double s, Eigen::Vector3d* d_ds = nullptr);
+
 struct GaitPlan {
   std::vector<TimelineEvent> events;  // turn and regrasp events, in time order
   int turns = 0, regrasps = 0;
