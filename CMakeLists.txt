@@ -14,6 +14,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(HANDSIM_BUILD_TESTS "Build the unit and end-to-end tests" ON)
 option(HANDSIM_BUILD_BENCHMARKS "Build the Google Benchmark binaries" ON)
+# The Python package (pybind11, Debian pybind11-dev): build/python/handsim.
+option(HANDSIM_PYTHON "Build the Python module" ON)
 # AddressSanitizer + UndefinedBehaviorSanitizer (use with clang: CXX=clang++-14).
 option(HANDSIM_SANITIZE "Build with ASan and UBSan" OFF)
 option(HANDSIM_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
@@ -31,6 +33,10 @@ endif()
 option(HANDSIM_GFO_ONLY "Build and install only the gfo library" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+if(HANDSIM_PYTHON AND NOT HANDSIM_GFO_ONLY)
+  # The libraries are linked into the module as well as into the executable.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # The project's own code builds warning-free; -Werror keeps it so (HANDSIM_WERROR=OFF for
 # a compiler newer than the one CI uses).
@@ -158,6 +164,35 @@ add_executable(handsim src/cli/main.cpp)
 target_compile_options(handsim PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim PRIVATE handsim_cli)
 install(TARGETS handsim COMPONENT cli)
+
+if(HANDSIM_PYTHON)
+  # Debian's interpreter, the one whose numpy, yaml and dask the package uses.
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The interpreter the module is built for")
+  find_package(Python 3 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 REQUIRED CONFIG)
+  set(HANDSIM_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/handsim)
+  pybind11_add_module(handsim_python MODULE src/python/module.cpp src/python/gfo_bindings.cpp
+                      src/python/run_bindings.cpp)
+  set_target_properties(handsim_python PROPERTIES OUTPUT_NAME _core
+                        LIBRARY_OUTPUT_DIRECTORY ${HANDSIM_PYTHON_DIR})
+  target_compile_options(handsim_python PRIVATE ${HANDSIM_WARNINGS})
+  target_link_libraries(handsim_python PRIVATE handsim_scenario)
+  # The pure-Python part, copied beside the module (a change re-runs the copy).
+  set(HANDSIM_PYTHON_SOURCES __init__.py screwing_report.py)
+  foreach(f ${HANDSIM_PYTHON_SOURCES})
+    configure_file(src/python/handsim/${f} ${HANDSIM_PYTHON_DIR}/${f} COPYONLY)
+  endforeach()
+  # cmake --install: into the interpreter's version-specific site directory under the
+  # prefix, which Debian's python3 searches for /usr/local.
+  set(HANDSIM_PYTHON_INSTALL_DIR
+      ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages
+      CACHE PATH "Where cmake --install puts the handsim package, under the prefix")
+  install(TARGETS handsim_python LIBRARY DESTINATION ${HANDSIM_PYTHON_INSTALL_DIR}/handsim
+          COMPONENT python)
+  list(TRANSFORM HANDSIM_PYTHON_SOURCES PREPEND src/python/handsim/)
+  install(FILES ${HANDSIM_PYTHON_SOURCES} DESTINATION ${HANDSIM_PYTHON_INSTALL_DIR}/handsim
+          COMPONENT python)
+endif()
 
 if(HANDSIM_BUILD_TESTS)
   enable_testing()

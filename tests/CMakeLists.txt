@@ -115,6 +115,24 @@ foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup allegro
   set_tests_properties(${scene}_golden PROPERTIES LABELS golden TIMEOUT 300)
 endforeach()
 
+# The Python package (tests/python/, pytest from Debian python3-pytest), from the build
+# tree: handsim.gfo, scenarios and runs, a force method in the loop, sweeps.
+if(HANDSIM_PYTHON)
+  foreach(suite gfo run)
+    add_test(NAME python_${suite}
+      COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py
+              --handsim $<TARGET_FILE:handsim> --source ${PROJECT_SOURCE_DIR})
+    set_tests_properties(python_${suite} PROPERTIES LABELS python TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+  endforeach()
+  # cmake --install puts the package where Debian's python3 finds it under a prefix.
+  add_test(NAME python_install COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/python/install_test.sh
+           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/python-install-scratch)
+  set_tests_properties(python_install PROPERTIES LABELS install TIMEOUT 300
+                       ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
+endif()
+
 # Start-up: GL is loaded by rendering runs only.
 add_test(NAME gl_loading
   COMMAND ${PROJECT_SOURCE_DIR}/tests/cli/gl_loading_test.sh $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})

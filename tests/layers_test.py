@@ -23,6 +23,7 @@ LAYERS = {
     "control": {"model", "gfo"},
     "scenario": {"gfo", "model", "sim", "control", "render"},
     "cli": {"gfo", "model", "control", "scenario"},
+    "python": {"gfo", "model", "control", "scenario"},  # the Python module's bindings
 }
 # Third-party headers (by the first component of <...>) and where they may appear.
 # Everything in the standard library is allowed everywhere.
@@ -38,6 +39,7 @@ LIBRARIES = {
     "urdf_parser": {"scenario"},  # hands from URDF files (urdfdom)
     "console_bridge": {"scenario"},  # urdfdom's messages
     "sys": {"scenario"},  # POSIX files and processes: the run directory, ffmpeg
+    "pybind11": {"python"},
 }
 # Private (src/) files only: public headers may name no library but Eigen.
 PUBLIC_LIBRARIES = {"Eigen"}

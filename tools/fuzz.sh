@@ -16,7 +16,7 @@ targets=("$@")
 build=${FUZZ_BUILD_DIR:-build-fuzz}
 if [ -z "${FUZZ_BUILD_DIR:-}" ]; then
   CXX=clang++-14 cmake -S . -B build-fuzz -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_TESTS=OFF \
-    -DHANDSIM_BUILD_BENCHMARKS=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+    -DHANDSIM_BUILD_BENCHMARKS=OFF -DHANDSIM_PYTHON=OFF -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
 fi
 cmake --build "$build" -j2 --target "${targets[@]}"
 seeds() {  # the corpus folder of a target, and where its seeds come from

@@ -7,7 +7,7 @@
 # Leaks inside Mesa's OSMesa are suppressed (tests/lsan.supp); nothing of ours is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CXX=clang++-14 cmake -S . -B build-asan -DHANDSIM_SANITIZE=ON -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_BENCHMARKS=OFF \
+CXX=clang++-14 cmake -S . -B build-asan -DHANDSIM_SANITIZE=ON -DHANDSIM_FUZZ=ON -DHANDSIM_BUILD_BENCHMARKS=OFF -DHANDSIM_PYTHON=OFF \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build build-asan -j2
 LSAN_OPTIONS="suppressions=$PWD/tests/lsan.supp" UBSAN_OPTIONS=print_stacktrace=1 \

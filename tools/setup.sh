@@ -10,6 +10,7 @@ packages=(
   liburdfdom-dev
   libgtest-dev libgmock-dev libbenchmark-dev clang-14 libclang-rt-14-dev clang-format-14
   python3 python3-numpy python3-yaml python3-matplotlib python3-cvxopt
+  pybind11-dev python3-dev python3-distributed python3-pytest
   ffmpeg
   libmujoco-dev  # the physics peer benchmark only (tests/bench/physics_peer_bench.cpp)
 )

@@ -9,8 +9,11 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "handsim/control/controller.h"
 #include "handsim/control/gait_planner.h"
@@ -69,8 +72,12 @@ enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn,
 
 class GraspController final : public Controller {
  public:
-  GraspController(const ControlConfig& config, const model::WorldModel& world)
-      : config_(config), grasp_(config.grasp), world_(world), geometry_(world.object) {
+  GraspController(const ControlConfig& config, const model::WorldModel& world, ForceMethod* method)
+      : config_(config),
+        grasp_(config.grasp),
+        world_(world),
+        geometry_(world.object),
+        method_(method) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
     state_.assign(n, FingerState::kApproach);
@@ -86,6 +93,9 @@ class GraspController final : public Controller {
     join_force_.assign(n, Vector3d::Zero());
     sigma_join_.assign(n, 0.0);
     regrasped_.assign(n, 0);
+    const Vector3d none = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    method_previous_.assign(n, none);
+    method_current_.assign(n, none);
     target_O_.resize(n);
     occupants_.reserve(n);
     moves_.resize(n);
@@ -261,6 +271,10 @@ class GraspController final : public Controller {
   // coefficient. A result that did not converge is never applied: the fingers keep their
   // last forces. True when solved_force_ holds this period's forces.
   bool solve_forces(ContactSet& set, double t, ControlOutput& out) {
+    if (method_ != nullptr) {
+      std::swap(method_previous_, method_current_);
+      for (Vector3d& F : method_current_) F.setConstant(std::numeric_limits<double>::quiet_NaN());
+    }
     out.iterations = 0;
     out.exact_iterations = 0;
     out.solve_us = 0;
@@ -279,7 +293,9 @@ class GraspController final : public Controller {
     const auto t0 = std::chrono::steady_clock::now();
     join_forces(set, t, out);
     bool solved;
-    if (grasp_.solver == SolverPolicy::kExact) {
+    if (method_ != nullptr) {
+      solved = solve_by_method(set, out);
+    } else if (grasp_.solver == SolverPolicy::kExact) {
       solved = solve_exact(set, out);
     } else if (grasp_.solver == SolverPolicy::kSigmaExact && exact_periods_left_ > 0 &&
                finger_bits(set) == contact_set_) {
@@ -312,13 +328,33 @@ class GraspController final : public Controller {
       all.sigma0[i] = sigma_join_[f] > 0 ? sigma_join_[f] : sigma_[f];
       if (all.sigma0[i] <= 0) all.sigma0[i] = cold_weight(all, i);
     }
+    std::array<Vector3d, gfo::kHandMaxContacts> target{};
+    if (method_ != nullptr) {
+      if (!ask_method(all, target))
+        for (int i = 0; i < all.m; ++i) target[i] = grasp_.close_force * all.contacts[i].n_W;
+    } else {
+      join_targets(all, out, target);
+    }
+    for (int j = 0; j < set.joins; ++j) {
+      const int f = set.join_ids[j];
+      const gfo::Contact& c = set.join_contacts[j];
+      const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
+      const Vector3d F = (1 - k) * grasp_.close_force * c.n_W + k * target[set.m + j];
+      join_force_[f] = F;
+      set.Q_rest.head<3>() -= F;
+      set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
+    }
+  }
+  // The forces of every contact, the joining ones included, by the sigma method (its own
+  // warm start), else the exact solver, else the closing force.
+  void join_targets(ContactSet& all, ControlOutput& out,
+                    std::array<Vector3d, gfo::kHandMaxContacts>& target) {
     const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
                                   world_.physics.gravity};
     const double floor = grasp_.sigma_min_normal_force;
     const auto& r = solver_join_.solve(floored(all, floor), params,
                                        std::span<const double>(all.sigma0.data(), all.m));
     out.iterations += r.iterations;
-    std::array<Vector3d, gfo::kHandMaxContacts> target{};
     if (r.status == gfo::SolveStatus::kConverged) {
       for (int i = 0; i < all.m; ++i) {
         sigma_join_[all.ids[i]] = r.sigma(i);
@@ -332,15 +368,30 @@ class GraspController final : public Controller {
                         ? Vector3d(e.force(i) + grasp_.min_normal_force * all.contacts[i].n_W)
                         : Vector3d(grasp_.close_force * all.contacts[i].n_W);
     }
-    for (int j = 0; j < set.joins; ++j) {
-      const int f = set.join_ids[j];
-      const gfo::Contact& c = set.join_contacts[j];
-      const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
-      const Vector3d F = (1 - k) * grasp_.close_force * c.n_W + k * target[set.m + j];
-      join_force_[f] = F;
-      set.Q_rest.head<3>() -= F;
-      set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
-    }
+  }
+
+  // The caller's method in place of the solver (ForceMethod).
+  bool solve_by_method(const ContactSet& set, ControlOutput& out) {
+    std::array<Vector3d, gfo::kHandMaxContacts> F{};
+    const bool given = ask_method(set, F);
+    out.solve_status = given ? "given" : "not_given";
+    if (!given) return false;
+    for (int i = 0; i < set.m; ++i) solved_force_[i] = F[i];
+    out.forces_from = ForcesFrom::kUser;
+    return true;
+  }
+  // True when the method gave a finite force for every contact of `set`.
+  bool ask_method(const ContactSet& set, std::array<Vector3d, gfo::kHandMaxContacts>& F) {
+    std::array<Vector3d, gfo::kHandMaxContacts> previous;
+    for (int i = 0; i < set.m; ++i) previous[i] = method_previous_[set.ids[i]];
+    const auto m = static_cast<std::size_t>(set.m);
+    const ForceQuery query{problem_of(set), std::span<const int>(set.ids.data(), m),
+                           std::span<const Vector3d>(previous.data(), m)};
+    if (!method_->forces(query, std::span<Vector3d>(F.data(), m))) return false;
+    for (int i = 0; i < set.m; ++i)
+      if (!F[i].allFinite()) return false;
+    for (int i = 0; i < set.m; ++i) method_current_[set.ids[i]] = F[i];
+    return true;
   }
   // Contact i's cold weight by the method's rule, M g / (mu_i m), m the contacts in the
   // solve.
@@ -795,6 +846,9 @@ class GraspController final : public Controller {
   std::vector<Vector3d> join_force_;  // per finger: its force while it joins
   std::vector<double> sigma_join_;    // per finger: join_forces()' weights
   gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
+  ForceMethod* method_;               // the caller's, in place of the solvers, or null
+  // Per finger: the method's force in the period before and in this one (NaN: none).
+  std::vector<Vector3d> method_previous_, method_current_;
   gfo::HandSigmaSolver solver_;
   gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
   const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
@@ -820,8 +874,9 @@ class GraspController final : public Controller {
 }  // namespace
 
 std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
-                                                  const model::WorldModel& world) {
-  return std::make_unique<GraspController>(config, world);
+                                                  const model::WorldModel& world,
+                                                  ForceMethod* method) {
+  return std::make_unique<GraspController>(config, world, method);
 }
 
 }  // namespace handsim::control

@@ -87,18 +87,18 @@ class HoldPressController final : public Controller {
 
 }  // namespace
 
-std::unique_ptr<Controller> make_grasp_controller(
-    const ControlConfig& config,
-    const model::WorldModel& world);  // grasp_controller.cpp
+std::unique_ptr<Controller> make_grasp_controller(const ControlConfig& config,
+                                                  const model::WorldModel& world,
+                                                  ForceMethod* method);  // grasp_controller.cpp
 
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
-                                            const model::WorldModel& world) {
+                                            const model::WorldModel& world, ForceMethod* method) {
   switch (config.controller) {
     case ControllerKind::kHold:
     case ControllerKind::kPress:
       return std::make_unique<HoldPressController>(config, world);
     case ControllerKind::kGrasp:
-      return make_grasp_controller(config, world);
+      return make_grasp_controller(config, world, method);
   }
   throw std::invalid_argument("unknown controller kind");
 }

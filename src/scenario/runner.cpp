@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -40,18 +41,29 @@ void write_atomically(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
+// Where a log row's cells go: a CSV line (Row) or the in-memory table (TableRow).
+class Cells {
+ public:
+  virtual void number(double v) = 0;
+  virtual void blank() = 0;
+  virtual void text(const char* s) = 0;  // a static string (a status or phase name)
+
+ protected:
+  ~Cells() = default;
+};
+
 // A CSV row built in a fixed buffer: no allocation per period.
-class Row {
+class Row final : public Cells {
  public:
   // As printf's %.10g (the standard defines to_chars so), at a fraction of its cost.
-  void number(double v) {
+  void number(double v) override {
     sep();
     const auto r = std::to_chars(buf_ + n_, end(), v, std::chars_format::general, 10);
     if (r.ec != std::errc()) throw std::length_error("log row longer than its buffer");
     n_ = static_cast<int>(r.ptr - buf_);
   }
-  void blank() { sep(); }
-  void text(const char* s) {
+  void blank() override { sep(); }
+  void text(const char* s) override {
     sep();
     const std::size_t len = std::strlen(s);
     if (len > static_cast<std::size_t>(end() - (buf_ + n_)))
@@ -80,6 +92,35 @@ class Row {
   bool first_ = true;
 };
 
+// A row of LogTable: numbers as they are (not rounded as the CSV's), blanks NaN, text by
+// its index in LogTable::words. The table's storage is reserved for the whole run, so a
+// row allocates only for a word not seen before.
+class TableRow final : public Cells {
+ public:
+  explicit TableRow(LogTable& table) : table_(table) {}
+  void number(double v) override { put(v); }
+  void blank() override { put(std::numeric_limits<double>::quiet_NaN()); }
+  void text(const char* s) override {
+    std::size_t k = 0;
+    while (k < table_.words.size() && table_.words[k] != s) ++k;
+    if (k == table_.words.size()) table_.words.emplace_back(s);
+    table_.text[col_] = true;
+    put(static_cast<double>(k));
+  }
+  void end_row() {
+    col_ = 0;
+    ++table_.rows;
+  }
+
+ private:
+  void put(double v) {
+    table_.cells.push_back(v);
+    ++col_;
+  }
+  LogTable& table_;
+  std::size_t col_ = 0;
+};
+
 void progress_bar(double fraction) {
   const int width = 40;
   const int filled = static_cast<int>(fraction * width);
@@ -99,7 +140,7 @@ struct Period {
 };
 
 // A blank cell where the controller has no desired pose.
-void desired(Row& row, const Period& p, double v) {
+void desired(Cells& row, const Period& p, double v) {
   if (p.out.has_desired_pose)
     row.number(v);
   else
@@ -108,39 +149,39 @@ void desired(Row& row, const Period& p, double v) {
 
 struct Column {
   const char* name;
-  void (*write)(Row&, const Period&);
+  void (*write)(Cells&, const Period&);
 };
 constexpr Column kColumns[] = {
-    {"t", [](Row& r, const Period& p) { r.number(p.t); }},
-    {"phase", [](Row& r, const Period& p) { r.text(to_string(p.out.phase)); }},
-    {"obj_x", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.x()); }},
-    {"obj_y", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.y()); }},
-    {"obj_z", [](Row& r, const Period& p) { r.number(p.sensors.p_WO.z()); }},
-    {"obj_qw", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.w()); }},
-    {"obj_qx", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.x()); }},
-    {"obj_qy", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.y()); }},
-    {"obj_qz", [](Row& r, const Period& p) { r.number(p.sensors.q_WO.z()); }},
-    {"des_x", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.x()); }},
-    {"des_y", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.y()); }},
-    {"des_z", [](Row& r, const Period& p) { desired(r, p, p.out.p_des_W.z()); }},
-    {"des_qw", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.w()); }},
-    {"des_qx", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.x()); }},
-    {"des_qy", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.y()); }},
-    {"des_qz", [](Row& r, const Period& p) { desired(r, p, p.out.q_des_W.z()); }},
-    {"iterations", [](Row& r, const Period& p) { r.number(p.out.iterations); }},
-    {"exact_iterations", [](Row& r, const Period& p) { r.number(p.out.exact_iterations); }},
+    {"t", [](Cells& r, const Period& p) { r.number(p.t); }},
+    {"phase", [](Cells& r, const Period& p) { r.text(to_string(p.out.phase)); }},
+    {"obj_x", [](Cells& r, const Period& p) { r.number(p.sensors.p_WO.x()); }},
+    {"obj_y", [](Cells& r, const Period& p) { r.number(p.sensors.p_WO.y()); }},
+    {"obj_z", [](Cells& r, const Period& p) { r.number(p.sensors.p_WO.z()); }},
+    {"obj_qw", [](Cells& r, const Period& p) { r.number(p.sensors.q_WO.w()); }},
+    {"obj_qx", [](Cells& r, const Period& p) { r.number(p.sensors.q_WO.x()); }},
+    {"obj_qy", [](Cells& r, const Period& p) { r.number(p.sensors.q_WO.y()); }},
+    {"obj_qz", [](Cells& r, const Period& p) { r.number(p.sensors.q_WO.z()); }},
+    {"des_x", [](Cells& r, const Period& p) { desired(r, p, p.out.p_des_W.x()); }},
+    {"des_y", [](Cells& r, const Period& p) { desired(r, p, p.out.p_des_W.y()); }},
+    {"des_z", [](Cells& r, const Period& p) { desired(r, p, p.out.p_des_W.z()); }},
+    {"des_qw", [](Cells& r, const Period& p) { desired(r, p, p.out.q_des_W.w()); }},
+    {"des_qx", [](Cells& r, const Period& p) { desired(r, p, p.out.q_des_W.x()); }},
+    {"des_qy", [](Cells& r, const Period& p) { desired(r, p, p.out.q_des_W.y()); }},
+    {"des_qz", [](Cells& r, const Period& p) { desired(r, p, p.out.q_des_W.z()); }},
+    {"iterations", [](Cells& r, const Period& p) { r.number(p.out.iterations); }},
+    {"exact_iterations", [](Cells& r, const Period& p) { r.number(p.out.exact_iterations); }},
     // Which solver gave this period's forces: sigma, exact, or blank (none: no solve, or
     // the last forces held).
-    {"solver", [](Row& r, const Period& p) { r.text(to_string(p.out.forces_from)); }},
-    {"solve_us", [](Row& r, const Period& p) { r.number(p.out.solve_us); }},
-    {"solve_status", [](Row& r, const Period& p) { r.text(p.out.solve_status); }},
-    {"support_fz", [](Row& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
-    {"link_contacts", [](Row& r, const Period& p) { r.number(p.sensors.link_contacts); }},
+    {"solver", [](Cells& r, const Period& p) { r.text(to_string(p.out.forces_from)); }},
+    {"solve_us", [](Cells& r, const Period& p) { r.number(p.out.solve_us); }},
+    {"solve_status", [](Cells& r, const Period& p) { r.text(p.out.solve_status); }},
+    {"support_fz", [](Cells& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
+    {"link_contacts", [](Cells& r, const Period& p) { r.number(p.sensors.link_contacts); }},
     // Contacts no controller plans: a finger on the support, fingers on each other.
     {"finger_support_contacts",
-     [](Row& r, const Period& p) { r.number(p.sensors.finger_support_contacts); }},
+     [](Cells& r, const Period& p) { r.number(p.sensors.finger_support_contacts); }},
     {"finger_finger_contacts",
-     [](Row& r, const Period& p) { r.number(p.sensors.finger_finger_contacts); }},
+     [](Cells& r, const Period& p) { r.number(p.sensors.finger_finger_contacts); }},
 };
 
 // Per finger k, as f<k>_<name>.
@@ -152,40 +193,40 @@ struct FingerView {
 using Finger = FingerView;
 struct FingerColumn {
   const char* name;
-  void (*write)(Row&, const Finger&);
+  void (*write)(Cells&, const Finger&);
 };
 // A blank cell where the finger has no force command, or no contact.
-void commanded(Row& row, const Finger& f, int axis) {
+void commanded(Cells& row, const Finger& f, int axis) {
   if (f.command.has_desired_force)
     row.number(f.command.desired_force_W(axis));
   else
     row.blank();
 }
-void contact_point(Row& row, const Finger& f, int axis) {
+void contact_point(Cells& row, const Finger& f, int axis) {
   if (f.sensors.in_contact)
     row.number(f.p_O(axis));
   else
     row.blank();
 }
 constexpr FingerColumn kFingerColumns[] = {
-    {"contact", [](Row& r, const Finger& f) { r.number(f.sensors.in_contact ? 1 : 0); }},
-    {"des_x", [](Row& r, const Finger& f) { commanded(r, f, 0); }},
-    {"des_y", [](Row& r, const Finger& f) { commanded(r, f, 1); }},
-    {"des_z", [](Row& r, const Finger& f) { commanded(r, f, 2); }},
-    {"meas_x", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.x()); }},
-    {"meas_y", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.y()); }},
-    {"meas_z", [](Row& r, const Finger& f) { r.number(f.sensors.force_W.z()); }},
-    {"sigma", [](Row& r, const Finger& f) { r.number(f.command.sigma); }},
+    {"contact", [](Cells& r, const Finger& f) { r.number(f.sensors.in_contact ? 1 : 0); }},
+    {"des_x", [](Cells& r, const Finger& f) { commanded(r, f, 0); }},
+    {"des_y", [](Cells& r, const Finger& f) { commanded(r, f, 1); }},
+    {"des_z", [](Cells& r, const Finger& f) { commanded(r, f, 2); }},
+    {"meas_x", [](Cells& r, const Finger& f) { r.number(f.sensors.force_W.x()); }},
+    {"meas_y", [](Cells& r, const Finger& f) { r.number(f.sensors.force_W.y()); }},
+    {"meas_z", [](Cells& r, const Finger& f) { r.number(f.sensors.force_W.z()); }},
+    {"sigma", [](Cells& r, const Finger& f) { r.number(f.command.sigma); }},
     // The inward normal of the finger's last contact.
-    {"n_x", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.x()); }},
-    {"n_y", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.y()); }},
-    {"n_z", [](Row& r, const Finger& f) { r.number(f.sensors.normal_W.z()); }},
+    {"n_x", [](Cells& r, const Finger& f) { r.number(f.sensors.normal_W.x()); }},
+    {"n_y", [](Cells& r, const Finger& f) { r.number(f.sensors.normal_W.y()); }},
+    {"n_z", [](Cells& r, const Finger& f) { r.number(f.sensors.normal_W.z()); }},
     // Where it touches the object, in the object's frame: slip shows as motion here.
-    {"p_x", [](Row& r, const Finger& f) { contact_point(r, f, 0); }},
-    {"p_y", [](Row& r, const Finger& f) { contact_point(r, f, 1); }},
-    {"p_z", [](Row& r, const Finger& f) { contact_point(r, f, 2); }},
+    {"p_x", [](Cells& r, const Finger& f) { contact_point(r, f, 0); }},
+    {"p_y", [](Cells& r, const Finger& f) { contact_point(r, f, 1); }},
+    {"p_z", [](Cells& r, const Finger& f) { contact_point(r, f, 2); }},
     // How far the fingertip slid over the object this period, m (rolling excluded).
-    {"slip", [](Row& r, const Finger& f) { r.number(f.sensors.slip); }},
+    {"slip", [](Cells& r, const Finger& f) { r.number(f.sensors.slip); }},
 };
 // Then the finger's joint angles, q1 to qn.
 
@@ -233,13 +274,22 @@ class ContactTravel {
   std::vector<double> travel_, largest_slip_;  // m
 };
 
+// One period's cells, in the order of log_columns().
+void write_cells(Cells& cells, const Period& p) {
+  for (const Column& c : kColumns) c.write(cells, p);
+  for (std::size_t f = 0; f < p.sensors.fingers.size(); ++f) {
+    const int k = static_cast<int>(f);
+    const FingerView finger{p.sensors.fingers[f], p.out.fingers[f], point_in_object(p.sensors, k)};
+    for (const FingerColumn& c : kFingerColumns) c.write(cells, finger);
+    for (int j = 0; j < finger.sensors.q.size(); ++j) cells.number(finger.sensors.q(j));
+  }
+}
+
 // log.csv, growing as log.csv.partial and renamed when complete.
 class LogWriter {
  public:
   LogWriter(const fs::path& dir, const std::vector<model::FingerModel>& fingers)
-      : dir_(dir),
-        partial_(dir / "log.csv.partial"),
-        num_fingers_(static_cast<int>(fingers.size())) {
+      : dir_(dir), partial_(dir / "log.csv.partial") {
     file_.reset(std::fopen(partial_.c_str(), "wb"));
     if (file_ == nullptr)
       throw WriteError(partial_.string() + ": cannot write: " + std::strerror(errno));
@@ -249,13 +299,7 @@ class LogWriter {
     std::fputs(header.c_str(), file_.get());
   }
   void write(const Period& p) {
-    for (const Column& c : kColumns) c.write(row_, p);
-    for (int f = 0; f < num_fingers_; ++f) {
-      const FingerView finger{p.sensors.fingers[f], p.out.fingers[f],
-                              point_in_object(p.sensors, f)};
-      for (const FingerColumn& c : kFingerColumns) c.write(row_, finger);
-      for (int j = 0; j < finger.sensors.q.size(); ++j) row_.number(finger.sensors.q(j));
-    }
+    write_cells(row_, p);
     row_.write(file_.get());
   }
   void finish() {
@@ -268,7 +312,6 @@ class LogWriter {
 
  private:
   fs::path dir_, partial_;
-  int num_fingers_;
   // Closed on every path out, an exception included (the staging directory then goes).
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file_{nullptr, &std::fclose};
   Row row_;
@@ -421,8 +464,9 @@ class FrameRecorder {
 
 // ---- summary.json ----
 
-void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& summary,
-                   const std::string& video) {
+}  // namespace
+
+std::string summary_json(const Scenario& sc, const RunSummary& summary) {
   nlohmann::ordered_json j;
   j["status"] = to_string(summary.status);
   j["message"] = summary.message;
@@ -471,12 +515,13 @@ void write_summary(const fs::path& dir, const Scenario& sc, const RunSummary& su
                    {"wait", summary.frame_wait_s},
                    {"png", summary.png_s},
                    {"video", summary.video_s}};
-  j["video"] = video;
+  j["video"] = summary.video_status;
   if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
   // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
-  write_atomically(dir / "summary.json",
-                   j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
+
+namespace {
 
 // ---- What the controller senses ----
 
@@ -557,25 +602,42 @@ std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fing
 
 RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   RunSummary summary;
-  const fs::path requested =
-      options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
-  summary.out_dir = requested.string();
   // Everything is written into the staging directory and moved to `requested` at the end.
-  RunDirectory out_dir(requested, options.force);
-  const fs::path dir = out_dir.staging();
+  std::optional<RunDirectory> out_dir;
+  fs::path dir;
+  if (options.write_files) {
+    const fs::path requested =
+        options.out_dir.empty() ? fs::path(sc.output_dir) : fs::path(options.out_dir);
+    summary.out_dir = requested.string();
+    out_dir.emplace(requested, options.force);
+    dir = out_dir->staging();
+  }
   std::optional<FrameRecorder> frames;
-  if (options.render && sc.render.enabled) frames.emplace(sc, dir, options.frames);
-  write_atomically(dir / "scenario.yaml",
-                   "# " + sc.file + " as run: every value resolved (handsim run can replay it)\n" +
-                       resolved_yaml(sc));
+  if (options.write_files && options.render && sc.render.enabled)
+    frames.emplace(sc, dir, options.frames);
+  if (options.write_files)
+    write_atomically(dir / "scenario.yaml",
+                     "# " + sc.file +
+                         " as run: every value resolved (handsim run can replay it)\n" +
+                         resolved_yaml(sc));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
-  LogWriter log(dir, sc.world.fingers);
+  std::optional<LogWriter> log;
+  if (options.write_files) log.emplace(dir, sc.world.fingers);
+  const long periods = sc.control_periods();
+  std::optional<TableRow> table_row;
+  if (options.table != nullptr) {
+    LogTable& table = *options.table;
+    table = LogTable{};
+    table.columns = log_columns(sc.world.fingers);
+    table.text.assign(table.columns.size(), false);
+    table.cells.reserve(table.columns.size() * static_cast<std::size_t>(periods));
+    table_row.emplace(table);
+  }
 
   sim::World world(sc.world);
-  auto controller = control::make_controller(sc.control, sc.world);
+  auto controller = control::make_controller(sc.control, sc.world, options.force_method);
   control::ControlOutput out;
   out.fingers.resize(num_fingers);
-  const long periods = sc.control_periods();
   std::size_t next_event = 0;
   ContactTravel travel(num_fingers);
   NoisySensors sensors(sc.sensors, num_fingers);
@@ -605,7 +667,11 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       summary.message = why;
     }
     const Period period{world.time(), world.sensors(), out};
-    log.write(period);
+    if (log) log->write(period);
+    if (table_row) {
+      write_cells(*table_row, period);
+      table_row->end_row();
+    }
     travel.update(world.sensors());
     if (frames) frames->record(world, period, summary);
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
@@ -613,8 +679,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   if (options.progress) std::fputc('\n', stderr);
   if (summary.status == RunStatus::kCompleted && summary.grasp_lost_t >= 0)
     summary.status = RunStatus::kGraspLost;
-  log.finish();
-  const std::string video = frames ? frames->finish(dir, summary) : "off";
+  if (log) log->finish();
+  summary.video_status = frames ? frames->finish(dir, summary) : "off";
 
   summary.wall_s = seconds_since(wall0);
   summary.simulated_s = world.time();
@@ -622,8 +688,10 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.counters = world.counters();
   summary.contact_travel_m = travel.travel();
   summary.slip_m = travel.slip();
-  write_summary(dir, sc, summary, video);
-  out_dir.commit();
+  if (options.write_files) {
+    write_atomically(dir / "summary.json", summary_json(sc, summary));
+    out_dir->commit();
+  }
   return summary;
 }
 

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "handsim/gfo/contact.h"
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/model/hand_model.h"
 #include "handsim/model/sensors.h"
@@ -81,8 +83,9 @@ struct GaitConfig {
 enum class SolverPolicy { kSigma, kExact, kSigmaExact };
 inline constexpr std::array<const char*, 3> kSolverPolicyNames = {"sigma", "exact", "sigma_exact"};
 // Which solver produced a period's forces (ControlOutput::solver).
-enum class ForcesFrom { kNone, kSigma, kExact };
-inline constexpr std::array<const char*, 3> kForcesFromNames = {"", "sigma", "exact"};
+// kUser: a ForceMethod of the caller's.
+enum class ForcesFrom { kNone, kSigma, kExact, kUser };
+inline constexpr std::array<const char*, 4> kForcesFromNames = {"", "sigma", "exact", "user"};
 inline const char* to_string(SolverPolicy p) { return kSolverPolicyNames[static_cast<int>(p)]; }
 inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast<int>(f)]; }
 
@@ -211,8 +214,34 @@ class Controller {
   virtual void update(double t, const model::Sensors& sensors, ControlOutput& out) = 0;
 };
 
-// The controller of config.controller.
+// What a grasp-force method is asked each period the grasp controller distributes the
+// wrench: the contacts of the solve, at the planning friction (friction_margin x mu),
+// the wrench they must apply, and what the method gave the same fingers last period.
+struct ForceQuery {
+  gfo::GraspProblem problem;     // point contacts, positions relative to the object's centre
+  std::span<const int> fingers;  // the finger of each contact, 0-based
+  // Per contact: the method's force for that finger in the period before, NaN where it
+  // gave that finger none (a contact just made).
+  std::span<const Eigen::Vector3d> previous;
+};
+
+// A grasp-force method of the caller's, in place of the grasp controller's solver
+// (GraspConfig::solver); everything else in the controller stays. Called once per period
+// with contacts to solve, twice while a regrasped finger's force ramps in (once with every
+// contact for the force it ramps to, once without it for the others' share).
+class ForceMethod {
+ public:
+  virtual ~ForceMethod() = default;
+  // Writes one force per contact (world axes, N, on the object). False, or a force that
+  // is not finite: no forces this period, and the fingers hold their last ones, as after
+  // a solve that failed.
+  virtual bool forces(const ForceQuery& query, std::span<Eigen::Vector3d> out) = 0;
+};
+
+// The controller of config.controller. `method`, when given, must outlive the controller;
+// only the grasp controller uses it.
 std::unique_ptr<Controller> make_controller(const ControlConfig& config,
-                                            const model::WorldModel& world);
+                                            const model::WorldModel& world,
+                                            ForceMethod* method = nullptr);
 
 }  // namespace handsim::control

@@ -27,12 +27,32 @@ namespace handsim::scenario {
 enum class FrameFiles { kNone, kPng };
 inline constexpr std::array<const char*, 2> kFrameFilesNames = {"none", "png"};
 
+// The log in memory (RunOptions::table): one row per control period, the columns of
+// log_columns().
+struct LogTable {
+  std::vector<std::string> columns;
+  std::vector<bool> text;          // per column: its cells are words (phase, solver, status)
+  std::vector<double> cells;       // rows x columns, row-major: blank NaN, a word its index
+  std::vector<std::string> words;  // the words the text cells name
+  long rows = 0;
+  double at(long row, std::size_t column) const {
+    return cells[static_cast<std::size_t>(row) * columns.size() + column];
+  }
+};
+
 struct RunOptions {
   std::string out_dir;    // empty: the scenario's output.dir
   bool force = false;     // replace a previous run in out_dir
   bool progress = false;  // progress bar on stderr
   bool render = true;     // frames when the scenario's render.enabled; false: --no-render
   FrameFiles frames = FrameFiles::kPng;
+  // false: nothing is written, and out_dir, force, render and frames do not apply; the
+  // returned summary (summary_json()) and `table` are the run's outputs.
+  bool write_files = true;
+  LogTable* table = nullptr;  // when set, filled with the log
+  // When set, the grasp controller's forces come from it in place of its solver
+  // (control::ForceMethod). Its exceptions end the run and reach the caller.
+  control::ForceMethod* force_method = nullptr;
 };
 
 // kGraspLost: the run went to its end, but the controller lost the grasp (the contacts
@@ -54,10 +74,11 @@ struct RunSummary {
   // Rendering: on the simulation's thread the scene update, drawing with read-back, and
   // waits for a free frame slot; on the writer's thread PNG encoding and feeding ffmpeg.
   double scene_s = 0, draw_s = 0, frame_wait_s = 0, png_s = 0, video_s = 0;
-  double arrow_scale = 0;       // m per N the frames drew forces at (0: no frames)
-  bool video = false;           // run.mp4 written
-  std::string video_message;    // why not, where rendering asked for it
-  model::RunCounters counters;  // dropped and capped contacts, physics-engine messages
+  double arrow_scale = 0;            // m per N the frames drew forces at (0: no frames)
+  bool video = false;                // run.mp4 written
+  std::string video_status = "off";  // summary.json's "video"
+  std::string video_message;         // why not, where rendering asked for it
+  model::RunCounters counters;       // dropped and capped contacts, physics-engine messages
   // Per finger: the largest distance its contact point moved over the object while a
   // contact lasted (object frame, from where it was made), m. Slip shows here; so does a
   // fingertip rolling along a face.
@@ -77,6 +98,9 @@ struct RunSummary {
 // The header of log.csv for these fingers: the columns of the run, then per finger its
 // contact, forces and joint angles (one column per joint).
 std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fingers);
+
+// summary.json's text for a run of `scenario`.
+std::string summary_json(const Scenario& scenario, const RunSummary& summary);
 
 // Throws OutputError (run_dir.h) when the outputs cannot be written: an unusable
 // directory, a previous run without `force`, a run holding the lock, a failed write. A

@@ -1,1 +1,89 @@
-"""handsim's Python code: screwing_report, the screwing task's criteria from a run."""
+"""handsim from Python: the grasp-force solvers, scenarios and runs, and sweeps.
+
+    import handsim
+    r = handsim.gfo.SigmaSolver().solve(positions, normals, mu, wrench, mass)
+    sc = handsim.load_scenario("scenes/screwing.yaml", overrides={"object.mass": 0.2})
+    run = handsim.run(sc)            # run["summary"]: summary.json; run["log"]: arrays
+
+docs/python.md describes every call. The compiled part (_core) is built by CMake into
+build/python/handsim/ beside these files; scripts run from the source tree (tools/) use
+only the pure-Python modules (screwing_report, sweep).
+"""
+
+import json as _json
+import sys as _sys
+
+try:
+    from handsim import _core
+except ImportError as _e:  # the source tree, or a build without HANDSIM_PYTHON
+    _core = None
+    _core_error = _e
+
+__all__ = ["gfo", "load_scenario", "parse_scenario", "run", "criteria", "Scenario", "LoadError",
+           "OutputError", "WriteError", "__version__"]
+
+
+def __getattr__(name):
+    if name in __all__ and _core is None:
+        raise ImportError(f"handsim.{name} needs the compiled module, which is not importable "
+                          f"here ({_core_error}); build handsim and use PYTHONPATH=build/python")
+    raise AttributeError(f"module 'handsim' has no attribute '{name}'")
+
+
+def _override(key, value):
+    """One --set KEY=VALUE from a Python value: JSON is YAML, so numbers, lists, dicts,
+    booleans and strings keep their type; a str is taken as YAML text as it is."""
+    text = value if isinstance(value, str) else _json.dumps(value)
+    return f"{key}={text}"
+
+
+def _overrides(overrides):
+    if overrides is None:
+        return []
+    if isinstance(overrides, dict):
+        return [_override(k, v) for k, v in overrides.items()]
+    return list(overrides)  # "KEY=VALUE" strings, as the command line's
+
+
+if _core is not None:
+    gfo = _core.gfo
+    _sys.modules[__name__ + ".gfo"] = gfo  # import handsim.gfo works too
+    Scenario = _core.Scenario
+    LoadError = _core.LoadError
+    OutputError = _core.OutputError
+    WriteError = _core.WriteError
+    __version__ = _core.__version__
+
+    def load_scenario(path, overrides=None):
+        """Loads and validates a scenario file. `overrides`: {key: value} with the keys of
+        `handsim run --set` (a str value is YAML text), or a list of "KEY=VALUE" strings.
+        Raises LoadError with the CLI's message (file:line:col: key ...: what)."""
+        return _core._load_scenario(str(path), _overrides(overrides))
+
+    def parse_scenario(text, name="<string>", overrides=None):
+        """The same from YAML text; `name` stands for the file in messages."""
+        return _core._parse_scenario(text, name, _overrides(overrides))
+
+    def run(scenario, out=None, *, force=False, render=False, force_method=None):
+        """Runs a scenario. Returns {"summary": summary.json as a dict, "log": {column:
+        numpy array} (text columns as str arrays, blank cells NaN), "out": the directory
+        or None}. Writes nothing unless `out` is given; then it writes what `handsim run`
+        does (with `render`, frames and video too), replacing a previous run there only
+        with `force`.
+
+        force_method(contacts, wrench, previous) -> (m, 3) array or None: called in place
+        of the grasp controller's solver every control period (docs/python.md)."""
+        if isinstance(scenario, (str, bytes)) or hasattr(scenario, "__fspath__"):
+            scenario = load_scenario(scenario)
+        return _core._run(scenario, None if out is None else str(out), force, render,
+                          force_method)
+
+    def criteria(result, scenario):
+        """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run
+        that handsim.run() returned, as they would be computed from its files."""
+        import yaml
+
+        from handsim import screwing_report
+        return screwing_report.analyze_run(screwing_report.rows_of_log(result["log"]),
+                                           yaml.safe_load(scenario.resolved_yaml()),
+                                           result["summary"])

@@ -87,7 +87,33 @@ def events(rows, scenario):
 
 
 def analyze(run_dir):
+    """The criteria of the run in run_dir."""
     rows, sc = load(run_dir)
+    with open(os.path.join(run_dir, "summary.json")) as f:
+        summary = json.load(f)
+    return analyze_run(rows, sc, summary)
+
+
+def rows_of_log(log):
+    """The rows of log.csv (dicts of its cells as text) from a log held as {column: numpy
+    array}, as handsim.run() returns it: numbers as the CSV writes them (%.10g), NaN blank."""
+    columns = list(log)
+    n = len(log[columns[0]]) if columns else 0
+    cells = {}
+    for c in columns:
+        v = log[c]
+        if v.dtype.kind in "US":
+            cells[c] = [str(x) for x in v]
+        else:
+            cells[c] = ["" if math.isnan(x) else f"{x:.10g}" for x in v.tolist()]
+    return [{c: cells[c][i] for c in columns} for i in range(n)]
+
+
+def analyze_run(rows, sc, summary):
+    """The criteria from a log's rows (text cells, as csv.DictReader gives them), the
+    resolved scenario (parsed YAML) and the summary (parsed JSON)."""
+    if not rows:
+        raise ValueError("the log has no rows")
     grasp = sc["control"]["grasp"]
     mu = float(sc["object"]["friction"])
     ev = events(rows, sc)
@@ -147,8 +173,6 @@ def analyze(run_dir):
     # No fall: against the desired height (the box resting on the support after a lost
     # grasp is a fall, though it is no lower than at the start).
     fall = max(num(rows[i]["des_z"]) - num(rows[i]["obj_z"]) for i in after)
-    with open(os.path.join(run_dir, "summary.json")) as f:
-        summary = json.load(f)
     slip_mm = summary.get("slip_mm", {})
     max_slip = max(slip_mm.values(), default=0.0) * 1e-3
     # A finger link (not a fingertip) touching the box is a grasp the solver does not model;
@@ -187,7 +211,8 @@ def analyze(run_dir):
     turns = [e for e in sc.get("timeline") or [] if e["event"] == "turn"]
     # 4 The solver: every solve gives forces, and after the grasp and each break either the
     # sigma method's evaluations settle back to <= 2 within 0.2 s or the exact solver takes
-    # over (policy sigma_exact) where the sigma method does not converge.
+    # over (policy sigma_exact) where the sigma method does not converge. A method of the
+    # user's (handsim.run(force_method=...)) has no iterations to settle.
     by = lambda i: rows[i].get("solver", "sigma")
     held = [t[i] for i in solved if by(i) == ""]
     sigma_its = lambda i: int(rows[i]["iterations"]) if by(i) == "sigma" else math.inf
@@ -211,16 +236,18 @@ def analyze(run_dir):
                                  for j in idx if t[i] <= t[j] < t[i] + 0.1)), None)
             settle[f"{what} at {te:g} s" if what in settle else what] = {"peak_iterations": peak, "first_solve_t": first,
                             "back_to_2_after_s": None if back is None else back - first,
-                            "exact_periods": sum(1 for i in window if by(i) == "exact")}
+                            "exact_periods": sum(1 for i in window if by(i) == "exact"),
+                            "user_periods": sum(1 for i in window if by(i) == "user")}
     median = lambda v: v[len(v) // 2]
-    periods_by = {name: sum(1 for i in solved if by(i) == name) for name in ("sigma", "exact")}
+    periods_by = {name: sum(1 for i in solved if by(i) == name)
+                  for name in ("sigma", "exact", "user")}
     solver = {"statuses": statuses, "solves": len(solved), "periods_by_solver": periods_by,
               "held_periods": len(held), "first_held_t": held[0] if held else None,
               "iterations_median": median(sorted(its)), "iterations_max": max(its),
               "solve_us_median": median(us), "solve_us_max": us[-1], "after_events": settle,
               "ok": not held and all(
                   (s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S)
-                  or s["exact_periods"] > 0 for s in settle.values())}
+                  or s["exact_periods"] > 0 or s["user_periods"] > 0 for s in settle.values())}
     # A run that lost its grasp fails, whatever the other criteria say.
     status = {"status": summary["status"], "message": summary["message"],
               "ok": summary["status"] == "completed"}

@@ -1,0 +1,208 @@
+"""handsim.load_scenario() and handsim.run(): the same scenario, log and summary as the
+executable's, nothing written without `out`, and a force method of the user's in the loop."""
+
+import csv
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+import yaml
+
+import handsim
+from handsim import gfo
+
+TIMING = {"wall_s", "real_time_factor", "controller_s", "render_s"}
+
+
+def cli_run(handsim_exe, scene, out, *sets):
+    args = [handsim_exe, "run", str(scene), "--out", str(out), "--no-render", "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    subprocess.run(args, check=True)
+    with open(out / "log.csv") as f:
+        rows = list(csv.DictReader(f))
+    with open(out / "summary.json") as f:
+        summary = json.load(f)
+    return rows, summary
+
+
+def test_a_run_in_memory_equals_the_executables_files(source, handsim_exe, tmp_path):
+    scene = source / "scenes/screwing.yaml"
+    rows, summary = cli_run(handsim_exe, scene, tmp_path / "cli", "object.mass=0.12")
+    sc = handsim.load_scenario(scene, overrides={"object.mass": 0.12})
+    r = handsim.run(sc)
+    assert r["out"] is None
+    log = r["log"]
+    assert list(log) == list(rows[0])
+    assert log["phase"].dtype.kind == "U" and log["t"].dtype == np.float64
+    from handsim import screwing_report
+    mine = screwing_report.rows_of_log(log)
+    assert len(mine) == len(rows)
+    for a, b in zip(mine, rows):
+        a.pop("solve_us"), b.pop("solve_us")
+        assert a == b
+    for k in summary:
+        if k not in TIMING:
+            assert r["summary"][k] == summary[k], k
+    # The criteria computed in memory are those of the files.
+    c_mem = handsim.criteria(r, sc)
+    c_file = screwing_report.analyze(str(tmp_path / "cli"))
+    for c in (c_mem, c_file):
+        for k in ("solve_us_median", "solve_us_max"):
+            c["solver"].pop(k)
+    assert c_mem == c_file and c_mem["ok"]
+
+
+def test_a_run_without_out_writes_nothing(source, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    r = handsim.run(str(source / "scenes/screwing.yaml"))
+    assert r["summary"]["status"] == "completed"
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_run_with_out_writes_what_the_executable_does(source, tmp_path):
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml")
+    r = handsim.run(sc, out=tmp_path / "run")
+    assert sorted(os.listdir(tmp_path / "run")) == [".handsim-run", "log.csv", "scenario.yaml",
+                                                      "summary.json"]
+    with open(tmp_path / "run" / "log.csv") as f:
+        assert len(list(csv.DictReader(f))) == len(r["log"]["t"])
+    with pytest.raises(handsim.OutputError, match="previous run"):
+        handsim.run(sc, out=tmp_path / "run")
+    handsim.run(sc, out=tmp_path / "run", force=True)
+
+
+def test_overrides_are_the_command_lines(source, handsim_exe, tmp_path):
+    scene = source / "scenes/screwing.yaml"
+    cli_run(handsim_exe, scene, tmp_path / "cli", "object.mass=0.2",
+            "control.grasp.solver=exact", "object.size=[0.05, 0.05, 0.07]")
+    sc = handsim.load_scenario(scene, overrides={
+        "object.mass": 0.2, "control.grasp.solver": "exact", "object.size": [0.05, 0.05, 0.07]})
+    written = (tmp_path / "cli" / "scenario.yaml").read_text()
+    assert written.split("\n", 1)[1] == sc.resolved_yaml()
+    listed = handsim.load_scenario(scene, overrides=["object.mass=0.2"])
+    assert yaml.safe_load(listed.resolved_yaml())["object"]["mass"] == 0.2
+
+
+def test_a_bad_key_raises_the_executables_message(source, handsim_exe, tmp_path):
+    scene = source / "scenes/screwing.yaml"
+    cli = subprocess.run([handsim_exe, "run", str(scene), "--set", "object.colour=red",
+                          "--out", str(tmp_path / "x")], capture_output=True, text=True)
+    assert cli.returncode == 2
+    with pytest.raises(handsim.LoadError) as e:
+        handsim.load_scenario(scene, overrides={"object.colour": "red"})
+    assert str(e.value) == cli.stderr.strip()
+    # From text, named as a file beside the scene (its relative paths resolve from there).
+    text = scene.read_text().replace("duration:", "duration: -1\nx_duration:", 1)
+    with pytest.raises(handsim.LoadError, match=r"bad\.yaml:\d+:\d+: .*duration"):
+        handsim.parse_scenario(text, str(source / "scenes/bad.yaml"))
+
+
+class SigmaInPython:
+    """The controller's sigma method (policy sigma) rebuilt from handsim.gfo: the weights
+    kept per finger, cold ones by the method's rule M g / (mu_i m)."""
+
+    def __init__(self, grasp):
+        self.solver = gfo.SigmaSolver(alpha=grasp["alpha"], dead_band=grasp["dead_band"],
+                                      max_iterations=grasp["max_iterations"])
+        self.weights = {}
+        self.calls, self.previous_ok = 0, True
+        self.last = {}
+
+    def __call__(self, contacts, wrench, previous):
+        self.calls += 1
+        p, n, mu, fingers = (contacts[k] for k in ("position", "normal", "mu", "finger"))
+        m, mass = len(p), contacts["mass"]
+        # previous: what this method gave each finger in the period before.
+        for i, f in enumerate(fingers):
+            want = self.last.get((self.calls - 1, int(f)))
+            got = previous[i]
+            self.previous_ok &= (np.all(np.isnan(got)) if want is None else
+                                 np.array_equal(got, want))
+        sigma0 = [self.weights.get(int(f), mass * 9.81 / (mu[i] * m)) for i, f in enumerate(fingers)]
+        r = self.solver.solve(p, n, mu, wrench, mass, sigma0=sigma0)
+        if r["status"] != "converged":
+            return None
+        for i, f in enumerate(fingers):
+            self.weights[int(f)] = r["sigma"][i]
+            self.last[(self.calls, int(f))] = r["forces"][i]
+        # The forces apply the wrench (W F = Q).
+        W = gfo.grasp_matrix(p)
+        assert np.allclose(W @ r["forces"].ravel(), wrench, atol=1e-9)
+        return r["forces"]
+
+
+def test_the_sigma_method_rebuilt_in_python_flies_the_same_run(source):
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml",
+                               overrides={"control.grasp.solver": "sigma"})
+    grasp = yaml.safe_load(sc.resolved_yaml())["control"]["grasp"]
+    method = SigmaInPython(grasp)
+    mine = handsim.run(sc, force_method=method)["log"]
+    builtin = handsim.run(sc)["log"]
+    assert method.calls == np.count_nonzero(builtin["solve_status"] != "") and method.previous_ok
+    assert set(mine["solver"][mine["solve_status"] != ""]) == {"user"}
+    assert set(builtin["solver"][builtin["solve_status"] != ""]) == {"sigma"}
+    for c in builtin:
+        if c.endswith(("meas_x", "meas_y", "meas_z", "des_x", "des_z")) or c.startswith("obj_"):
+            np.testing.assert_array_equal(mine[c], builtin[c], err_msg=c)
+
+
+def test_a_method_that_gives_nothing_or_fails_is_handled(source, tmp_path):
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml")
+    r = handsim.run(sc, force_method=lambda c, w, p: None)
+    log = r["log"]
+    assert set(log["solve_status"][log["solve_status"] != ""]) == {"not_given"}
+    assert r["summary"]["solver_periods"]["user"] == 0
+
+    def nan_forces(c, w, p):
+        return np.full((len(c["position"]), 3), np.nan)
+    log = handsim.run(sc, force_method=nan_forces)["log"]
+    assert set(log["solve_status"][log["solve_status"] != ""]) == {"not_given"}
+    assert np.all(np.isfinite(log["obj_z"]))
+
+    with pytest.raises(ValueError, match=r"force_method: expected an array of shape \(4, 3\)"):
+        handsim.run(sc, force_method=lambda c, w, p: np.zeros((2, 3)))
+
+    class Oops(Exception):
+        pass
+
+    def raises(c, w, p):
+        raise Oops("from the method")
+    with pytest.raises(Oops, match="from the method"):
+        handsim.run(sc, out=tmp_path / "run", force_method=raises)
+    assert not (tmp_path / "run").exists()
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_documented_example_holds_the_box(source):
+    """docs/examples/pyramid_force_method.py: the linearised-cone method in the loop."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location(
+        "pyramid", source / "docs/examples/pyramid_force_method.py")
+    pyramid = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(pyramid)
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml")
+    method = pyramid.PyramidLeastSquares()
+    worst = {"normal": np.inf, "ratio_over_mu": 0.0, "equilibrium": 0.0}
+
+    def checked(contacts, wrench, previous):
+        F = method(contacts, wrench, previous)
+        n, mu = contacts["normal"], contacts["mu"]
+        fn = np.sum(F * n, 1)
+        ft = np.linalg.norm(F - fn[:, None] * n, axis=1)
+        worst["normal"] = min(worst["normal"], fn.min())
+        worst["ratio_over_mu"] = max(worst["ratio_over_mu"], np.max(ft / fn / mu))
+        W = gfo.grasp_matrix(contacts["position"])
+        worst["equilibrium"] = max(worst["equilibrium"], np.abs(W @ F.ravel() - wrench).max())
+        return F
+    r = handsim.run(sc, force_method=checked)
+    c = handsim.criteria(r, sc)
+    assert c["ok"], c
+    assert method.calls > 200 and method.failures == 0
+    # Every force is inside the pyramid, so inside the planning cone, above the floor, and
+    # together they apply the wrench.
+    assert worst["normal"] >= pyramid.MIN_NORMAL_N - 1e-6
+    assert worst["ratio_over_mu"] <= 1 + 1e-6
+    assert worst["equilibrium"] < 1e-6
