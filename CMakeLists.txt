@@ -34,8 +34,11 @@ option(HANDSIM_GFO_ONLY "Build and install only the gfo library" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 if(HANDSIM_PYTHON AND NOT HANDSIM_GFO_ONLY)
-  # The libraries are linked into the module as well as into the executable.
+  # The libraries are linked into the module as well as into the executable. Position-
+  # independent code alone keeps GCC from inlining a library's own global functions into
+  # their callers (they could be interposed); nothing here is interposed.
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-fno-semantic-interposition)
 endif()
 
 # The project's own code builds warning-free; -Werror keeps it so (HANDSIM_WERROR=OFF for
@@ -156,7 +159,7 @@ handsim_layer(scenario
 # cli: the handsim executable. Its headers are private (src/cli/).
 add_library(handsim_cli STATIC
   src/cli/solve_command.cpp src/cli/margin_command.cpp src/cli/run_command.cpp
-  src/cli/compare_command.cpp src/cli/args.cpp)
+  src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/args.cpp)
 target_compile_options(handsim_cli PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim_cli PUBLIC handsim_scenario PRIVATE nlohmann_json::nlohmann_json)
 
@@ -178,7 +181,7 @@ if(HANDSIM_PYTHON)
   target_compile_options(handsim_python PRIVATE ${HANDSIM_WARNINGS})
   target_link_libraries(handsim_python PRIVATE handsim_scenario)
   # The pure-Python part, copied beside the module (a change re-runs the copy).
-  set(HANDSIM_PYTHON_SOURCES __init__.py screwing_report.py)
+  set(HANDSIM_PYTHON_SOURCES __init__.py screwing_report.py sweep.py)
   foreach(f ${HANDSIM_PYTHON_SOURCES})
     configure_file(src/python/handsim/${f} ${HANDSIM_PYTHON_DIR}/${f} COPYONLY)
   endforeach()
@@ -192,6 +195,17 @@ if(HANDSIM_PYTHON)
   list(TRANSFORM HANDSIM_PYTHON_SOURCES PREPEND src/python/handsim/)
   install(FILES ${HANDSIM_PYTHON_SOURCES} DESTINATION ${HANDSIM_PYTHON_INSTALL_DIR}/handsim
           COMPONENT python)
+  # `handsim sweep` runs the package: where it is installed relative to the executable,
+  # and where the build tree has it.
+  file(RELATIVE_PATH HANDSIM_PYTHON_RELATIVE ${CMAKE_INSTALL_FULL_BINDIR}
+       ${CMAKE_INSTALL_PREFIX}/${HANDSIM_PYTHON_INSTALL_DIR})
+  target_compile_definitions(handsim_cli PRIVATE
+    HANDSIM_PYTHON_RELATIVE="${HANDSIM_PYTHON_RELATIVE}"
+    HANDSIM_PYTHON_BUILD="${PROJECT_BINARY_DIR}/python"
+    HANDSIM_PYTHON_EXECUTABLE="${Python_EXECUTABLE}")
+else()
+  target_compile_definitions(handsim_cli PRIVATE HANDSIM_PYTHON_RELATIVE="" HANDSIM_PYTHON_BUILD=""
+                             HANDSIM_PYTHON_EXECUTABLE="/usr/bin/python3")
 endif()
 
 if(HANDSIM_BUILD_TESTS)

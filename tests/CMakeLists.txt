@@ -118,7 +118,7 @@ endforeach()
 # The Python package (tests/python/, pytest from Debian python3-pytest), from the build
 # tree: handsim.gfo, scenarios and runs, a force method in the loop, sweeps.
 if(HANDSIM_PYTHON)
-  foreach(suite gfo run)
+  foreach(suite gfo run sweep)
     add_test(NAME python_${suite}
       COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py

@@ -18,6 +18,8 @@ void print_help(std::ostream& out) {
          "                          which the sigma method converges\n"
          "  run FILE                run a scenario: log, summary, resolved scenario, frames\n"
          "  compare RUN GOLDEN      compare two logs within tolerances\n"
+         "  sweep SPEC --out DIR    run a scenario over a grid or random samples of its keys,\n"
+         "                          on a Dask cluster (the Python package's handsim.sweep)\n"
          "\n"
          "handsim COMMAND --help shows the options of a command.\n"
          "Exit codes of every command: 0 success, 2 bad input or usage, 5 out of memory or a\n"
@@ -45,6 +47,7 @@ int dispatch(int argc, char** argv) {
   if (!std::strcmp(command, "margin"))
     return margin_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "run")) return run_command(argc - 2, argv + 2, std::cout, std::cerr);
+  if (!std::strcmp(command, "sweep")) return sweep_command(argc - 2, argv + 2, std::cerr);
   if (!std::strcmp(command, "compare"))
     return compare_command(argc - 2, argv + 2, std::cout, std::cerr);
   std::cerr << "handsim: unknown command '" << command << "'\n";

@@ -1,9 +1,8 @@
 // handsim.gfo: the sigma method, the exact solver, the friction margin and the grasp
 // matrix on numpy arrays. docs/python.md describes the calls.
 #include <algorithm>
-#include <cmath>
-#include <cstdio>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -408,11 +407,11 @@ py::array_t<double> grasp_matrix(const Array& positions, const std::optional<Arr
   const gfo::ContactModel cm = model_of(model);
   if (cm == gfo::ContactModel::kSoft && !normals)
     throw py::value_error("normals: the soft model's W needs them");
+  if (normals) expect_shape(*normals, "normals", {m, 3});
   std::vector<gfo::Contact> c(static_cast<std::size_t>(m));
   for (py::ssize_t i = 0; i < m; ++i) {
     c[i].p_OC_W = Eigen::Vector3d(positions.at(i, 0), positions.at(i, 1), positions.at(i, 2));
     if (normals) {
-      if (i == 0) expect_shape(*normals, "normals", {m, 3});
       c[i].n_W =
           Eigen::Vector3d(normals->at(i, 0), normals->at(i, 1), normals->at(i, 2)).normalized();
     }

@@ -1,10 +1,10 @@
 // Scenarios and runs from Python: load_scenario(), run() with the log in memory, and a
 // grasp-force method written in Python in the controller's loop (control::ForceMethod).
-#include <cstring>
+#include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
-#include <pybind11/functional.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>

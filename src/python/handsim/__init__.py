@@ -73,6 +73,8 @@ if _core is not None:
 
         force_method(contacts, wrench, previous) -> (m, 3) array or None: called in place
         of the grasp controller's solver every control period (docs/python.md)."""
+        if render and out is None:
+            raise ValueError("render=True needs out: frames, snapshots and the video are files")
         if isinstance(scenario, (str, bytes)) or hasattr(scenario, "__fspath__"):
             scenario = load_scenario(scenario)
         return _core._run(scenario, None if out is None else str(out), force, render,

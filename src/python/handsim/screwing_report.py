@@ -31,6 +31,10 @@ FALL_M = 3e-3                                 # the box never sinks this far bel
 SLIP_M = 1e-3                                 # no fingertip slides this far during one contact
 
 
+# libyaml's loader where python3-yaml has it: a run's scenario.yaml parses 20 times faster.
+SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def num(s):
     return float(s) if s != "" else math.nan
 
@@ -39,7 +43,7 @@ def load(run_dir):
     with open(os.path.join(run_dir, "log.csv")) as f:
         rows = list(csv.DictReader(f))
     with open(os.path.join(run_dir, "scenario.yaml")) as f:
-        scenario = yaml.safe_load(f)
+        scenario = yaml.load(f, Loader=SAFE_LOADER)
     if not rows:
         raise ValueError(f"{run_dir}/log.csv has no rows")
     return rows, scenario
@@ -86,6 +90,22 @@ def events(rows, scenario):
     return sorted(ev)
 
 
+def settled_at(idx, t, its):
+    """The first time among the periods idx (in time order) from which the evaluations
+    stay <= SETTLE_ITERATIONS for 0.1 s, or None."""
+    for a, i in enumerate(idx):
+        if its(i) > SETTLE_ITERATIONS:
+            continue
+        for j in idx[a:]:
+            if t[j] >= t[i] + 0.1:
+                return t[i]
+            if its(j) > SETTLE_ITERATIONS:
+                break
+        else:
+            return t[i]
+    return None
+
+
 def analyze(run_dir):
     """The criteria of the run in run_dir."""
     rows, sc = load(run_dir)
@@ -114,6 +134,7 @@ def analyze_run(rows, sc, summary):
     resolved scenario (parsed YAML) and the summary (parsed JSON)."""
     if not rows:
         raise ValueError("the log has no rows")
+    finger_ids = fingers(rows)
     grasp = sc["control"]["grasp"]
     mu = float(sc["object"]["friction"])
     ev = events(rows, sc)
@@ -154,11 +175,11 @@ def analyze_run(rows, sc, summary):
     ramp_out = float(grasp.get("break_ramp", 0.05)) + SLIP_WINDOW_S
     letting_go = {k: [float(e["time"]) for e in sc.get("timeline") or []
                       if e["event"] in ("break", "regrasp") and int(e["finger"]) == k]
-                  for k in fingers(rows)}
+                  for k in finger_ids}
     for i, r in enumerate(rows):
         if not quiet(t[i], SLIP_WINDOW_S):
             continue
-        for k in fingers(rows):
+        for k in finger_ids:
             # A tip that touches with no force asked of it is leaving or arriving, not
             # holding.
             if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "":
@@ -192,7 +213,7 @@ def analyze_run(rows, sc, summary):
 
     # 3 Force tracking per finger.
     force = {}
-    for k in fingers(rows):
+    for k in finger_ids:
         err2, mags = [], []
         for i, r in enumerate(rows):
             if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "" or not quiet(t[i], FORCE_WINDOW_S):
@@ -231,9 +252,7 @@ def analyze_run(rows, sc, summary):
             window = [i for i in idx if t[i] < te + 0.5]
             peak = max(int(rows[i]["iterations"]) for i in window)
             first = t[idx[0]]
-            back = next((t[i] for i in idx if sigma_its(i) <= SETTLE_ITERATIONS
-                         and all(sigma_its(j) <= SETTLE_ITERATIONS
-                                 for j in idx if t[i] <= t[j] < t[i] + 0.1)), None)
+            back = settled_at(idx, t, sigma_its)
             settle[f"{what} at {te:g} s" if what in settle else what] = {"peak_iterations": peak, "first_solve_t": first,
                             "back_to_2_after_s": None if back is None else back - first,
                             "exact_periods": sum(1 for i in window if by(i) == "exact"),

@@ -1,0 +1,70 @@
+#!/usr/bin/python3
+"""Sweep throughput: N headless screwing variants (the box's mass over a range)
+  serial   run one after another with `handsim run`;
+  1 worker the same N points as one `handsim sweep --workers 1`: one after another, with
+           what a sweep adds per point (its criteria, the files sent back, the table);
+  sweep    `handsim sweep` on the local cluster, one worker per core.
+The three alternate for --rounds rounds; printed per round: the wall times and the ratios
+of the sweep to the other two.
+
+    tests/bench/sweep_bench.py build/handsim [--points 200] [--rounds 2]
+"""
+
+import argparse
+import os
+import subprocess
+import tempfile
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SCENE = os.path.normpath(os.path.join(HERE, "..", "..", "scenes", "screwing.yaml"))
+
+
+def masses(n):
+    return [round(0.05 + 0.25 * k / (n - 1), 9) for k in range(n)]
+
+
+def serial(exe, n, tmp):
+    t0 = time.perf_counter()
+    for k, m in enumerate(masses(n)):
+        subprocess.run([exe, "run", SCENE, "--no-render", "--quiet", "--out",
+                        os.path.join(tmp, f"serial-{k}"), "--set", f"object.mass={m}"],
+                       check=False, stdout=subprocess.DEVNULL)
+    return time.perf_counter() - t0
+
+
+def swept(exe, n, tmp, workers):
+    spec = os.path.join(tmp, "spec.yaml")
+    with open(spec, "w") as f:
+        f.write(f"scenario: {SCENE}\ngrid:\n  object.mass: {masses(n)}\n")
+    out = os.path.join(tmp, "sweep")
+    args = [exe, "sweep", spec, "--out", out, "--quiet"]
+    if workers:
+        args += ["--workers", str(workers)]
+    t0 = time.perf_counter()
+    subprocess.run(args, check=True)
+    return time.perf_counter() - t0
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("handsim")
+    ap.add_argument("--points", type=int, default=200)
+    ap.add_argument("--rounds", type=int, default=2)
+    ap.add_argument("--workers", type=int)
+    a = ap.parse_args()
+    exe = os.path.abspath(a.handsim)
+    print(f"{a.points} screwing variants, {os.cpu_count()} cores:")
+    for r in range(a.rounds):
+        times = []
+        for run in (lambda tmp: serial(exe, a.points, tmp), lambda tmp: swept(exe, a.points, tmp, 1),
+                    lambda tmp: swept(exe, a.points, tmp, a.workers)):
+            with tempfile.TemporaryDirectory() as tmp:
+                times.append(run(tmp))
+        s, one, w = times
+        print(f"  round {r + 1}: serial {s:6.1f} s, 1 worker {one:6.1f} s, sweep {w:6.1f} s;"
+              f" sweep / serial {w / s:.3f}, sweep / 1 worker {w / one:.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,271 @@
+"""handsim sweep: every point once, the same through a Dask cluster of separate worker
+processes as run serially, a killed worker losing nothing, resuming, failures recorded,
+and spec mistakes reported with their place."""
+
+import csv
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+from handsim import sweep as sweep_module
+
+TIMING = sweep_module.TIMING_COLUMNS | {"message"}
+
+
+def spec_file(tmp_path, source, body, name="spec.yaml"):
+    p = tmp_path / name
+    p.write_text(f"scenario: {source / 'scenes/screwing.yaml'}\n" + body)
+    return p
+
+
+def run_sweep(handsim_exe, spec, out, *extra, check=True):
+    p = subprocess.run([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet", *extra],
+                       capture_output=True, text=True, timeout=600)
+    if check and p.returncode != 0:
+        raise AssertionError(f"sweep exit {p.returncode}: {p.stderr}")
+    return p
+
+
+def rows_of(out):
+    with open(out / "results.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def without(d, keys):
+    return {k: v for k, v in d.items() if k not in keys}
+
+
+def log_without_timing(path):
+    with open(path) as f:
+        return [without(r, {"solve_us"}) for r in csv.DictReader(f)]
+
+
+def summary_without_timing(path):
+    with open(path) as f:
+        s = json.load(f)
+    for k in ("wall_s", "real_time_factor", "controller_s", "render_s"):
+        s.pop(k)
+    for k in ("solve_us_median", "solve_us_max"):
+        s["criteria"]["solver"].pop(k)
+    return s
+
+
+def free_port():
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Cluster:
+    """A dask scheduler and workers on 127.0.0.1, each a process of its own."""
+
+    def __init__(self, tmp_path, workers=2):
+        self.port = free_port()
+        self.address = f"tcp://127.0.0.1:{self.port}"
+        env = dict(os.environ)  # PYTHONPATH: the package, for the workers to import
+        self.logs = tmp_path / "dask-logs"
+        self.logs.mkdir()
+        self.scheduler = self._start(["scheduler", "--host", "127.0.0.1", "--port",
+                                      str(self.port), "--no-dashboard"], "scheduler", env)
+        self._wait_for_port()
+        self.workers = [self._start(["worker", self.address, "--nthreads", "1", "--nworkers", "1",
+                                     "--no-dashboard", "--name", f"w{k}"], f"worker{k}", env)
+                        for k in range(workers)]
+        self._wait_for_workers(workers)
+
+    def _start(self, args, name, env):
+        log = open(self.logs / f"{name}.log", "w")
+        # Debian's dask command (python3-distributed), with this interpreter.
+        return subprocess.Popen([sys.executable, "/usr/bin/dask"] + args, stdout=log,
+                                stderr=subprocess.STDOUT, env=env, start_new_session=True)
+
+    def _wait_for_port(self):
+        for _ in range(300):
+            with socket.socket() as s:
+                if s.connect_ex(("127.0.0.1", self.port)) == 0:
+                    return
+            time.sleep(0.1)
+        raise RuntimeError("the dask scheduler did not start")
+
+    def _wait_for_workers(self, n):
+        from distributed import Client
+        with Client(self.address, timeout=30) as c:
+            c.wait_for_workers(n, timeout=60)
+
+    def close(self):
+        for p in self.workers + [self.scheduler]:
+            if p.poll() is None:
+                os.killpg(p.pid, signal.SIGTERM)
+        for p in self.workers + [self.scheduler]:
+            try:
+                p.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    c = Cluster(tmp_path)
+    yield c
+    c.close()
+
+
+GRID = """grid:
+  object.mass: [0.08, 0.1, 0.14]
+  object.friction: [0.6, 1.0]
+"""
+
+
+def test_a_cluster_of_worker_processes_gives_the_serial_sweep(tmp_path, source, handsim_exe,
+                                                              cluster):
+    spec = spec_file(tmp_path, source, GRID)
+    run_sweep(handsim_exe, spec, tmp_path / "cluster", "--scheduler", cluster.address)
+    run_sweep(handsim_exe, spec, tmp_path / "serial", "--workers", "1")
+    a, b = rows_of(tmp_path / "cluster"), rows_of(tmp_path / "serial")
+    assert [r["point"] for r in a] == [str(k) for k in range(6)]
+    assert [(r["object.mass"], r["object.friction"]) for r in a] == [
+        (m, f) for m in ("0.08", "0.1", "0.14") for f in ("0.6", "1.0")]
+    assert all(r["status"] == "completed" for r in a)
+    assert [without(r, TIMING) for r in a] == [without(r, TIMING) for r in b]
+    for r in a:
+        d = r["dir"]
+        assert log_without_timing(tmp_path / "cluster" / d / "log.csv") == \
+            log_without_timing(tmp_path / "serial" / d / "log.csv")
+        assert summary_without_timing(tmp_path / "cluster" / d / "summary.json") == \
+            summary_without_timing(tmp_path / "serial" / d / "summary.json")
+        assert (tmp_path / "cluster" / d / "scenario.yaml").read_text() == \
+            (tmp_path / "serial" / d / "scenario.yaml").read_text()
+    # The points are the scenario with their keys set.
+    with open(tmp_path / "serial" / "points/0005/scenario.yaml") as f:
+        import yaml
+        sc = yaml.safe_load(f)
+    assert sc["object"]["mass"] == 0.14 and sc["object"]["friction"] == 1.0
+    assert (tmp_path / "cluster" / "heatmap.png").stat().st_size > 1000
+
+
+def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_exe, cluster):
+    # 12 points of 0.5 to 1 s each: the kill falls while both workers run points.
+    spec = spec_file(tmp_path, source, "set: {duration: 8}\ngrid:\n"
+                     "  object.mass: {from: 0.06, to: 0.17, num: 12}\n")
+    out = tmp_path / "out"
+    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
+                          "--scheduler", cluster.address], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if (out / "results.csv").exists() and len(rows_of(out)) >= 2:
+            break
+        time.sleep(0.05)
+    else:
+        p.kill()
+        raise AssertionError("no point finished")
+    assert len(rows_of(out)) < 12
+    os.killpg(cluster.workers[0].pid, signal.SIGKILL)
+    assert p.wait(timeout=300) == 0, p.stderr.read()
+    rows = rows_of(out)
+    assert sorted(int(r["point"]) for r in rows) == list(range(12))
+    assert all(r["status"] == "completed" for r in rows)
+    assert sorted(os.listdir(out / "points")) == [f"{k:04d}" for k in range(12)]
+
+
+def test_a_stopped_sweep_resumes_without_rerunning_what_finished(tmp_path, source, handsim_exe):
+    spec = spec_file(tmp_path, source, "grid:\n  object.mass: {from: 0.06, to: 0.2, num: 8}\n")
+    out = tmp_path / "out"
+    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
+                          "--workers", "1"], start_new_session=True)
+    while not ((out / "results.csv").exists() and len(rows_of(out)) >= 3):
+        assert p.poll() is None
+        time.sleep(0.02)
+    os.killpg(p.pid, signal.SIGKILL)
+    p.wait()
+    before = {r["point"]: os.stat(out / r["dir"] / "log.csv").st_mtime_ns for r in rows_of(out)}
+    assert 3 <= len(before) < 8
+    run_sweep(handsim_exe, spec, out)
+    rows = rows_of(out)
+    assert sorted(int(r["point"]) for r in rows) == list(range(8))
+    for k, t in before.items():
+        assert os.stat(out / f"points/{int(k):04d}/log.csv").st_mtime_ns == t, k
+    assert not [n for n in os.listdir(out / "points") if n.startswith(".")]
+    # Done: a third run runs nothing and changes nothing.
+    snapshot = (out / "results.csv").read_text()
+    run_sweep(handsim_exe, spec, out)
+    assert (out / "results.csv").read_text() == snapshot
+
+
+def test_a_point_that_crashes_or_hangs_is_recorded_and_the_rest_run(tmp_path, source,
+                                                                    handsim_exe):
+    # A handsim that dies of SIGSEGV on one point's scenario, for the sweep to survive.
+    fake = tmp_path / "crashing-handsim"
+    fake.write_text("#!/bin/sh\nif grep -q 'mass: 0.12$' \"$2\"; then kill -SEGV $$; fi\n"
+                    f"exec {handsim_exe} \"$@\"\n")
+    fake.chmod(0o755)
+    spec = spec_file(tmp_path, source, "timeout_s: 5\ngrid:\n"
+                     "  object.mass: [0.1, 0.12]\n  duration: [3, 1000]\n")
+    p = run_sweep(str(fake), spec, tmp_path / "out", "--handsim", str(fake), check=False)
+    assert p.returncode == 1, p.stderr
+    rows = {(r["object.mass"], r["duration"]): r for r in rows_of(tmp_path / "out")}
+    assert len(rows) == 4
+    assert rows[("0.1", "3")]["status"] == "completed" and rows[("0.1", "3")]["ok"] == "True"
+    assert rows[("0.12", "3")]["status"] == "failed"
+    assert "SIGSEGV" in rows[("0.12", "3")]["message"]
+    assert rows[("0.1", "1000")]["status"] == "failed"
+    assert "timed out after 5 s" in rows[("0.1", "1000")]["message"]
+    assert rows[("0.12", "3")]["dir"] == ""
+
+
+@pytest.mark.parametrize("body,message", [
+    ("grid:\n  object.mass: [0.1]\nflavour: x\n", r"spec\.yaml:4:1: flavour: unknown key"),
+    ("grid:\n  object.mass: {from: 0.1, to: 0.2}\n", r"spec\.yaml:3:16: grid\.object\.mass: missing num"),
+    ("grid:\n  object.mass: {from: 0.1, to: 0.2, num: 0}\n",
+     r"spec\.yaml:3:42: grid\.object\.mass\.num: expected a whole number"),
+    ("random:\n  samples: 4\n  keys:\n    object.mass: {normal: [0, 1]}\n",
+     r"spec\.yaml:5:19: random\.keys\.object\.mass\.normal: unknown kind"),
+    ("grid:\n  object.mass: [0.1]\nrandom: {samples: 2, keys: {}}\n", r"grid or random: give exactly one"),
+])
+def test_a_mistake_in_the_spec_names_its_place(tmp_path, source, handsim_exe, body, message):
+    spec = spec_file(tmp_path, source, body)
+    p = run_sweep(handsim_exe, spec, tmp_path / "out", check=False)
+    assert p.returncode == 2
+    import re
+    assert re.search(message, p.stderr), p.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_key_of_a_point_stops_the_sweep_before_it_runs(tmp_path, source, handsim_exe):
+    spec = spec_file(tmp_path, source, "grid:\n  object.colour: [red]\n")
+    p = run_sweep(handsim_exe, spec, tmp_path / "out", check=False)
+    assert p.returncode == 2 and "object.colour" in p.stderr
+    assert not (tmp_path / "out" / "results.csv").exists()
+
+
+def test_the_output_directory_is_never_taken_over(tmp_path, source, handsim_exe):
+    spec = spec_file(tmp_path, source, "grid:\n  object.mass: [0.1]\n")
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    p = run_sweep(handsim_exe, spec, other, check=False)
+    assert p.returncode == 2 and "not a sweep's directory" in p.stderr
+    assert os.listdir(other) == ["notes.txt"]
+    run_sweep(handsim_exe, spec, tmp_path / "out")
+    spec2 = spec_file(tmp_path, source, "grid:\n  object.mass: [0.2]\n", name="spec2.yaml")
+    p = run_sweep(handsim_exe, spec2, tmp_path / "out", check=False)
+    assert p.returncode == 2 and "holds a sweep of other points" in p.stderr
+
+
+def test_random_samples_are_reproducible(tmp_path, source):
+    body = ("random:\n  samples: 5\n  seed: 7\n  keys:\n    object.mass: {uniform: [0.05, 0.2]}\n"
+            "    sensors.seed: {integers: [1, 100]}\n")
+    a = sweep_module.load_spec(spec_file(tmp_path, source, body))
+    b = sweep_module.load_spec(spec_file(tmp_path, source, body, name="again.yaml"))
+    assert a["points"] == b["points"] and len(a["points"]) == 5
+    assert all(0.05 <= p["object.mass"] <= 0.2 and 1 <= p["sensors.seed"] <= 100
+               for p in a["points"])
+    c = sweep_module.load_spec(spec_file(tmp_path, source, body.replace("seed: 7", "seed: 8"),
+                                         name="other.yaml"))
+    assert c["points"] != a["points"]
