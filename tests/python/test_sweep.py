@@ -205,7 +205,7 @@ def test_a_point_that_crashes_or_hangs_is_recorded_and_the_rest_run(tmp_path, so
     fake.write_text("#!/bin/sh\nif grep -q 'mass: 0.12$' \"$2\"; then kill -SEGV $$; fi\n"
                     f"exec {handsim_exe} \"$@\"\n")
     fake.chmod(0o755)
-    spec = spec_file(tmp_path, source, "timeout_s: 5\ngrid:\n"
+    spec = spec_file(tmp_path, source, "timeout_s: 3\ngrid:\n"
                      "  object.mass: [0.1, 0.12]\n  duration: [3, 1000]\n")
     p = run_sweep(str(fake), spec, tmp_path / "out", "--handsim", str(fake), check=False)
     assert p.returncode == 1, p.stderr
@@ -215,7 +215,7 @@ def test_a_point_that_crashes_or_hangs_is_recorded_and_the_rest_run(tmp_path, so
     assert rows[("0.12", "3")]["status"] == "failed"
     assert "SIGSEGV" in rows[("0.12", "3")]["message"]
     assert rows[("0.1", "1000")]["status"] == "failed"
-    assert "timed out after 5 s" in rows[("0.1", "1000")]["message"]
+    assert "timed out after 3 s" in rows[("0.1", "1000")]["message"]
     assert rows[("0.12", "3")]["dir"] == ""
 
 

@@ -1,7 +1,9 @@
 #include "handsim/scenario/runner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -11,6 +13,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include "handsim/gfo/sigma_solver.h"
 #include "handsim/scenario/csv.h"
 #include "scene_fixture.h"
 
@@ -250,6 +253,88 @@ TEST(Runner, SlipIsMeasuredWhereFrictionIsShort) {
       run("screwing.yaml", dir, {"object.friction=0.45", "control.grasp.solver=sigma"});
   ASSERT_EQ(summary.slip_m.size(), 4u);
   EXPECT_GT(*std::max_element(summary.slip_m.begin(), summary.slip_m.end()), 1e-3);
+}
+
+// A force method of the caller's: the sigma method with its own warm start, recording
+// what it was asked.
+class RecordingMethod final : public control::ForceMethod {
+ public:
+  bool forces(const control::ForceQuery& q, std::span<Eigen::Vector3d> out) override {
+    ++calls;
+    const std::size_t m = q.problem.contacts.size();
+    for (std::size_t i = 0; i < m; ++i) {
+      const int f = q.fingers[i];
+      // previous: this method's force for the finger in the period before, else NaN.
+      const bool had = last_call[f] == calls - 1;
+      if (had ? q.previous[i] != last[f] : !q.previous[i].array().isNaN().all())
+        previous_wrong = true;
+    }
+    const auto& r = solver.solve(q.problem, {0.95, 0.7, 2000, 9.81});
+    if (!r.converged()) return false;
+    for (std::size_t i = 0; i < m; ++i) {
+      out[i] = r.force(static_cast<int>(i));
+      last[q.fingers[i]] = out[i];
+      last_call[q.fingers[i]] = calls;
+    }
+    return true;
+  }
+  long calls = 0;
+  bool previous_wrong = false;
+  std::array<Eigen::Vector3d, 8> last{};
+  std::array<long, 8> last_call{-5, -5, -5, -5, -5, -5, -5, -5};
+  gfo::HandSigmaSolver solver;
+};
+
+TEST(Runner, InMemoryRunsWriteNothingAndKeepTheLogsCells) {
+  const fs::path dir = fresh_dir("in_memory");
+  const fs::path files = fresh_dir("in_memory_files");
+  const Scenario sc = testing::load_scene("screwing.yaml");
+  RunOptions options{dir.string(), false, false, false};
+  options.write_files = false;
+  LogTable table;
+  options.table = &table;
+  RecordingMethod method;
+  options.force_method = &method;
+  const RunSummary s = run_scenario(sc, options);
+  ASSERT_EQ(s.status, RunStatus::kCompleted) << s.message;
+  EXPECT_FALSE(fs::exists(dir));
+  ASSERT_EQ(table.rows, s.control_periods);
+  EXPECT_EQ(table.columns, log_columns(sc.world.fingers));
+  ASSERT_EQ(table.cells.size(), table.columns.size() * static_cast<std::size_t>(table.rows));
+  EXPECT_GT(method.calls, 200);
+  EXPECT_FALSE(method.previous_wrong);
+  EXPECT_EQ(s.forces_from[static_cast<int>(control::ForcesFrom::kUser)], method.calls);
+
+  // The same run written to files: every numeric cell is the CSV's to its 10 digits, a
+  // blank cell NaN, a text cell the CSV's word.
+  RecordingMethod again;
+  RunOptions to_files{files.string(), false, false, false};
+  to_files.force_method = &again;
+  run_scenario(sc, to_files);
+  const Log log = read_log(files / "log.csv");
+  ASSERT_EQ(log.rows.size(), static_cast<std::size_t>(table.rows));
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(table.columns.begin(), table.columns.end(), name) -
+                                    table.columns.begin());
+  };
+  for (const std::string& name : {"phase", "solver", "solve_status"})
+    EXPECT_TRUE(table.text[column(name)]);
+  for (std::size_t r = 0; r < log.rows.size(); ++r)
+    for (std::size_t c = 0; c < table.columns.size(); ++c) {
+      if (table.columns[c] == "solve_us") continue;
+      const std::string& cell = log.rows[r][c];
+      const double v = table.at(static_cast<long>(r), c);
+      if (table.text[c]) {
+        EXPECT_EQ(table.words[static_cast<std::size_t>(v)], cell) << table.columns[c] << " " << r;
+      } else if (cell.empty()) {
+        EXPECT_TRUE(std::isnan(v)) << table.columns[c] << " " << r;
+      } else {
+        char printed[32];
+        std::snprintf(printed, sizeof printed, "%.10g", v);
+        EXPECT_EQ(cell, printed) << table.columns[c] << " " << r;
+      }
+    }
+  EXPECT_EQ(log.rows[300 - 1][column("solver")], "user");
 }
 
 }  // namespace
