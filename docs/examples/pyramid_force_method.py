@@ -33,15 +33,6 @@ def tangents(n):
     return t1, np.cross(n, t1)
 
 
-def grasp_matrix(p):
-    """W for point contacts at positions p (m, 3): [I; [p_i]x] per contact."""
-    W = np.zeros((6, 3 * len(p)))
-    for i, (x, y, z) in enumerate(p):
-        W[:3, 3 * i:3 * i + 3] = np.eye(3)
-        W[3:, 3 * i:3 * i + 3] = [[0, -z, y], [z, 0, -x], [-y, x, 0]]
-    return W
-
-
 class PyramidLeastSquares:
     """force_method(contacts, wrench, previous) for handsim.run()."""
 
@@ -61,7 +52,7 @@ class PyramidLeastSquares:
             for j in range(k):
                 a = 2 * math.pi * j / k
                 E[3 * i:3 * i + 3, i * k + j] = n[i] + r * (math.cos(a) * t1 + math.sin(a) * t2)
-        A = grasp_matrix(p) @ E
+        A = handsim.gfo.grasp_matrix(p) @ E
         P = E.T @ E + 1e-9 * np.eye(m * k)  # the small ridge makes the edge weights unique
         # l >= 0, and n_i . F_i = sum_j l_ij >= min_normal (each edge has n . e = 1).
         G = np.vstack([-np.eye(m * k), -np.kron(np.eye(m), np.ones((1, k)))])

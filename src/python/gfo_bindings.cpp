@@ -4,6 +4,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -293,86 +294,69 @@ struct Batch {
   }
 };
 
-// One solver for every grasp of a batch, its workspace reused: the general one when m
-// exceeds the hand's capacity.
-template <class Hand, class Any, class Fn>
-void for_each_grasp(py::ssize_t m, Fn&& fn) {
-  if (m <= gfo::kHandMaxContacts) {
-    Hand solver;
-    fn(solver);
-  } else {
-    Any solver;
-    fn(solver);
-  }
+// Copies n values to `to`, or NaN where the solve gave none (`from` empty).
+template <class Vec>
+void copy_or_nan(const Vec& from, py::ssize_t n, double* to) {
+  if (from.size() == n)
+    std::copy(from.data(), from.data() + n, to);
+  else
+    std::fill(to, to + n, std::numeric_limits<double>::quiet_NaN());
 }
 
-py::dict sigma_batch(const Array& positions, const Array& normals, const Array& mu,
-                     const Array& wrench, const Array& mass, const std::string& model,
-                     double mu_torsion, double alpha, double dead_band, int max_iterations,
-                     double gravity) {
-  const Batch b(positions, normals, mu, wrench, mass);
-  const gfo::ContactModel cm = model_of(model);
+// Every grasp of a batch by one solver, its workspace reused: the hand's when m fits its
+// capacity, the general one beyond. The sigma method's weights come too.
+template <class Hand, class Any, class Params>
+py::dict solve_batch(const Batch& b, gfo::ContactModel cm, double mu_torsion,
+                     const Params& params) {
   const py::ssize_t d = gfo::vars_per_contact(cm);
-  py::array_t<double> forces({b.n, b.m, d}), sigma({b.n, b.m}), norms(b.n);
+  constexpr bool kSigma = std::is_same_v<Params, gfo::SigmaParams>;
+  py::array_t<double> forces({b.n, b.m, d}), sigma({kSigma ? b.n : 0, b.m}), norms(b.n);
   py::array_t<int> iterations(b.n);
   std::vector<std::string> status(static_cast<std::size_t>(b.n));
-  const auto params = sigma_params(alpha, dead_band, max_iterations, gravity);
   std::vector<gfo::Contact> c(static_cast<std::size_t>(b.m));
-  for_each_grasp<gfo::HandSigmaSolver, gfo::SigmaSolver>(b.m, [&](auto& solver) {
-    double* F = forces.mutable_data();
-    double* S = sigma.mutable_data();
+  const auto run = [&](auto& solver) {
     for (py::ssize_t g = 0; g < b.n; ++g) {
       gfo::Vector6d Q;
       double M;
       b.grasp(g, c, Q, M, mu_torsion);
       const auto& r = solver.solve({cm, c, Q, M}, params);
       raise_if_invalid(r, static_cast<int>(g));
-      if (r.forces.size() == b.m * d)
-        std::copy(r.forces.data(), r.forces.data() + b.m * d, F + g * b.m * d);
-      else
-        std::fill(F + g * b.m * d, F + (g + 1) * b.m * d, std::numeric_limits<double>::quiet_NaN());
-      if (r.sigma.size() == b.m)
-        std::copy(r.sigma.data(), r.sigma.data() + b.m, S + g * b.m);
-      else
-        std::fill(S + g * b.m, S + (g + 1) * b.m, std::numeric_limits<double>::quiet_NaN());
+      copy_or_nan(r.forces, b.m * d, forces.mutable_data() + g * b.m * d);
+      if constexpr (kSigma) copy_or_nan(r.sigma, b.m, sigma.mutable_data() + g * b.m);
       iterations.mutable_data()[g] = r.iterations;
       norms.mutable_data()[g] = r.norm;
       status[static_cast<std::size_t>(g)] = gfo::to_string(r.status);
     }
-  });
-  return py::dict("status"_a = py::array(py::cast(status)), "iterations"_a = iterations,
-                  "forces"_a = forces, "sigma"_a = sigma, "norm"_a = norms);
+  };
+  if (b.m <= gfo::kHandMaxContacts) {
+    Hand solver;
+    run(solver);
+  } else {
+    Any solver;
+    run(solver);
+  }
+  py::dict out("status"_a = py::array(py::cast(status)), "iterations"_a = iterations,
+               "forces"_a = forces, "norm"_a = norms);
+  if constexpr (kSigma) out["sigma"] = sigma;
+  return out;
 }
 
+py::dict sigma_batch(const Array& positions, const Array& normals, const Array& mu,
+                     const Array& wrench, const Array& mass, const std::string& model,
+                     double mu_torsion, double alpha, double dead_band, int max_iterations,
+                     double gravity) {
+  return solve_batch<gfo::HandSigmaSolver, gfo::SigmaSolver>(
+      Batch(positions, normals, mu, wrench, mass), model_of(model), mu_torsion,
+      sigma_params(alpha, dead_band, max_iterations, gravity));
+}
+
+// The exact solver ignores the mass.
 py::dict exact_batch(const Array& positions, const Array& normals, const Array& mu,
                      const Array& wrench, const std::string& model, double mu_torsion,
                      const gfo::ExactParams& params) {
-  const Batch b(positions, normals, mu, wrench, Array(py::float_(0.0)));
-  const gfo::ContactModel cm = model_of(model);
-  const py::ssize_t d = gfo::vars_per_contact(cm);
-  py::array_t<double> forces({b.n, b.m, d}), norms(b.n);
-  py::array_t<int> iterations(b.n);
-  std::vector<std::string> status(static_cast<std::size_t>(b.n));
-  std::vector<gfo::Contact> c(static_cast<std::size_t>(b.m));
-  for_each_grasp<gfo::HandExactSolver, gfo::ExactSolver>(b.m, [&](auto& solver) {
-    double* F = forces.mutable_data();
-    for (py::ssize_t g = 0; g < b.n; ++g) {
-      gfo::Vector6d Q;
-      double M;
-      b.grasp(g, c, Q, M, mu_torsion);
-      const auto& r = solver.solve({cm, c, Q, 0.0}, params);
-      raise_if_invalid(r, static_cast<int>(g));
-      if (r.forces.size() == b.m * d)
-        std::copy(r.forces.data(), r.forces.data() + b.m * d, F + g * b.m * d);
-      else
-        std::fill(F + g * b.m * d, F + (g + 1) * b.m * d, std::numeric_limits<double>::quiet_NaN());
-      iterations.mutable_data()[g] = r.iterations;
-      norms.mutable_data()[g] = r.norm;
-      status[static_cast<std::size_t>(g)] = gfo::to_string(r.status);
-    }
-  });
-  return py::dict("status"_a = py::array(py::cast(status)), "iterations"_a = iterations,
-                  "forces"_a = forces, "norm"_a = norms);
+  return solve_batch<gfo::HandExactSolver, gfo::ExactSolver>(
+      Batch(positions, normals, mu, wrench, Array(py::float_(0.0))), model_of(model), mu_torsion,
+      params);
 }
 
 py::dict margin(const Array& positions, const Array& normals, const Array& wrench, double mass,

@@ -314,10 +314,12 @@ def identical_apart_from_timing(a, b):
                {k: v for k, v in y.items() if k != "solve_us"} for x, y in zip(ra, rb))
 
 
-def write_atomically(path, text):
+def write_atomically(path, data):
+    """Writes str or bytes to path through a temporary file and a rename: readers never
+    see half of it."""
     tmp = path + ".tmp"
-    with open(tmp, "w") as f:
-        f.write(text)
+    with open(tmp, "wb" if isinstance(data, bytes) else "w") as f:
+        f.write(data)
     os.replace(tmp, path)
 
 

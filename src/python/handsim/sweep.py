@@ -31,7 +31,8 @@ import time
 
 import yaml
 
-from handsim import screwing_report
+from handsim import _override, screwing_report
+from handsim.screwing_report import write_atomically
 
 SPEC_KEYS = {"scenario", "set", "grid", "random", "plot", "timeout_s"}
 MARKER = "sweep.json"
@@ -217,9 +218,7 @@ def load_spec(path):
 
 def overrides_of(spec, point):
     """The --set strings of a point: the spec's fixed keys, then the point's."""
-    def text(v):
-        return v if isinstance(v, str) else json.dumps(v)
-    return [f"{k}={text(v)}" for k, v in {**spec["fixed"], **point}.items()]
+    return [_override(k, v) for k, v in {**spec["fixed"], **point}.items()]
 
 
 # ---- One point, on a worker ----
@@ -296,13 +295,6 @@ def result_row(index, spec, point, result):
         row.update(flatten(c))
     row["dir"] = f"points/{index:04d}" if result["status"] != FAILED else ""
     return row
-
-
-def write_atomically(path, data):
-    tmp = path + ".tmp"
-    with open(tmp, "wb") as f:
-        f.write(data)
-    os.replace(tmp, path)
 
 
 def write_results(out, rows):
