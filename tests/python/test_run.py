@@ -38,7 +38,7 @@ def test_a_run_in_memory_equals_the_executables_files(source, handsim_exe, tmp_p
     assert list(log) == list(rows[0])
     assert log["phase"].dtype.kind == "U" and log["t"].dtype == np.float64
     from handsim import screwing_report
-    mine = screwing_report.rows_of_log(log)
+    mine = rows_as_printed(log)
     assert len(mine) == len(rows)
     for a, b in zip(mine, rows):
         a.pop("solve_us"), b.pop("solve_us")
@@ -46,13 +46,35 @@ def test_a_run_in_memory_equals_the_executables_files(source, handsim_exe, tmp_p
     for k in summary:
         if k not in TIMING:
             assert r["summary"][k] == summary[k], k
-    # The criteria computed in memory are those of the files.
+    # The criteria computed in memory are those of the files, to what the 10 digits log.csv
+    # keeps of each number leave of a difference such as a tracking error.
     c_mem = handsim.criteria(r, sc)
     c_file = screwing_report.analyze(str(tmp_path / "cli"))
     for c in (c_mem, c_file):
         for k in ("solve_us_median", "solve_us_max"):
             c["solver"].pop(k)
-    assert c_mem == c_file and c_mem["ok"]
+    assert_close(c_mem, c_file)
+    assert c_mem["ok"]
+
+
+def assert_close(a, b, where="criteria"):
+    """Equal, numbers to a relative 1e-6."""
+    if isinstance(a, dict):
+        assert isinstance(b, dict) and set(a) == set(b), where
+        for k in a:
+            assert_close(a[k], b[k], f"{where}.{k}")
+    elif isinstance(a, float) and not isinstance(b, bool):
+        assert b == pytest.approx(a, rel=1e-6, abs=1e-8), where
+    else:
+        assert a == b, where
+
+
+def rows_as_printed(log):
+    """A log held as {column: numpy array} as rows of text cells, as log.csv prints them
+    (%.10g, blank for NaN)."""
+    cells = {c: [str(x) for x in v] if v.dtype.kind == "U" else
+             ["" if np.isnan(x) else f"{x:.10g}" for x in v.tolist()] for c, v in log.items()}
+    return [{c: cells[c][i] for c in cells} for i in range(len(log["t"]))]
 
 
 def test_a_run_without_out_writes_nothing(source, tmp_path, monkeypatch):

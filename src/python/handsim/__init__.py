@@ -86,6 +86,7 @@ if _core is not None:
         import yaml
 
         from handsim import screwing_report
-        return screwing_report.analyze_run(screwing_report.rows_of_log(result["log"]),
-                                           yaml.safe_load(scenario.resolved_yaml()),
+        return screwing_report.analyze_run(result["log"],
+                                           yaml.load(scenario.resolved_yaml(),
+                                                     Loader=screwing_report.SAFE_LOADER),
                                            result["summary"])

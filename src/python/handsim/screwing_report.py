@@ -18,6 +18,7 @@ import math
 import os
 import sys
 
+import numpy as np
 import yaml
 
 # The task's thresholds (docs/screwing-task.md).
@@ -29,77 +30,95 @@ FORCE_RMS_FRACTION = 0.10
 SETTLE_ITERATIONS, SETTLE_S = 2, 0.2          # iterations back to <= 2 within 0.2 s
 FALL_M = 3e-3                                 # the box never sinks this far below its desired height
 SLIP_M = 1e-3                                 # no fingertip slides this far during one contact
+# s: two times closer than this are the same period's (the runner's kTimeTolerance), so
+# that a log in memory (full precision) and log.csv (10 digits) give the same periods.
+TIME_TOLERANCE_S = 1e-9
 
 
 # libyaml's loader where python3-yaml has it: a run's scenario.yaml parses 20 times faster.
 SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
-def num(s):
-    return float(s) if s != "" else math.nan
+# The log's columns of words; every other column is numbers (blank: NaN).
+TEXT_COLUMNS = ("phase", "solver", "solve_status")
+
+
+def columns_of_csv(path):
+    """log.csv as {column: numpy array}, as handsim.run() returns the log: numbers as
+    floats (blank NaN), the TEXT_COLUMNS as str arrays."""
+    with open(path, newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        body = list(reader)
+    if not header or not body:
+        raise ValueError(f"{path} has no rows")
+    for n, row in enumerate(body):
+        if len(row) != len(header):
+            raise ValueError(f"{path}:{n + 2}: {len(row)} cells, the header has {len(header)}")
+    log = {}
+    for name, cells in zip(header, zip(*body)):
+        if name in TEXT_COLUMNS:
+            log[name] = np.array(cells)
+            continue
+        try:
+            log[name] = np.array(list(map(float, cells)))
+        except ValueError:  # blank cells
+            log[name] = np.array([float(x) if x else math.nan for x in cells])
+    return log
 
 
 def load(run_dir):
-    with open(os.path.join(run_dir, "log.csv")) as f:
-        rows = list(csv.DictReader(f))
+    log = columns_of_csv(os.path.join(run_dir, "log.csv"))
     with open(os.path.join(run_dir, "scenario.yaml")) as f:
         scenario = yaml.load(f, Loader=SAFE_LOADER)
-    if not rows:
-        raise ValueError(f"{run_dir}/log.csv has no rows")
-    return rows, scenario
+    return log, scenario
 
 
-def fingers(rows):
-    return sorted({int(k[1:].split("_")[0]) for k in rows[0] if k.startswith("f") and k.endswith("_contact")})
+def fingers(log):
+    return sorted(int(k[1:].split("_")[0]) for k in log
+                  if k.startswith("f") and k.endswith("_contact"))
 
 
-def vec(r, prefix):
-    return [num(r[prefix + a]) for a in "xyz"]
+def vec(log, prefix):
+    """The (rows, 3) columns prefix + x, y, z."""
+    return np.stack([log[prefix + a] for a in "xyz"], axis=1)
 
 
 def norm(v):
-    return math.sqrt(sum(x * x for x in v))
+    return np.sqrt(np.einsum("ij,ij->i", v, v))
 
 
-def sub(a, b):
-    return [x - y for x, y in zip(a, b)]
-
-
-def quat_angle(r):
-    q = [num(r[c]) for c in ("obj_qw", "obj_qx", "obj_qy", "obj_qz")]
-    d = [num(r[c]) for c in ("des_qw", "des_qx", "des_qy", "des_qz")]
-    dot = abs(sum(a * b for a, b in zip(q, d)))
-    return 2 * math.acos(min(1.0, dot))
-
-
-def yaw(r):
-    return 2 * math.atan2(num(r["obj_qz"]), num(r["obj_qw"]))
-
-
-def events(rows, scenario):
-    """Scripted events and every finger's contact changes: (time, what)."""
+def events(log, scenario):
+    """Scripted events and every finger's contact changes: (time, what), in time order."""
     ev = [(float(e["time"]), e["event"] + (f" {e['finger']}" if "finger" in e else ""))
           for e in scenario.get("timeline") or []]
-    for k in fingers(rows):
-        prev = "0"
-        for r in rows:
-            c = r[f"f{k}_contact"]
-            if c != prev:
-                ev.append((float(r["t"]), f"finger {k} {'touches' if c == '1' else 'leaves'}"))
-            prev = c
+    t = log["t"]
+    for k in fingers(log):
+        c = log[f"f{k}_contact"]
+        for i in np.flatnonzero(c != np.concatenate(([0.0], c[:-1]))):
+            ev.append((float(t[i]), f"finger {k} {'touches' if c[i] == 1 else 'leaves'}"))
     return sorted(ev)
+
+
+def near(t, times, window):
+    """Per period: whether some time in `times` lies within (t - window, t]."""
+    hit = np.zeros(len(t), dtype=bool)
+    for te in times:
+        d = t - te
+        hit |= (d >= -TIME_TOLERANCE_S) & (d < window - TIME_TOLERANCE_S)
+    return hit
 
 
 def settled_at(idx, t, its):
     """The first time among the periods idx (in time order) from which the evaluations
-    stay <= SETTLE_ITERATIONS for 0.1 s, or None."""
+    stay <= SETTLE_ITERATIONS for 0.1 s, or None. t, its: lists by period."""
     for a, i in enumerate(idx):
-        if its(i) > SETTLE_ITERATIONS:
+        if its[i] > SETTLE_ITERATIONS:
             continue
         for j in idx[a:]:
-            if t[j] >= t[i] + 0.1:
+            if t[j] >= t[i] + 0.1 - TIME_TOLERANCE_S:
                 return t[i]
-            if its(j) > SETTLE_ITERATIONS:
+            if its[j] > SETTLE_ITERATIONS:
                 break
         else:
             return t[i]
@@ -108,97 +127,101 @@ def settled_at(idx, t, its):
 
 def analyze(run_dir):
     """The criteria of the run in run_dir."""
-    rows, sc = load(run_dir)
+    log, sc = load(run_dir)
     with open(os.path.join(run_dir, "summary.json")) as f:
         summary = json.load(f)
-    return analyze_run(rows, sc, summary)
+    return analyze_run(log, sc, summary)
 
 
-def rows_of_log(log):
-    """The rows of log.csv (dicts of its cells as text) from a log held as {column: numpy
-    array}, as handsim.run() returns it: numbers as the CSV writes them (%.10g), NaN blank."""
-    columns = list(log)
-    n = len(log[columns[0]]) if columns else 0
-    cells = {}
-    for c in columns:
-        v = log[c]
-        if v.dtype.kind in "US":
-            cells[c] = [str(x) for x in v]
-        else:
-            cells[c] = ["" if math.isnan(x) else f"{x:.10g}" for x in v.tolist()]
-    return [{c: cells[c][i] for c in columns} for i in range(n)]
-
-
-def analyze_run(rows, sc, summary):
-    """The criteria from a log's rows (text cells, as csv.DictReader gives them), the
-    resolved scenario (parsed YAML) and the summary (parsed JSON)."""
-    if not rows:
+def analyze_run(log, sc, summary):
+    """The criteria from a log ({column: numpy array}, as handsim.run() or
+    columns_of_csv() give it), the resolved scenario (parsed YAML) and the summary
+    (parsed JSON)."""
+    t = log["t"]
+    if len(t) == 0:
         raise ValueError("the log has no rows")
-    finger_ids = fingers(rows)
+    n = len(t)
+    finger_ids = fingers(log)
     grasp = sc["control"]["grasp"]
+    timeline = sc.get("timeline") or []
     mu = float(sc["object"]["friction"])
-    ev = events(rows, sc)
-    t = [float(r["t"]) for r in rows]
-    solved = [i for i, r in enumerate(rows) if r["solve_status"] != ""]
-    if not solved:
+    ev = events(log, sc)
+    event_times = [te for te, _ in ev]
+    solved = np.flatnonzero(log["solve_status"] != "")
+    if len(solved) == 0:
         return {"ok": False, "why": "the solver never ran (no grasp)"}
+    squeeze = float(grasp["squeeze_ramp"])
     # The grasp is established once the solver runs and the squeeze ramp is over.
-    t_grasp = t[solved[0]] + float(grasp["squeeze_ramp"])
-    after = [i for i in range(len(rows)) if t[i] >= t_grasp]
+    t_grasp = t[solved[0]] + squeeze
+    after = t >= t_grasp - TIME_TOLERANCE_S
+    obj, des = vec(log, "obj_"), vec(log, "des_")
 
     # 1 Tracking.
-    pos_err = [norm(sub(vec(rows[i], "obj_"), vec(rows[i], "des_"))) for i in after]
-    rot_err = [quat_angle(rows[i]) for i in after]
-    end = rows[-1]
-    target = [float(x) for x in grasp["target_position"]]
-    end_pos = norm(sub(vec(end, "obj_"), target))
-    end_rot = abs(yaw(end) - math.radians(float(grasp["target_yaw_deg"])))
-    lift = [float(e["time"]) for e in sc.get("timeline") or [] if e["event"] == "lift"]
+    pos_err = norm(obj[after] - des[after])
+    q = np.stack([log[c] for c in ("obj_qw", "obj_qx", "obj_qy", "obj_qz")], axis=1)
+    d = np.stack([log[c] for c in ("des_qw", "des_qx", "des_qy", "des_qz")], axis=1)
+    dot = np.abs(np.einsum("ij,ij->i", q[after], d[after]))
+    rot_err = 2 * np.arccos(np.where(dot < 1.0, dot, 1.0))
+    target = np.array([float(x) for x in grasp["target_position"]])
+    end_pos = float(np.linalg.norm(obj[-1] - target))
+    end_yaw = 2 * math.atan2(log["obj_qz"][-1], log["obj_qw"][-1])
+    end_rot = abs(end_yaw - math.radians(float(grasp["target_yaw_deg"])))
+    lift = [float(e["time"]) for e in timeline if e["event"] == "lift"]
     # The motion ends with the lift, or with the gait's last turn or regrasp (its force
     # ramped in): the hold is what follows.
-    moving = [t[i] + float(grasp["squeeze_ramp"]) for i, r in enumerate(rows)
-              if r["phase"] in ("turn", "regrasp")]
-    end_of_motion = max([lift[0] + float(grasp["lift_duration"])] + moving) if lift else t[-1]
-    hold = t[-1] - end_of_motion
+    moving = t[np.isin(log["phase"], ("turn", "regrasp"))] + squeeze
+    end_of_motion = max([lift[0] + float(grasp["lift_duration"])] + moving.tolist()) \
+        if lift else t[-1]
+    hold = float(t[-1] - end_of_motion)
+    max_pos, max_rot = float(pos_err.max()), float(rot_err.max())
     tracking = {
-        "max_position_error_mm": 1e3 * max(pos_err), "max_orientation_error_rad": max(rot_err),
+        "max_position_error_mm": 1e3 * max_pos, "max_orientation_error_rad": max_rot,
         "end_position_error_mm": 1e3 * end_pos, "end_orientation_error_rad": end_rot,
         "hold_s": hold,
-        "ok": max(pos_err) < TRACK_POS_M and max(rot_err) < TRACK_ROT_RAD and
+        "ok": max_pos < TRACK_POS_M and max_rot < TRACK_ROT_RAD and
               end_pos < END_POS_M and end_rot < END_ROT_RAD and hold >= 0.5}
 
     # 2 No slip (measured friction ratio below mu outside 20 ms after events), no drop.
-    def quiet(ti, window):
-        return all(not (0 <= ti - te < window) for te, _ in ev)
-    worst_ratio, worst_at = 0.0, None
-    # A finger that lets go (break, regrasp) is out of it while its force ramps out.
+    # A tip that touches with no force asked of it is leaving or arriving, not holding;
+    # a finger that lets go (break, regrasp) is out of it while its force ramps out.
     ramp_out = float(grasp.get("break_ramp", 0.05)) + SLIP_WINDOW_S
-    letting_go = {k: [float(e["time"]) for e in sc.get("timeline") or []
+    slip_quiet = ~near(t, event_times, SLIP_WINDOW_S)
+    force_quiet = ~near(t, event_times, FORCE_WINDOW_S)
+    ratios = np.full((n, len(finger_ids)), -np.inf)  # periods x fingers; -inf: not counted
+    force = {}
+    for col, k in enumerate(finger_ids):
+        holding = (log[f"f{k}_contact"] == 1) & ~np.isnan(log[f"f{k}_des_x"])
+        letting_go = [float(e["time"]) for e in timeline
                       if e["event"] in ("break", "regrasp") and int(e["finger"]) == k]
-                  for k in finger_ids}
-    for i, r in enumerate(rows):
-        if not quiet(t[i], SLIP_WINDOW_S):
-            continue
-        for k in finger_ids:
-            # A tip that touches with no force asked of it is leaving or arriving, not
-            # holding.
-            if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "":
-                continue
-            if any(0 <= t[i] - te < ramp_out for te in letting_go[k]):
-                continue
-            F, n = vec(r, f"f{k}_meas_"), vec(r, f"f{k}_n_")
-            fn = sum(a * b for a, b in zip(F, n))
-            ratio = math.inf if fn <= 0 else norm(sub(F, [fn * x for x in n])) / fn
-            if ratio > worst_ratio:
-                worst_ratio, worst_at = ratio, (t[i], k)
+        F, nrm, D = vec(log, f"f{k}_meas_"), vec(log, f"f{k}_n_"), vec(log, f"f{k}_des_")
+        fn = np.einsum("ij,ij->i", F, nrm)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            r = np.where(fn <= 0, np.inf, norm(F - fn[:, None] * nrm) / fn)
+        counted = holding & slip_quiet & ~near(t, letting_go, ramp_out) & ~np.isnan(r)
+        ratios[counted, col] = r[counted]
+        # 3 Force tracking per finger.
+        tracked = holding & force_quiet
+        if tracked.any():
+            err2 = norm(F[tracked] - D[tracked]) ** 2
+            mags = norm(D[tracked])
+            rms = math.sqrt(float(err2.mean()))
+            mean = float(mags.mean())
+            force[f"f{k}"] = {"rms_error_N": rms, "mean_desired_N": mean, "fraction": rms / mean,
+                              "periods": int(tracked.sum())}
+    worst_ratio, worst_at = 0.0, None
+    if ratios.size:
+        at = int(np.argmax(ratios))  # the first period's, and its first finger's, on a tie
+        if ratios.flat[at] > 0:
+            worst_ratio = float(ratios.flat[at])
+            worst_at = (float(t[at // len(finger_ids)]), finger_ids[at % len(finger_ids)])
     # No fall: against the desired height (the box resting on the support after a lost
     # grasp is a fall, though it is no lower than at the start).
-    fall = max(num(rows[i]["des_z"]) - num(rows[i]["obj_z"]) for i in after)
+    fall = float((log["des_z"][after] - log["obj_z"][after]).max())
     slip_mm = summary.get("slip_mm", {})
     max_slip = max(slip_mm.values(), default=0.0) * 1e-3
     # A finger link (not a fingertip) touching the box is a grasp the solver does not model;
     # a finger on the support or on another finger is a contact no controller planned.
-    link_periods = sum(1 for r in rows if int(r["link_contacts"]) > 0)
+    link_periods = int((log["link_contacts"] > 0).sum())
     unplanned = summary.get("unplanned_contact_periods", {})
     support_periods = unplanned.get("finger_on_support", 0)
     finger_periods = unplanned.get("finger_on_finger", 0)
@@ -210,61 +233,47 @@ def analyze_run(rows, sc, summary):
             "periods_with_finger_on_finger": finger_periods,
             "ok": worst_ratio < mu and max_slip < SLIP_M and fall < FALL_M and link_periods == 0
                   and support_periods == 0 and finger_periods == 0}
-
-    # 3 Force tracking per finger.
-    force = {}
-    for k in finger_ids:
-        err2, mags = [], []
-        for i, r in enumerate(rows):
-            if r[f"f{k}_contact"] != "1" or r[f"f{k}_des_x"] == "" or not quiet(t[i], FORCE_WINDOW_S):
-                continue
-            d, m = vec(r, f"f{k}_des_"), vec(r, f"f{k}_meas_")
-            err2.append(norm(sub(m, d)) ** 2)
-            mags.append(norm(d))
-        if mags:
-            rms = math.sqrt(sum(err2) / len(err2))
-            mean = sum(mags) / len(mags)
-            force[f"f{k}"] = {"rms_error_N": rms, "mean_desired_N": mean, "fraction": rms / mean,
-                              "periods": len(mags)}
     force_ok = all(v["fraction"] < FORCE_RMS_FRACTION for v in force.values()) and bool(force)
 
-    regrasps = sum(1 for e in sc.get("timeline") or [] if e["event"] == "regrasp")
-    turns = [e for e in sc.get("timeline") or [] if e["event"] == "turn"]
+    regrasps = sum(1 for e in timeline if e["event"] == "regrasp")
+    turns = [e for e in timeline if e["event"] == "turn"]
     # 4 The solver: every solve gives forces, and after the grasp and each break either the
     # sigma method's evaluations settle back to <= 2 within 0.2 s or the exact solver takes
     # over (policy sigma_exact) where the sigma method does not converge. A method of the
     # user's (handsim.run(force_method=...)) has no iterations to settle.
-    by = lambda i: rows[i].get("solver", "sigma")
-    held = [t[i] for i in solved if by(i) == ""]
-    sigma_its = lambda i: int(rows[i]["iterations"]) if by(i) == "sigma" else math.inf
-    its = [int(rows[i]["iterations"]) for i in solved]
-    us = sorted(float(rows[i]["solve_us"]) for i in solved)
-    statuses = sorted({rows[i]["solve_status"] for i in solved})
+    by = log["solver"] if "solver" in log else np.full(n, "sigma")
+    iterations = log["iterations"]
+    its = iterations[solved].astype(int)
+    t_list = t.tolist()
+    sigma_its = np.where(by == "sigma", iterations, np.inf).tolist()
+    held = t[solved][by[solved] == ""]
+    us = np.sort(log["solve_us"][solved])
+    statuses = sorted(set(log["solve_status"][solved].tolist()))
     settle = {}
     for te, what in ev:
         # The grasp, each break, and the gait's contacts broken and made.
         if what.startswith(("break", "regrasp")) or what == "grasp" or (
                 regrasps and what.endswith("touches") and te > t_grasp):
             # From the first solve after the event: peak, and when it is back to <= 2.
-            idx = [i for i in solved if t[i] >= te]
-            if not idx:
+            idx = solved[t[solved] >= te - TIME_TOLERANCE_S]
+            if len(idx) == 0:
                 continue
-            window = [i for i in idx if t[i] < te + 0.5]
-            peak = max(int(rows[i]["iterations"]) for i in window)
-            first = t[idx[0]]
-            back = settled_at(idx, t, sigma_its)
-            settle[f"{what} at {te:g} s" if what in settle else what] = {"peak_iterations": peak, "first_solve_t": first,
-                            "back_to_2_after_s": None if back is None else back - first,
-                            "exact_periods": sum(1 for i in window if by(i) == "exact"),
-                            "user_periods": sum(1 for i in window if by(i) == "user")}
-    median = lambda v: v[len(v) // 2]
-    periods_by = {name: sum(1 for i in solved if by(i) == name)
-                  for name in ("sigma", "exact", "user")}
+            window = idx[t[idx] < te + 0.5 - TIME_TOLERANCE_S]
+            back = settled_at(idx.tolist(), t_list, sigma_its)
+            first = float(t[idx[0]])
+            settle[f"{what} at {te:g} s" if what in settle else what] = {
+                "peak_iterations": int(iterations[window].max()) if len(window) else None,
+                "first_solve_t": first,
+                "back_to_2_after_s": None if back is None else back - first,
+                "exact_periods": int((by[window] == "exact").sum()),
+                "user_periods": int((by[window] == "user").sum())}
+    periods_by = {name: int((by[solved] == name).sum()) for name in ("sigma", "exact", "user")}
     solver = {"statuses": statuses, "solves": len(solved), "periods_by_solver": periods_by,
-              "held_periods": len(held), "first_held_t": held[0] if held else None,
-              "iterations_median": median(sorted(its)), "iterations_max": max(its),
-              "solve_us_median": median(us), "solve_us_max": us[-1], "after_events": settle,
-              "ok": not held and all(
+              "held_periods": len(held), "first_held_t": float(held[0]) if len(held) else None,
+              "iterations_median": int(np.sort(its)[len(its) // 2]), "iterations_max": int(its.max()),
+              "solve_us_median": float(us[len(us) // 2]), "solve_us_max": float(us[-1]),
+              "after_events": settle,
+              "ok": not len(held) and all(
                   (s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S)
                   or s["exact_periods"] > 0 or s["user_periods"] > 0 for s in settle.values())}
     # A run that lost its grasp fails, whatever the other criteria say.
@@ -281,27 +290,23 @@ def analyze_run(rows, sc, summary):
 
 def warm_vs_cold(run_dir):
     """Iterations, largest step of desired force between periods, total normal force."""
-    rows, _ = load(run_dir)
-    solved = [r for r in rows if r["solve_status"] != ""]
-    its = sorted(int(r["iterations"]) for r in solved)
-    max_step, prev = 0.0, {}
-    normal = []
-    for r in rows:
-        total = 0.0
-        for k in fingers(rows):
-            if r[f"f{k}_des_x"] == "":
-                prev.pop(k, None)
-                continue
-            d = vec(r, f"f{k}_des_")
-            if k in prev:
-                max_step = max(max_step, norm(sub(d, prev[k])))
-            prev[k] = d
-            if r[f"f{k}_contact"] == "1":
-                total += sum(a * b for a, b in zip(vec(r, f"f{k}_meas_"), vec(r, f"f{k}_n_")))
-        normal.append((float(r["t"]), total))
-    at = lambda time: min(normal, key=lambda p: abs(p[0] - time))[1]
-    return {"iterations_total": sum(its), "iterations_median": its[len(its) // 2] if its else 0,
-            "iterations_max": its[-1] if its else 0, "max_desired_force_step_N": max_step,
+    log, _ = load(run_dir)
+    t = log["t"]
+    its = np.sort(log["iterations"][log["solve_status"] != ""].astype(int))
+    max_step, normal = 0.0, np.zeros(len(t))
+    for k in fingers(log):
+        D = vec(log, f"f{k}_des_")
+        # A step between two periods that both asked this finger for a force.
+        both = ~np.isnan(D[1:, 0]) & ~np.isnan(D[:-1, 0])
+        if both.any():
+            max_step = max(max_step, float(norm(D[1:][both] - D[:-1][both]).max()))
+        touching = (log[f"f{k}_contact"] == 1) & ~np.isnan(D[:, 0])
+        fn = np.einsum("ij,ij->i", vec(log, f"f{k}_meas_"), vec(log, f"f{k}_n_"))
+        normal += np.where(touching, fn, 0.0)
+    at = lambda time: float(normal[int(np.argmin(np.abs(t - time)))])
+    return {"iterations_total": int(its.sum()),
+            "iterations_median": int(its[len(its) // 2]) if len(its) else 0,
+            "iterations_max": int(its[-1]) if len(its) else 0, "max_desired_force_step_N": max_step,
             "total_normal_force_N": {f"t={x}": at(x) for x in (1.0, 1.5, 2.0, 2.5, 3.0)}}
 
 
