@@ -91,8 +91,9 @@ py::dict log_arrays(const scenario::LogTable& t) {
 }
 
 py::dict run(const scenario::Scenario& sc, const std::optional<std::string>& out, bool force,
-             bool render, const std::optional<py::function>& force_method) {
+             bool render, const std::optional<py::function>& force_method, double time_limit_s) {
   scenario::RunOptions options;
+  options.wall_limit_s = time_limit_s;
   options.write_files = out.has_value();
   if (out) options.out_dir = *out;
   options.force = force;
@@ -124,6 +125,13 @@ void bind_run(py::module_& m) {
   // matched before its base.
   py::register_exception<scenario::WriteError>(m, "WriteError", PyExc_OSError);
   py::register_exception<scenario::OutputError>(m, "OutputError", PyExc_OSError);
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const scenario::TimeLimitExceeded& e) {
+      PyErr_SetString(PyExc_TimeoutError, e.what());
+    }
+  });
 
   py::class_<scenario::Scenario>(m, "Scenario", "A loaded, validated scenario.")
       .def_readonly("name", &scenario::Scenario::name)
@@ -143,7 +151,8 @@ void bind_run(py::module_& m) {
       },
       "path"_a, "overrides"_a);
   m.def("_parse_scenario", &scenario::parse_scenario, "text"_a, "name"_a, "overrides"_a);
-  m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a);
+  m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
+        "time_limit_s"_a);
 }
 
 }  // namespace handsim::python

@@ -647,6 +647,12 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
+    if (options.wall_limit_s > 0 && seconds_since(wall0) > options.wall_limit_s) {
+      char why[120];
+      std::snprintf(why, sizeof why, "stopped at t = %.3f s: over the time limit of %g s",
+                    world.time(), options.wall_limit_s);
+      throw TimeLimitExceeded(why);
+    }
     if (!step_period(sc, p * sc.control.period, next_event, pushes, *controller, world, sensors,
                      out, summary.controller_s)) {
       summary.status = RunStatus::kDiverged;

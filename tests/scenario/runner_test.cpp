@@ -338,4 +338,26 @@ TEST(Runner, InMemoryRunsWriteNothingAndKeepTheLogsCells) {
 }
 
 }  // namespace
+TEST(Runner, ARunOverItsTimeLimitStopsAndLeavesNothing) {
+  const fs::path parent = fresh_dir("time_limit");
+  fs::create_directories(parent);
+  RunOptions options{(parent / "run").string(), false, false, false};
+  options.wall_limit_s = 1e-9;  // over before the second period
+  try {
+    run_scenario(testing::load_scene("screwing.yaml"), options);
+    FAIL() << "no TimeLimitExceeded";
+  } catch (const TimeLimitExceeded& e) {
+    EXPECT_NE(std::string(e.what()).find("over the time limit of 1e-09 s"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_TRUE(fs::is_empty(parent));  // neither the run nor its staging directory
+
+  // A limit the run stays under changes nothing.
+  options.wall_limit_s = 600;
+  options.out_dir = (parent / "unlimited").string();
+  EXPECT_EQ(run_scenario(testing::load_scene("box_on_table.yaml"), options).status,
+            RunStatus::kCompleted);
+  EXPECT_TRUE(fs::exists(parent / "unlimited" / "log.csv"));
+}
+
 }  // namespace handsim::scenario

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <array>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,16 @@ struct RunOptions {
   // When set, the grasp controller's forces come from it in place of its solver
   // (control::ForceMethod). Its exceptions end the run and reach the caller.
   control::ForceMethod* force_method = nullptr;
+  // > 0: the run stops with TimeLimitExceeded once it has taken this much wall time,
+  // checked every control period (a sweep's per-point timeout when the point runs in the
+  // sweep's own process). Nothing is written then.
+  double wall_limit_s = 0;
+};
+
+// Thrown by run_scenario() when RunOptions::wall_limit_s is reached.
+class TimeLimitExceeded : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
 };
 
 // kGraspLost: the run went to its end, but the controller lost the grasp (the contacts

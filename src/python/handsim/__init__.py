@@ -64,7 +64,8 @@ if _core is not None:
         """The same from YAML text; `name` stands for the file in messages."""
         return _core._parse_scenario(text, name, _overrides(overrides))
 
-    def run(scenario, out=None, *, force=False, render=False, force_method=None):
+    def run(scenario, out=None, *, force=False, render=False, force_method=None,
+            time_limit_s=None):
         """Runs a scenario. Returns {"summary": summary.json as a dict, "log": {column:
         numpy array} (text columns as str arrays, blank cells NaN), "out": the directory
         or None}. Writes nothing unless `out` is given; then it writes what `handsim run`
@@ -72,13 +73,18 @@ if _core is not None:
         with `force`.
 
         force_method(contacts, wrench, previous) -> (m, 3) array or None: called in place
-        of the grasp controller's solver every control period (docs/python.md)."""
+        of the grasp controller's solver every control period (docs/python.md).
+
+        time_limit_s: the run raises TimeoutError, writing nothing, once it has taken this
+        much wall time."""
         if render and out is None:
             raise ValueError("render=True needs out: frames, snapshots and the video are files")
         if isinstance(scenario, (str, bytes)) or hasattr(scenario, "__fspath__"):
             scenario = load_scenario(scenario)
+        if time_limit_s is not None and not time_limit_s > 0:
+            raise ValueError(f"time_limit_s: expected a positive number, got {time_limit_s!r}")
         return _core._run(scenario, None if out is None else str(out), force, render,
-                          force_method)
+                          force_method, time_limit_s or 0.0)
 
     def criteria(result, scenario):
         """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run
