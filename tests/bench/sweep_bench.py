@@ -7,7 +7,7 @@
 The three alternate for --rounds rounds; printed per round: the wall times and the ratios
 of the sweep to the other two.
 
-    tests/bench/sweep_bench.py build/handsim [--points 200] [--rounds 2]
+    tests/bench/sweep_bench.py build/handsim [--points 200] [--rounds 2] [--run-in worker|process]
 """
 
 import argparse
@@ -33,12 +33,12 @@ def serial(exe, n, tmp):
     return time.perf_counter() - t0
 
 
-def swept(exe, n, tmp, workers):
+def swept(exe, n, tmp, workers, run_in):
     spec = os.path.join(tmp, "spec.yaml")
     with open(spec, "w") as f:
         f.write(f"scenario: {SCENE}\ngrid:\n  object.mass: {masses(n)}\n")
     out = os.path.join(tmp, "sweep")
-    args = [exe, "sweep", spec, "--out", out, "--quiet"]
+    args = [exe, "sweep", spec, "--out", out, "--quiet", "--run-in", run_in]
     if workers:
         args += ["--workers", str(workers)]
     t0 = time.perf_counter()
@@ -52,13 +52,16 @@ def main():
     ap.add_argument("--points", type=int, default=200)
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--workers", type=int)
+    ap.add_argument("--run-in", default="worker", choices=("worker", "process"))
     a = ap.parse_args()
     exe = os.path.abspath(a.handsim)
-    print(f"{a.points} screwing variants, {os.cpu_count()} cores:")
+    print(f"{a.points} screwing variants, {os.cpu_count()} cores, points run in the "
+          f"{a.run_in}:")
     for r in range(a.rounds):
         times = []
-        for run in (lambda tmp: serial(exe, a.points, tmp), lambda tmp: swept(exe, a.points, tmp, 1),
-                    lambda tmp: swept(exe, a.points, tmp, a.workers)):
+        for run in (lambda tmp: serial(exe, a.points, tmp),
+                    lambda tmp: swept(exe, a.points, tmp, 1, a.run_in),
+                    lambda tmp: swept(exe, a.points, tmp, a.workers, a.run_in)):
             with tempfile.TemporaryDirectory() as tmp:
                 times.append(run(tmp))
         s, one, w = times

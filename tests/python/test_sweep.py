@@ -5,6 +5,7 @@ and spec mistakes reported with their place."""
 import csv
 import json
 import os
+import pathlib
 import signal
 import socket
 import subprocess
@@ -16,6 +17,7 @@ import pytest
 from handsim import sweep as sweep_module
 
 TIMING = sweep_module.TIMING_COLUMNS | {"message"}
+HERE = pathlib.Path(__file__).resolve().parent
 
 
 def spec_file(tmp_path, source, body, name="spec.yaml"):
@@ -65,17 +67,21 @@ def free_port():
 class Cluster:
     """A dask scheduler and workers on 127.0.0.1, each a process of its own."""
 
-    def __init__(self, tmp_path, workers=2):
+    def __init__(self, tmp_path, workers=2, preload=None, allowed_failures=None):
         self.port = free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
         env = dict(os.environ)  # PYTHONPATH: the package, for the workers to import
+        if allowed_failures is not None:  # tries of a point whose worker dies, less one
+            env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = str(allowed_failures)
         self.logs = tmp_path / "dask-logs"
         self.logs.mkdir()
         self.scheduler = self._start(["scheduler", "--host", "127.0.0.1", "--port",
                                       str(self.port), "--no-dashboard"], "scheduler", env)
         self._wait_for_port()
         self.workers = [self._start(["worker", self.address, "--nthreads", "1", "--nworkers", "1",
-                                     "--no-dashboard", "--name", f"w{k}"], f"worker{k}", env)
+                                     "--no-dashboard", "--name", f"w{k}"] +
+                                    (["--preload", str(preload)] if preload else []),
+                                    f"worker{k}", env)
                         for k in range(workers)]
         self._wait_for_workers(workers)
 
@@ -198,8 +204,37 @@ def test_a_stopped_sweep_resumes_without_rerunning_what_finished(tmp_path, sourc
     assert (out / "results.csv").read_text() == snapshot
 
 
-def test_a_point_that_crashes_or_hangs_is_recorded_and_the_rest_run(tmp_path, source,
-                                                                    handsim_exe):
+def test_a_point_that_crashes_its_worker_or_hangs_is_recorded_and_the_rest_run(
+        tmp_path, source, handsim_exe):
+    # Workers whose handsim.run dies of SIGSEGV on one point's scenario (the preload), as
+    # a crash in the simulator would take the worker's process with it.
+    cluster = Cluster(tmp_path, preload=HERE / "crashing_worker_preload.py", allowed_failures=1)
+    try:
+        spec = spec_file(tmp_path, source, "timeout_s: 3\ngrid:\n"
+                         "  object.mass: [0.1, 0.12]\n  duration: [3, 1000]\n")
+        p = run_sweep(handsim_exe, spec, tmp_path / "out", "--scheduler", cluster.address,
+                      check=False)
+        # The workers died and were restarted; both are there to take more.
+        from distributed import Client
+        with Client(cluster.address, timeout=30) as c:
+            c.wait_for_workers(2, timeout=60)
+    finally:
+        cluster.close()
+    assert p.returncode == 1, p.stderr
+    rows = {(r["object.mass"], r["duration"]): r for r in rows_of(tmp_path / "out")}
+    assert len(rows) == 4
+    assert rows[("0.1", "3")]["status"] == "completed" and rows[("0.1", "3")]["ok"] == "True"
+    for d in ("3", "1000"):
+        assert rows[("0.12", d)]["status"] == "failed"
+        assert "the worker running it died each time" in rows[("0.12", d)]["message"]
+        assert rows[("0.12", d)]["dir"] == ""
+    assert rows[("0.1", "1000")]["status"] == "failed"
+    assert rows[("0.1", "1000")]["message"] == "timed out after 3 s"
+    assert sorted(os.listdir(tmp_path / "out" / "points")) == ["0000"]
+
+
+def test_a_point_whose_process_crashes_or_hangs_is_recorded_and_the_rest_run(
+        tmp_path, source, handsim_exe):
     # A handsim that dies of SIGSEGV on one point's scenario, for the sweep to survive.
     fake = tmp_path / "crashing-handsim"
     fake.write_text("#!/bin/sh\nif grep -q 'mass: 0.12$' \"$2\"; then kill -SEGV $$; fi\n"
@@ -207,7 +242,8 @@ def test_a_point_that_crashes_or_hangs_is_recorded_and_the_rest_run(tmp_path, so
     fake.chmod(0o755)
     spec = spec_file(tmp_path, source, "timeout_s: 3\ngrid:\n"
                      "  object.mass: [0.1, 0.12]\n  duration: [3, 1000]\n")
-    p = run_sweep(str(fake), spec, tmp_path / "out", "--handsim", str(fake), check=False)
+    p = run_sweep(str(fake), spec, tmp_path / "out", "--handsim", str(fake), "--run-in",
+                  "process", check=False)
     assert p.returncode == 1, p.stderr
     rows = {(r["object.mass"], r["duration"]): r for r in rows_of(tmp_path / "out")}
     assert len(rows) == 4

@@ -5,8 +5,10 @@ samples of its `--set` keys, on a Dask cluster, into one results table.
 
 docs/sweeps.md describes the spec and the outputs. The client resolves every point's
 scenario (its keys checked before anything runs) and sends the resolved YAML to a worker,
-which runs `handsim run` on it in a temporary directory, computes the criteria and sends
-the files back: nothing assumes a shared file system. DIR gets
+which runs it in a temporary directory, computes the criteria and sends the files back:
+nothing assumes a shared file system. A point runs in the worker's own process (--run-in
+worker, the default: handsim.run) or as a `handsim run` process of its own (--run-in
+process). DIR gets
 
     sweep.json        the points, for resuming (a sweep into DIR resumes only these)
     results.csv       one row per finished point: parameters, status, criteria, directory
@@ -16,6 +18,7 @@ the files back: nothing assumes a shared file system. DIR gets
 
 import argparse
 import csv
+import functools
 import hashlib
 import io
 import json
@@ -223,11 +226,72 @@ def overrides_of(spec, point):
 
 # ---- One point, on a worker ----
 
+RUN_IN = ("worker", "process")
+
+
+def _failed(message):
+    return {"status": FAILED, "message": message, "criteria": None, "files": {}}
+
+
+def _criteria_or_why(compute):
+    try:
+        return compute()
+    except (ValueError, KeyError, IndexError) as e:
+        return {"ok": False, "why": f"criteria: {e}"}
+
+
+def _point_result(summary, criteria, out):
+    """What a worker sends back: the summary with its criteria, and the run's files."""
+    summary["criteria"] = criteria
+    files = {"summary.json": (json.dumps(summary, indent=2) + "\n").encode()}
+    for name in ("log.csv", "scenario.yaml"):
+        with open(os.path.join(out, name), "rb") as f:
+            files[name] = f.read()
+    return {"status": summary["status"], "message": summary["message"], "criteria": criteria,
+            "files": files}
+
+
+def _never_raises(point):
+    """A point function that returns a failed point for any exception: an exception sent
+    back through Dask is one more thing that can go wrong (a traceback that does not
+    pickle leaves the client waiting for ever, distributed 2022.12)."""
+    @functools.wraps(point)
+    def wrapped(*args):
+        try:
+            return point(*args)
+        except Exception as e:
+            return _failed(f"{type(e).__name__}: {e}")
+    return wrapped
+
+
+@_never_raises
+def run_point_here(scenario_yaml, label, timeout_s):
+    """Runs one resolved scenario with handsim.run() in this process (a Dask worker's),
+    writing into a temporary directory; `label` names it as its file. Returns what
+    run_point() does. A crash takes the worker with it: Dask restarts the worker and
+    tries the point again elsewhere, and records it failed (KilledWorker) after
+    distributed.scheduler.allowed-failures tries."""
+    import handsim
+    with tempfile.TemporaryDirectory(prefix="handsim-point-") as tmp:
+        out = os.path.join(tmp, "run")
+        try:
+            sc = handsim.parse_scenario(scenario_yaml, label)
+            result = handsim.run(sc, out, time_limit_s=timeout_s)
+        except TimeoutError:
+            return _failed(f"timed out after {timeout_s:g} s")
+        except (ValueError, OSError) as e:  # LoadError, OutputError
+            return _failed(str(e))
+        criteria = _criteria_or_why(lambda: handsim.criteria(result, sc))
+        return _point_result(result["summary"], criteria, out)
+
+
+@_never_raises
 def run_point(handsim_exe, scenario_yaml, label, timeout_s):
-    """Runs one resolved scenario with `handsim run` in a temporary directory of this
-    machine; `label` names it in place of the temporary file. Returns {"status", "message", "criteria", "files": {name: bytes}}: status is
-    the run's (completed, grasp_lost, diverged) or "failed" (bad input, a crash, a
-    timeout). Never raises for a failed run."""
+    """Runs one resolved scenario as a `handsim run` process in a temporary directory of
+    this machine; `label` names it in place of the temporary file. Returns {"status",
+    "message", "criteria", "files": {name: bytes}}: status is the run's (completed,
+    grasp_lost, diverged) or "failed" (bad input, a crash, a timeout). Never raises for a
+    failed run."""
     with tempfile.TemporaryDirectory(prefix="handsim-point-") as tmp:
         scene = os.path.join(tmp, "scenario.yaml")
         with open(scene, "w") as f:
@@ -237,32 +301,21 @@ def run_point(handsim_exe, scenario_yaml, label, timeout_s):
             p = subprocess.run([handsim_exe, "run", scene, "--out", out, "--no-render", "--quiet"],
                                capture_output=True, text=True, timeout=timeout_s)
         except subprocess.TimeoutExpired:
-            return {"status": FAILED, "message": f"timed out after {timeout_s:g} s",
-                    "criteria": None, "files": {}}
+            return _failed(f"timed out after {timeout_s:g} s")
         except OSError as e:
-            return {"status": FAILED, "message": f"{handsim_exe}: {e.strerror}", "criteria": None,
-                    "files": {}}
+            return _failed(f"{handsim_exe}: {e.strerror}")
         if p.returncode < 0:
-            return {"status": FAILED, "message": f"handsim run died of signal "
-                    f"{signal.Signals(-p.returncode).name}", "criteria": None, "files": {}}
+            return _failed(f"handsim run died of signal {signal.Signals(-p.returncode).name}")
         if not os.path.exists(os.path.join(out, "summary.json")):
-            return {"status": FAILED, "message": p.stderr.strip() or f"exit {p.returncode}",
-                    "criteria": None, "files": {}}
-        try:
-            criteria = screwing_report.analyze(out)
-        except (ValueError, KeyError, IndexError) as e:
-            criteria = {"ok": False, "why": f"criteria: {e}"}
+            return _failed(p.stderr.strip() or f"exit {p.returncode}")
+        criteria = _criteria_or_why(lambda: screwing_report.analyze(out))
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
-        summary["criteria"] = criteria
-        files = {"summary.json": (json.dumps(summary, indent=2) + "\n").encode()}
-        for name in ("log.csv", "scenario.yaml"):
-            with open(os.path.join(out, name), "rb") as f:
-                files[name] = f.read()
+        result = _point_result(summary, criteria, out)
         # Its first line names the file run: the point, not this machine's temporary file.
-        files["scenario.yaml"] = files["scenario.yaml"].replace(scene.encode(), label.encode(), 1)
-        return {"status": summary["status"], "message": summary["message"],
-                "criteria": criteria, "files": files}
+        result["files"]["scenario.yaml"] = result["files"]["scenario.yaml"].replace(
+            scene.encode(), label.encode(), 1)
+        return result
 
 
 # ---- The results ----
@@ -487,33 +540,42 @@ def label_of(spec, index):
     return f"{spec['scenario']} {sets} (sweep point {index:04d})"
 
 
-def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=True):
+def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=True,
+          run_in="worker"):
     """Runs the sweep; returns (rows, plot file). Points already in results.csv (not
-    failed) are not run again."""
+    failed) are not run again. run_in: "worker" (handsim.run in the worker's process) or
+    "process" (a `handsim run` process per point)."""
+    if run_in not in RUN_IN:
+        raise ValueError(f"run_in: expected one of {', '.join(RUN_IN)}, got {run_in!r}")
     spec = load_spec(spec_path)
     done_rows = prepare_out(out, spec)
     finished = {int(r["point"]): r for r in done_rows if r["status"] != FAILED}
     todo = [i for i in range(len(spec["points"])) if i not in finished]
-    texts = resolved_points(spec, todo)
     rows = dict(finished)
     bar = Progress(len(spec["points"]), len(finished), progress)
     if todo:
-        from distributed import Client, LocalCluster, as_completed
-        cluster = None
-        if scheduler is None:
-            # Workers in threads of this process: each point is a handsim process of its
-            # own, so one per core runs them in parallel, and starts in a fraction of a
-            # second.
-            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                   processes=False, dashboard_address=None)
-            client = Client(cluster)
-        else:
-            client = Client(scheduler, timeout=30)
+        # The cluster starts (its workers' interpreters boot) while this thread resolves
+        # the points; a point that does not resolve ends the sweep before any runs.
+        from concurrent.futures import ThreadPoolExecutor
+
+        from distributed import as_completed
+        with ThreadPoolExecutor(1) as starter:
+            starting = starter.submit(_connect, scheduler, workers, run_in)
+            try:
+                texts = resolved_points(spec, todo)
+            except BaseException:
+                try:
+                    _disconnect(*starting.result())
+                except Exception:  # the cluster did not start either: the point's error counts
+                    pass
+                raise
+            client, cluster = starting.result()
         try:
             futures = {}
             for i in todo:
-                f = client.submit(run_point, handsim_exe, texts[i], label_of(spec, i),
-                                  spec["timeout_s"],
+                args = (texts[i], label_of(spec, i), spec["timeout_s"])
+                f = client.submit(*((run_point_here,) + args if run_in == "worker" else
+                                    (run_point, handsim_exe) + args),
                                   key=f"handsim-point-{i:04d}-{_hash(texts[i])}", pure=False)
                 futures[f] = i
             written = time.monotonic()
@@ -522,8 +584,7 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
                 try:
                     result = f.result()
                 except Exception as e:  # the worker died running it too often, or worse
-                    result = {"status": FAILED, "message": f"{type(e).__name__}: {e}",
-                              "criteria": None, "files": {}}
+                    result = _failed(_why_lost(e))
                 if result["files"]:
                     store_point(out, i, result["files"])
                 rows[i] = result_row(i, spec, spec["points"][i], result)
@@ -534,13 +595,40 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
                     written = time.monotonic()
                 bar.update(result["status"] == FAILED)
         finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            _disconnect(client, cluster)
     bar.close()
     ordered = [rows[i] for i in sorted(rows)]
     write_results(out, ordered)
     return ordered, plot(out, spec, ordered)
+
+
+def _why_lost(e):
+    """A point's message when Dask gave up on it."""
+    from distributed import KilledWorker
+    if isinstance(e, KilledWorker):
+        return ("the worker running it died each time it was tried (a crash; with --run-in "
+                "process, its signal is recorded)")
+    return f"{type(e).__name__}: {e}"
+
+
+def _connect(scheduler, workers, run_in):
+    """(client, the local cluster or None)."""
+    from distributed import Client, LocalCluster
+    if scheduler is not None:
+        return Client(scheduler, timeout=30), None
+    # Points run in the workers' processes: a worker process per core, so that they run
+    # in parallel and a crash takes only its worker (Dask restarts it). Points run as
+    # handsim processes: the workers are threads of this process, which start in a
+    # fraction of a second.
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                           processes=run_in == "worker", dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def _disconnect(client, cluster):
+    client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 def _hash(text):
@@ -562,15 +650,19 @@ def main(argv=None):
                     "(default: a local cluster, one worker per core)")
     ap.add_argument("--workers", type=int, metavar="N",
                     help="workers of the local cluster (default: cores)")
+    ap.add_argument("--run-in", choices=RUN_IN, default="worker",
+                    help="where a point runs: in the worker's process (default; a crash "
+                         "restarts the worker) or as a handsim run process of its own")
     ap.add_argument("--handsim", default=os.environ.get("HANDSIM_EXE", "handsim"), metavar="PATH",
-                    help="the handsim executable the workers run (the same path on every worker)")
+                    help="with --run-in process: the handsim executable the workers run (the "
+                         "same path on every worker)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
     if a.workers is not None and a.workers < 1:
         ap.error("--workers must be at least 1")
     try:
         rows, figure = sweep(a.spec, a.out, a.handsim, a.scheduler, a.workers,
-                             progress=not a.quiet and sys.stderr.isatty())
+                             progress=not a.quiet and sys.stderr.isatty(), run_in=a.run_in)
     except SpecError as e:
         print(f"handsim sweep: {e}", file=sys.stderr)
         return 2
