@@ -379,6 +379,8 @@ class FrameRecorder {
     describe(world, p.sensors, p.out, world.time() / sc_.duration, 1.0, r.scene);
     summary.scene_s += seconds_since(r0);
     r.frame = frame;
+    r.t = world.time();
+    r.phase = to_string(p.out.phase);
     r.snapshot = snapshot ? static_cast<int>(next_snapshot_++) : -1;
     if (frame) {
       ++summary.frames;
@@ -413,6 +415,7 @@ class FrameRecorder {
         FrameWriter::Slot& slot = writer_.acquire();
         wait_s += seconds_since(w0);
         renderers_[c]->render(r.scene, sc_.render.cameras[c], slot.image);
+        draw_caption(r.t, r.phase, slot.image);
         if (c == 0 && r.snapshot >= 0) put_panel(slot.image, r.snapshot, sheet_);
         if (!r.frame) {
           writer_.release(slot);
@@ -449,6 +452,8 @@ class FrameRecorder {
     render::Scene scene;
     bool frame = false;  // a frame of every camera, else a snapshot only
     int snapshot = -1;   // its panel of snapshots.png, or -1
+    double t = 0;        // s, simulated
+    const char* phase = "";
   };
   const Scenario& sc_;
   fs::path frames_dir_;

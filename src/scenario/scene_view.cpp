@@ -177,6 +177,11 @@ constexpr Glyph kFont[] = {
     {'r', {0, 0, 22, 25, 16, 16, 16}},   {'m', {0, 0, 26, 21, 21, 17, 17}},
     {'a', {0, 0, 14, 1, 15, 17, 15}},    {'u', {0, 0, 17, 17, 17, 19, 13}},
     {'c', {0, 0, 14, 16, 16, 17, 14}},   {'N', {17, 25, 21, 19, 17, 17, 17}},
+    {'h', {16, 16, 22, 25, 17, 17, 17}}, {'o', {0, 0, 14, 17, 17, 17, 14}},
+    {'l', {12, 4, 4, 4, 4, 4, 14}},      {'p', {0, 0, 30, 17, 30, 16, 16}},
+    {'g', {0, 0, 15, 17, 15, 1, 14}},    {'t', {8, 8, 28, 8, 8, 9, 6}},
+    {'b', {16, 16, 22, 25, 17, 17, 30}}, {'k', {16, 16, 18, 20, 24, 20, 18}},
+    {'n', {0, 0, 22, 25, 17, 17, 17}},
 };
 
 void put(render::Image& img, int x, int y, const render::Color& c) {
@@ -192,15 +197,17 @@ void fill(render::Image& img, int x0, int y0, int w, int h, const render::Color&
     for (int x = x0; x < x0 + w; ++x) put(img, x, y, c);
 }
 
-// `text` from (x, y), its top-left corner; characters without a glyph are spaces.
-void text(render::Image& img, int x, int y, const std::string& s, const render::Color& c) {
-  for (char ch : s) {
+// `text` from (x, y), its top-left corner, each font pixel `scale` x `scale` pixels;
+// characters without a glyph are spaces.
+void text(render::Image& img, int x, int y, const char* s, const render::Color& c, int scale = 1) {
+  for (; *s != '\0'; ++s) {
     for (const Glyph& g : kFont)
-      if (g.c == ch)
+      if (g.c == *s)
         for (int row = 0; row < 7; ++row)
           for (int col = 0; col < 5; ++col)
-            if (g.rows[row] & (16 >> col)) put(img, x + col, y + row, c);
-    x += 6;
+            if (g.rows[row] & (16 >> col))
+              fill(img, x + scale * col, y + scale * row, scale, scale, c);
+    x += 6 * scale;
   }
 }
 
@@ -214,7 +221,7 @@ void draw_legend(int fingers, double arrow_scale, render::Image& sheet) {
   fill(sheet, x0, y0, w, h, paper);
   for (int f = 0; f < shown; ++f) {
     fill(sheet, x0 + 4 + 30 * f, y0 + 4, 8, 8, finger_color(f));
-    text(sheet, x0 + 14 + 30 * f, y0 + 5, "f" + std::to_string(f + 1), ink);
+    text(sheet, x0 + 14 + 30 * f, y0 + 5, ("f" + std::to_string(f + 1)).c_str(), ink);
   }
   fill(sheet, x0 + 4, y0 + 18, 16, 4, ink);  // thick: desired
   text(sheet, x0 + 24, y0 + 16, "desired", ink);
@@ -223,6 +230,15 @@ void draw_legend(int fingers, double arrow_scale, render::Image& sheet) {
   char scale[48];
   std::snprintf(scale, sizeof scale, "1 cm = %.2g N", 0.01 / arrow_scale);
   text(sheet, x0 + 4, y0 + 36, scale, ink);
+}
+
+void draw_caption(double t, const char* phase, render::Image& frame) {
+  char caption[64];
+  std::snprintf(caption, sizeof caption, "t = %.2f s  %s", t, phase);
+  const int scale = 2, x0 = 8, y0 = 10;  // even: a snapshot panel halves it to scale 1
+  const int w = scale * (6 * static_cast<int>(std::strlen(caption)) + 3), h = scale * 10;
+  fill(frame, x0, y0, w, h, {1.f, 1.f, 1.f});
+  text(frame, x0 + 2 * scale, y0 + 2 * scale, caption, {0.15f, 0.15f, 0.17f}, scale);
 }
 
 void put_panel(const render::Image& frame, int panel, render::Image& sheet) {

@@ -1,5 +1,7 @@
 // What the frames show, checked on the scene description the renderer draws: the screwing
 // task in the ODE world, stepped by its controller to the grasp and to the turn.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "handsim/control/controller.h"
@@ -88,6 +90,50 @@ TEST(SceneView, LinksOfShapesAreDrawnAsTheirShapes) {
     EXPECT_EQ(shape.size.head<2>(), Eigen::Vector2d(0.006, 0.042));
   }
   EXPECT_EQ(cylinders, 4);
+}
+
+render::Image grey(int w, int h) {
+  render::Image img;
+  img.width = w;
+  img.height = h;
+  img.rgb.assign(static_cast<std::size_t>(w) * h * 3, 128);
+  return img;
+}
+
+// The pixels of rows [y0, y1) and columns [x0, x1) that are dark (the caption's ink).
+int dark_pixels(const render::Image& img, int x0, int y0, int x1, int y1) {
+  int n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) n += img.pixel(x, y)[0] < 100;
+  return n;
+}
+
+// The caption is ink on a white box in the top-left corner and nothing else; another
+// time changes only the digits; halved into a snapshot panel, its letters stay crisp
+// (every pixel ink or white, none of the greys a blurred font would give).
+TEST(SceneView, FramesCarryTheTimeAndThePhase) {
+  render::Image a = grey(640, 480), b = grey(640, 480);
+  draw_caption(1.3, "lift", a);
+  draw_caption(1.4, "lift", b);
+  EXPECT_GT(dark_pixels(a, 8, 10, 640, 30), 100);
+  EXPECT_EQ(a.pixel(8, 10)[0], 255);  // the box's corner
+  EXPECT_EQ(dark_pixels(a, 0, 30, 640, 480), 0);
+  EXPECT_EQ(a.pixel(400, 200)[0], 128);  // the rest untouched
+  // "t = 1.30 s  lift": characters 12 px apart from x = 12; the '3' is the 6th.
+  int first = 640, last = 0;
+  for (int x = 0; x < 640; ++x)
+    for (int y = 10; y < 30; ++y)
+      if (a.pixel(x, y)[0] != b.pixel(x, y)[0]) first = std::min(first, x), last = x;
+  EXPECT_GE(first, 12 + 12 * 6);
+  EXPECT_LT(last, 12 + 12 * 7);
+  render::Image sheet = grey(640, 480);
+  put_panel(a, 0, sheet);
+  for (int y = 5; y < 15; ++y)
+    for (int x = 4; x < 100; ++x) {  // the box: 16 characters at 12 px, halved
+      const int v = sheet.pixel(x, y)[0];
+      EXPECT_TRUE(v == 255 || v < 60) << x << ", " << y << ": " << v;
+    }
+  EXPECT_GT(dark_pixels(sheet, 4, 5, 320, 15), 25);
 }
 
 }  // namespace

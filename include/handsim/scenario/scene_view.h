@@ -34,6 +34,11 @@ render::Color finger_color(int k);
 // The same as #rrggbb.
 std::string hex(const render::Color& c);
 
+// Writes "t = 1.23 s  lift" (the simulated time and the controller's phase) in dark
+// letters on white into the top-left corner of `frame`, large enough to stay readable
+// in a snapshot panel (half size).
+void draw_caption(double t, const char* phase, render::Image& frame);
+
 // Copies `frame` halved (2 x 2 averages) into quadrant `panel` (0..3, row-major) of
 // `sheet`, which has the frame's size.
 void put_panel(const render::Image& frame, int panel, render::Image& sheet);
