@@ -73,6 +73,8 @@ class Cluster:
         env = dict(os.environ)  # PYTHONPATH: the package, for the workers to import
         if allowed_failures is not None:  # tries of a point whose worker dies, less one
             env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = str(allowed_failures)
+        # As docs/sweeps.md asks of a cluster: a worker holds only the point it runs.
+        env["DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION"] = "1.0"
         self.logs = tmp_path / "dask-logs"
         self.logs.mkdir()
         self.scheduler = self._start(["scheduler", "--host", "127.0.0.1", "--port",
@@ -223,7 +225,8 @@ def test_a_point_that_crashes_its_worker_or_hangs_is_recorded_and_the_rest_run(
     assert p.returncode == 1, p.stderr
     rows = {(r["object.mass"], r["duration"]): r for r in rows_of(tmp_path / "out")}
     assert len(rows) == 4
-    assert rows[("0.1", "3")]["status"] == "completed" and rows[("0.1", "3")]["ok"] == "True"
+    assert rows[("0.1", "3")]["status"] == "completed", rows[("0.1", "3")]["message"]
+    assert rows[("0.1", "3")]["ok"] == "True"
     for d in ("3", "1000"):
         assert rows[("0.12", d)]["status"] == "failed"
         assert "the worker running it died each time" in rows[("0.12", d)]["message"]

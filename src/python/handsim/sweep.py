@@ -620,8 +620,12 @@ def _connect(scheduler, workers, run_in):
     # in parallel and a crash takes only its worker (Dask restarts it). Points run as
     # handsim processes: the workers are threads of this process, which start in a
     # fraction of a second.
-    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                           processes=run_in == "worker", dashboard_address=None)
+    import dask
+    # A worker holds only the point it runs, so that a crash counts against that point
+    # alone (Dask's default sends a worker a second one to queue).
+    with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
+                               processes=run_in == "worker", dashboard_address=None)
     return Client(cluster), cluster
 
 
