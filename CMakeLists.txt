@@ -153,13 +153,15 @@ handsim_layer(scenario
     src/scenario/mesh_file.cpp src/scenario/urdf_hand.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
+          src/scenario/report.cpp
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2 PkgConfig::URDFDOM Threads::Threads)
 
 # cli: the handsim executable. Its headers are private (src/cli/).
 add_library(handsim_cli STATIC
   src/cli/solve_command.cpp src/cli/margin_command.cpp src/cli/run_command.cpp
-  src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/args.cpp)
+  src/cli/compare_command.cpp src/cli/sweep_command.cpp src/cli/report_command.cpp
+  src/cli/args.cpp)
 target_compile_options(handsim_cli PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim_cli PUBLIC handsim_scenario PRIVATE nlohmann_json::nlohmann_json)
 

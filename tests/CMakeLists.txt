@@ -78,7 +78,7 @@ target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE
 gtest_discover_tests(sim_test PROPERTIES LABELS unit)
 
 add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/runner_test.cpp
-  scenario/scene_view_test.cpp)
+  scenario/scene_view_test.cpp scenario/report_test.cpp)
 target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job: the paper's screwing task, its warm-start comparison and a repeat run for
-# determinism, the criteria written into runs/screwing/summary.json, the plots, and the
-# frames of the main run (runs/screwing/frames/).
+# determinism, the criteria written into runs/screwing/summary.json, the plots, the
+# frames of the main run (runs/screwing/frames/) and its page with the criteria
+# (runs/screwing/report.html).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 handsim=${HANDSIM:-build/handsim}
@@ -10,4 +11,8 @@ handsim=${HANDSIM:-build/handsim}
   --set control.grasp.warm_start=false
 "$handsim" run scenes/screwing.yaml --force --quiet --no-render --out runs/screwing_repeat
 tools/plot_run.py runs/screwing
-tools/screwing_report.py runs/screwing --cold runs/screwing_cold --repeat runs/screwing_repeat
+status=0
+tools/screwing_report.py runs/screwing --cold runs/screwing_cold --repeat runs/screwing_repeat ||
+  status=$?
+"$handsim" report runs/screwing
+exit "$status"

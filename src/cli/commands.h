@@ -32,6 +32,10 @@ void print_run_help(std::ostream& out);
 int compare_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
 void print_compare_help(std::ostream& out);
 
+// `handsim report RUN`: writes RUN/report.html again from the run's files.
+int report_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);
+void print_report_help(std::ostream& out);
+
 // `handsim sweep SPEC --out DIR [...]`: replaces the process with the Python package's
 // sweep (handsim.sweep); returns only when that cannot start.
 int sweep_command(int argc, const char* const* argv, std::ostream& err);

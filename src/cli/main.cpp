@@ -18,6 +18,7 @@ void print_help(std::ostream& out) {
          "                          which the sigma method converges\n"
          "  run FILE                run a scenario: log, summary, resolved scenario, frames\n"
          "  compare RUN GOLDEN      compare two logs within tolerances\n"
+         "  report RUN              write a run's report.html again (after its criteria)\n"
          "  sweep SPEC --out DIR    run a scenario over a grid or random samples of its keys,\n"
          "                          on a Dask cluster (the Python package's handsim.sweep)\n"
          "\n"
@@ -48,6 +49,8 @@ int dispatch(int argc, char** argv) {
     return margin_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "run")) return run_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "sweep")) return sweep_command(argc - 2, argv + 2, std::cerr);
+  if (!std::strcmp(command, "report"))
+    return report_command(argc - 2, argv + 2, std::cout, std::cerr);
   if (!std::strcmp(command, "compare"))
     return compare_command(argc - 2, argv + 2, std::cout, std::cerr);
   std::cerr << "handsim: unknown command '" << command << "'\n";

@@ -17,10 +17,11 @@ namespace fs = std::filesystem;
 namespace {
 
 // Every name a run writes at the top of its directory, temporaries included.
-constexpr std::array<std::string_view, 12> kRunFiles = {
-    RunDirectory::kMarker, "log.csv",       "log.csv.partial",   "summary.json",
-    "summary.json.tmp",    "scenario.yaml", "scenario.yaml.tmp", "snapshots.png",
-    "snapshots.png.tmp",   "run.mp4",       "run.tmp.mp4",       "ffmpeg.log"};
+constexpr std::array<std::string_view, 14> kRunFiles = {
+    RunDirectory::kMarker, "log.csv",        "log.csv.partial",   "summary.json",
+    "summary.json.tmp",    "scenario.yaml",  "scenario.yaml.tmp", "snapshots.png",
+    "snapshots.png.tmp",   "run.mp4",        "run.tmp.mp4",       "ffmpeg.log",
+    "report.html",         "report.html.tmp"};
 constexpr const char* kFrames = "frames";
 constexpr const char* kPlots = "plots";  // tools/plot_run.py's, part of the run it plots
 
@@ -115,6 +116,17 @@ std::vector<std::string> foreign_entries(const fs::path& dir, std::size_t max) {
   }
   if (ec) add("(unreadable: " + ec.message() + ")");
   return out;
+}
+
+void write_atomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (f == nullptr) throw WriteError(tmp.string() + ": cannot write: " + std::strerror(errno));
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const int err = errno;
+  if (std::fclose(f) != 0 || !written)
+    throw WriteError(tmp.string() + ": cannot write: " + std::strerror(written ? errno : err));
+  fs::rename(tmp, path);
 }
 
 bool remove_run_files(const fs::path& dir) {

@@ -20,6 +20,7 @@
 #include "frame_writer.h"
 #include "handsim/control/controller.h"
 #include "handsim/render/renderer.h"
+#include "handsim/scenario/report.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/scene_view.h"
 #include "handsim/sim/world.h"
@@ -28,18 +29,6 @@
 namespace handsim::scenario {
 namespace fs = std::filesystem;
 namespace {
-
-// Writes `text` to `path` through a temporary file and a rename: readers never see half.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (f == nullptr) throw WriteError(tmp.string() + ": cannot write: " + std::strerror(errno));
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const int err = errno;
-  if (std::fclose(f) != 0 || !written)
-    throw WriteError(tmp.string() + ": cannot write: " + std::strerror(written ? errno : err));
-  fs::rename(tmp, path);
-}
 
 // Where a log row's cells go: a CSV line (Row) or the in-memory table (TableRow).
 class Cells {
@@ -629,9 +618,14 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   std::optional<LogWriter> log;
   if (options.write_files) log.emplace(dir, sc.world.fingers);
   const long periods = sc.control_periods();
+  // The log in memory: the caller's, or the report's.
+  LogTable own_table;
+  LogTable* const log_table = options.table != nullptr                ? options.table
+                              : options.write_files && options.report ? &own_table
+                                                                      : nullptr;
   std::optional<TableRow> table_row;
-  if (options.table != nullptr) {
-    LogTable& table = *options.table;
+  if (log_table != nullptr) {
+    LogTable& table = *log_table;
     table = LogTable{};
     table.columns = log_columns(sc.world.fingers);
     table.text.assign(table.columns.size(), false);
@@ -701,6 +695,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.slip_m = travel.slip();
   if (options.write_files) {
     write_atomically(dir / "summary.json", summary_json(sc, summary));
+    if (options.report) write_report(dir, log_table);
     out_dir->commit();
   }
   return summary;

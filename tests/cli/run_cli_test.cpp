@@ -61,6 +61,25 @@ int video_frames(const fs::path& video) {
 
 // The video is encoded while the run goes, one frame per frame time, with or without the
 // frames kept as PNG; --frames takes none or png, and not with --no-render.
+TEST(RunCli, ReportWritesThePageOfARunAndRefusesAnythingElse) {
+  const fs::path dir = fresh_path("cli_report");
+  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'")
+                .exit_code,
+            0);
+  fs::remove(dir / "report.html");
+  CliRun r = handsim("report '" + dir.string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "report.html").find("<title>box_on_table: completed</title>"),
+            std::string::npos);
+  const fs::path other = fresh_path("cli_report_other");
+  fs::create_directories(other);
+  r = handsim("report '" + other.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("not a handsim run"), std::string::npos) << r.err;
+  EXPECT_TRUE(fs::is_empty(other));
+  EXPECT_EQ(handsim("report").exit_code, 2);
+}
+
 TEST(RunCli, FramesNoneKeepsTheVideoAndTheSnapshotsOnly) {
   const fs::path png = fresh_path("frames_png"), none = fresh_path("frames_none");
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + png.string() + "'");

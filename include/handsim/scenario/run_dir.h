@@ -66,6 +66,10 @@ class RunDirectory {
 // empty directory.
 std::vector<std::string> foreign_entries(const std::filesystem::path& dir, std::size_t max = 3);
 
+// Writes `text` to `path` through a temporary file beside it and a rename: readers never
+// see half of it. Throws WriteError.
+void write_atomically(const std::filesystem::path& path, const std::string& text);
+
 // Deletes a run's files (only the names a run writes) from a directory that carries the
 // marker, then the directory itself if it is empty. Returns false if anything is left.
 bool remove_run_files(const std::filesystem::path& dir);

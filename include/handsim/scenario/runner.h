@@ -7,6 +7,7 @@
 //                  or --frames none), written by a thread of their own
 //   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed,
 //                  encoded while the run goes
+//   report.html    the run on one page (scenario/report.h)
 // Everything is written into a staging directory beside the output directory, which
 // replaces the output directory in one rename when the run ends, completed or diverged
 // (run_dir.h: the lock, what may be replaced, what is never deleted). A crash or kill
@@ -50,6 +51,7 @@ struct RunOptions {
   // false: nothing is written, and out_dir, force, render and frames do not apply; the
   // returned summary (summary_json()) and `table` are the run's outputs.
   bool write_files = true;
+  bool report = true;         // with write_files: report.html (scenario/report.h)
   LogTable* table = nullptr;  // when set, filled with the log
   // When set, the grasp controller's forces come from it in place of its solver
   // (control::ForceMethod). Its exceptions end the run and reach the caller.

@@ -178,6 +178,10 @@ def analyze_run(log, sc, summary):
         "max_position_error_mm": 1e3 * max_pos, "max_orientation_error_rad": max_rot,
         "end_position_error_mm": 1e3 * end_pos, "end_orientation_error_rad": end_rot,
         "hold_s": hold,
+        "limits": {"max_position_error_mm": ["<", 1e3 * TRACK_POS_M],
+                   "max_orientation_error_rad": ["<", TRACK_ROT_RAD],
+                   "end_position_error_mm": ["<", 1e3 * END_POS_M],
+                   "end_orientation_error_rad": ["<", END_ROT_RAD], "hold_s": [">=", 0.5]},
         "ok": max_pos < TRACK_POS_M and max_rot < TRACK_ROT_RAD and
               end_pos < END_POS_M and end_rot < END_ROT_RAD and hold >= 0.5}
 
@@ -231,6 +235,11 @@ def analyze_run(log, sc, summary):
             "periods_with_link_contacts": link_periods,
             "periods_with_finger_on_support": support_periods,
             "periods_with_finger_on_finger": finger_periods,
+            "limits": {"max_friction_ratio": ["<", mu], "max_slip_mm": ["<", 1e3 * SLIP_M],
+                       "max_fall_below_desired_mm": ["<", 1e3 * FALL_M],
+                       "periods_with_link_contacts": ["=", 0],
+                       "periods_with_finger_on_support": ["=", 0],
+                       "periods_with_finger_on_finger": ["=", 0]},
             "ok": worst_ratio < mu and max_slip < SLIP_M and fall < FALL_M and link_periods == 0
                   and support_periods == 0 and finger_periods == 0}
     force_ok = all(v["fraction"] < FORCE_RMS_FRACTION for v in force.values()) and bool(force)
@@ -273,6 +282,7 @@ def analyze_run(log, sc, summary):
               "iterations_median": int(np.sort(its)[len(its) // 2]), "iterations_max": int(its.max()),
               "solve_us_median": float(us[len(us) // 2]), "solve_us_max": float(us[-1]),
               "after_events": settle,
+              "limits": {"held_periods": ["=", 0], "back_to_2_after_s": ["<=", SETTLE_S]},
               "ok": not len(held) and all(
                   (s["back_to_2_after_s"] is not None and s["back_to_2_after_s"] <= SETTLE_S)
                   or s["exact_periods"] > 0 or s["user_periods"] > 0 for s in settle.values())}
@@ -280,7 +290,8 @@ def analyze_run(log, sc, summary):
     status = {"status": summary["status"], "message": summary["message"],
               "ok": summary["status"] == "completed"}
     result = {"run": status, "tracking": tracking, "no_slip": slip,
-              "force_tracking": dict(force, ok=force_ok), "solver": solver,
+              "force_tracking": dict(force, limits={"fraction": ["<", FORCE_RMS_FRACTION]},
+                                     ok=force_ok), "solver": solver,
               "ok": status["ok"] and tracking["ok"] and slip["ok"] and force_ok and solver["ok"]}
     if turns or regrasps:
         result["gait"] = {"turns": len(turns), "regrasps": regrasps,

@@ -323,11 +323,11 @@ def run_point(handsim_exe, scenario_yaml, label, timeout_s):
 def flatten(criteria, prefix=""):
     """Criteria as {dotted.name: scalar}; lists joined by ';'. The solver's per-event
     detail and the worst period's place are left out: they differ in name from point to
-    point (summary.json keeps them)."""
+    point (summary.json keeps them); so are the limits, the same at every point."""
     out = {}
     for k, v in criteria.items():
         name = prefix + k
-        if name in ("solver.after_events", "no_slip.worst_at"):
+        if name in ("solver.after_events", "no_slip.worst_at") or k == "limits":
             continue
         if isinstance(v, dict):
             out.update(flatten(v, name + "."))

@@ -1,0 +1,538 @@
+#include "handsim/scenario/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "handsim/scenario/csv.h"
+#include "handsim/scenario/run_dir.h"
+#include "handsim/scenario/runner.h"
+
+namespace handsim::scenario {
+namespace fs = std::filesystem;
+namespace {
+
+using Json = nlohmann::ordered_json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr std::uintmax_t kMaxInlined = 16u << 20;  // bytes: a larger snapshot sheet is linked
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  if (!in) throw OutputError(p.string() + ": cannot read");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string escape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
+    }
+  }
+  return out;
+}
+
+std::string base64(const std::string& bytes) {
+  static constexpr char kDigits[] =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
+    unsigned v = 0;
+    for (std::size_t k = 0; k < 3; ++k)
+      v = v << 8 | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
+    for (std::size_t k = 0; k < 4; ++k) out += k <= n ? kDigits[(v >> (18 - 6 * k)) & 63] : '=';
+  }
+  return out;
+}
+
+std::string number(double v) {
+  if (std::isnan(v)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", v);
+  return buf;
+}
+
+std::string value_text(const Json& v) {
+  if (v.is_boolean()) return v.get<bool>() ? "yes" : "no";
+  if (v.is_number()) return number(v.get<double>());
+  if (v.is_null()) return "-";
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+// ---- The log ----
+
+struct Log {
+  const LogTable& table;
+  std::vector<double> t;
+  int index(const std::string& name) const {
+    const auto it = std::find(table.columns.begin(), table.columns.end(), name);
+    return it == table.columns.end() ? -1 : static_cast<int>(it - table.columns.begin());
+  }
+  std::vector<double> column(const std::string& name) const {
+    std::vector<double> v(static_cast<std::size_t>(table.rows), kNaN);
+    const int c = index(name);
+    if (c >= 0 && !table.text[static_cast<std::size_t>(c)])
+      for (long r = 0; r < table.rows; ++r)
+        v[static_cast<std::size_t>(r)] = table.at(r, static_cast<std::size_t>(c));
+    return v;
+  }
+  std::vector<std::string> words(const std::string& name) const {
+    std::vector<std::string> v(static_cast<std::size_t>(table.rows));
+    const int c = index(name);
+    if (c >= 0 && table.text[static_cast<std::size_t>(c)])
+      for (long r = 0; r < table.rows; ++r) {
+        const double w = table.at(r, static_cast<std::size_t>(c));
+        if (!std::isnan(w))
+          v[static_cast<std::size_t>(r)] = table.words[static_cast<std::size_t>(w)];
+      }
+    return v;
+  }
+};
+
+// log.csv as a LogTable: a column is words where a cell of it is not a number.
+LogTable table_of(const CsvTable& csv) {
+  LogTable t;
+  t.columns = csv.columns;
+  t.rows = static_cast<long>(csv.rows.size());
+  const std::size_t n = t.columns.size();
+  t.text.assign(n, false);
+  t.cells.assign(n * csv.rows.size(), kNaN);
+  for (std::size_t c = 0; c < n; ++c)
+    for (const auto& row : csv.rows) {
+      const std::string& cell = row[c];
+      char* end = nullptr;
+      if (!cell.empty() && (std::strtod(cell.c_str(), &end), *end != '\0')) {
+        t.text[c] = true;
+        break;
+      }
+    }
+  for (std::size_t r = 0; r < csv.rows.size(); ++r)
+    for (std::size_t c = 0; c < n; ++c) {
+      const std::string& cell = csv.rows[r][c];
+      if (cell.empty()) continue;
+      double& v = t.cells[r * n + c];
+      if (!t.text[c]) {
+        v = std::strtod(cell.c_str(), nullptr);
+        continue;
+      }
+      auto w = std::find(t.words.begin(), t.words.end(), cell);
+      if (w == t.words.end()) w = t.words.insert(w, cell);
+      v = static_cast<double>(w - t.words.begin());
+    }
+  return t;
+}
+
+// Finger numbers (1-based, as the log names them) of the columns f<k>_contact.
+std::vector<int> fingers_of(const Log& log) {
+  std::vector<int> out;
+  for (const std::string& c : log.table.columns)
+    if (c.size() > 9 && c[0] == 'f' && c.compare(c.size() - 8, 8, "_contact") == 0)
+      out.push_back(std::atoi(c.c_str() + 1));
+  return out;
+}
+
+struct Marker {
+  double t;
+  std::string label;
+  std::string color;  // "" for a phase change (grey, labelled on the chart)
+};
+
+// Where the phase changes, and where each finger's contact is made or lost.
+std::vector<Marker> markers_of(const Log& log, const std::map<int, std::string>& colors) {
+  std::vector<Marker> out;
+  const std::vector<std::string> phase = log.words("phase");
+  for (std::size_t r = 1; r < phase.size(); ++r)
+    if (phase[r] != phase[r - 1]) out.push_back({log.t[r], phase[r], ""});
+  for (int k : fingers_of(log)) {
+    const std::vector<double> c = log.column("f" + std::to_string(k) + "_contact");
+    double before = 0;
+    for (std::size_t r = 0; r < c.size(); ++r) {
+      if (c[r] != before && !std::isnan(c[r]))
+        out.push_back({log.t[r], "f" + std::to_string(k) + (c[r] == 1 ? " touches" : " leaves"),
+                       colors.count(k) ? colors.at(k) : "#444"});
+      if (!std::isnan(c[r])) before = c[r];
+    }
+  }
+  return out;
+}
+
+// ---- Charts ----
+
+struct Series {
+  std::string label;
+  std::string color;
+  std::vector<double> y;
+  double width = 1.2;  // px
+};
+
+// 1, 2 or 5 times a power of ten, about a sixth of `range` or more.
+double tick_step(double range) {
+  const double raw = range / 6, p = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0})
+    if (m * p >= raw) return m * p;
+  return 10 * p;
+}
+
+std::string chart(const std::string& title, const std::vector<double>& t,
+                  const std::vector<Series>& series, const std::vector<Marker>& markers) {
+  constexpr double W = 680, H = 210, L = 56, R = 12, T = 26, B = 30;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const Series& s : series)
+    for (double v : s.y)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!(lo <= hi) || t.empty()) return "";
+  if (hi - lo < 1e-12) lo -= 1, hi += 1;
+  const double pad = 0.05 * (hi - lo);
+  lo -= pad, hi += pad;
+  const double t0 = t.front(), t1 = std::max(t.back(), t0 + 1e-9);
+  const auto x = [&](double v) { return L + (W - L - R) * (v - t0) / (t1 - t0); };
+  const auto y = [&](double v) { return T + (H - T - B) * (hi - v) / (hi - lo); };
+  std::ostringstream o;
+  o.precision(5);
+  o << "<figure><svg xmlns='http://www.w3.org/2000/svg' viewBox='0 0 " << W << ' ' << H
+    << "' width='" << W << "' height='" << H << "' role='img'><title>" << escape(title)
+    << "</title>\n<text x='" << L << "' y='16' class='title'>" << escape(title) << "</text>\n";
+  const double ys = tick_step(hi - lo);
+  for (double v = std::ceil(lo / ys) * ys; v <= hi; v += ys)
+    o << "<line x1='" << L << "' x2='" << W - R << "' y1='" << y(v) << "' y2='" << y(v)
+      << "' class='grid'/><text x='" << L - 4 << "' y='" << y(v) + 4
+      << "' class='tick' text-anchor='end'>" << number(std::abs(v) < ys * 1e-6 ? 0 : v)
+      << "</text>\n";
+  const double xs = tick_step(t1 - t0);
+  for (double v = std::ceil(t0 / xs) * xs; v <= t1 + 1e-9; v += xs)
+    o << "<text x='" << x(v) << "' y='" << H - B + 16 << "' class='tick' text-anchor='middle'>"
+      << number(v) << "</text>\n";
+  o << "<text x='" << W - R << "' y='" << H - 2
+    << "' class='tick' text-anchor='end'>t (s)</text>\n";
+  for (const Marker& m : markers) {
+    if (m.t < t0 || m.t > t1) continue;
+    if (m.color.empty())
+      o << "<line x1='" << x(m.t) << "' x2='" << x(m.t) << "' y1='" << T << "' y2='" << H - B
+        << "' class='event'><title>" << number(m.t) << " s: " << escape(m.label)
+        << "</title></line><text x='" << x(m.t) + 2 << "' y='" << T + 9 << "' class='event'>"
+        << escape(m.label) << "</text>\n";
+    else
+      o << "<path d='M" << x(m.t) << ' ' << H - B << " l-4 7 h8 z' fill='" << m.color << "'><title>"
+        << number(m.t) << " s: " << escape(m.label) << "</title></path>\n";
+  }
+  double lx = L + 8;
+  for (const Series& s : series) {
+    // One polyline per run of finite values.
+    std::string points;
+    const auto flush = [&] {
+      if (!points.empty())
+        o << "<polyline fill='none' stroke='" << s.color << "' stroke-width='" << s.width
+          << "' points='" << points << "'/>\n";
+      points.clear();
+    };
+    for (std::size_t i = 0; i < t.size() && i < s.y.size(); ++i) {
+      if (!std::isfinite(s.y[i])) {
+        flush();
+        continue;
+      }
+      char p[48];
+      std::snprintf(p, sizeof p, "%.1f,%.1f ", x(t[i]), y(s.y[i]));
+      points += p;
+    }
+    flush();
+    o << "<rect x='" << lx << "' y='" << H - 9 << "' width='14' height='" << s.width + 1
+      << "' fill='" << s.color << "'/><text x='" << lx + 18 << "' y='" << H - 5 << "' class='tick'>"
+      << escape(s.label) << "</text>\n";
+    lx += 30 + 6.5 * static_cast<double>(s.label.size());
+  }
+  o << "<rect x='" << L << "' y='" << T << "' width='" << W - L - R << "' height='" << H - T - B
+    << "' class='frame'/></svg></figure>\n";
+  return o.str();
+}
+
+std::string darker(const std::string& hex) {
+  if (hex.size() != 7 || hex[0] != '#') return hex;
+  char out[8];
+  const unsigned v = static_cast<unsigned>(std::stoul(hex.substr(1), nullptr, 16));
+  std::snprintf(out, sizeof out, "#%02x%02x%02x", ((v >> 16) & 255) * 55 / 100,
+                ((v >> 8) & 255) * 55 / 100, (v & 255) * 55 / 100);
+  return out;
+}
+
+std::vector<double> magnitude(const Log& log, const std::string& prefix,
+                              const std::vector<double>* mask) {
+  const auto x = log.column(prefix + "x"), y = log.column(prefix + "y"),
+             z = log.column(prefix + "z");
+  std::vector<double> out(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i)
+    out[i] = (mask && (*mask)[i] != 1) ? kNaN : std::sqrt(x[i] * x[i] + y[i] * y[i] + z[i] * z[i]);
+  return out;
+}
+
+std::string plots(const Log& log, const std::map<int, std::string>& colors) {
+  const std::vector<Marker> markers = markers_of(log, colors);
+  std::string out;
+  for (int k : fingers_of(log)) {
+    const std::string f = "f" + std::to_string(k);
+    const std::string color = colors.count(k) ? colors.at(k) : "#0073b3";
+    const std::vector<double> contact = log.column(f + "_contact");
+    // The phases, and this finger's contacts made and lost.
+    std::vector<Marker> own;
+    for (const Marker& m : markers)
+      if (m.color.empty() || m.label.compare(0, f.size() + 1, f + " ") == 0) own.push_back(m);
+    out += chart(f + ": contact force |F| (N)", log.t,
+                 {{"desired", color, magnitude(log, f + "_des_", nullptr), 2.4},
+                  {"measured", darker(color), magnitude(log, f + "_meas_", &contact), 1.2}},
+                 own);
+  }
+  out += chart("Sigma method: evaluations per control period", log.t,
+               {{"evaluations", "#333", log.column("iterations"), 1.2}}, markers);
+  std::vector<double> err = magnitude(log, "obj_", nullptr);
+  {
+    const auto ox = log.column("obj_x"), oy = log.column("obj_y"), oz = log.column("obj_z"),
+               dx = log.column("des_x"), dy = log.column("des_y"), dz = log.column("des_z");
+    for (std::size_t i = 0; i < err.size(); ++i)
+      err[i] =
+          1e3 * std::sqrt((ox[i] - dx[i]) * (ox[i] - dx[i]) + (oy[i] - dy[i]) * (oy[i] - dy[i]) +
+                          (oz[i] - dz[i]) * (oz[i] - dz[i]));
+  }
+  out += chart("Object: position error against the desired pose (mm)", log.t,
+               {{"|p - p_des|", "#e8891f", err, 1.4}}, markers);
+  const auto yaw = [&](const std::string& p) {
+    const auto w = log.column(p + "qw"), z = log.column(p + "qz");
+    std::vector<double> v(w.size());
+    for (std::size_t i = 0; i < w.size(); ++i) v[i] = 2 * std::atan2(z[i], w[i]) * 180 / M_PI;
+    return v;
+  };
+  out += chart("Object: yaw (deg)", log.t,
+               {{"desired", "#999", yaw("des_"), 2.4}, {"measured", "#e8891f", yaw("obj_"), 1.4}},
+               markers);
+  return out;
+}
+
+// ---- Criteria and figures ----
+
+// A limit as tools/screwing_report.py writes it: [op, number].
+std::string limit_verdict(const Json& limit, const Json& value, std::string& text) {
+  if (!limit.is_array() || limit.size() != 2 || !limit[0].is_string() || !limit[1].is_number())
+    return "";
+  const std::string op = limit[0];
+  const double bound = limit[1];
+  text = op + " " + number(bound);
+  if (!value.is_number()) return "";
+  const double v = value;
+  const bool ok = op == "<"    ? v < bound
+                  : op == "<=" ? v <= bound
+                  : op == ">=" ? v >= bound
+                  : op == ">"  ? v > bound
+                  : op == "="  ? v == bound
+                               : false;
+  return ok ? "pass" : "fail";
+}
+
+void criteria_rows(const Json& group, const Json& limits, const std::string& prefix,
+                   std::ostringstream& o) {
+  for (const auto& [key, v] : group.items()) {
+    if (key == "ok" || key == "limits") continue;
+    const std::string name = prefix + key;
+    if (v.is_object() && !limits.contains(key)) {
+      criteria_rows(v, v.contains("limits") ? v["limits"] : limits, name + ".", o);
+      continue;
+    }
+    std::string limit_text;
+    const std::string verdict =
+        limits.contains(key) ? limit_verdict(limits[key], v, limit_text) : "";
+    o << "<tr><td>" << escape(name) << "</td><td>" << escape(value_text(v)) << "</td><td>"
+      << escape(limit_text) << "</td><td class='" << verdict << "'>" << verdict << "</td></tr>\n";
+  }
+}
+
+std::string criteria_table(const Json& criteria) {
+  std::ostringstream o;
+  const bool ok = criteria.value("ok", false);
+  o << "<h2>Criteria: <span class='" << (ok ? "pass" : "fail") << "'>"
+    << (ok ? "every one met" : "not all met") << "</span></h2>\n"
+    << "<table><tr><th>criterion</th><th>value</th><th>limit</th><th></th></tr>\n";
+  for (const auto& [name, group] : criteria.items()) {
+    if (!group.is_object()) continue;
+    const bool has_ok = group.contains("ok");
+    const bool g_ok = group.value("ok", false);
+    o << "<tr class='group'><th colspan='3'>" << escape(name) << "</th><th class='"
+      << (has_ok ? (g_ok ? "pass" : "fail") : "") << "'>"
+      << (has_ok ? (g_ok ? "pass" : "fail") : "") << "</th></tr>\n";
+    criteria_rows(group, group.contains("limits") ? group["limits"] : Json::object(), "", o);
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
+std::string figures_table(const Json& s) {
+  std::ostringstream o;
+  o << "<h2>The run</h2>\n<p class='note'>summary.json holds no task criteria yet: "
+       "<code>tools/screwing_report.py RUN</code> computes them, and <code>handsim report "
+       "RUN</code> then writes this page again with them.</p>\n<table>\n";
+  for (const auto& [key, v] : s.items()) {
+    if (key == "finger_colors" || key == "scenario") continue;
+    if (v.is_object()) {
+      for (const auto& [k2, v2] : v.items())
+        o << "<tr><td>" << escape(key + "." + k2) << "</td><td>" << escape(value_text(v2))
+          << "</td></tr>\n";
+    } else {
+      o << "<tr><td>" << escape(key) << "</td><td>" << escape(value_text(v)) << "</td></tr>\n";
+    }
+  }
+  o << "</table>\n";
+  return o.str();
+}
+
+std::string size_text(std::uintmax_t bytes) {
+  char buf[32];
+  if (bytes >= (1u << 20))
+    std::snprintf(buf, sizeof buf, "%.1f MB", static_cast<double>(bytes) / (1 << 20));
+  else if (bytes >= 1024)
+    std::snprintf(buf, sizeof buf, "%.1f kB", static_cast<double>(bytes) / 1024);
+  else
+    std::snprintf(buf, sizeof buf, "%ju B", bytes);
+  return buf;
+}
+
+// Every output file but the page itself and the marker; a directory of frames as one
+// entry.
+std::string files_list(const fs::path& dir) {
+  std::vector<std::pair<std::string, std::string>> entries;  // href, description
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name == RunDirectory::kMarker || name == "report.html" ||
+        (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0))
+      continue;
+    if (e.is_directory(ec)) {
+      for (const auto& sub : fs::directory_iterator(e.path(), ec)) {
+        const std::string sname = name + "/" + sub.path().filename().string();
+        if (sub.is_directory(ec)) {
+          const auto n =
+              std::distance(fs::directory_iterator(sub.path(), ec), fs::directory_iterator());
+          entries.push_back({sname + "/", std::to_string(n) + " files"});
+        } else {
+          entries.push_back({sname, size_text(sub.file_size(ec))});
+        }
+      }
+    } else {
+      entries.push_back({name, size_text(e.file_size(ec))});
+    }
+  }
+  std::sort(entries.begin(), entries.end());
+  std::ostringstream o;
+  o << "<h2>Files</h2>\n<ul class='files'>\n";
+  for (const auto& [href, what] : entries)
+    o << "<li><a href='" << escape(href) << "'>" << escape(href) << "</a> " << escape(what)
+      << "</li>\n";
+  o << "</ul>\n";
+  return o.str();
+}
+
+constexpr const char* kStyle = R"(<style>
+body { font: 14px/1.4 system-ui, sans-serif; margin: 24px auto; max-width: 720px; color: #222; }
+h1 { font-size: 22px; margin-bottom: 4px; } h2 { font-size: 17px; margin-top: 28px; }
+.status { font-weight: 600; } .pass { color: #11803a; } .fail { color: #c0262d; }
+table { border-collapse: collapse; width: 100%; } td, th { padding: 2px 8px; text-align: left; }
+tr:nth-child(even) td { background: #f4f4f6; } tr.group th { border-top: 1px solid #bbb; padding-top: 8px; }
+td:nth-child(2) { font-variant-numeric: tabular-nums; }
+.note { color: #555; } figure { margin: 8px 0; }
+svg text { font: 11px system-ui, sans-serif; fill: #333; } svg .title { font-size: 13px; font-weight: 600; }
+svg .grid { stroke: #e4e4e8; } svg .frame { fill: none; stroke: #999; }
+svg line.event { stroke: #aaa; stroke-dasharray: 3 3; } svg text.event { fill: #888; font-size: 10px; }
+img, video { max-width: 100%; } ul.files { columns: 2; }
+</style>
+)";
+
+}  // namespace
+
+std::string report_html(const fs::path& dir, const LogTable& table) {
+  Json summary;
+  try {
+    summary = Json::parse(slurp(dir / "summary.json"));
+  } catch (const Json::exception& e) {
+    throw OutputError((dir / "summary.json").string() + ": " + e.what());
+  }
+  Log log{table, {}};
+  log.t = log.column("t");
+  std::map<int, std::string> colors;
+  if (summary.contains("finger_colors") && summary["finger_colors"].is_object())
+    for (const auto& [k, v] : summary["finger_colors"].items())
+      if (k.size() > 1 && v.is_string()) colors[std::atoi(k.c_str() + 1)] = v.get<std::string>();
+
+  const std::string name = summary.value("scenario", std::string("run"));
+  const std::string status = summary.value("status", std::string("?"));
+  std::ostringstream o;
+  o << "<!DOCTYPE html>\n<html lang='en'>\n<head>\n<meta charset='utf-8'>\n<title>" << escape(name)
+    << ": " << escape(status) << "</title>\n"
+    << kStyle << "</head>\n<body>\n<h1>" << escape(name) << "</h1>\n<p class='status "
+    << (status == "completed" ? "pass" : "fail") << "'>" << escape(status);
+  const std::string message = summary.value("message", std::string());
+  if (!message.empty()) o << ": " << escape(message);
+  o << "</p>\n<p class='note'>" << number(summary.value("simulated_s", kNaN)) << " s simulated in "
+    << summary.value("control_periods", 0L) << " control periods.</p>\n";
+  if (summary.contains("criteria") && summary["criteria"].is_object())
+    o << criteria_table(summary["criteria"]);
+  else
+    o << figures_table(summary);
+  o << "<h2>Plots</h2>\n" << plots(log, colors);
+  std::error_code ec;
+  const fs::path snapshots = dir / "snapshots.png";
+  if (fs::is_regular_file(snapshots, ec)) {
+    o << "<h2>Snapshots</h2>\n";
+    if (fs::file_size(snapshots, ec) <= kMaxInlined)
+      o << "<img alt='four moments of the run' src='data:image/png;base64,"
+        << base64(slurp(snapshots)) << "'>\n";
+    else
+      o << "<p><a href='snapshots.png'>snapshots.png</a></p>\n";
+  }
+  if (fs::is_regular_file(dir / "run.mp4", ec))
+    o << "<h2>Video</h2>\n<video controls preload='metadata' src='run.mp4'></video>\n";
+  o << files_list(dir) << "</body>\n</html>\n";
+  return o.str();
+}
+
+LogTable read_log(const fs::path& dir) {
+  try {
+    return table_of(read_csv((dir / "log.csv").string()));
+  } catch (const std::runtime_error& e) {
+    throw OutputError(e.what());
+  }
+}
+
+void write_report(const fs::path& dir, const LogTable* log) {
+  std::error_code ec;
+  if (!fs::is_regular_file(dir / RunDirectory::kMarker, ec))
+    throw OutputError(dir.string() + ": not a handsim run (no " +
+                      std::string(RunDirectory::kMarker) + ")");
+  write_atomically(dir / "report.html",
+                   log ? report_html(dir, *log) : report_html(dir, read_log(dir)));
+}
+
+}  // namespace handsim::scenario
