@@ -274,10 +274,16 @@ std::string chart(const std::string& title, const std::vector<double>& t,
   return o.str();
 }
 
+// #rrggbb: what a colour from summary.json must be to go into the page's markup.
+bool is_hex_color(const std::string& s) {
+  return s.size() == 7 && s[0] == '#' &&
+         s.find_first_not_of("0123456789abcdefABCDEF", 1) == std::string::npos;
+}
+
 std::string darker(const std::string& hex) {
-  if (hex.size() != 7 || hex[0] != '#') return hex;
+  if (!is_hex_color(hex)) return hex;
   char out[8];
-  const unsigned v = static_cast<unsigned>(std::stoul(hex.substr(1), nullptr, 16));
+  const unsigned v = static_cast<unsigned>(std::strtoul(hex.c_str() + 1, nullptr, 16));
   std::snprintf(out, sizeof out, "#%02x%02x%02x", ((v >> 16) & 255) * 55 / 100,
                 ((v >> 8) & 255) * 55 / 100, (v & 255) * 55 / 100);
   return out;
@@ -484,7 +490,8 @@ std::string report_html(const fs::path& dir, const LogTable& table) {
   std::map<int, std::string> colors;
   if (summary.contains("finger_colors") && summary["finger_colors"].is_object())
     for (const auto& [k, v] : summary["finger_colors"].items())
-      if (k.size() > 1 && v.is_string()) colors[std::atoi(k.c_str() + 1)] = v.get<std::string>();
+      if (k.size() > 1 && v.is_string() && is_hex_color(v.get<std::string>()))
+        colors[std::atoi(k.c_str() + 1)] = v.get<std::string>();
 
   const std::string name = summary.value("scenario", std::string("run"));
   const std::string status = summary.value("status", std::string("?"));

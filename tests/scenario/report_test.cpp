@@ -60,7 +60,8 @@ TEST(Report, EveryRunHasAPageThatNeedsNoNetwork) {
 TEST(Report, CriteriaAreJudgedAgainstTheirLimitsAndTextIsEscaped) {
   const fs::path dir = headless_run("report_criteria");
   std::ofstream(dir / "summary.json") << R"({"scenario": "screwing", "status": "grasp_lost",
-    "message": "a < b & c", "criteria": {"ok": false,
+    "message": "a < b & c", "finger_colors": {"f1": "'/><script>x</script>", "f2": "#123456"},
+    "criteria": {"ok": false,
     "tracking": {"max_position_error_mm": 4.0, "hold_s": 0.7, "end_orientation_error_rad": 0.02,
                  "limits": {"max_position_error_mm": ["<", 3], "hold_s": [">=", 0.5],
                             "end_orientation_error_rad": ["<", 0.01]}, "ok": false},
@@ -84,6 +85,8 @@ TEST(Report, CriteriaAreJudgedAgainstTheirLimitsAndTextIsEscaped) {
             std::string::npos);
   EXPECT_NE(html.find("grasp_lost: a &lt; b &amp; c"), std::string::npos);
   EXPECT_EQ(html.find("a < b"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);  // a colour that is not one is left out
+  EXPECT_NE(html.find("stroke='#123456'"), std::string::npos);
 }
 
 TEST(Report, OnlyARunsDirectoryGetsOne) {
