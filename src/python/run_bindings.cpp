@@ -12,6 +12,7 @@
 #include "bindings.h"
 #include "handsim/control/controller.h"
 #include "handsim/scenario/load_error.h"
+#include "handsim/scenario/report.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "handsim/scenario/scene_file.h"
@@ -151,6 +152,8 @@ void bind_run(py::module_& m) {
       },
       "path"_a, "overrides"_a);
   m.def("_parse_scenario", &scenario::parse_scenario, "text"_a, "name"_a, "overrides"_a);
+  m.def(
+      "_write_report", [](const std::string& dir) { scenario::write_report(dir); }, "dir"_a);
   m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
         "time_limit_s"_a);
 }

@@ -156,6 +156,13 @@ def test_a_cluster_of_worker_processes_gives_the_serial_sweep(tmp_path, source, 
         sc = yaml.safe_load(f)
     assert sc["object"]["mass"] == 0.14 and sc["object"]["friction"] == 1.0
     assert (tmp_path / "cluster" / "heatmap.png").stat().st_size > 1000
+    # The index links each point's report, which shows the point's criteria.
+    index = (tmp_path / "cluster" / "index.html").read_text()
+    assert "src='data:image/png;base64," in index
+    for k in range(6):
+        assert f"<a href='points/{k:04d}/report.html'>{k:04d}</a>" in index
+        report = (tmp_path / "cluster" / f"points/{k:04d}/report.html").read_text()
+        assert "Criteria: <span class='pass'>every one met</span>" in report
 
 
 def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_exe, cluster):
@@ -234,6 +241,9 @@ def test_a_point_that_crashes_its_worker_or_hangs_is_recorded_and_the_rest_run(
     assert rows[("0.1", "1000")]["status"] == "failed"
     assert rows[("0.1", "1000")]["message"] == "timed out after 3 s"
     assert sorted(os.listdir(tmp_path / "out" / "points")) == ["0000"]
+    index = (tmp_path / "out" / "index.html").read_text()
+    assert "<a href='points/0000/report.html'>0000</a>" in index
+    assert "<tr><td>0002</td><td>0.12</td><td>3</td><td>failed</td>" in index
 
 
 def test_a_point_whose_process_crashes_or_hangs_is_recorded_and_the_rest_run(

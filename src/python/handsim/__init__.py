@@ -86,6 +86,12 @@ if _core is not None:
         return _core._run(scenario, None if out is None else str(out), force, render,
                           force_method, time_limit_s or 0.0)
 
+    def write_report(run_dir):
+        """Writes run_dir/report.html again from the run's files, as `handsim report`
+        does (after the criteria are in its summary.json). Raises OutputError when
+        run_dir is not a run handsim wrote."""
+        _core._write_report(str(run_dir))
+
     def criteria(result, scenario):
         """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run
         that handsim.run() returned, as they would be computed from its files."""

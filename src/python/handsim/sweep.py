@@ -13,10 +13,13 @@ process). DIR gets
     sweep.json        the points, for resuming (a sweep into DIR resumes only these)
     results.csv       one row per finished point: parameters, status, criteria, directory
     points/NNNN/      each point's log.csv, summary.json (with its criteria), scenario.yaml
+                      and report.html
     heatmap.png       two swept keys: the plotted criterion over them (plot.png for one)
+    index.html        the results as a sortable table, the plot, a link to each report
 """
 
 import argparse
+import base64
 import csv
 import functools
 import hashlib
@@ -240,11 +243,18 @@ def _criteria_or_why(compute):
         return {"ok": False, "why": f"criteria: {e}"}
 
 
+POINT_FILES = ("log.csv", "scenario.yaml", "summary.json", "report.html")
+
+
 def _point_result(summary, criteria, out):
-    """What a worker sends back: the summary with its criteria, and the run's files."""
+    """What a worker sends back: the run's files, its summary.json with the criteria and
+    its report.html written again with them."""
+    import handsim
     summary["criteria"] = criteria
-    files = {"summary.json": (json.dumps(summary, indent=2) + "\n").encode()}
-    for name in ("log.csv", "scenario.yaml"):
+    write_atomically(os.path.join(out, "summary.json"), json.dumps(summary, indent=2) + "\n")
+    handsim.write_report(out)
+    files = {}
+    for name in POINT_FILES:
         with open(os.path.join(out, name), "rb") as f:
             files[name] = f.read()
     return {"status": summary["status"], "message": summary["message"], "criteria": criteria,
@@ -499,6 +509,72 @@ def _edges(v):
     return [2 * v[0] - mids[0]] + mids + [2 * v[-1] - mids[-1]]
 
 
+# ---- The index page ----
+
+_SORT_SCRIPT = """
+for (const th of document.querySelectorAll("th")) th.addEventListener("click", () => {
+  const table = th.closest("table"), body = table.tBodies[0], k = th.cellIndex;
+  const up = th.dataset.order !== "up";
+  for (const other of table.querySelectorAll("th")) delete other.dataset.order;
+  th.dataset.order = up ? "up" : "down";
+  const key = (row) => {
+    const text = row.cells[k].textContent, x = parseFloat(text);
+    return isNaN(x) ? text : x;
+  };
+  const rows = [...body.rows].sort((a, b) => {
+    const x = key(a), y = key(b);
+    const c = typeof x === typeof y ? (x < y ? -1 : x > y ? 1 : 0) : typeof x === "number" ? -1 : 1;
+    return up ? c : -c;
+  });
+  for (const r of rows) body.appendChild(r);
+});
+"""
+
+
+def write_index(out, spec, rows, figure):
+    """DIR/index.html: one page that opens with no network: the plot, and a row per
+    point (its keys, status, what failed, message) linking its report; a click on a
+    column's head sorts by it."""
+    from html import escape
+    keys = spec["keys"]
+    ok = sum(1 for r in rows if str(r.get("ok")) == "True")
+    failed = sum(1 for r in rows if r["status"] == FAILED)
+    parts = [
+        "<!DOCTYPE html>\n<html lang='en'>\n<head>\n<meta charset='utf-8'>\n<title>",
+        escape(f"sweep of {os.path.basename(spec['scenario'])}"), "</title>\n<style>\n"
+        "body { font: 14px/1.4 system-ui, sans-serif; margin: 24px; color: #222; }\n"
+        "table { border-collapse: collapse; } td, th { padding: 2px 8px; text-align: left; }\n"
+        "th { cursor: pointer; border-bottom: 1px solid #999; user-select: none; }\n"
+        "th[data-order=up]::after { content: ' \\25b2'; } "
+        "th[data-order=down]::after { content: ' \\25bc'; }\n"
+        "tr:nth-child(even) td { background: #f4f4f6; } .pass { color: #11803a; } "
+        ".fail { color: #c0262d; } img { max-width: 100%; }\n</style>\n</head>\n<body>\n",
+        f"<h1>{escape(os.path.basename(spec['scenario']))}: {len(rows)} points</h1>\n",
+        f"<p>{ok} meet every criterion, {failed} failed to run. Keys: "
+        f"{escape(', '.join(keys))}. The table as CSV: <a href='results.csv'>results.csv</a>."
+        "</p>\n"]
+    if figure:
+        with open(os.path.join(out, figure), "rb") as f:
+            data = base64.b64encode(f.read()).decode()
+        parts.append(f"<img alt='{escape(figure)}' src='data:image/png;base64,{data}'>\n")
+    parts.append("<table>\n<thead><tr><th>point</th>" +
+                 "".join(f"<th>{escape(k)}</th>" for k in keys) +
+                 "<th>status</th><th>criteria</th><th>why</th><th>message</th></tr></thead>\n"
+                 "<tbody>\n")
+    for r in rows:
+        point = f"{int(r['point']):04d}"
+        link = (f"<a href='{escape(r['dir'])}/report.html'>{point}</a>"
+                if r.get("dir") else point)
+        met = str(r.get("ok")) == "True"
+        parts.append(
+            f"<tr><td>{link}</td>" + "".join(f"<td>{escape(str(r.get(k, '')))}</td>" for k in keys) +
+            f"<td>{escape(r['status'])}</td><td class='{'pass' if met else 'fail'}'>"
+            f"{'met' if met else 'not met'}</td><td>{escape(_why(r).replace(chr(10), ', '))}</td>"
+            f"<td>{escape(str(r.get('message', '')))}</td></tr>\n")
+    parts.append(f"</tbody>\n</table>\n<script>{_SORT_SCRIPT}</script>\n</body>\n</html>\n")
+    write_atomically(os.path.join(out, "index.html"), "".join(parts))
+
+
 # ---- The sweep ----
 
 class Progress:
@@ -599,7 +675,9 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
     bar.close()
     ordered = [rows[i] for i in sorted(rows)]
     write_results(out, ordered)
-    return ordered, plot(out, spec, ordered)
+    figure = plot(out, spec, ordered)
+    write_index(out, spec, ordered, figure)
+    return ordered, figure
 
 
 def _why_lost(e):
