@@ -108,7 +108,7 @@ void draw_mesh(const std::vector<Eigen::Vector3d>& v, const std::vector<std::arr
 // buffers, where immediate mode would send every vertex from the CPU every frame.
 struct Meshes {
   GLuint base = 0;
-  enum : GLuint { kSphere, kUpper, kLower, kCylinder, kCone, kCount };
+  enum : GLuint { kSphere, kUpper, kLower, kCylinder, kCone, kOpenCone, kCount };
   Meshes() {
     base = glGenLists(kCount);
     glNewList(base + kSphere, GL_COMPILE);
@@ -128,6 +128,9 @@ struct Meshes {
     glNewList(base + kCone, GL_COMPILE);
     draw_cylinder(1, 0, 0, 1);
     draw_disk(0, false);
+    glEndList();
+    glNewList(base + kOpenCone, GL_COMPILE);  // the mantle alone, for a friction cone
+    draw_cylinder(1, 0, 0, 1);
     glEndList();
   }
   // Mesh `which` scaled by (r, r, h) after a shift of z0 along z (GL_NORMALIZE keeps the
@@ -170,6 +173,29 @@ void draw_arrows(const std::vector<Arrow>& arrows, const Meshes& meshes) {
     color(a.color);
     draw_arrow(a, meshes, 0);
   }
+}
+
+// Translucent, both sides, over what is drawn and hidden by the object alone (the depth
+// buffer holds only the shapes that hide arrows), writing no depth.
+void draw_cones(const std::vector<Cone>& cones, const Meshes& meshes) {
+  if (cones.empty()) return;
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glDisable(GL_CULL_FACE);
+  glDepthMask(GL_FALSE);
+  for (const Cone& c : cones) {
+    glPushMatrix();
+    // The mesh's base at z = -length, its apex at the origin, opening along -z: the
+    // cone's axis is the frame's -z.
+    multiply(Eigen::Translation3d(c.apex_W) *
+             Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), -c.axis_W));
+    glColor4f(c.color.r, c.color.g, c.color.b, 0.35f);
+    meshes.draw(Meshes::kOpenCone, c.length * std::tan(c.half_angle), -c.length, c.length);
+    glPopMatrix();
+  }
+  glDepthMask(GL_TRUE);
+  glEnable(GL_CULL_FACE);
+  glDisable(GL_BLEND);
 }
 
 void draw_shape(const Shape& s, const Meshes& meshes) {
@@ -266,6 +292,7 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
     if (s.hides_arrows) draw_shape(s, meshes_);
   glColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   draw_arrows(scene.arrows, meshes_);
+  draw_cones(scene.cones, meshes_);
   glDisable(GL_DEPTH_TEST);
   glDisable(GL_CULL_FACE);
 

@@ -350,6 +350,7 @@ class FrameRecorder {
     for (Recorded& r : recorded_) {
       r.scene.shapes.reserve(shapes);
       r.scene.arrows.reserve(2 * fingers);
+      r.scene.cones.reserve(fingers);
     }
   }
 
@@ -365,7 +366,7 @@ class FrameRecorder {
     if (count_ == recorded_.size()) recorded_.emplace_back();
     Recorded& r = recorded_[count_++];
     const auto r0 = Clock::now();
-    describe(world, p.sensors, p.out, world.time() / sc_.duration, 1.0, r.scene);
+    describe(world, p.sensors, p.out, world.time() / sc_.duration, 1.0, r.scene, sc_.render.cones);
     summary.scene_s += seconds_since(r0);
     r.frame = frame;
     r.t = world.time();

@@ -837,6 +837,7 @@ void render_fields(A& a, RenderConfig& r, double duration) {
   });
   // 0: the scale that draws the run's largest force kAutoArrowLength long.
   a.field("arrow_scale", r.arrow_scale, Number{.lo = 0, .hi = kMaxLength, .unit = "m/N"});
+  a.field("cones", r.cones, Boolean{});
   a.list("cameras", r.cameras, Count{1, kMaxCameras, "cameras"},
          [&](auto& c, render::Camera& cam) { camera_fields(c, cam, r.cameras); });
   a.list("snapshots", r.snapshots, Count{0, 4, "snapshots", "one per panel"},

@@ -90,9 +90,10 @@ std::string hex(const render::Color& c) {
 }
 
 void describe(const sim::World& world, const model::Sensors& s, const control::ControlOutput& out,
-              double progress, double arrow_scale, render::Scene& scene) {
+              double progress, double arrow_scale, render::Scene& scene, bool cones) {
   scene.shapes.clear();
   scene.arrows.clear();
+  scene.cones.clear();
   const model::WorldModel& m = world.model();
   render::Shape shape;
   shape.kind = render::Shape::Kind::kBox;
@@ -152,6 +153,9 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
           {fs.contact_point_W, arrow_scale * cmd.desired_force_W, finger_color(f), 2.2});
     scene.arrows.push_back(
         {fs.contact_point_W, arrow_scale * fs.force_W, darker(finger_color(f)), 1.0});
+    if (cones && fs.normal_W.norm() > 0.5)
+      scene.cones.push_back({fs.contact_point_W, -fs.normal_W.normalized(),
+                             std::atan(m.object.friction), kConeLength, finger_color(f)});
   }
   scene.progress = progress;
   scene.progress_color = phase_color(out.phase);

@@ -1,6 +1,7 @@
 // What the frames show, checked on the scene description the renderer draws: the screwing
 // task in the ODE world, stepped by its controller to the grasp and to the turn.
 #include <algorithm>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -134,6 +135,37 @@ TEST(SceneView, FramesCarryTheTimeAndThePhase) {
       EXPECT_TRUE(v == 255 || v < 60) << x << ", " << y << ": " << v;
     }
   EXPECT_GT(dark_pixels(sheet, 4, 5, 320, 15), 25);
+}
+
+// With cones, each finger in contact has its friction cone: apex at the contact point,
+// opening outward (against the inward normal) by atan of the object's friction, in the
+// finger's colour; the measured force of a finger that holds lies within it. Without,
+// none.
+TEST(SceneView, FrictionConesOpenOutwardFromTheContacts) {
+  Stepped s;
+  s.run_to(1.0);
+  const model::Sensors& sensors = s.world.sensors();
+  render::Scene plain, with;
+  describe(s.world, sensors, s.out, 0.5, 0.01, plain);
+  describe(s.world, sensors, s.out, 0.5, 0.01, with, true);
+  EXPECT_TRUE(plain.cones.empty());
+  std::size_t next = 0;
+  for (std::size_t f = 0; f < sensors.fingers.size(); ++f) {
+    const model::FingerSensors& fs = sensors.fingers[f];
+    if (!fs.in_contact) continue;
+    ASSERT_LT(next, with.cones.size());
+    const render::Cone& c = with.cones[next++];
+    EXPECT_TRUE(c.apex_W.isApprox(fs.contact_point_W));
+    EXPECT_TRUE(c.axis_W.isApprox(-fs.normal_W.normalized()));
+    EXPECT_DOUBLE_EQ(c.half_angle, std::atan(s.sc.world.object.friction));
+    EXPECT_DOUBLE_EQ(c.length, kConeLength);
+    EXPECT_EQ(hex(c.color), hex(finger_color(static_cast<int>(f))));
+    // The force on the object, seen from the contact: its tail lies within the cone.
+    const double angle = std::acos(std::clamp((-fs.force_W).normalized().dot(c.axis_W), -1.0, 1.0));
+    EXPECT_LT(angle, c.half_angle) << "finger " << f + 1;
+  }
+  EXPECT_EQ(next, with.cones.size());
+  EXPECT_GE(next, 4u);
 }
 
 }  // namespace

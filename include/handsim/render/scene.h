@@ -42,6 +42,16 @@ struct Arrow {
   double thickness = 1.0;  // relative: a thicker arrow stays visible under a thinner one
 };
 
+// A friction cone: its apex at a contact, opening along `axis_W` (unit) by `half_angle`
+// (rad, atan mu) over `length` (m); drawn translucent, after everything else.
+struct Cone {
+  Eigen::Vector3d apex_W = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis_W = Eigen::Vector3d::UnitZ();
+  double half_angle = 0;
+  double length = 0;
+  Color color;
+};
+
 struct Camera {
   std::string name = "main";  // frames go to frames/<name>/
   // Framing the paper's hand and box with little empty space.
@@ -55,6 +65,7 @@ struct Camera {
 struct Scene {
   std::vector<Shape> shapes;
   std::vector<Arrow> arrows;
+  std::vector<Cone> cones;
   double progress = 0;  // 0..1: drawn as a bar along the image's top edge (the time)
   Color progress_color{0.2f, 0.6f, 0.9f};  // the phase's colour
 };

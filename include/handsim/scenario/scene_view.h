@@ -24,6 +24,7 @@ struct RenderConfig {
   // before the grasp, lifted, turned, after the break. The loader's default is 10%, 40%,
   // 70% and 97% of the duration.
   std::vector<double> snapshots;
+  bool cones = false;  // each contact's friction cone (the object's friction) in the frames
 };
 
 inline constexpr double kAutoArrowLength = 0.03;  // m
@@ -52,9 +53,13 @@ void draw_legend(int fingers, double arrow_scale, render::Image& sheet);
 // period's sensors and controller output. Each finger in contact gets two arrows in its
 // colour, both ending at the contact point with the force the finger applies (so they
 // start outside the object and point into it): the desired force thick, the measured one
-// thin and darker, `arrow_scale` m per N.
+// thin and darker, `arrow_scale` m per N. With `cones`, each contact also gets its friction
+// cone at the object's friction, opening outward from the contact point: a force is within
+// friction where its arrow lies inside its cone.
 void describe(const sim::World& world, const model::Sensors& sensors,
               const control::ControlOutput& out, double progress, double arrow_scale,
-              render::Scene& scene);
+              render::Scene& scene, bool cones = false);
+
+inline constexpr double kConeLength = 0.016;  // m, along the cone's axis
 
 }  // namespace handsim::scenario
