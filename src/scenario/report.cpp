@@ -24,6 +24,7 @@ namespace {
 
 using Json = nlohmann::ordered_json;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr int kMaxTicks = 12;  // per axis: tick_step() gives at most about seven
 constexpr std::uintmax_t kMaxInlined = 16u << 20;  // bytes: a larger snapshot sheet is linked
 
 std::string slurp(const fs::path& p) {
@@ -221,16 +222,23 @@ std::string chart(const std::string& title, const std::vector<double>& t,
   o << "<figure><svg xmlns='http://www.w3.org/2000/svg' viewBox='0 0 " << W << ' ' << H
     << "' width='" << W << "' height='" << H << "' role='img'><title>" << escape(title)
     << "</title>\n<text x='" << L << "' y='16' class='title'>" << escape(title) << "</text>\n";
-  const double ys = tick_step(hi - lo);
-  for (double v = std::ceil(lo / ys) * ys; v <= hi; v += ys)
+  // Ticks counted, not stepped: at 1e17 a step of 0.5 would leave v where it is.
+  const double ys = tick_step(hi - lo), y_first = std::ceil(lo / ys) * ys;
+  for (int i = 0; i < kMaxTicks; ++i) {
+    const double v = y_first + i * ys;
+    if (!(v <= hi)) break;
     o << "<line x1='" << L << "' x2='" << W - R << "' y1='" << y(v) << "' y2='" << y(v)
       << "' class='grid'/><text x='" << L - 4 << "' y='" << y(v) + 4
       << "' class='tick' text-anchor='end'>" << number(std::abs(v) < ys * 1e-6 ? 0 : v)
       << "</text>\n";
-  const double xs = tick_step(t1 - t0);
-  for (double v = std::ceil(t0 / xs) * xs; v <= t1 + 1e-9; v += xs)
+  }
+  const double xs = tick_step(t1 - t0), x_first = std::ceil(t0 / xs) * xs;
+  for (int i = 0; i < kMaxTicks; ++i) {
+    const double v = x_first + i * xs;
+    if (!(v <= t1 + 1e-9)) break;
     o << "<text x='" << x(v) << "' y='" << H - B + 16 << "' class='tick' text-anchor='middle'>"
       << number(v) << "</text>\n";
+  }
   o << "<text x='" << W - R << "' y='" << H - 2
     << "' class='tick' text-anchor='end'>t (s)</text>\n";
   for (const Marker& m : markers) {

@@ -89,6 +89,22 @@ TEST(Report, CriteriaAreJudgedAgainstTheirLimitsAndTextIsEscaped) {
   EXPECT_NE(html.find("stroke='#123456'"), std::string::npos);
 }
 
+// Numbers a log may hold but no run gives: huge, flat at a huge value, infinite. The
+// page is written, in bounded time, with no NaN in its coordinates.
+TEST(Report, AnyLogGivesAPage) {
+  const fs::path dir = headless_run("report_odd_log");
+  // iterations: 16 apart at 1e17, where a tick step of 5 adds nothing.
+  std::ofstream(dir / "log.csv") << "t,phase,iterations,f1_contact,f1_des_x\n"
+                                    "0,grasp,1e17,1,1e308\n"
+                                    "0.01,lift,1.0000000000000002e17,0,-inf\n"
+                                    "0.02,lift,,1,\n";
+  write_report(dir);
+  const std::string html = slurp(dir / "report.html");
+  EXPECT_NE(html.find("Sigma method: evaluations"), std::string::npos);
+  EXPECT_EQ(html.find("f1: contact force"), std::string::npos);  // nothing finite to draw
+  EXPECT_EQ(html.find("nan"), std::string::npos);
+}
+
 TEST(Report, OnlyARunsDirectoryGetsOne) {
   const fs::path dir = fs::path(::testing::TempDir()) / (std::to_string(getpid()) + "_not_a_run");
   fs::remove_all(dir);
