@@ -92,8 +92,10 @@ py::dict log_arrays(const scenario::LogTable& t) {
 }
 
 py::dict run(const scenario::Scenario& sc, const std::optional<std::string>& out, bool force,
-             bool render, const std::optional<py::function>& force_method, double time_limit_s) {
+             bool render, const std::optional<py::function>& force_method, double time_limit_s,
+             bool report) {
   scenario::RunOptions options;
+  options.report = report;
   options.wall_limit_s = time_limit_s;
   options.write_files = out.has_value();
   if (out) options.out_dir = *out;
@@ -155,7 +157,7 @@ void bind_run(py::module_& m) {
   m.def(
       "_write_report", [](const std::string& dir) { scenario::write_report(dir); }, "dir"_a);
   m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
-        "time_limit_s"_a);
+        "time_limit_s"_a, "report"_a);
 }
 
 }  // namespace handsim::python

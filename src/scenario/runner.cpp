@@ -621,9 +621,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   const long periods = sc.control_periods();
   // The log in memory: the caller's, or the report's.
   LogTable own_table;
-  LogTable* const log_table = options.table != nullptr                ? options.table
-                              : options.write_files && options.report ? &own_table
-                                                                      : nullptr;
+  LogTable* log_table = options.table;
+  if (log_table == nullptr && options.write_files && options.report) log_table = &own_table;
   std::optional<TableRow> table_row;
   if (log_table != nullptr) {
     LogTable& table = *log_table;

@@ -286,7 +286,8 @@ def run_point_here(scenario_yaml, label, timeout_s):
         out = os.path.join(tmp, "run")
         try:
             sc = handsim.parse_scenario(scenario_yaml, label)
-            result = handsim.run(sc, out, time_limit_s=timeout_s)
+            # The report is written once the criteria are in summary.json.
+            result = handsim.run(sc, out, time_limit_s=timeout_s, report=False)
         except TimeoutError:
             return _failed(f"timed out after {timeout_s:g} s")
         except (ValueError, OSError) as e:  # LoadError, OutputError
