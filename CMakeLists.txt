@@ -147,13 +147,47 @@ handsim_layer(control
   SOURCES src/control/hold_press.cpp src/control/grasp_controller.cpp src/control/gait_planner.cpp
   PUBLIC handsim_model handsim_gfo)
 
+# The 3D replay of report.html: src/scenario/replay/viewer.js and three.js, bundled by
+# esbuild (both pinned by src/scenario/replay/package-lock.json, installed by
+# tools/setup.sh with npm ci) and compiled in as a text that every run's page inlines.
+option(HANDSIM_REPLAY "Build the 3D replay into report.html (needs Node.js and npm ci)" ON)
+set(HANDSIM_REPLAY_DIR ${PROJECT_SOURCE_DIR}/src/scenario/replay)
+set(HANDSIM_REPLAY_SOURCE ${PROJECT_BINARY_DIR}/generated/replay_script.cpp)
+if(HANDSIM_REPLAY)
+  find_program(HANDSIM_NODE node)
+  if(NOT HANDSIM_NODE OR NOT EXISTS ${HANDSIM_REPLAY_DIR}/node_modules/esbuild/package.json
+     OR NOT EXISTS ${HANDSIM_REPLAY_DIR}/node_modules/three/package.json)
+    message(FATAL_ERROR "The 3D replay needs Node.js and the packages of "
+      "src/scenario/replay/package-lock.json: run tools/setup.sh (or npm ci in "
+      "src/scenario/replay), or configure with -DHANDSIM_REPLAY=OFF for pages without it.")
+  endif()
+  set(bundle ${PROJECT_BINARY_DIR}/generated/replay_bundle.js)
+  add_custom_command(OUTPUT ${bundle}
+    COMMAND ${HANDSIM_NODE} ${HANDSIM_REPLAY_DIR}/bundle.mjs ${bundle}
+    DEPENDS ${HANDSIM_REPLAY_DIR}/viewer.js ${HANDSIM_REPLAY_DIR}/bundle.mjs
+            ${HANDSIM_REPLAY_DIR}/package-lock.json
+    COMMENT "Bundling the 3D replay (three.js and viewer.js)")
+else()
+  set(bundle "")
+endif()
+add_custom_command(OUTPUT ${HANDSIM_REPLAY_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${bundle} -DOUTPUT=${HANDSIM_REPLAY_SOURCE}
+          -DSYMBOL=kReplayScript -P ${PROJECT_SOURCE_DIR}/tools/cmake/embed_text.cmake
+  DEPENDS ${bundle} ${PROJECT_SOURCE_DIR}/tools/cmake/embed_text.cmake
+  COMMENT "Embedding the 3D replay's script")
+
+# One literal of the whole script: longer than ISO C++ asks compilers to support, not GCC's
+# or clang's limit.
+set_source_files_properties(${HANDSIM_REPLAY_SOURCE} PROPERTIES COMPILE_OPTIONS -Wno-overlength-strings)
+
 # scenario: scenario and grasp files, the runner, its outputs and log comparison.
 handsim_layer(scenario
   SOURCES src/scenario/yaml_reader.cpp src/scenario/fields.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
     src/scenario/mesh_file.cpp src/scenario/urdf_hand.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
-          src/scenario/report.cpp
+          src/scenario/report.cpp src/scenario/replay.cpp src/scenario/base64.cpp
+          ${HANDSIM_REPLAY_SOURCE}
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2 PkgConfig::URDFDOM Threads::Threads)
 

@@ -78,8 +78,9 @@ target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE
 gtest_discover_tests(sim_test PROPERTIES LABELS unit)
 
 add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/runner_test.cpp
-  scenario/scene_view_test.cpp scenario/report_test.cpp)
-target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main)
+  scenario/scene_view_test.cpp scenario/report_test.cpp scenario/replay_test.cpp)
+target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main
+                      nlohmann_json::nlohmann_json)
 target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(scenario_run_test PROPERTIES LABELS unit)
@@ -105,6 +106,15 @@ add_test(NAME screwing_task
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/screwing_test.py
           $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
 set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
+
+# report.html's 3D replay in headless Chromium (Debian chromium, from tools/setup.sh),
+# driven through the DevTools protocol; skipped where Chromium is absent.
+if(HANDSIM_REPLAY)
+  add_test(NAME replay_browser
+    COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/replay_browser_test.py
+            $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(replay_browser PROPERTIES LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77)
+endif()
 
 # The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,
 # regeneration): the paper's box, the other shapes, and the hands from URDF files.

@@ -155,7 +155,9 @@ void bind_run(py::module_& m) {
       "path"_a, "overrides"_a);
   m.def("_parse_scenario", &scenario::parse_scenario, "text"_a, "name"_a, "overrides"_a);
   m.def(
-      "_write_report", [](const std::string& dir) { scenario::write_report(dir); }, "dir"_a);
+      "_write_report",
+      [](const std::string& dir, bool replay) { scenario::write_report(dir, nullptr, replay); },
+      "dir"_a, "replay"_a);
   m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
         "time_limit_s"_a, "report"_a);
 }

@@ -14,9 +14,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include "base64.h"
 #include "handsim/scenario/csv.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
+#include "replay_script.h"
 
 namespace handsim::scenario {
 namespace fs = std::filesystem;
@@ -55,21 +57,6 @@ std::string escape(const std::string& s) {
       default:
         out += c;
     }
-  }
-  return out;
-}
-
-std::string base64(const std::string& bytes) {
-  static constexpr char kDigits[] =
-      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (std::size_t i = 0; i < bytes.size(); i += 3) {
-    const std::size_t n = std::min<std::size_t>(3, bytes.size() - i);
-    unsigned v = 0;
-    for (std::size_t k = 0; k < 3; ++k)
-      v = v << 8 | (k < n ? static_cast<unsigned char>(bytes[i + k]) : 0u);
-    for (std::size_t k = 0; k < 4; ++k) out += k <= n ? kDigits[(v >> (18 - 6 * k)) & 63] : '=';
   }
   return out;
 }
@@ -348,6 +335,40 @@ std::string plots(const Log& log, const std::map<int, std::string>& colors) {
   return out;
 }
 
+// ---- The 3D replay ----
+
+// The replay's section: its data (replay.json, checked to be JSON, with every '<' as
+// \u003c so that nothing in it can end the script element) and the bundled viewer.
+std::string replay_section(const fs::path& dir, bool replay) {
+  std::error_code ec;
+  const fs::path file = dir / "replay.json";
+  if (!fs::is_regular_file(file, ec)) return "";
+  std::string o = "<h2>3D replay</h2>\n";
+  if (!replay)
+    return o +
+           "<p class='note'>Not in this page, to keep a sweep's points small: <code>handsim "
+           "run scenario.yaml</code> runs this point again with its replay.</p>\n";
+  if (kReplayScript.empty())
+    return o +
+           "<p class='note'>This handsim was built without the 3D replay (HANDSIM_REPLAY "
+           "off); replay.json holds its data.</p>\n";
+  std::string data = slurp(file);
+  if (!Json::accept(data)) return o + "<p class='note'>replay.json is not JSON: no replay.</p>\n";
+  std::string safe;
+  safe.reserve(data.size());
+  for (char c : data) safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
+  o += "<div id='replay' class='replay'></div>\n"
+       "<p class='note'>Drag to orbit, scroll to zoom, right-drag to pan. Space plays and "
+       "pauses, the arrow keys step one control period; a marker under the slider seeks to "
+       "its event.</p>\n"
+       "<script type='application/json' id='handsim-replay-data'>";
+  o += safe;
+  o += "</script>\n<script>";
+  o += kReplayScript;
+  o += "</script>\n";
+  return o;
+}
+
 // ---- Criteria and figures ----
 
 // A limit as tools/screwing_report.py writes it: [op, number].
@@ -481,12 +502,21 @@ svg text { font: 11px system-ui, sans-serif; fill: #333; } svg .title { font-siz
 svg .grid { stroke: #e4e4e8; } svg .frame { fill: none; stroke: #999; }
 svg line.event { stroke: #aaa; stroke-dasharray: 3 3; } svg text.event { fill: #888; font-size: 10px; }
 img, video { max-width: 100%; } ul.files { columns: 2; }
+.replay canvas { display: block; border: 1px solid #ddd; outline: none; }
+.replay-controls { display: flex; gap: 8px; align-items: flex-start; margin-top: 6px; }
+.replay-controls > button { min-width: 64px; } .replay-timeline { flex: 1; }
+.replay-timeline input { width: 100%; margin: 4px 0 0 0; }
+.replay-time { font-variant-numeric: tabular-nums; min-width: 150px; padding-top: 3px; }
+.replay-events { position: relative; height: 14px; margin: 0 7px; }
+.replay-event { position: absolute; top: 0; width: 3px; height: 12px; padding: 0; border: 0;
+  transform: translateX(-1px); cursor: pointer; } .replay-event.phase { height: 14px; }
+.replay-event.lost { opacity: 0.55; }
 </style>
 )";
 
 }  // namespace
 
-std::string report_html(const fs::path& dir, const LogTable& table) {
+std::string report_html(const fs::path& dir, const LogTable& table, bool replay) {
   Json summary;
   try {
     summary = Json::parse(slurp(dir / "summary.json"));
@@ -516,6 +546,7 @@ std::string report_html(const fs::path& dir, const LogTable& table) {
     o << criteria_table(summary["criteria"]);
   else
     o << figures_table(summary);
+  o << replay_section(dir, replay);
   o << "<h2>Plots</h2>\n" << plots(log, colors);
   std::error_code ec;
   const fs::path snapshots = dir / "snapshots.png";
@@ -541,13 +572,13 @@ LogTable read_log(const fs::path& dir) {
   }
 }
 
-void write_report(const fs::path& dir, const LogTable* log) {
+void write_report(const fs::path& dir, const LogTable* log, bool replay) {
   std::error_code ec;
   if (!fs::is_regular_file(dir / RunDirectory::kMarker, ec))
     throw OutputError(dir.string() + ": not a handsim run (no " +
                       std::string(RunDirectory::kMarker) + ")");
   write_atomically(dir / "report.html",
-                   log ? report_html(dir, *log) : report_html(dir, read_log(dir)));
+                   log ? report_html(dir, *log, replay) : report_html(dir, read_log(dir), replay));
 }
 
 }  // namespace handsim::scenario

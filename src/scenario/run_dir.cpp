@@ -17,11 +17,11 @@ namespace fs = std::filesystem;
 namespace {
 
 // Every name a run writes at the top of its directory, temporaries included.
-constexpr std::array<std::string_view, 14> kRunFiles = {
-    RunDirectory::kMarker, "log.csv",        "log.csv.partial",   "summary.json",
-    "summary.json.tmp",    "scenario.yaml",  "scenario.yaml.tmp", "snapshots.png",
-    "snapshots.png.tmp",   "run.mp4",        "run.tmp.mp4",       "ffmpeg.log",
-    "report.html",         "report.html.tmp"};
+constexpr std::array<std::string_view, 16> kRunFiles = {
+    RunDirectory::kMarker, "log.csv",         "log.csv.partial",   "summary.json",
+    "summary.json.tmp",    "scenario.yaml",   "scenario.yaml.tmp", "snapshots.png",
+    "snapshots.png.tmp",   "run.mp4",         "run.tmp.mp4",       "ffmpeg.log",
+    "report.html",         "report.html.tmp", "replay.json",       "replay.json.tmp"};
 constexpr const char* kFrames = "frames";
 constexpr const char* kPlots = "plots";  // tools/plot_run.py's, part of the run it plots
 

@@ -24,6 +24,7 @@
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/scene_view.h"
 #include "handsim/sim/world.h"
+#include "replay.h"
 #include "video.h"
 
 namespace handsim::scenario {
@@ -640,6 +641,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   std::size_t next_event = 0;
   ContactTravel travel(num_fingers);
   NoisySensors sensors(sc.sensors, num_fingers);
+  std::optional<ReplayRecorder> replay;
+  if (options.write_files) replay.emplace(sc, world, world.sensors());
   std::vector<control::TimelineEvent> pushes;
   for (const control::TimelineEvent& e : sc.timeline)
     if (e.event == control::Event::kPush) pushes.push_back(e);
@@ -678,6 +681,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       table_row->end_row();
     }
     travel.update(world.sensors());
+    if (replay) replay->record(world, period.sensors, out);
     if (frames) frames->record(world, period, summary);
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
@@ -694,6 +698,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.contact_travel_m = travel.travel();
   summary.slip_m = travel.slip();
   if (options.write_files) {
+    write_atomically(dir / "replay.json", replay->json(summary.arrow_scale));
     write_atomically(dir / "summary.json", summary_json(sc, summary));
     if (options.report) write_report(dir, log_table);
     out_dir->commit();

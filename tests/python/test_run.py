@@ -87,8 +87,9 @@ def test_a_run_without_out_writes_nothing(source, tmp_path, monkeypatch):
 def test_a_run_with_out_writes_what_the_executable_does(source, tmp_path):
     sc = handsim.load_scenario(source / "scenes/screwing.yaml")
     r = handsim.run(sc, out=tmp_path / "run")
-    assert sorted(os.listdir(tmp_path / "run")) == [".handsim-run", "log.csv", "report.html",
-                                                      "scenario.yaml", "summary.json"]
+    assert sorted(os.listdir(tmp_path / "run")) == [".handsim-run", "log.csv", "replay.json",
+                                                      "report.html", "scenario.yaml",
+                                                      "summary.json"]
     with open(tmp_path / "run" / "log.csv") as f:
         assert len(list(csv.DictReader(f))) == len(r["log"]["t"])
     with pytest.raises(handsim.OutputError, match="previous run"):

@@ -45,10 +45,15 @@ TEST(Report, EveryRunHasAPageThatNeedsNoNetwork) {
   for (const char* f : {"log.csv", "summary.json", "scenario.yaml"})
     EXPECT_NE(html.find(std::string("<a href='") + f + "'>"), std::string::npos) << f;
   EXPECT_EQ(html.find("report.html'"), std::string::npos);  // not a link to itself
-  // Everything inline: no script, style sheet or image from elsewhere.
-  EXPECT_EQ(count(html, "http"), count(html, "xmlns='http://www.w3.org/2000/svg'"));
-  EXPECT_EQ(html.find("<script"), std::string::npos);
-  EXPECT_EQ(html.find("<link"), std::string::npos);
+  // Everything inline: no script, style sheet or image from elsewhere. Two scripts, the
+  // replay's data and the replay (three.js with its viewer), both in the page.
+  for (const char* remote :
+       {"src='http", "src=\"http", "href='http", "href=\"http", "<link", "import(", "url(http"})
+    EXPECT_EQ(html.find(remote), std::string::npos) << remote;
+  EXPECT_EQ(count(html, "<script"), 2);
+  EXPECT_EQ(count(html, "<script>"), 1);
+  EXPECT_EQ(count(html, "<script type='application/json' id='handsim-replay-data'>"), 1);
+  EXPECT_NE(html.find("Three.js Authors"), std::string::npos);  // its licence travels with it
   // Before tools/screwing_report.py: the run's own figures, and how to get the criteria.
   EXPECT_NE(html.find("<td>solver_periods.sigma</td>"), std::string::npos);
   EXPECT_NE(html.find("handsim report RUN"), std::string::npos);
@@ -85,7 +90,7 @@ TEST(Report, CriteriaAreJudgedAgainstTheirLimitsAndTextIsEscaped) {
             std::string::npos);
   EXPECT_NE(html.find("grasp_lost: a &lt; b &amp; c"), std::string::npos);
   EXPECT_EQ(html.find("a < b"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);  // a colour that is not one is left out
+  EXPECT_EQ(html.find("'/><script>x"), std::string::npos);  // a colour that is not one is left out
   EXPECT_NE(html.find("stroke='#123456'"), std::string::npos);
 }
 
@@ -102,7 +107,9 @@ TEST(Report, AnyLogGivesAPage) {
   const std::string html = slurp(dir / "report.html");
   EXPECT_NE(html.find("Sigma method: evaluations"), std::string::npos);
   EXPECT_EQ(html.find("f1: contact force"), std::string::npos);  // nothing finite to draw
-  EXPECT_EQ(html.find("nan"), std::string::npos);
+  // No NaN in any chart (the replay's script further down has the word in its code).
+  for (auto i = html.find("<svg "); i != std::string::npos; i = html.find("<svg ", i + 1))
+    EXPECT_EQ(html.substr(i, html.find("</svg>", i) - i).find("nan"), std::string::npos);
 }
 
 TEST(Report, OnlyARunsDirectoryGetsOne) {

@@ -87,11 +87,11 @@ if _core is not None:
         return _core._run(scenario, None if out is None else str(out), force, render,
                           force_method, time_limit_s or 0.0, report)
 
-    def write_report(run_dir):
+    def write_report(run_dir, replay=True):
         """Writes run_dir/report.html again from the run's files, as `handsim report`
-        does (after the criteria are in its summary.json). Raises OutputError when
-        run_dir is not a run handsim wrote."""
-        _core._write_report(str(run_dir))
+        does (after the criteria are in its summary.json); replay=False leaves out the
+        3D replay. Raises OutputError when run_dir is not a run handsim wrote."""
+        _core._write_report(str(run_dir), bool(replay))
 
     def criteria(result, scenario):
         """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run

@@ -248,11 +248,13 @@ POINT_FILES = ("log.csv", "scenario.yaml", "summary.json", "report.html")
 
 def _point_result(summary, criteria, out):
     """What a worker sends back: the run's files, its summary.json with the criteria and
-    its report.html written again with them."""
+    its report.html written again with them, without the 3D replay (three.js and every
+    period's poses would make each point's page about 0.9 MB; the point's scenario.yaml
+    runs it again with one)."""
     import handsim
     summary["criteria"] = criteria
     write_atomically(os.path.join(out, "summary.json"), json.dumps(summary, indent=2) + "\n")
-    handsim.write_report(out)
+    handsim.write_report(out, replay=False)
     files = {}
     for name in POINT_FILES:
         with open(os.path.join(out, name), "rb") as f:
