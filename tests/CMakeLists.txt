@@ -113,7 +113,8 @@ if(HANDSIM_REPLAY)
   add_test(NAME replay_browser
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/replay_browser_test.py
             $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
-  set_tests_properties(replay_browser PROPERTIES LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77)
+  set_tests_properties(replay_browser PROPERTIES LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
 # The shipped grasping runs against their golden logs (tests/golden/README.md: tolerance,

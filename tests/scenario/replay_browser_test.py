@@ -10,8 +10,10 @@ checks that
   - a screenshot of the replay then is not blank, shows the object's colour where the
     logged position projects through the scenario's camera (computed here, not by the
     page), and matches the reference image within a tolerance;
-and it plays the replay at 1x for a few seconds and prints the frame times it measured
-(not asserted: the machine's speed varies).
+and it plays the replay at 1x and 0.25x for a few seconds each and prints the frame times
+it measured (not asserted: the machine's speed varies). Then a sweep's index.html
+(handsim.sweep.write_index, from PYTHONPATH) must sort its rows by a click on a column's
+head.
 
 usage: replay_browser_test.py HANDSIM SOURCE_DIR [--write-reference]
 Exits 77 (ctest's skip code) with a message when Chromium is not installed.
@@ -196,6 +198,42 @@ def orange_near(image, x, y, radius):
     return hits / max(total, 1)
 
 
+def open_page(browser, url):
+    browser.send("Page.navigate", {"url": url})
+    browser.wait_for("Page.loadEventFired")
+
+
+def click(browser, selector):
+    """A real mouse click (pressed and released) at the middle of the element."""
+    x, y = browser.evaluate(f"(() => {{ const e = document.querySelector({json.dumps(selector)}); "
+                            "e.scrollIntoView(); const r = e.getBoundingClientRect(); "
+                            "return [r.left + r.width / 2, r.top + r.height / 2]; })()")
+    for kind in ("mousePressed", "mouseReleased"):
+        browser.send("Input.dispatchMouseEvent", {"type": kind, "x": x, "y": y,
+                                                  "button": "left", "clickCount": 1})
+
+
+def check_sweep_index(browser, tmp):
+    """A sweep's index.html (handsim.sweep.write_index) sorts its rows by a click on a
+    column's head: numbers as numbers, then the other way round."""
+    from handsim import sweep
+    out = pathlib.Path(tmp) / "sweep"
+    out.mkdir()
+    masses = ["10", "9", "100", "0.5"]
+    rows = [{"point": str(i), "object.mass": m, "status": "completed", "ok": "True",
+             "message": "", "dir": f"points/{i:04d}"} for i, m in enumerate(masses)]
+    sweep.write_index(str(out), {"keys": ["object.mass"], "scenario": "screwing.yaml"}, rows, None)
+    open_page(browser, (out / "index.html").as_uri())
+    column = "[...document.querySelectorAll('tbody tr')].map(r => r.cells[1].textContent)"
+    orders = []
+    for _ in range(2):
+        click(browser, "th:nth-child(2)")
+        orders.append(browser.evaluate(column))
+    print(f"sweep index sorted by object.mass: {orders[0]}, then {orders[1]}")
+    numeric = sorted(masses, key=float)
+    assert orders == [numeric, numeric[::-1]], orders
+
+
 def main():
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
     write_reference = "--write-reference" in sys.argv or os.environ.get("HANDSIM_REGENERATE_DOCS")
@@ -227,8 +265,7 @@ def main():
             browser.send("Emulation.setDeviceMetricsOverride",
                          {"width": VIEW[0], "height": VIEW[1], "deviceScaleFactor": 1,
                           "mobile": False})
-            browser.send("Page.navigate", {"url": page})
-            browser.wait_for("Page.loadEventFired")
+            open_page(browser, page)
             started = browser.evaluate("new Promise(done => { const t0 = Date.now(); "
                                        "(function poll() { if (window.handsimReplay) done(true); "
                                        "else if (Date.now() - t0 > 20000) done(false); "
@@ -309,6 +346,9 @@ def main():
 
             found = problems(browser.events)
             assert not found, "the page reported:\n" + "\n".join(found)
+            check_sweep_index(browser, tmp)
+            found = problems(browser.events)
+            assert not found, "the sweep's index reported:\n" + "\n".join(found)
         finally:
             browser.close()
     print("replay in Chromium: OK")

@@ -82,6 +82,11 @@ class Arrow {
   }
 }
 
+// A colour of the data as CSS: #rrggbb only, else grey.
+function css(hex) {
+  return /^#[0-9a-fA-F]{6}$/.test(hex) ? hex : '#888888';
+}
+
 function darker(hex) {
   return new THREE.Color(hex).multiplyScalar(0.55);
 }
@@ -92,7 +97,7 @@ function eventsOf(data, times, phase, forces) {
   const fingers = data.fingers.length;
   for (let i = 0; i < times.length; ++i) {
     if (i === 0 || phase[i] !== phase[i - 1])
-      events.push({ t: times[i], label: data.phases[phase[i]], kind: 'phase', color: '#666' });
+      events.push({ t: times[i], label: data.phases[phase[i]], kind: 'phase', color: '#666666' });
     for (let f = 0; f < fingers; ++f) {
       const now = forces[(i * fingers + f) * kForceFloats + 9] > 0.5;
       const before = i > 0 && forces[((i - 1) * fingers + f) * kForceFloats + 9] > 0.5;
@@ -101,7 +106,7 @@ function eventsOf(data, times, phase, forces) {
           t: times[i],
           label: `${data.fingers[f].name} contact ${now ? 'made' : 'lost'}`,
           kind: now ? 'made' : 'lost',
-          color: data.fingers[f].color,
+          color: css(data.fingers[f].color),
         });
     }
   }
