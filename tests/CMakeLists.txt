@@ -112,7 +112,8 @@ set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 if(HANDSIM_REPLAY)
   add_test(NAME replay_browser
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/replay_browser_test.py
-            $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR})
+            $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR}
+            $<$<BOOL:${HANDSIM_PYTHON}>:--sweep-index>)
   set_tests_properties(replay_browser PROPERTIES LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -93,9 +93,10 @@ py::dict log_arrays(const scenario::LogTable& t) {
 
 py::dict run(const scenario::Scenario& sc, const std::optional<std::string>& out, bool force,
              bool render, const std::optional<py::function>& force_method, double time_limit_s,
-             bool report) {
+             bool report, bool replay) {
   scenario::RunOptions options;
   options.report = report;
+  options.replay = replay;
   options.wall_limit_s = time_limit_s;
   options.write_files = out.has_value();
   if (out) options.out_dir = *out;
@@ -156,10 +157,14 @@ void bind_run(py::module_& m) {
   m.def("_parse_scenario", &scenario::parse_scenario, "text"_a, "name"_a, "overrides"_a);
   m.def(
       "_write_report",
-      [](const std::string& dir, bool replay) { scenario::write_report(dir, nullptr, replay); },
+      [](const std::string& dir, bool replay) {
+        scenario::ReportInput input;
+        input.replay = replay;
+        scenario::write_report(dir, input);
+      },
       "dir"_a, "replay"_a);
   m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
-        "time_limit_s"_a, "report"_a);
+        "time_limit_s"_a, "report"_a, "replay"_a);
 }
 
 }  // namespace handsim::python

@@ -7,7 +7,13 @@
 
 namespace handsim::scenario {
 
-std::string base64(const void* data, std::size_t bytes);
-inline std::string base64(const std::string& bytes) { return base64(bytes.data(), bytes.size()); }
+// Appends the base64 text of `bytes` bytes at `data` to `out`.
+void append_base64(std::string& out, const void* data, std::size_t bytes);
+inline std::size_t base64_size(std::size_t bytes) { return (bytes + 2) / 3 * 4; }
+inline std::string base64(const std::string& bytes) {
+  std::string out;
+  append_base64(out, bytes.data(), bytes.size());
+  return out;
+}
 
 }  // namespace handsim::scenario

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -32,11 +34,6 @@ const char* kind_name(render::Shape::Kind k) {
 }
 
 Json vec(const Eigen::Vector3d& v) { return Json::array({v.x(), v.y(), v.z()}); }
-
-template <typename T>
-std::string encoded(const std::vector<T>& v) {
-  return base64(v.data(), v.size() * sizeof(T));
-}
 
 }  // namespace
 
@@ -103,32 +100,44 @@ void ReplayRecorder::record(const sim::World& world, const model::Sensors& s,
 std::string ReplayRecorder::json(double arrow_scale) const {
   if (arrow_scale <= 0) arrow_scale = sc_.render.arrow_scale;
   if (arrow_scale <= 0) arrow_scale = largest_force_ > 0 ? kAutoArrowLength / largest_force_ : 1.0;
-  Json j;
-  j["format"] = "handsim-replay 1";
-  j["scenario"] = sc_.name;
-  j["periods"] = t_.size();
-  j["period_s"] = sc_.control.period;
-  j["t"] = encoded(t_);
-  j["phases"] = control::kPhaseNames;
-  j["phase"] = encoded(phase_);
-  j["shapes"] = Json::parse(shapes_json_);
-  j["object"] = object_;
-  j["poses"] = encoded(poses_);
+  // The small members through the JSON library; the arrays, base64 (nothing in it to
+  // escape), appended as they are.
   Json fingers = Json::array();
   for (std::size_t f = 0; f < fingers_; ++f)
     fingers.push_back(
         {{"name", "f" + std::to_string(f + 1)}, {"color", hex(finger_color(static_cast<int>(f)))}});
-  j["fingers"] = std::move(fingers);
-  j["forces"] = encoded(forces_);
-  j["arrow_scale"] = arrow_scale;
   Json cameras = Json::array();
   for (const render::Camera& c : sc_.render.cameras)
     cameras.push_back({{"name", c.name},
                        {"position", vec(c.position_W)},
                        {"target", vec(c.target_W)},
                        {"fov_deg", c.fov_deg}});
-  j["cameras"] = std::move(cameras);
-  return j.dump() + "\n";
+  std::string o = "{\"format\":\"handsim-replay 1\",\"scenario\":" + Json(sc_.name).dump();
+  o += ",\"periods\":" + std::to_string(t_.size());
+  o += ",\"period_s\":" + Json(sc_.control.period).dump();
+  o += ",\"phases\":" + Json(control::kPhaseNames).dump();
+  o += ",\"shapes\":" + shapes_json_;
+  o += ",\"object\":" + std::to_string(object_);
+  o += ",\"fingers\":" + fingers.dump();
+  o += ",\"arrow_scale\":" + Json(arrow_scale).dump();
+  o += ",\"cameras\":" + cameras.dump();
+  // The arrays straight into the text, which is sized for them first.
+  const std::pair<const char*, std::pair<const void*, std::size_t>> arrays[] = {
+      {"t", {t_.data(), t_.size() * sizeof(double)}},
+      {"phase", {phase_.data(), phase_.size()}},
+      {"poses", {poses_.data(), poses_.size() * sizeof(float)}},
+      {"forces", {forces_.data(), forces_.size() * sizeof(float)}}};
+  std::size_t size = o.size() + 2;
+  for (const auto& [name, array] : arrays)
+    size += std::strlen(name) + 6 + base64_size(array.second);
+  o.reserve(size);
+  for (const auto& [name, array] : arrays) {
+    o += std::string(",\"") + name + "\":\"";
+    append_base64(o, array.first, array.second);
+    o += '"';
+  }
+  o += "}\n";
+  return o;
 }
 
 }  // namespace handsim::scenario

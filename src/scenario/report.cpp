@@ -337,36 +337,49 @@ std::string plots(const Log& log, const std::map<int, std::string>& colors) {
 
 // ---- The 3D replay ----
 
-// The replay's section: its data (replay.json, checked to be JSON, with every '<' as
-// \u003c so that nothing in it can end the script element) and the bundled viewer.
-std::string replay_section(const fs::path& dir, bool replay) {
-  std::error_code ec;
-  const fs::path file = dir / "replay.json";
-  if (!fs::is_regular_file(file, ec)) return "";
-  std::string o = "<h2>3D replay</h2>\n";
-  if (!replay)
-    return o +
-           "<p class='note'>Not in this page, to keep a sweep's points small: <code>handsim "
-           "run scenario.yaml</code> runs this point again with its replay.</p>\n";
-  if (kReplayScript.empty())
-    return o +
-           "<p class='note'>This handsim was built without the 3D replay (HANDSIM_REPLAY "
-           "off); replay.json holds its data.</p>\n";
-  std::string data = slurp(file);
-  if (!Json::accept(data)) return o + "<p class='note'>replay.json is not JSON: no replay.</p>\n";
-  std::string safe;
-  safe.reserve(data.size());
-  for (char c : data) safe += c == '<' ? std::string("\\u003c") : std::string(1, c);
+// The replay's section, appended to `o`: its data (with every '<' as \u003c, so that
+// nothing in it can end the script element) and the bundled viewer.
+void append_replay_section(std::string& o, const fs::path& dir, const ReportInput& input) {
+  if (!input.replay) {
+    o += "<h2>3D replay</h2>\n<p class='note'>Left out of this page, as of a sweep's points, to "
+         "keep it small: <code>handsim run scenario.yaml</code> runs it again with one.</p>\n";
+    return;
+  }
+  std::string from_file;
+  const std::string* data = input.replay_json;
+  if (data == nullptr) {
+    std::error_code ec;
+    const fs::path file = dir / "replay.json";
+    if (!fs::is_regular_file(file, ec)) return;
+    from_file = slurp(file);
+    data = &from_file;
+  }
+  o += "<h2>3D replay</h2>\n";
+  if (kReplayScript.empty()) {
+    o += "<p class='note'>This handsim was built without the 3D replay (HANDSIM_REPLAY off); "
+         "replay.json holds its data.</p>\n";
+    return;
+  }
+  if (data == &from_file && !Json::accept(from_file)) {
+    o += "<p class='note'>replay.json is not JSON: no replay.</p>\n";
+    return;
+  }
   o += "<div id='replay' class='replay'></div>\n"
        "<p class='note'>Drag to orbit, scroll to zoom, right-drag to pan. Space plays and "
        "pauses, the arrow keys step one control period; a marker under the slider seeks to "
        "its event.</p>\n"
        "<script type='application/json' id='handsim-replay-data'>";
-  o += safe;
+  o.reserve(o.size() + data->size() + kReplayScript.size() + 64);
+  for (std::size_t at = 0;;) {
+    const std::size_t lt = data->find('<', at);
+    o.append(*data, at, lt == std::string::npos ? std::string::npos : lt - at);
+    if (lt == std::string::npos) break;
+    o += "\\u003c";
+    at = lt + 1;
+  }
   o += "</script>\n<script>";
   o += kReplayScript;
   o += "</script>\n";
-  return o;
 }
 
 // ---- Criteria and figures ----
@@ -516,7 +529,7 @@ img, video { max-width: 100%; } ul.files { columns: 2; }
 
 }  // namespace
 
-std::string report_html(const fs::path& dir, const LogTable& table, bool replay) {
+std::string report_html(const fs::path& dir, const LogTable& table, const ReportInput& input) {
   Json summary;
   try {
     summary = Json::parse(slurp(dir / "summary.json"));
@@ -546,7 +559,10 @@ std::string report_html(const fs::path& dir, const LogTable& table, bool replay)
     o << criteria_table(summary["criteria"]);
   else
     o << figures_table(summary);
-  o << replay_section(dir, replay);
+  // The replay's section, most of the page, goes in without another copy.
+  std::string page = o.str();
+  append_replay_section(page, dir, input);
+  o.str("");
   o << "<h2>Plots</h2>\n" << plots(log, colors);
   std::error_code ec;
   const fs::path snapshots = dir / "snapshots.png";
@@ -561,7 +577,8 @@ std::string report_html(const fs::path& dir, const LogTable& table, bool replay)
   if (fs::is_regular_file(dir / "run.mp4", ec))
     o << "<h2>Video</h2>\n<video controls preload='metadata' src='run.mp4'></video>\n";
   o << files_list(dir) << "</body>\n</html>\n";
-  return o.str();
+  page += o.view();
+  return page;
 }
 
 LogTable read_log(const fs::path& dir) {
@@ -572,13 +589,13 @@ LogTable read_log(const fs::path& dir) {
   }
 }
 
-void write_report(const fs::path& dir, const LogTable* log, bool replay) {
+void write_report(const fs::path& dir, const ReportInput& input) {
   std::error_code ec;
   if (!fs::is_regular_file(dir / RunDirectory::kMarker, ec))
     throw OutputError(dir.string() + ": not a handsim run (no " +
                       std::string(RunDirectory::kMarker) + ")");
-  write_atomically(dir / "report.html",
-                   log ? report_html(dir, *log, replay) : report_html(dir, read_log(dir), replay));
+  write_atomically(dir / "report.html", input.log ? report_html(dir, *input.log, input)
+                                                  : report_html(dir, read_log(dir), input));
 }
 
 }  // namespace handsim::scenario

@@ -642,7 +642,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   ContactTravel travel(num_fingers);
   NoisySensors sensors(sc.sensors, num_fingers);
   std::optional<ReplayRecorder> replay;
-  if (options.write_files) replay.emplace(sc, world, world.sensors());
+  if (options.write_files && options.replay) replay.emplace(sc, world, world.sensors());
   std::vector<control::TimelineEvent> pushes;
   for (const control::TimelineEvent& e : sc.timeline)
     if (e.event == control::Event::kPush) pushes.push_back(e);
@@ -698,9 +698,18 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.contact_travel_m = travel.travel();
   summary.slip_m = travel.slip();
   if (options.write_files) {
-    write_atomically(dir / "replay.json", replay->json(summary.arrow_scale));
+    std::string replay_json;
+    if (replay) {
+      replay_json = replay->json(summary.arrow_scale);
+      write_atomically(dir / "replay.json", replay_json);
+    }
     write_atomically(dir / "summary.json", summary_json(sc, summary));
-    if (options.report) write_report(dir, log_table);
+    if (options.report) {
+      ReportInput input;
+      input.log = log_table;
+      if (replay) input.replay_json = &replay_json;
+      write_report(dir, input);
+    }
     out_dir->commit();
   }
   return summary;

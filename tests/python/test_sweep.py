@@ -164,7 +164,7 @@ def test_a_cluster_of_worker_processes_gives_the_serial_sweep(tmp_path, source, 
         report = (tmp_path / "cluster" / f"points/{k:04d}/report.html").read_text()
         assert "Criteria: <span class='pass'>every one met</span>" in report
         # Kept small: no 3D replay, and a note on how to get one.
-        assert "<script" not in report and "runs this point again with its replay" in report
+        assert "<script" not in report and "runs it again with one" in report
 
 
 def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_exe, cluster):

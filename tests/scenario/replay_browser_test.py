@@ -11,11 +11,11 @@ checks that
     logged position projects through the scenario's camera (computed here, not by the
     page), and matches the reference image within a tolerance;
 and it plays the replay at 1x and 0.25x for a few seconds each and prints the frame times
-it measured (not asserted: the machine's speed varies). Then a sweep's index.html
-(handsim.sweep.write_index, from PYTHONPATH) must sort its rows by a click on a column's
-head.
+it measured (not asserted: the machine's speed varies). With --sweep-index, a sweep's
+index.html (handsim.sweep.write_index, from PYTHONPATH) must then sort its rows by a
+click on a column's head.
 
-usage: replay_browser_test.py HANDSIM SOURCE_DIR [--write-reference]
+usage: replay_browser_test.py HANDSIM SOURCE_DIR [--write-reference] [--sweep-index]
 Exits 77 (ctest's skip code) with a message when Chromium is not installed.
 """
 import base64
@@ -346,9 +346,10 @@ def main():
 
             found = problems(browser.events)
             assert not found, "the page reported:\n" + "\n".join(found)
-            check_sweep_index(browser, tmp)
-            found = problems(browser.events)
-            assert not found, "the sweep's index reported:\n" + "\n".join(found)
+            if "--sweep-index" in sys.argv:
+                check_sweep_index(browser, tmp)
+                found = problems(browser.events)
+                assert not found, "the sweep's index reported:\n" + "\n".join(found)
         finally:
             browser.close()
     print("replay in Chromium: OK")

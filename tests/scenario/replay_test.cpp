@@ -172,5 +172,17 @@ TEST(Replay, ThePageInlinesItSoThatNoTextEndsItsScript) {
   EXPECT_EQ(html.find("handsim-replay-data"), std::string::npos);
 }
 
+TEST(Replay, ARunCanLeaveItOut) {
+  const fs::path dir = fs::path(::testing::TempDir()) / (std::to_string(getpid()) + "_no_replay");
+  fs::remove_all(dir);
+  RunOptions options{dir.string(), false, false, false};
+  options.replay = false;
+  run_scenario(testing::load_scene("screwing.yaml"), options);
+  EXPECT_FALSE(fs::exists(dir / "replay.json"));
+  const std::string html = slurp(dir / "report.html");
+  EXPECT_EQ(html.find("3D replay"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace handsim::scenario

@@ -14,20 +14,28 @@ namespace handsim::scenario {
 
 struct LogTable;
 
+// What a page is written from besides the run's directory.
+struct ReportInput {
+  const LogTable* log = nullptr;  // the run's log; null: dir/log.csv
+  // replay.json's text as the run wrote it; null: dir/replay.json, checked to be JSON.
+  const std::string* replay_json = nullptr;
+  // false: no 3D replay (a sweep's point, kept small), and a note on how to get one
+  bool replay = true;
+};
+
 // The page of the run whose files are in `dir` (summary.json at least; replay.json,
-// snapshots.png, run.mp4 and the rest where they are), with its log. `replay` false: no
-// 3D replay (a sweep's point, kept small), with a note on how to get one. Throws
-// OutputError naming summary.json when it cannot be read or parsed.
-std::string report_html(const std::filesystem::path& dir, const LogTable& log, bool replay = true);
+// snapshots.png, run.mp4 and the rest where they are), with its log. Throws OutputError
+// naming summary.json when it cannot be read or parsed.
+std::string report_html(const std::filesystem::path& dir, const LogTable& log,
+                        const ReportInput& input = {});
 
 // dir/log.csv as a LogTable (a column of words where a cell is not a number). Throws
 // OutputError naming the file.
 LogTable read_log(const std::filesystem::path& dir);
 
-// Writes dir/report.html (report_html()) through a temporary file and a rename, from
-// `log` or, when it is null, from dir/log.csv. Throws OutputError when `dir` is not a handsim run
-// (no run marker) or a file cannot be read, WriteError when the page cannot be written.
-void write_report(const std::filesystem::path& dir, const LogTable* log = nullptr,
-                  bool replay = true);
+// Writes dir/report.html (report_html()) through a temporary file and a rename. Throws
+// OutputError when `dir` is not a handsim run (no run marker) or a file cannot be read,
+// WriteError when the page cannot be written.
+void write_report(const std::filesystem::path& dir, const ReportInput& input = {});
 
 }  // namespace handsim::scenario

@@ -7,6 +7,8 @@
 //                  or --frames none), written by a thread of their own
 //   snapshots.png  four panels at render.snapshots; run.mp4 where ffmpeg is installed,
 //                  encoded while the run goes
+//   replay.json    what the page's 3D replay shows: every shape's pose and each contact's
+//                  forces, every control period (unless RunOptions::replay is false)
 //   report.html    the run on one page (scenario/report.h)
 // Everything is written into a staging directory beside the output directory, which
 // replaces the output directory in one rename when the run ends, completed or diverged
@@ -52,6 +54,7 @@ struct RunOptions {
   // returned summary (summary_json()) and `table` are the run's outputs.
   bool write_files = true;
   bool report = true;         // with write_files: report.html (scenario/report.h)
+  bool replay = true;         // with write_files: replay.json, and the page's 3D replay
   LogTable* table = nullptr;  // when set, filled with the log
   // When set, the grasp controller's forces come from it in place of its solver
   // (control::ForceMethod). Its exceptions end the run and reach the caller.

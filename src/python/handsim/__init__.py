@@ -65,7 +65,7 @@ if _core is not None:
         return _core._parse_scenario(text, name, _overrides(overrides))
 
     def run(scenario, out=None, *, force=False, render=False, force_method=None,
-            time_limit_s=None, report=True):
+            time_limit_s=None, report=True, replay=True):
         """Runs a scenario. Returns {"summary": summary.json as a dict, "log": {column:
         numpy array} (text columns as str arrays, blank cells NaN), "out": the directory
         or None}. Writes nothing unless `out` is given; then it writes what `handsim run`
@@ -77,7 +77,7 @@ if _core is not None:
 
         time_limit_s: the run raises TimeoutError, writing nothing, once it has taken this
         much wall time. report=False: no report.html in `out` (write_report() writes it
-        later)."""
+        later). replay=False: no replay.json in `out`, and so no 3D replay in its page."""
         if render and out is None:
             raise ValueError("render=True needs out: frames, snapshots and the video are files")
         if isinstance(scenario, (str, bytes)) or hasattr(scenario, "__fspath__"):
@@ -85,7 +85,7 @@ if _core is not None:
         if time_limit_s is not None and not time_limit_s > 0:
             raise ValueError(f"time_limit_s: expected a positive number, got {time_limit_s!r}")
         return _core._run(scenario, None if out is None else str(out), force, render,
-                          force_method, time_limit_s or 0.0, report)
+                          force_method, time_limit_s or 0.0, report, replay)
 
     def write_report(run_dir, replay=True):
         """Writes run_dir/report.html again from the run's files, as `handsim report`

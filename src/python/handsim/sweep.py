@@ -288,8 +288,9 @@ def run_point_here(scenario_yaml, label, timeout_s):
         out = os.path.join(tmp, "run")
         try:
             sc = handsim.parse_scenario(scenario_yaml, label)
-            # The report is written once the criteria are in summary.json.
-            result = handsim.run(sc, out, time_limit_s=timeout_s, report=False)
+            # The report is written once the criteria are in summary.json, without the
+            # replay (_point_result), whose data is then not needed.
+            result = handsim.run(sc, out, time_limit_s=timeout_s, report=False, replay=False)
         except TimeoutError:
             return _failed(f"timed out after {timeout_s:g} s")
         except (ValueError, OSError) as e:  # LoadError, OutputError

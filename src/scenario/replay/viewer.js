@@ -130,7 +130,11 @@ function start(root, data) {
   const periods = data.periods;
   const shapes = data.shapes.length;
   const fingers = data.fingers.length;
-  if (periods === 0 || times.length !== periods ||
+  if (periods === 0) {
+    root.textContent = 'The run ended before its first control period: nothing to replay.';
+    return;
+  }
+  if (times.length !== periods ||
       poses.length !== periods * shapes * kPoseFloats ||
       forces.length !== periods * fingers * kForceFloats)
     throw new Error('replay data: arrays do not match its counts');
@@ -210,8 +214,9 @@ function start(root, data) {
   const events = eventsOf(data, times, phase, forces);
   for (const e of events) {
     const at = t1 > t0 ? (e.t - t0) / (t1 - t0) : 0;
+    const label = `t = ${e.t.toFixed(2)} s: ${e.label}`;
     const m = element('button', {
-      type: 'button', class: `replay-event ${e.kind}`, title: `t = ${e.t.toFixed(2)} s: ${e.label}`,
+      type: 'button', class: `replay-event ${e.kind}`, title: label, 'aria-label': label,
       style: `left: ${(100 * at).toFixed(3)}%; background: ${e.color}` });
     m.dataset.t = String(e.t);
     track.appendChild(m);
@@ -326,6 +331,16 @@ function start(root, data) {
     if (e.target.dataset && e.target.dataset.t) seek(Number(e.target.dataset.t));
   });
   controls.addEventListener('change', request);
+  // The canvas follows the page's width.
+  new ResizeObserver(() => {
+    const w = root.clientWidth;
+    if (w > 0 && Math.abs(w - renderer.domElement.clientWidth) > 1) {
+      renderer.setSize(w, Math.round(w * 0.62));
+      camera.aspect = w / Math.round(w * 0.62);
+      camera.updateProjectionMatrix();
+      request();
+    }
+  }).observe(root);
   root.tabIndex = 0;
   root.addEventListener('keydown', (e) => {
     if (e.key === ' ') setPlaying(!playing);
