@@ -110,10 +110,13 @@ set_tests_properties(screwing_task PROPERTIES LABELS e2e TIMEOUT 300)
 # report.html's 3D replay in headless Chromium (Debian chromium, from tools/setup.sh),
 # driven through the DevTools protocol; skipped where Chromium is absent.
 if(HANDSIM_REPLAY)
+  set(sweep_index "")  # the sweep's index page needs the Python package
+  if(HANDSIM_PYTHON)
+    set(sweep_index --sweep-index)
+  endif()
   add_test(NAME replay_browser
     COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/scenario/replay_browser_test.py
-            $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR}
-            $<$<BOOL:${HANDSIM_PYTHON}>:--sweep-index>)
+            $<TARGET_FILE:handsim> ${PROJECT_SOURCE_DIR} ${sweep_index})
   set_tests_properties(replay_browser PROPERTIES LABELS e2e TIMEOUT 300 SKIP_RETURN_CODE 77
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 endif()
