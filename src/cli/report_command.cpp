@@ -12,11 +12,13 @@ void print_report_help(std::ostream& out) {
   out << "usage: handsim report RUN\n"
          "\n"
          "Writes RUN/report.html again from the run's files: the run on one page that opens\n"
-         "with no network (status, the criteria of summary.json against their limits, plots,\n"
-         "the snapshot sheet, the video, a link to every file). handsim run writes it too;\n"
-         "run this after tools/screwing_report.py has added the criteria. Only a directory\n"
-         "that handsim run wrote is accepted, and only report.html in it is written.\n"
-         "Exit: 0 written, 2 not a run or a file of it unreadable, 5 the page not written.\n";
+         "with no network (status, the criteria of summary.json against their limits, the\n"
+         "3D replay of replay.json, plots, the snapshot sheet, the video, a link to every\n"
+         "file). handsim run writes it too; run this after tools/screwing_report.py has\n"
+         "added the criteria. Only a directory that handsim run wrote is accepted, and only\n"
+         "report.html in it is written, holding the directory's lock.\n"
+         "Exit: 0 written, 2 not a run, its lock held, or a file of it unreadable, 5 the\n"
+         "page not written.\n";
 }
 
 int report_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {

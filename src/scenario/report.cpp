@@ -8,6 +8,7 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -590,6 +591,8 @@ LogTable read_log(const fs::path& dir) {
 }
 
 void write_report(const fs::path& dir, const ReportInput& input) {
+  std::optional<RunLock> lock;
+  if (input.lock) lock.emplace(resolve_run_path(dir), dir);
   std::error_code ec;
   if (!fs::is_regular_file(dir / RunDirectory::kMarker, ec))
     throw OutputError(dir.string() + ": not a handsim run (no " +

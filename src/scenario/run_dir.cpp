@@ -152,87 +152,93 @@ bool remove_run_files(const fs::path& dir) {
   return !fs::exists(fs::symlink_status(dir, ec));
 }
 
-RunDirectory::RunDirectory(const fs::path& requested, bool force) {
-  const fs::path shown = requested;
+fs::path resolve_run_path(const fs::path& requested) {
   std::error_code ec;
   fs::path target = fs::absolute(requested, ec).lexically_normal();
-  if (ec) fail(shown, "cannot resolve the path: " + ec.message());
+  if (ec) fail(requested, "cannot resolve the path: " + ec.message());
   if (!target.has_filename()) target = target.parent_path();  // a trailing '/'
   const fs::file_status st = fs::symlink_status(target, ec);
   if (fs::is_symlink(st)) {
     const fs::path to = fs::read_symlink(target, ec);
     if (!fs::exists(fs::status(target, ec)))
-      fail(shown, "is a dangling symbolic link (to " + to.string() + ")");
+      fail(requested, "is a dangling symbolic link (to " + to.string() + ")");
     target = fs::canonical(target, ec);
-    if (ec) fail(shown, "cannot resolve the symbolic link: " + ec.message());
+    if (ec) fail(requested, "cannot resolve the symbolic link: " + ec.message());
   }
-  if (target == target.root_path()) fail(shown, "is the root directory");
+  if (target == target.root_path()) fail(requested, "is the root directory");
   if (fs::exists(fs::symlink_status(target, ec)) && !fs::is_directory(fs::status(target, ec)))
-    fail(shown, "exists and is not a directory");
-  target_ = target;
-  const fs::path parent = target.parent_path();
-  const std::string name = target.filename().string();
-  fs::create_directories(parent, ec);
-  if (ec) fail(parent, "cannot create directory: " + ec.message());
-  staging_ = parent / ("." + name + ".handsim-staging");
-  lock_path_ = parent / ("." + name + ".handsim-lock");
+    fail(requested, "exists and is not a directory");
+  return target;
+}
 
-  // The lock file is unlinked by its holder when it is done; a run that opened the old
-  // file before the unlink must not think it holds the lock, so it checks that its file
-  // is still the one at the path.
-  for (int attempt = 0; lock_fd_ < 0; ++attempt) {
-    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd < 0) fail(shown, "cannot create the lock " + lock_path_.string() + ": " + reason(errno));
+RunLock::RunLock(const fs::path& dir, const fs::path& shown)
+    : path_(dir.parent_path() / ("." + dir.filename().string() + ".handsim-lock")) {
+  // The lock file is unlinked by its holder when it is done; a process that opened the
+  // old file before the unlink must not think it holds the lock, so it checks that its
+  // file is still the one at the path.
+  for (int attempt = 0; fd_ < 0; ++attempt) {
+    const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) fail(shown, "cannot create the lock " + path_.string() + ": " + reason(errno));
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int err = errno;
       const std::string pid = pid_in(fd);
       ::close(fd);
       if (err == EWOULDBLOCK)
-        fail(shown, "another handsim run (pid " + pid +
+        fail(shown, "another handsim process (pid " + pid +
                         ") is writing here; wait for it or choose another --out");
-      fail(shown, "cannot lock " + lock_path_.string() + ": " + reason(err));
+      fail(shown, "cannot lock " + path_.string() + ": " + reason(err));
     }
     struct stat held {
     }, now{};
-    if (::fstat(fd, &held) == 0 && ::stat(lock_path_.c_str(), &now) == 0 &&
-        held.st_ino == now.st_ino && held.st_dev == now.st_dev) {
-      lock_fd_ = fd;
+    if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &now) == 0 && held.st_ino == now.st_ino &&
+        held.st_dev == now.st_dev) {
+      fd_ = fd;
     } else {
       ::close(fd);
-      if (attempt > 100) fail(shown, "cannot take the lock " + lock_path_.string());
+      if (attempt > 100) fail(shown, "cannot take the lock " + path_.string());
     }
   }
-  // The pid is only for a second run's message: the lock holds whether or not it is written.
+  // The pid is only for another process's message: the lock holds whether or not it is
+  // written.
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(lock_fd_, 0) == 0)
-    static_cast<void>(::pwrite(lock_fd_, pid.data(), pid.size(), 0));
+  if (::ftruncate(fd_, 0) == 0) static_cast<void>(::pwrite(fd_, pid.data(), pid.size(), 0));
+}
 
-  try {
-    if (fs::exists(fs::symlink_status(target_, ec))) {
-      const auto foreign = foreign_entries(target_);
-      if (!foreign.empty()) {
-        std::string list;
-        for (const auto& f : foreign) list += (list.empty() ? "" : ", ") + f;
-        fail(shown, "holds files that handsim did not write (" + list +
-                        "); move them or choose another --out");
-      }
-      if (!fs::is_empty(target_, ec) && !force)
-        fail(shown, "holds a previous run (use --force to replace it)");
+RunLock::~RunLock() {
+  ::unlink(path_.c_str());  // while still holding it: see the constructor
+  ::close(fd_);
+}
+
+RunDirectory::RunDirectory(const fs::path& requested, bool force) {
+  const fs::path shown = requested;
+  std::error_code ec;
+  target_ = resolve_run_path(requested);
+  const fs::path parent = target_.parent_path();
+  const std::string name = target_.filename().string();
+  fs::create_directories(parent, ec);
+  if (ec) fail(parent, "cannot create directory: " + ec.message());
+  staging_ = parent / ("." + name + ".handsim-staging");
+  lock_.emplace(target_, shown);
+
+  if (fs::exists(fs::symlink_status(target_, ec))) {
+    const auto foreign = foreign_entries(target_);
+    if (!foreign.empty()) {
+      std::string list;
+      for (const auto& f : foreign) list += (list.empty() ? "" : ", ") + f;
+      fail(shown, "holds files that handsim did not write (" + list +
+                      "); move them or choose another --out");
     }
-    if (fs::exists(fs::symlink_status(staging_, ec)) && !remove_run_files(staging_))
-      fail(staging_, "left by an earlier run, holds files that handsim did not write; move them");
-    if (!fs::create_directory(staging_, ec) || ec)
-      fail(staging_, "cannot create directory: " + (ec ? ec.message() : std::string("it exists")));
-    std::FILE* f = std::fopen((staging_ / kMarker).c_str(), "wb");
-    if (f == nullptr) fail(staging_ / kMarker, "cannot write: " + reason(errno));
-    std::fputs("written by handsim run; handsim run --force replaces this directory as a whole\n",
-               f);
-    if (std::fclose(f) != 0) fail(staging_ / kMarker, "cannot write: " + reason(errno));
-  } catch (...) {
-    ::unlink(lock_path_.c_str());
-    ::close(lock_fd_);
-    throw;
+    if (!fs::is_empty(target_, ec) && !force)
+      fail(shown, "holds a previous run (use --force to replace it)");
   }
+  if (fs::exists(fs::symlink_status(staging_, ec)) && !remove_run_files(staging_))
+    fail(staging_, "left by an earlier run, holds files that handsim did not write; move them");
+  if (!fs::create_directory(staging_, ec) || ec)
+    fail(staging_, "cannot create directory: " + (ec ? ec.message() : std::string("it exists")));
+  std::FILE* f = std::fopen((staging_ / kMarker).c_str(), "wb");
+  if (f == nullptr) fail(staging_ / kMarker, "cannot write: " + reason(errno));
+  std::fputs("written by handsim run; handsim run --force replaces this directory as a whole\n", f);
+  if (std::fclose(f) != 0) fail(staging_ / kMarker, "cannot write: " + reason(errno));
 }
 
 void RunDirectory::commit() {
@@ -277,8 +283,7 @@ void RunDirectory::commit() {
 
 RunDirectory::~RunDirectory() {
   if (!committed_ && !keep_) remove_run_files(staging_);
-  ::unlink(lock_path_.c_str());  // while still holding it: see the constructor
-  ::close(lock_fd_);
+  // lock_ then lets go.
 }
 
 }  // namespace handsim::scenario

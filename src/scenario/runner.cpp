@@ -707,6 +707,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     if (options.report) {
       ReportInput input;
       input.log = log_table;
+      input.lock = false;  // the staging directory is this run's
       if (replay) input.replay_json = &replay_json;
       write_report(dir, input);
     }

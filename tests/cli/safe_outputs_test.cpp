@@ -237,7 +237,7 @@ TEST(SafeOutputs, ASecondRunIntoALiveRunsDirectoryFailsAtOnce) {
   const double waited =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_EQ(r.exit_code, 2) << r.err;
-  EXPECT_NE(r.err.find("another handsim run (pid "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("another handsim process (pid "), std::string::npos) << r.err;
   EXPECT_LT(waited, 30.0) << "it waited for the lock instead of failing";
   for (int i = 0; i < 1200 && !fs::exists(done); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));

@@ -133,5 +133,30 @@ TEST(Report, OnlyARunsDirectoryGetsOne) {
   EXPECT_EQ(slurp(run / "report.html"), before);
 }
 
+// A page is written by one process at a time, and not while a run writes the directory:
+// two writers would share report.html.tmp, and one could rename the other's half page.
+TEST(Report, ItWaitsForNoOneAndWritesNothingWhileTheDirectoryIsLocked) {
+  const fs::path run = headless_run("report_locked");
+  const std::string before = slurp(run / "report.html");
+  std::ofstream(run / "summary.json", std::ios::app) << " ";  // any change to write again
+  {
+    const RunLock held(resolve_run_path(run), run);
+    try {
+      write_report(run);
+      FAIL() << "no OutputError";
+    } catch (const OutputError& e) {
+      EXPECT_NE(
+          std::string(e.what()).find("(pid " + std::to_string(getpid()) + ") is writing here"),
+          std::string::npos)
+          << e.what();
+    }
+    EXPECT_EQ(slurp(run / "report.html"), before);
+    EXPECT_FALSE(fs::exists(run / "report.html.tmp"));
+  }
+  write_report(run);  // the lock let go: written, and its file gone
+  const fs::path lock = run.parent_path() / ("." + run.filename().string() + ".handsim-lock");
+  EXPECT_FALSE(fs::exists(lock));
+}
+
 }  // namespace
 }  // namespace handsim::scenario

@@ -21,6 +21,9 @@ struct ReportInput {
   const std::string* replay_json = nullptr;
   // false: no 3D replay (a sweep's point, kept small), and a note on how to get one
   bool replay = true;
+  // write_report() takes the directory's RunLock, so that it writes nothing while a run or
+  // another report does; false for a run writing its own page (it holds the lock).
+  bool lock = true;
 };
 
 // The page of the run whose files are in `dir` (summary.json at least; replay.json,
@@ -34,8 +37,8 @@ std::string report_html(const std::filesystem::path& dir, const LogTable& log,
 LogTable read_log(const std::filesystem::path& dir);
 
 // Writes dir/report.html (report_html()) through a temporary file and a rename. Throws
-// OutputError when `dir` is not a handsim run (no run marker) or a file cannot be read,
-// WriteError when the page cannot be written.
+// OutputError when `dir` is not a handsim run (no run marker), another process holds its
+// lock or a file cannot be read, WriteError when the page cannot be written.
 void write_report(const std::filesystem::path& dir, const ReportInput& input = {});
 
 }  // namespace handsim::scenario

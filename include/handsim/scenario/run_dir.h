@@ -13,6 +13,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -31,6 +32,28 @@ class WriteError : public OutputError {
  public:
   using OutputError::OutputError;
 };
+
+// The lock beside a run's directory DIR (`.DIR.handsim-lock`, flock), held by the one
+// process that writes there: a run, or `handsim report`. Its holder removes the file as
+// it lets go.
+class RunLock {
+ public:
+  // `dir`: DIR as resolve_run_path() gives it; `shown`: DIR as messages name it. Throws
+  // OutputError naming the holder's pid when another process holds the lock.
+  RunLock(const std::filesystem::path& dir, const std::filesystem::path& shown);
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  std::filesystem::path path_;
+  int fd_ = -1;
+};
+
+// `requested` as the lock and the run name it: absolute and normal, without a trailing
+// '/', a symbolic link (to a directory) followed. Throws OutputError for the root
+// directory, a dangling link or something that is not a directory.
+std::filesystem::path resolve_run_path(const std::filesystem::path& requested);
 
 class RunDirectory {
  public:
@@ -55,8 +78,8 @@ class RunDirectory {
   static constexpr const char* kMarker = ".handsim-run";
 
  private:
-  std::filesystem::path target_, staging_, lock_path_;
-  int lock_fd_ = -1;
+  std::filesystem::path target_, staging_;
+  std::optional<RunLock> lock_;
   bool committed_ = false;
   bool keep_ = false;  // commit() failed after the run ended: its outputs stay in staging_
 };
