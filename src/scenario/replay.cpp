@@ -90,6 +90,7 @@ void ReplayRecorder::record(const sim::World& world, const model::Sensors& s,
     for (const Eigen::Vector3d* v : {&fs.contact_point_W, &desired, &fs.force_W})
       for (int i = 0; i < 3; ++i) forces_.push_back(static_cast<float>((*v)(i)));
     forces_.push_back(fs.in_contact ? 1.f : 0.f);
+    for (int i = 0; i < 3; ++i) forces_.push_back(static_cast<float>(fs.normal_W(i)));
     if (fs.in_contact) {
       largest_force_ = std::max(largest_force_, fs.force_W.norm());
       if (cmd.has_desired_force) largest_force_ = std::max(largest_force_, desired.norm());
@@ -120,6 +121,7 @@ std::string ReplayRecorder::json(double arrow_scale) const {
   o += ",\"object\":" + std::to_string(object_);
   o += ",\"fingers\":" + fingers.dump();
   o += ",\"arrow_scale\":" + Json(arrow_scale).dump();
+  o += ",\"friction\":" + Json(sc_.world.object.friction).dump();
   o += ",\"cameras\":" + cameras.dump();
   // The arrays straight into the text, which is sized for them first.
   const std::pair<const char*, std::pair<const void*, std::size_t>> arrays[] = {

@@ -11,8 +11,9 @@
 //    "object": index of the object in shapes,
 //    "poses": float32[P][shapes][7] (x, y, z, qx, qy, qz, qw; the shape's frame in W),
 //    "fingers": [{"name": "f1", "color": "#rrggbb"}],
-//    "forces": float32[P][fingers][10] (contact point, desired force (NaN where none),
-//              measured force, in contact 0/1; W, m and N),
+//    "forces": float32[P][fingers][13] (contact point, desired force (NaN where none),
+//              measured force, in contact 0/1, the contact's inward normal; W, m and N),
+//    "friction": the object's friction coefficient (the cones' half-angle, atan mu),
 //    "arrow_scale": m per N, "cameras": [{"name", "position", "target", "fov_deg"}]}
 //
 // A mesh's vertices are in its shape's frame, triangles counter-clockwise from outside.
@@ -42,7 +43,7 @@ class ReplayRecorder {
   std::string json(double arrow_scale) const;
 
  private:
-  static constexpr int kForceFloats = 10;
+  static constexpr int kForceFloats = 13;
   const Scenario& sc_;
   render::Scene scene_;  // each period's description, reused
   std::string shapes_json_;

@@ -525,6 +525,9 @@ img, video { max-width: 100%; } ul.files { columns: 2; }
 .replay-event { position: absolute; top: 0; width: 3px; height: 12px; padding: 0; border: 0;
   transform: translateX(-1px); cursor: pointer; } .replay-event.phase { height: 14px; }
 .replay-event.lost { opacity: 0.55; }
+.replay-key { display: flex; flex-wrap: wrap; gap: 4px 14px; margin-top: 4px; font-size: 12px;
+  color: #555; } .replay-key .swatch { display: inline-block; width: 10px; height: 10px;
+  margin-right: 3px; }
 </style>
 )";
 

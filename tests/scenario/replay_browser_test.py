@@ -213,6 +213,18 @@ def click(browser, selector):
                                                   "button": "left", "clickCount": 1})
 
 
+def screenshot(browser):
+    """The replay's canvas as the screen shows it (scrolled into view first: what is
+    outside the viewport is not drawn)."""
+    from PIL import Image
+    x, y, w, h = browser.evaluate("(() => { document.getElementById('replay').scrollIntoView(); "
+                                  "return handsimReplay.canvasRect(); })()")
+    shot = browser.send("Page.captureScreenshot",
+                        {"format": "png", "clip": {"x": x, "y": y, "width": w, "height": h,
+                                                   "scale": 1}})
+    return Image.open(io.BytesIO(base64.b64decode(shot["data"]))).convert("RGB")
+
+
 def check_sweep_index(browser, tmp):
     """A sweep's index.html (handsim.sweep.write_index) sorts its rows by a click on a
     column's head: numbers as numbers, then the other way round."""
@@ -294,11 +306,8 @@ def main():
             assert state["events"] >= 4, "no event markers"
 
             # The screenshot of the canvas now.
-            x, y, w, h = browser.evaluate("handsimReplay.canvasRect()")
-            shot = browser.send("Page.captureScreenshot",
-                                {"format": "png", "clip": {"x": x, "y": y, "width": w,
-                                                           "height": h, "scale": 1}})
-            image = Image.open(io.BytesIO(base64.b64decode(shot["data"]))).convert("RGB")
+            image = screenshot(browser)
+            w, h = image.size
             spread = ImageStat.Stat(image.convert("L")).stddev[0]
             print(f"screenshot {image.width} x {image.height}, grey-level spread {spread:.1f}")
             assert spread > 10, "the replay's screenshot is blank"
@@ -319,6 +328,17 @@ def main():
             print(f"against {REFERENCE}: mean difference {mean:.2f} / 255, "
                   f"{100 * far:.2f}% of the pixels off by more than 48")
             assert mean < MEAN_TOLERANCE and far < FAR_TOLERANCE, "the screenshot differs"
+
+            # The friction cones, ticked on: drawn at the contacts, translucent.
+            click(browser, "#replay-cones")
+            browser.evaluate("(() => { const s = document.getElementById('replay-time'); "
+                             f"s.value = '{SEEK_T}'; s.dispatchEvent(new Event('input')); }})()")
+            coned = screenshot(browser)
+            changed = sum(1 for p in ImageChops.difference(coned, image).convert("L").getdata()
+                          if p > 16) / (w * h)
+            print(f"with the friction cones: {100 * changed:.2f}% of the pixels change")
+            assert changed > 0.002, "the cones box changed nothing"
+            click(browser, "#replay-cones")
 
             # The controls as a user works them: a click on the marker of the contact
             # broken mid-motion seeks to it; the right arrow key steps one period on.

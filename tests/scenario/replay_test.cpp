@@ -108,7 +108,7 @@ TEST(Replay, EveryPeriodIsThereAsLogged) {
   ASSERT_EQ(t.size(), static_cast<std::size_t>(periods));
   ASSERT_EQ(phase.size(), t.size());
   ASSERT_EQ(poses.size(), t.size() * shapes * 7);
-  ASSERT_EQ(forces.size(), t.size() * fingers * 10);
+  ASSERT_EQ(forces.size(), t.size() * fingers * 13);
   const std::size_t object = j["object"].get<std::size_t>();
   const char* pose_columns[] = {"obj_x", "obj_y", "obj_z", "obj_qx", "obj_qy", "obj_qz"};
   const std::size_t ct = column(r.log, "t"), cphase = column(r.log, "phase");
@@ -128,10 +128,10 @@ TEST(Replay, EveryPeriodIsThereAsLogged) {
     ASSERT_NEAR(pose[6], sign * r.log.at(p, cqw), 2e-7);
     for (std::size_t f = 0; f < fingers; ++f) {
       const std::string n = "f" + std::to_string(f + 1) + "_";
-      const float* force = &forces[(row * fingers + f) * 10];
+      const float* force = &forces[(row * fingers + f) * 13];
       const bool contact = r.log.at(p, column(r.log, n + "contact")) > 0.5;
       ASSERT_EQ(force[9] > 0.5f, contact) << n << " at " << t[row];
-      if (p > 0) contact_changes += contact != (forces[((row - 1) * fingers + f) * 10 + 9] > 0.5f);
+      if (p > 0) contact_changes += contact != (forces[((row - 1) * fingers + f) * 13 + 9] > 0.5f);
       for (int k = 0; k < 3; ++k) {
         const char axis[] = {static_cast<char>('x' + k), 0};
         const double desired = r.log.at(p, column(r.log, n + "des_" + axis));
@@ -141,6 +141,7 @@ TEST(Replay, EveryPeriodIsThereAsLogged) {
           ASSERT_NEAR(force[3 + k], desired, 1e-6 * (1 + std::abs(desired)));
         const double measured = r.log.at(p, column(r.log, n + "meas_" + axis));
         ASSERT_NEAR(force[6 + k], measured, 1e-6 * (1 + std::abs(measured)));
+        ASSERT_NEAR(force[10 + k], r.log.at(p, column(r.log, n + "n_" + axis)), 1e-6);
       }
     }
   }
@@ -148,6 +149,7 @@ TEST(Replay, EveryPeriodIsThereAsLogged) {
   // The frames' arrow scale where frames were drawn; here none: the largest force 3 cm.
   EXPECT_GT(j["arrow_scale"].get<double>(), 0);
   EXPECT_EQ(j["cameras"][0]["name"], "main");
+  EXPECT_EQ(j["friction"].get<double>(), 1.0);  // the paper's box
 }
 
 TEST(Replay, ThePageInlinesItSoThatNoTextEndsItsScript) {

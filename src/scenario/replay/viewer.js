@@ -10,7 +10,8 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
 const kFormat = 'handsim-replay 1';
 const kPoseFloats = 7;
-const kForceFloats = 10;
+const kForceFloats = 13;  // point, desired, measured, in contact, normal
+const kConeLength = 0.016;  // m, as the frames' cones
 const kSpeeds = [0.1, 0.25, 0.5, 1, 2, 4];
 
 function decode(base64, Type) {
@@ -176,6 +177,19 @@ function start(root, data) {
     overlay.add(desired.group, measured.group);
     return { desired, measured };
   });
+  // Each contact's friction cone (the object's friction), apex at the contact, opening
+  // outward: a force is within friction where its arrow lies inside its cone.
+  const coneRadius = kConeLength * (data.friction > 0 ? data.friction : 0);
+  const coneGeometry = new THREE.ConeGeometry(coneRadius, kConeLength, 32, 1, true)
+    .rotateX(Math.PI).translate(0, kConeLength / 2, 0);
+  const cones = data.fingers.map((finger) => {
+    const m = new THREE.Mesh(coneGeometry, new THREE.MeshBasicMaterial({
+      color: finger.color, transparent: true, opacity: 0.35, side: THREE.DoubleSide,
+      depthWrite: false }));
+    m.visible = false;
+    overlay.add(m);
+    return m;
+  });
 
   const cameras = data.cameras.length > 0 ? data.cameras : [
     { name: 'main', position: [0.2, -0.24, 0.17], target: [0, 0, 0.075], fov_deg: 32 }];
@@ -205,12 +219,26 @@ function start(root, data) {
     if (s === 1) o.selected = true;
     speed.appendChild(o);
   }
+  const coneBox = element('input', { type: 'checkbox', id: 'replay-cones' });
+  const coneLabel = element('label', { for: 'replay-cones', title: 'friction cones' }, ' cones');
+  coneLabel.prepend(coneBox);
   const viewSelect = element('select', { id: 'replay-view', 'aria-label': 'camera' });
   cameras.forEach((c, k) => viewSelect.appendChild(element('option', { value: String(k) }, c.name)));
   const timeline = element('div', { class: 'replay-timeline' });
   const track = element('div', { class: 'replay-events', id: 'replay-events' });
   timeline.append(slider, track);
-  bar.append(play, timeline, readout, speed, viewSelect);
+  bar.append(play, timeline, readout, speed, viewSelect, coneLabel);
+  // The key: each finger's colour, desired (thick) against measured (thin, darker), and
+  // the arrows' scale.
+  const key = element('div', { class: 'replay-key' });
+  for (const f of data.fingers) {
+    const swatch = element('span', { class: 'swatch', style: `background: ${css(f.color)}` });
+    const item = element('span', {}, ` ${f.name}`);
+    item.prepend(swatch);
+    key.append(item);
+  }
+  key.append(element('span', {}, `thick: desired, thin: measured force; 1 cm of arrow = ${
+    (0.01 / data.arrow_scale).toPrecision(2)} N`));
   const events = eventsOf(data, times, phase, forces);
   for (const e of events) {
     const at = t1 > t0 ? (e.t - t0) / (t1 - t0) : 0;
@@ -221,11 +249,11 @@ function start(root, data) {
     m.dataset.t = String(e.t);
     track.appendChild(m);
   }
-  root.append(bar);
+  root.append(bar, key);
 
   // ---- State ----
   let t = t0, index = 0, playing = false, last = 0, pending = false;
-  const tip = new THREE.Vector3(), vector = new THREE.Vector3();
+  const tip = new THREE.Vector3(), vector = new THREE.Vector3(), up = new THREE.Vector3(0, 1, 0);
   // While playing: ms between frames, each frame's own work, and the periods shown and
   // passed over (a frame that comes later than the next period's time skips it).
   const frameTimes = [];
@@ -261,6 +289,13 @@ function start(root, data) {
       arrows[f].desired.set(tip, inContact && Number.isFinite(vector.x) ? vector : vector.set(0, 0, 0));
       vector.set(forces[o + 6], forces[o + 7], forces[o + 8]).multiplyScalar(data.arrow_scale);
       arrows[f].measured.set(tip, inContact ? vector : vector.set(0, 0, 0));
+      vector.set(-forces[o + 10], -forces[o + 11], -forces[o + 12]);
+      const cone = cones[f];
+      cone.visible = coneBox.checked && inContact && vector.length() > 0.5;
+      if (cone.visible) {
+        cone.position.copy(tip);
+        cone.quaternion.setFromUnitVectors(up, vector.normalize());
+      }
     }
     slider.value = String(t);
     readout.textContent = `t = ${times[i].toFixed(2)} s  ${data.phases[phase[i]]}`;
@@ -323,6 +358,7 @@ function start(root, data) {
 
   play.addEventListener('click', () => setPlaying(!playing));
   slider.addEventListener('input', () => seek(Number(slider.value)));
+  coneBox.addEventListener('change', () => seek(t));
   viewSelect.addEventListener('change', () => {
     view(cameras[Number(viewSelect.value)]);
     request();
