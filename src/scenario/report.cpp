@@ -559,14 +559,15 @@ std::string report_html(const fs::path& dir, const LogTable& table, const Report
   if (!message.empty()) o << ": " << escape(message);
   o << "</p>\n<p class='note'>" << number(summary.value("simulated_s", kNaN)) << " s simulated in "
     << summary.value("control_periods", 0L) << " control periods.</p>\n";
+  // The replay first, where the page opens; its section, most of the page, goes in
+  // without another copy.
+  std::string page = o.str();
+  append_replay_section(page, dir, input);
+  o.str("");
   if (summary.contains("criteria") && summary["criteria"].is_object())
     o << criteria_table(summary["criteria"]);
   else
     o << figures_table(summary);
-  // The replay's section, most of the page, goes in without another copy.
-  std::string page = o.str();
-  append_replay_section(page, dir, input);
-  o.str("");
   o << "<h2>Plots</h2>\n" << plots(log, colors);
   std::error_code ec;
   const fs::path snapshots = dir / "snapshots.png";
