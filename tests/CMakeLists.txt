@@ -165,6 +165,7 @@ gtest_discover_tests(render_golden_test PROPERTIES LABELS golden)
 # Separate binary: it replaces global operator new to count allocations.
 add_executable(step_alloc_test sim/world_alloc_test.cpp)
 target_link_libraries(step_alloc_test PRIVATE handsim_scenario GTest::gtest_main)
-target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim ${PROJECT_SOURCE_DIR}/tests)
+target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim ${PROJECT_SOURCE_DIR}/tests
+                           ${PROJECT_SOURCE_DIR}/src/scenario)
 target_compile_definitions(step_alloc_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(step_alloc_test PROPERTIES LABELS unit)

@@ -42,6 +42,8 @@ ReplayRecorder::ReplayRecorder(const Scenario& sc, const sim::World& world,
     : sc_(sc) {
   control::ControlOutput idle;
   idle.fingers.resize(sc.world.fingers.size());
+  // Room for each finger's two arrows, which describe() adds once it touches.
+  scene_.arrows.reserve(2 * sc.world.fingers.size());
   describe(world, sensors, idle, 0, 1.0, scene_);
   Json shapes = Json::array();
   for (const render::Shape& s : scene_.shapes) {

@@ -2,10 +2,13 @@
 // update: global operator new is replaced in this binary and counts calls. (ODE's own
 // memory arena comes from malloc, not operator new, and is not what this checks.)
 
+#include <optional>
+
 #include <gtest/gtest.h>
 
 #include "handsim/control/controller.h"
 #include "handsim/sim/world.h"
+#include "replay.h"
 #include "scene_fixture.h"
 
 #include "alloc_counter.h"
@@ -16,11 +19,13 @@ namespace handsim {
 namespace {
 
 // The runner's inner loop: servo torques, a physics step, sensors; and once per 10 steps
-// the controller. Returns what our code allocated from period `from` to `to` of the
-// scene, run from the start.
-long allocations_between(const char* scene, int from, int to) {
+// the controller (and, with `replay`, the 3D replay's recording). Returns what our code
+// allocated from period `from` to `to` of the scene, run from the start.
+long allocations_between(const char* scene, int from, int to, bool replay = false) {
   const auto sc = testing::load_scene(scene);
   sim::World world(sc.world);
+  std::optional<scenario::ReplayRecorder> recorder;
+  if (replay) recorder.emplace(sc, world, world.sensors());
   auto controller = control::make_controller(sc.control, sc.world);
   control::ControlOutput out;
   const int fingers = static_cast<int>(sc.world.fingers.size());
@@ -37,6 +42,7 @@ long allocations_between(const char* scene, int from, int to) {
       world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
     }
     for (int k = 0; k < 10; ++k) EXPECT_EQ(world.step(), sim::StepStatus::kOk);
+    if (recorder) recorder->record(world, world.sensors(), out);
   };
   int p = 0;
   for (; p < from; ++p) period(p);
@@ -51,6 +57,11 @@ long allocations_between(const char* scene, int from, int to) {
 TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
   EXPECT_EQ(allocations_between("screwing.yaml", 100, 200), 0);
   EXPECT_EQ(allocations_between("gaiting.yaml", 470, 750), 0);
+  // The replay reserves its whole run when it is made: recording adds no allocation from
+  // the first period on, contacts made and broken included (the controller's own, as it
+  // starts, are counted on both sides).
+  EXPECT_EQ(allocations_between("screwing.yaml", 0, 300, true),
+            allocations_between("screwing.yaml", 0, 300));
   // The counter sees this binary's allocations: the checks above can fail.
   const long probe = allocations();
   ::operator delete(::operator new(16));  // a direct call: unlike new-expressions, not elided
