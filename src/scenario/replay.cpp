@@ -124,6 +124,7 @@ std::string ReplayRecorder::json(double arrow_scale) const {
   o += ",\"fingers\":" + fingers.dump();
   o += ",\"arrow_scale\":" + Json(arrow_scale).dump();
   o += ",\"friction\":" + Json(sc_.world.object.friction).dump();
+  o += ",\"cone_length\":" + Json(kConeLength).dump();
   o += ",\"cameras\":" + cameras.dump();
   // The arrays straight into the text, which is sized for them first.
   const std::pair<const char*, std::pair<const void*, std::size_t>> arrays[] = {

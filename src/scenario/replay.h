@@ -14,6 +14,7 @@
 //    "forces": float32[P][fingers][13] (contact point, desired force (NaN where none),
 //              measured force, in contact 0/1, the contact's inward normal; W, m and N),
 //    "friction": the object's friction coefficient (the cones' half-angle, atan mu),
+//    "cone_length": the cones' length along their axis (m, the frames' kConeLength),
 //    "arrow_scale": m per N, "cameras": [{"name", "position", "target", "fov_deg"}]}
 //
 // A mesh's vertices are in its shape's frame, triangles counter-clockwise from outside.

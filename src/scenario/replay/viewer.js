@@ -11,7 +11,6 @@ import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 const kFormat = 'handsim-replay 1';
 const kPoseFloats = 7;
 const kForceFloats = 13;  // point, desired, measured, in contact, normal
-const kConeLength = 0.016;  // m, as the frames' cones
 const kSpeeds = [0.1, 0.25, 0.5, 1, 2, 4];
 
 function decode(base64, Type) {
@@ -179,9 +178,10 @@ function start(root, data) {
   });
   // Each contact's friction cone (the object's friction), apex at the contact, opening
   // outward: a force is within friction where its arrow lies inside its cone.
-  const coneRadius = kConeLength * (data.friction > 0 ? data.friction : 0);
-  const coneGeometry = new THREE.ConeGeometry(coneRadius, kConeLength, 32, 1, true)
-    .rotateX(Math.PI).translate(0, kConeLength / 2, 0);
+  const coneLength = data.cone_length;
+  const coneRadius = coneLength * (data.friction > 0 ? data.friction : 0);
+  const coneGeometry = new THREE.ConeGeometry(coneRadius, coneLength, 32, 1, true)
+    .rotateX(Math.PI).translate(0, coneLength / 2, 0);
   const cones = data.fingers.map((finger) => {
     const m = new THREE.Mesh(coneGeometry, new THREE.MeshBasicMaterial({
       color: finger.color, transparent: true, opacity: 0.35, side: THREE.DoubleSide,
