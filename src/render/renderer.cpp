@@ -13,6 +13,7 @@
 
 #include <dlfcn.h>
 #include <png.h>
+#include <stdlib.h>
 
 #include "backend.h"
 
@@ -42,6 +43,12 @@ struct Module {
   void* handle = nullptr;
   HandsimRenderGlCreate create = nullptr;
   Module() {
+    // llvmpipe rasterises on threads of its own, one per core, unless LP_NUM_THREADS says
+    // otherwise; it reads the variable once, when OSMesa makes its first context. A run
+    // draws on the simulation's thread while PNG encoding and ffmpeg fill the other
+    // core, so those threads only contend with them: drawing on the calling thread is
+    // faster (docs/benchmarks.md, "Speed"). A value the user set is kept.
+    setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
     std::string tried;
     for (const auto& path : module_candidates()) {
       if (!std::filesystem::exists(path)) {

@@ -50,13 +50,15 @@ VideoStream::VideoStream(int width, int height, double fps, const fs::path& out_
   const auto r = std::to_chars(rate, rate + sizeof rate - 1, fps);
   *r.ptr = '\0';
   const std::string size = std::to_string(width) + "x" + std::to_string(height);
-  // Raw RGB frames of the first camera on standard input; H.264 at the veryfast preset
-  // (it shares two cores with the simulation and the drawing), padded to even sides.
+  // Raw RGB frames of the first camera on standard input; H.264 at the ultrafast preset
+  // (it shares two cores with the drawing and the PNG encoding: ultrafast takes about
+  // half of veryfast's CPU, and at the same quality setting gives a closer picture in a
+  // larger file), padded to even sides.
   std::vector<std::string> args = {"ffmpeg", "-nostdin", "-y", "-loglevel", "error"};
   for (const char* a : {"-f", "rawvideo", "-pix_fmt", "rgb24", "-video_size"}) args.push_back(a);
   args.insert(args.end(), {size, "-framerate", rate, "-i", "pipe:0"});
   for (const char* a :
-       {"-preset", "veryfast", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"})
+       {"-preset", "ultrafast", "-pix_fmt", "yuv420p", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"})
     args.push_back(a);
   args.push_back(tmp.string());
   std::vector<char*> argv;
