@@ -70,6 +70,10 @@ VideoStream::VideoStream(int width, int height, double fps, const fs::path& out_
     start_failure_.message = std::string("cannot make a pipe for ffmpeg: ") + std::strerror(errno);
     return;
   }
+  // A whole frame fits in the pipe (64 KiB by default; 1 MiB is what an unprivileged
+  // process may ask for), so that writing one takes one call, not a context switch to
+  // ffmpeg every 64 KiB. Best effort: the default size works too, only slower.
+  fcntl(pipe_fds[1], F_SETPIPE_SZ, 1 << 20);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[0], 0);
