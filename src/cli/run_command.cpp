@@ -15,7 +15,7 @@ namespace handsim::cli {
 
 void print_run_help(std::ostream& out) {
   out << "usage: handsim run FILE [--out DIR] [--set KEY=VALUE]... [--force] [--quiet]\n"
-         "                   [--no-render | --frames none|png]\n"
+         "                   [--no-render | --frames none|png] [--no-replay]\n"
          "\n"
          "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json, scenario.yaml\n"
          "(every value resolved, replayable), replay.json and report.html (the run on one\n"
@@ -35,6 +35,7 @@ void print_run_help(std::ostream& out) {
          "  --no-render       no frames, snapshots or video (headless)\n"
          "  --frames none|png keep each frame as DIR/frames/<camera>/frame_NNNNN.png (png,\n"
          "                    the default) or only the video and snapshots (none)\n"
+         "  --no-replay       no replay.json, and report.html without the 3D replay\n"
          "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
          "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
          "Exit: 0 completed, 3 grasp lost (the run went on to its end; summary.json gives\n"
@@ -55,6 +56,7 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     const auto overrides = args.values("--set");
     options.force = args.flag("--force");
     options.render = !args.flag("--no-render");
+    options.replay = !args.flag("--no-replay");
     if (auto f = args.value("--frames")) {
       if (*f == "none")
         options.frames = scenario::FrameFiles::kNone;

@@ -341,17 +341,17 @@ std::string plots(const Log& log, const std::map<int, std::string>& colors) {
 // The replay's section, appended to `o`: its data (with every '<' as \u003c, so that
 // nothing in it can end the script element) and the bundled viewer.
 void append_replay_section(std::string& o, const fs::path& dir, const ReportInput& input) {
-  if (!input.replay) {
-    o += "<h2>3D replay</h2>\n<p class='note'>Left out of this page, as of a sweep's points, to "
-         "keep it small: <code>handsim run scenario.yaml</code> runs it again with one.</p>\n";
+  std::error_code ec;
+  const fs::path file = dir / "replay.json";
+  if (!input.replay || (input.replay_json == nullptr && !fs::is_regular_file(file, ec))) {
+    o += "<h2>3D replay</h2>\n<p class='note'>Not recorded for this run (<code>--no-replay</code>; "
+         "a sweep's points leave it out to keep their pages small): <code>handsim run "
+         "scenario.yaml</code> runs it again with one.</p>\n";
     return;
   }
   std::string from_file;
   const std::string* data = input.replay_json;
   if (data == nullptr) {
-    std::error_code ec;
-    const fs::path file = dir / "replay.json";
-    if (!fs::is_regular_file(file, ec)) return;
     from_file = slurp(file);
     data = &from_file;
   }

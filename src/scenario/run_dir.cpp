@@ -171,7 +171,7 @@ fs::path resolve_run_path(const fs::path& requested) {
   return target;
 }
 
-RunLock::RunLock(const fs::path& dir, const fs::path& shown)
+RunLock::RunLock(const fs::path& dir, const fs::path& shown, const std::string& otherwise)
     : path_(dir.parent_path() / ("." + dir.filename().string() + ".handsim-lock")) {
   // The lock file is unlinked by its holder when it is done; a process that opened the
   // old file before the unlink must not think it holds the lock, so it checks that its
@@ -184,8 +184,8 @@ RunLock::RunLock(const fs::path& dir, const fs::path& shown)
       const std::string pid = pid_in(fd);
       ::close(fd);
       if (err == EWOULDBLOCK)
-        fail(shown, "another handsim process (pid " + pid +
-                        ") is writing here; wait for it or choose another --out");
+        fail(shown, "another handsim process (pid " + pid + ") is writing here; wait for it" +
+                        (otherwise.empty() ? "" : " or " + otherwise));
       fail(shown, "cannot lock " + path_.string() + ": " + reason(err));
     }
     struct stat held {
@@ -218,7 +218,7 @@ RunDirectory::RunDirectory(const fs::path& requested, bool force) {
   fs::create_directories(parent, ec);
   if (ec) fail(parent, "cannot create directory: " + ec.message());
   staging_ = parent / ("." + name + ".handsim-staging");
-  lock_.emplace(target_, shown);
+  lock_.emplace(target_, shown, "choose another --out");
 
   if (fs::exists(fs::symlink_status(target_, ec))) {
     const auto foreign = foreign_entries(target_);

@@ -708,6 +708,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       ReportInput input;
       input.log = log_table;
       input.lock = false;  // the staging directory is this run's
+      input.replay = replay.has_value();
       if (replay) input.replay_json = &replay_json;
       write_report(dir, input);
     }

@@ -59,8 +59,6 @@ int video_frames(const fs::path& video) {
   return r.exit_code == 0 ? std::stoi(r.out) : -1;
 }
 
-// The video is encoded while the run goes, one frame per frame time, with or without the
-// frames kept as PNG; --frames takes none or png, and not with --no-render.
 TEST(RunCli, ReportWritesThePageOfARunAndRefusesAnythingElse) {
   const fs::path dir = fresh_path("cli_report");
   ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'")
@@ -80,6 +78,38 @@ TEST(RunCli, ReportWritesThePageOfARunAndRefusesAnythingElse) {
   EXPECT_EQ(handsim("report").exit_code, 2);
 }
 
+// --no-replay: no replay.json, and a page whose replay section says why it has none, as
+// handsim report's page of that run does too.
+TEST(RunCli, NoReplayLeavesTheReplayOutAndSaysSo) {
+  const fs::path with = fresh_path("cli_with_replay"), without = fresh_path("cli_no_replay");
+  ASSERT_EQ(
+      handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + with.string() + "'")
+          .exit_code,
+      0);
+  CliRun r = handsim("run scenes/box_on_table.yaml --quiet --no-render --no-replay --out '" +
+                     without.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(with / "replay.json"));
+  EXPECT_FALSE(fs::exists(without / "replay.json"));
+  const std::string note = "Not recorded for this run";
+  EXPECT_EQ(slurp(with / "report.html").find(note), std::string::npos);
+  for (int pass = 0; pass < 2; ++pass) {  // as the run wrote it, then by handsim report
+    const std::string page = slurp(without / "report.html");
+    EXPECT_NE(page.find(note), std::string::npos) << pass;
+    EXPECT_EQ(page.find("id='replay'"), std::string::npos) << pass;
+    EXPECT_LT(page.size(), fs::file_size(with / "report.html")) << pass;
+    fs::remove(without / "report.html");
+    r = handsim("report '" + without.string() + "'");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  // The log does not depend on the replay.
+  r = handsim("compare '" + (with / "log.csv").string() + "' '" + (without / "log.csv").string() +
+              "' --atol 0 --rtol 0");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+}
+
+// The video is encoded while the run goes, one frame per frame time, with or without the
+// frames kept as PNG; --frames takes none or png, and not with --no-render.
 TEST(RunCli, FramesNoneKeepsTheVideoAndTheSnapshotsOnly) {
   const fs::path png = fresh_path("frames_png"), none = fresh_path("frames_none");
   CliRun r = handsim("run scenes/box_on_table.yaml --quiet --out '" + png.string() + "'");

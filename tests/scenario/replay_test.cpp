@@ -181,8 +181,9 @@ TEST(Replay, ARunCanLeaveItOut) {
   options.replay = false;
   run_scenario(testing::load_scene("screwing.yaml"), options);
   EXPECT_FALSE(fs::exists(dir / "replay.json"));
+  // The replay's place says that it was not recorded; no viewer is inlined.
   const std::string html = slurp(dir / "report.html");
-  EXPECT_EQ(html.find("3D replay"), std::string::npos);
+  EXPECT_NE(html.find("Not recorded for this run"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);
 }
 

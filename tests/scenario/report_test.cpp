@@ -149,6 +149,8 @@ TEST(Report, ItWaitsForNoOneAndWritesNothingWhileTheDirectoryIsLocked) {
           std::string(e.what()).find("(pid " + std::to_string(getpid()) + ") is writing here"),
           std::string::npos)
           << e.what();
+      // handsim report has no --out to suggest.
+      EXPECT_EQ(std::string(e.what()).find("--out"), std::string::npos) << e.what();
     }
     EXPECT_EQ(slurp(run / "report.html"), before);
     EXPECT_FALSE(fs::exists(run / "report.html.tmp"));

@@ -19,7 +19,8 @@ struct ReportInput {
   const LogTable* log = nullptr;  // the run's log; null: dir/log.csv
   // replay.json's text as the run wrote it; null: dir/replay.json, checked to be JSON.
   const std::string* replay_json = nullptr;
-  // false: no 3D replay (a sweep's point, kept small), and a note on how to get one
+  // false: no 3D replay (--no-replay, a sweep's point), and a note on how to get one; so
+  // too when replay_json is null and dir has no replay.json
   bool replay = true;
   // write_report() takes the directory's RunLock, so that it writes nothing while a run or
   // another report does; false for a run writing its own page (it holds the lock).

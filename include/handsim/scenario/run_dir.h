@@ -39,8 +39,10 @@ class WriteError : public OutputError {
 class RunLock {
  public:
   // `dir`: DIR as resolve_run_path() gives it; `shown`: DIR as messages name it. Throws
-  // OutputError naming the holder's pid when another process holds the lock.
-  RunLock(const std::filesystem::path& dir, const std::filesystem::path& shown);
+  // OutputError naming the holder's pid when another process holds the lock, with
+  // `otherwise` as the alternative to waiting ("choose another --out"), if any.
+  RunLock(const std::filesystem::path& dir, const std::filesystem::path& shown,
+          const std::string& otherwise = "");
   ~RunLock();
   RunLock(const RunLock&) = delete;
   RunLock& operator=(const RunLock&) = delete;

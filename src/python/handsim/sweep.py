@@ -312,7 +312,8 @@ def run_point(handsim_exe, scenario_yaml, label, timeout_s):
             f.write(scenario_yaml)
         out = os.path.join(tmp, "run")
         try:
-            p = subprocess.run([handsim_exe, "run", scene, "--out", out, "--no-render", "--quiet"],
+            p = subprocess.run([handsim_exe, "run", scene, "--out", out, "--no-render", "--quiet",
+                                "--no-replay"],
                                capture_output=True, text=True, timeout=timeout_s)
         except subprocess.TimeoutExpired:
             return _failed(f"timed out after {timeout_s:g} s")
