@@ -12,7 +12,8 @@ namespace handsim::render {
 class Backend {
  public:
   virtual ~Backend() = default;
-  // Draws `scene` seen by `camera` (of the backend's size) into `out`.
+  // Draws `scene` seen by `camera` (of the backend's size) into `out`, on any thread (one
+  // at a time): no GL context is left current on the calling thread.
   virtual void render(const Scene& scene, const Camera& camera, Image& out) = 0;
 };
 

@@ -26,4 +26,6 @@ void GlContext::make_current() {
                              std::to_string(height_) + " buffer");
 }
 
+void GlContext::release() { OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0); }
+
 }  // namespace handsim::render

@@ -10,6 +10,9 @@ class GlContext {
   GlContext(int width, int height);  // throws std::runtime_error
   ~GlContext();
   void make_current();
+  // Leaves the calling thread with no current context, so that another thread may make
+  // this one current.
+  void release();
   const unsigned char* pixels() const { return buffer_.data(); }  // RGBA, rows bottom-up
 
  private:

@@ -243,8 +243,11 @@ void look_at(const Camera& c) {
 
 class GlBackend final : public Backend {
  public:
-  GlBackend(int width, int height) : width_(width), height_(height), context_(width, height) {}
-  // meshes_ is made after context_, in the context current from its construction.
+  // meshes_ is made after context_, in the context current from its construction, which
+  // is then released: render() makes it current on whichever thread calls it.
+  GlBackend(int width, int height) : width_(width), height_(height), context_(width, height) {
+    context_.release();
+  }
   void render(const Scene& scene, const Camera& camera, Image& out) override;
 
  private:
@@ -327,6 +330,7 @@ void GlBackend::render(const Scene& scene, const Camera& camera, Image& out) {
     dst[3 * last + 1] = row[4 * last + 1];
     dst[3 * last + 2] = row[4 * last + 2];
   }
+  context_.release();
 }
 
 }  // namespace handsim::render

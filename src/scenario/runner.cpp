@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -314,9 +315,29 @@ double seconds_since(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
+// A scene with one thing of each kind a frame draws (a shape that hides arrows, an arrow,
+// a friction cone, the time bar): drawing it makes llvmpipe compile the shaders of every
+// pass, which takes as long as drawing a few dozen frames.
+render::Scene warm_up_scene() {
+  render::Scene scene;
+  render::Shape box;
+  box.size = Eigen::Vector3d(0.03, 0.03, 0.06);
+  scene.shapes.push_back(box);
+  scene.arrows.push_back({Eigen::Vector3d(0.015, 0, 0), Eigen::Vector3d(-0.02, 0, 0), {}, 1.0});
+  render::Cone cone;
+  cone.apex_W = Eigen::Vector3d(0.015, 0, 0);
+  cone.axis_W = Eigen::Vector3d::UnitX();
+  cone.half_angle = 0.5;
+  cone.length = 0.016;
+  scene.cones.push_back(cone);
+  scene.progress = 0.5;
+  return scene;
+}
+
 // Frames are described while the run goes and drawn when it ends, so that the arrows'
 // scale can come from the run's largest force (render.arrow_scale 0). Each frame is then
-// drawn on this thread and handed to the writer's (PNG and video).
+// drawn on this thread and handed to the writer's (PNG and video). Meanwhile, while the
+// run steps, a thread of its own draws warm_up_scene() with each renderer.
 class FrameRecorder {
  public:
   FrameRecorder(const Scenario& sc, const fs::path& dir, FrameFiles files)
@@ -336,6 +357,12 @@ class FrameRecorder {
       }
       renderers_.push_back(std::make_unique<render::Renderer>(cam.width, cam.height));
     }
+    warming_up_ = std::async(std::launch::async, [this] {
+      const render::Scene scene = warm_up_scene();
+      render::Image scratch;
+      for (std::size_t c = 0; c < renderers_.size(); ++c)
+        renderers_[c]->render(scene, sc_.render.cameras[c], scratch);
+    });
     sheet_.width = sc.render.cameras.front().width;
     sheet_.height = sc.render.cameras.front().height;
     sheet_.rgb.assign(static_cast<std::size_t>(sheet_.width) * sheet_.height * 3, 255);
@@ -393,6 +420,7 @@ class FrameRecorder {
   // Draws what was recorded, then writes snapshots.png, the last frames and run.mp4.
   // Returns the video's status for summary.json.
   std::string finish(const fs::path& dir, RunSummary& summary) {
+    warming_up_.get();  // rethrows what drawing it threw
     summary.arrow_scale = arrow_scale();
     long frame_number = 0;
     for (std::size_t i = 0; i < count_; ++i) {
@@ -451,6 +479,9 @@ class FrameRecorder {
   FrameFiles files_;
   FrameWriter writer_;
   std::vector<std::unique_ptr<render::Renderer>> renderers_;
+  // The warm-up drawing; declared after renderers_, so that an early end (the
+  // destructor) waits for it before the renderers go.
+  std::future<void> warming_up_;
   std::vector<Recorded> recorded_;
   std::size_t count_ = 0;
   render::Image sheet_;

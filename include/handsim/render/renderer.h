@@ -21,7 +21,8 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  // Renders `scene` seen by `camera` (whose size must be the renderer's) into `out`.
+  // Renders `scene` seen by `camera` (whose size must be the renderer's) into `out`. Any
+  // thread may call it, one at a time.
   void render(const Scene& scene, const Camera& camera, Image& out);
 
  private:
