@@ -84,13 +84,14 @@ struct Gait {
     return regrasp_contact(geometry, R, home[f], config.grasp, radius(f), others, fits);
   }
 
-  // An order in which the fingers not `done` regrasp, one at a time, the others holding:
-  // each release must leave a grasp that holds, and each new contact must find room
-  // beside the tips already on its face. Depth first, fingers in index order; `now` ends
-  // with the new contacts. False if there is none.
+  // An order in which the fingers not `done` regrasp, one at a time, the others holding,
+  // until `keep` of them are left (to regrasp after the next turn): each release must
+  // leave a grasp that holds, and each new contact must find room beside the tips
+  // already on its face. Depth first, fingers in index order; `now` ends with the new
+  // contacts. False if there is none.
   bool order(std::vector<model::SurfacePoint>& now, std::vector<char>& done, int left,
-             const Matrix3d& R, std::vector<int>& out) {
-    if (left == 0) return true;
+             const Matrix3d& R, std::vector<int>& out, int keep = 0) {
+    if (left == keep) return true;
     for (int f = 0; f < static_cast<int>(now.size()); ++f) {
       if (done[f] || !holds(now, f, R)) continue;
       bool fits;
@@ -100,7 +101,7 @@ struct Gait {
       now[f] = next;
       done[f] = 1;
       out.push_back(f);
-      if (order(now, done, left - 1, R, out)) return true;
+      if (order(now, done, left - 1, R, out, keep)) return true;
       out.pop_back();
       done[f] = 0;
       now[f] = before;
@@ -294,7 +295,13 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
         }
         left += !done[f];
       }
-      if (!p.order(now, done, left, R, orders[k]))
+      // Where no order moves them all, the fewest fingers possible hold on through the
+      // next turn on the face they are leaving, and move after it (never after the
+      // last turn).
+      bool ordered = p.order(now, done, left, R, orders[k]);
+      for (int keep = 1; !ordered && !correcting && k + 1 < steps && keep < left; ++keep)
+        ordered = p.order(now, done, left, R, orders[k], keep);
+      if (!ordered)
         return where(k) +
                ": no order of its regrasps leaves a grasp that holds while each finger "
                "moves, with room on each face for the fingertips";

@@ -358,6 +358,14 @@ class Gaiting(unittest.TestCase):
             with self.subTest(overrides=overrides):
                 self.gait(*overrides)
 
+    # At mu 0.8 no order moves all four fingers at 45 degrees (docs/finger-gaiting.md):
+    # the planner keeps one on its face through the next turn, and every criterion holds.
+    def test_less_friction(self):
+        c = self.gait("object.friction=0.8")
+        self.assertEqual(c["gait"]["turned_deg"], 90.0)
+        self.assertGreaterEqual(c["gait"]["regrasps"], 4)
+        self.assertLess(c["no_slip"]["max_friction_ratio"], 0.8)
+
     # Joints that cannot turn the knuckle far enough: refused when the scene loads, with
     # the key, the file's line and column, and the finger and the step that fail.
     def test_an_unreachable_target_is_refused_before_the_run(self):

@@ -9,7 +9,9 @@
 //     settle; then for each finger in turn: regrasp it (release, move, close in, ramp in),
 //     the others holding, and settle.
 // A finger's contact, after each turn, is regrasp_contact(); a finger whose contact that
-// would not move (a box's face that still faces it) holds on through the next turn too.
+// would not move (a box's face that still faces it) holds on through the next turn too,
+// and so do the fewest fingers that leave the others an order of regrasps that holds,
+// where no order moves them all (they move after the next turn).
 //
 // What it supports: any hand of four fingers or more (three hold while one moves), any
 // object shape with a horizontal section the fingertips can go round (box, cylinder,
