@@ -47,7 +47,7 @@ struct Module {
     // otherwise; it reads the variable once, when OSMesa makes its first context. A run
     // draws on the simulation's thread while PNG encoding and ffmpeg fill the other
     // core, so those threads only contend with them: drawing on the calling thread is
-    // faster (docs/benchmarks.md, "Speed"). A value the user set is kept.
+    // faster (docs/benchmarks.md, "Rendering speed"). A value the user set is kept.
     setenv("LP_NUM_THREADS", "0", /*overwrite=*/0);
     std::string tried;
     for (const auto& path : module_candidates()) {
