@@ -101,8 +101,7 @@ void ReplayRecorder::record(const sim::World& world, const model::Sensors& s,
 }
 
 std::string ReplayRecorder::json(double arrow_scale) const {
-  if (arrow_scale <= 0) arrow_scale = sc_.render.arrow_scale;
-  if (arrow_scale <= 0) arrow_scale = largest_force_ > 0 ? kAutoArrowLength / largest_force_ : 1.0;
+  if (arrow_scale <= 0) arrow_scale = arrow_scale_for(sc_.render.arrow_scale, largest_force_);
   // The small members through the JSON library; the arrays, base64 (nothing in it to
   // escape), appended as they are.
   Json fingers = Json::array();

@@ -409,12 +409,11 @@ class FrameRecorder {
   // m per N: the scenario's, else the one that draws the largest force recorded
   // kAutoArrowLength long.
   double arrow_scale() const {
-    if (sc_.render.arrow_scale > 0) return sc_.render.arrow_scale;
     double largest = 0;
     for (std::size_t i = 0; i < count_; ++i)
       for (const render::Arrow& a : recorded_[i].scene.arrows)
         largest = std::max(largest, a.vector_W.norm());
-    return largest > 0 ? kAutoArrowLength / largest : 1.0;
+    return arrow_scale_for(sc_.render.arrow_scale, largest);
   }
 
   // Draws what was recorded, then writes snapshots.png, the last frames and run.mp4.

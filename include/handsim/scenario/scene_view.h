@@ -29,6 +29,13 @@ struct RenderConfig {
 
 inline constexpr double kAutoArrowLength = 0.03;  // m
 
+// The arrows' scale (m per N): `configured` (render.arrow_scale) where positive, else the
+// one that draws `largest` (N) kAutoArrowLength long, else 1.
+inline double arrow_scale_for(double configured, double largest) {
+  if (configured > 0) return configured;
+  return largest > 0 ? kAutoArrowLength / largest : 1.0;
+}
+
 // Finger k's colour (cycling past eight fingers): its fingertip and force arrows in the
 // frames, and its curves in the plots (summary.json lists them).
 render::Color finger_color(int k);
