@@ -189,23 +189,40 @@ TEST(SafeOutputs, ForceReplacesThePreviousRunOnlyWhenTheNewOneEnds) {
     EXPECT_EQ(e.path().filename().string().find(".forced.handsim"), std::string::npos) << e.path();
 }
 
+// A directory to put first on PATH, holding an `ffmpeg` that waits while `gate` exists
+// and then runs `then` (a shell command line, "$@" the video's arguments). A rendered run
+// cannot finish while its ffmpeg does not read: the test decides when it may, whatever
+// the machine's speed.
+fs::path gated_ffmpeg(const std::string& name, const fs::path& gate, const std::string& then) {
+  const fs::path bin = fresh_path(name);
+  write(gate, "");
+  write(bin / "ffmpeg", "#!/bin/sh\ni=0\nwhile [ -e " + shell_quoted(gate.string()) +
+                            " ] && [ \"$i\" -lt 6000 ]; do sleep 0.05; i=$((i + 1)); done\n" +
+                            then + "\n");
+  fs::permissions(bin / "ffmpeg", fs::perms::owner_all);
+  return bin;
+}
+
 // A run killed midway leaves its directory as it was (here: a previous run) and no file
 // that looks complete; the next run clears what it left.
 TEST(SafeOutputs, AKilledRunLeavesTheDirectoryAsItWas) {
   const fs::path dir = fresh_path("killed");
   ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(dir.string())).exit_code, 0);
   const std::string log = slurp((dir / "log.csv").string());
-  // The rendered screwing run takes a second and a half or more: kill it as soon as its
-  // staged log exists. Waiting for the file, not a fixed time, keeps the test right on a
-  // loaded machine or under the sanitizers.
+  // The rendered run's ffmpeg waits at the gate, and exits without writing once it opens:
+  // the run is killed once its staged log exists, before it can end.
+  const fs::path gate = fresh_path("killed_gate");
+  const fs::path bin = gated_ffmpeg("killed_bin", gate, "exit 1");
   const std::string partial = (staging_of(dir) / "log.csv.partial").string();
   const std::string cmd =
-      std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
+      std::string("cd '") + HANDSIM_SOURCE_DIR +
+      "' && ( PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin") + " '" + HANDSIM_EXE +
       "' run scenes/screwing.yaml --quiet --force --out " + shell_quoted(dir.string()) +
-      " >/dev/null 2>&1 & pid=$!; for i in $(seq 600); do [ -e " + shell_quoted(partial) +
+      " >/dev/null 2>&1 & pid=$!; for i in $(seq 6000); do [ -e " + shell_quoted(partial) +
       " ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
   std::system(cmd.c_str());
-  ASSERT_TRUE(fs::exists(partial)) << "the run ended before it was killed?";
+  fs::remove(gate);
+  ASSERT_TRUE(fs::exists(partial)) << "the run never started its log?";
   EXPECT_EQ(slurp((dir / "log.csv").string()), log);
   EXPECT_EQ(summary_of(dir)["scenario"], "box_on_table");
   EXPECT_FALSE(fs::exists(staging_of(dir) / "log.csv"));
@@ -223,26 +240,28 @@ TEST(SafeOutputs, AKilledRunLeavesTheDirectoryAsItWas) {
 TEST(SafeOutputs, ASecondRunIntoALiveRunsDirectoryFailsAtOnce) {
   const fs::path dir = fresh_path("locked");
   const fs::path done = fresh_path("locked_done");
+  // The first run cannot end before the gate opens, after the second run has tried.
+  const fs::path gate = fresh_path("locked_gate");
+  const fs::path bin = gated_ffmpeg("locked_bin", gate, "exec /usr/bin/ffmpeg \"$@\"");
   const std::string partial = (staging_of(dir) / "log.csv.partial").string();
-  const std::string first = std::string("cd '") + HANDSIM_SOURCE_DIR + "' && ( '" + HANDSIM_EXE +
-                            "' run scenes/screwing.yaml --quiet --out " +
+  const std::string first = std::string("cd '") + HANDSIM_SOURCE_DIR +
+                            "' && ( PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin") + " '" +
+                            HANDSIM_EXE + "' run scenes/screwing.yaml --quiet --out " +
                             shell_quoted(dir.string()) + " >/dev/null 2>&1; touch " +
                             shell_quoted(done.string()) + " ) &";
   std::system(first.c_str());
-  for (int i = 0; i < 600 && !fs::exists(partial); ++i)
+  for (int i = 0; i < 6000 && !fs::exists(partial); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(partial));
-  const auto t0 = std::chrono::steady_clock::now();
   const CliRun r = handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(dir.string()));
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  fs::remove(gate);
   EXPECT_EQ(r.exit_code, 2) << r.err;
   EXPECT_NE(r.err.find("another handsim process (pid "), std::string::npos) << r.err;
-  EXPECT_LT(waited, 30.0) << "it waited for the lock instead of failing";
-  for (int i = 0; i < 1200 && !fs::exists(done); ++i)
+  for (int i = 0; i < 6000 && !fs::exists(done); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   ASSERT_TRUE(fs::exists(done));
   EXPECT_EQ(summary_of(dir)["scenario"], "screwing");
+  EXPECT_EQ(summary_of(dir)["video"], "written");
   EXPECT_NE(slurp((dir / "log.csv").string()).find("f4_q3"), std::string::npos);
   EXPECT_NE(slurp((dir / "scenario.yaml").string()).find("name: screwing"), std::string::npos);
 }

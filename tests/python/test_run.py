@@ -234,8 +234,8 @@ def test_the_documented_example_holds_the_box(source):
 def test_a_run_over_its_time_limit_raises_and_writes_nothing(source, tmp_path):
     sc = handsim.load_scenario(source / "scenes/screwing.yaml")
     with pytest.raises(TimeoutError, match=r"stopped at t = [0-9.]+ s: over the time limit "
-                                           r"of 0\.001 s"):
-        handsim.run(sc, out=tmp_path / "run", time_limit_s=0.001)
+                                           r"of 1e-09 s"):
+        handsim.run(sc, out=tmp_path / "run", time_limit_s=1e-9)
     assert os.listdir(tmp_path) == []
     with pytest.raises(ValueError, match="time_limit_s: expected a positive number"):
         handsim.run(sc, time_limit_s=0)

@@ -67,10 +67,11 @@ def free_port():
 class Cluster:
     """A dask scheduler and workers on 127.0.0.1, each a process of its own."""
 
-    def __init__(self, tmp_path, workers=2, preload=None, allowed_failures=None):
+    def __init__(self, tmp_path, workers=2, preload=None, allowed_failures=None, env=None):
         self.port = free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
-        env = dict(os.environ)  # PYTHONPATH: the package, for the workers to import
+        # PYTHONPATH: the package, for the workers to import; the preload's settings.
+        env = dict(os.environ, **(env or {}))
         if allowed_failures is not None:  # tries of a point whose worker dies, less one
             env["DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES"] = str(allowed_failures)
         # As docs/sweeps.md asks of a cluster: a worker holds only the point it runs.
@@ -167,24 +168,61 @@ def test_a_cluster_of_worker_processes_gives_the_serial_sweep(tmp_path, source, 
         assert "<script" not in report and "runs it again with one" in report
 
 
-def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_exe, cluster):
-    # 12 points of 0.5 to 1 s each: the kill falls while both workers run points.
-    spec = spec_file(tmp_path, source, "set: {duration: 8}\ngrid:\n"
-                     "  object.mass: {from: 0.06, to: 0.17, num: 12}\n")
-    out = tmp_path / "out"
-    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
-                          "--scheduler", cluster.address], stderr=subprocess.PIPE, text=True)
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline:
-        if (out / "results.csv").exists() and len(rows_of(out)) >= 2:
-            break
-        time.sleep(0.05)
-    else:
-        p.kill()
-        raise AssertionError("no point finished")
-    assert len(rows_of(out)) < 12
-    os.killpg(cluster.workers[0].pid, signal.SIGKILL)
-    assert p.wait(timeout=300) == 0, p.stderr.read()
+def wait_until(condition, process, what, timeout_s=300):
+    """Polls condition() while process runs; fails, killing it, if it ends first or the
+    condition does not hold within timeout_s (a bound for a broken build, not a timing
+    the test relies on: the gates below decide what has run when it holds)."""
+    deadline = time.monotonic() + timeout_s
+    while not condition():
+        if process.poll() is not None or time.monotonic() > deadline:
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)
+            raise AssertionError(f"{what}: not reached (exit {process.poll()})")
+        time.sleep(0.02)
+
+
+def gated_handsim(tmp_path, handsim_exe, free_runs):
+    """A handsim whose runs after the first free_runs wait while the returned gate file
+    exists: a sweep stopped then has finished exactly free_runs points."""
+    gate, runs = tmp_path / "gate", tmp_path / "gate.runs"
+    gate.touch()
+    runs.mkdir()
+    fake = tmp_path / "gated-handsim"
+    fake.write_text(f"""#!/bin/sh
+n=0
+while ! mkdir "{runs}/$n" 2>/dev/null; do n=$((n + 1)); done
+if [ "$n" -ge {free_runs} ]; then
+  i=0
+  while [ -e "{gate}" ] && [ "$i" -lt 15000 ]; do sleep 0.02; i=$((i + 1)); done
+fi
+exec "{handsim_exe}" "$@"
+""")
+    fake.chmod(0o755)
+    return fake, gate
+
+
+def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_exe):
+    # Two points run; then each worker waits inside its third point until the gate opens,
+    # and one of them is killed there.
+    gate = tmp_path / "gate"
+    gate.touch()
+    (tmp_path / "gate.runs").mkdir()
+    cluster = Cluster(tmp_path, preload=HERE / "gated_worker_preload.py",
+                      env={"HANDSIM_TEST_GATE": str(gate), "HANDSIM_TEST_FREE_RUNS": "2"})
+    try:
+        spec = spec_file(tmp_path, source, "grid:\n  object.mass: {from: 0.06, to: 0.17, num: 12}\n")
+        out = tmp_path / "out"
+        p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
+                              "--scheduler", cluster.address], stderr=subprocess.PIPE, text=True,
+                             start_new_session=True)
+        wait_until(lambda: (out / "results.csv").exists() and len(rows_of(out)) == 2 and
+                   len(list((tmp_path / "gate.runs").glob("waiting-*"))) == 2, p,
+                   "two points finished and both workers inside a third")
+        os.killpg(cluster.workers[0].pid, signal.SIGKILL)
+        gate.unlink()
+        assert p.wait(timeout=300) == 0, p.stderr.read()
+    finally:
+        cluster.close()
     rows = rows_of(out)
     assert sorted(int(r["point"]) for r in rows) == list(range(12))
     assert all(r["status"] == "completed" for r in rows)
@@ -194,16 +232,19 @@ def test_a_killed_worker_loses_and_duplicates_nothing(tmp_path, source, handsim_
 def test_a_stopped_sweep_resumes_without_rerunning_what_finished(tmp_path, source, handsim_exe):
     spec = spec_file(tmp_path, source, "grid:\n  object.mass: {from: 0.06, to: 0.2, num: 8}\n")
     out = tmp_path / "out"
-    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
-                          "--workers", "1"], start_new_session=True)
-    while not ((out / "results.csv").exists() and len(rows_of(out)) >= 3):
-        assert p.poll() is None
-        time.sleep(0.02)
+    fake, gate = gated_handsim(tmp_path, handsim_exe, free_runs=3)
+    how = ["--run-in", "process", "--handsim", str(fake), "--workers", "1"]
+    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet", *how],
+                         start_new_session=True)
+    # The fourth point waits at the gate: the table shows the three before it.
+    wait_until(lambda: (out / "results.csv").exists() and len(rows_of(out)) == 3, p,
+               "three points in results.csv")
     os.killpg(p.pid, signal.SIGKILL)
     p.wait()
+    gate.unlink()
     before = {r["point"]: os.stat(out / r["dir"] / "log.csv").st_mtime_ns for r in rows_of(out)}
-    assert 3 <= len(before) < 8
-    run_sweep(handsim_exe, spec, out)
+    assert len(before) == 3
+    run_sweep(handsim_exe, spec, out, *how)
     rows = rows_of(out)
     assert sorted(int(r["point"]) for r in rows) == list(range(8))
     for k, t in before.items():
@@ -211,7 +252,7 @@ def test_a_stopped_sweep_resumes_without_rerunning_what_finished(tmp_path, sourc
     assert not [n for n in os.listdir(out / "points") if n.startswith(".")]
     # Done: a third run runs nothing and changes nothing.
     snapshot = (out / "results.csv").read_text()
-    run_sweep(handsim_exe, spec, out)
+    run_sweep(handsim_exe, spec, out, *how)
     assert (out / "results.csv").read_text() == snapshot
 
 
@@ -250,9 +291,11 @@ def test_a_point_that_crashes_its_worker_or_hangs_is_recorded_and_the_rest_run(
 
 def test_a_point_whose_process_crashes_or_hangs_is_recorded_and_the_rest_run(
         tmp_path, source, handsim_exe):
-    # A handsim that dies of SIGSEGV on one point's scenario, for the sweep to survive.
+    # A handsim that dies of SIGSEGV on one point's scenario and never ends on another's,
+    # for the sweep to survive.
     fake = tmp_path / "crashing-handsim"
     fake.write_text("#!/bin/sh\nif grep -q 'mass: 0.12$' \"$2\"; then kill -SEGV $$; fi\n"
+                    "if grep -q '^duration: 1000$' \"$2\"; then exec sleep 600; fi\n"
                     f"exec {handsim_exe} \"$@\"\n")
     fake.chmod(0o755)
     spec = spec_file(tmp_path, source, "timeout_s: 3\ngrid:\n"

@@ -27,6 +27,7 @@ import io
 import json
 import math
 import os
+import queue
 import random
 import shutil
 import signal
@@ -45,7 +46,9 @@ MARKER = "sweep.json"
 # Columns that measure the machine, not the run: left out when two runs are compared.
 TIMING_COLUMNS = {"wall_s", "real_time_factor", "solver.solve_us_median", "solver.solve_us_max"}
 FAILED = "failed"
-RESULTS_EVERY_S = 0.5  # s: results.csv is rewritten at most this often while points finish
+# s: results.csv is rewritten at most this often while points finish, and at most this
+# long after one does.
+RESULTS_EVERY_S = 0.5
 
 
 class SpecError(ValueError):
@@ -639,7 +642,6 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
         # the points; a point that does not resolve ends the sweep before any runs.
         from concurrent.futures import ThreadPoolExecutor
 
-        from distributed import as_completed
         with ThreadPoolExecutor(1) as starter:
             starting = starter.submit(_connect, scheduler, workers, run_in)
             try:
@@ -659,8 +661,22 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
                                     (run_point, handsim_exe) + args),
                                   key=f"handsim-point-{i:04d}-{_hash(texts[i])}", pure=False)
                 futures[f] = i
-            written = time.monotonic()
-            for f in as_completed(futures):
+            # Each future hands itself to this queue when it ends, however it ends (a
+            # result, an error, a lost worker); waiting on it with a timeout lets the
+            # table be written while no point finishes.
+            ended = queue.SimpleQueue()
+            for f in futures:
+                f.add_done_callback(ended.put)
+            written, unwritten = time.monotonic(), False
+            for _ in range(len(futures)):
+                while True:
+                    try:
+                        f = ended.get(timeout=RESULTS_EVERY_S)
+                        break
+                    except queue.Empty:
+                        if unwritten:
+                            write_results(out, list(rows.values()))
+                            written, unwritten = time.monotonic(), False
                 i = futures[f]
                 try:
                     result = f.result()
@@ -669,11 +685,13 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
                 if result["files"]:
                     store_point(out, i, result["files"])
                 rows[i] = result_row(i, spec, spec["points"][i], result)
-                # At most twice a second: a stop loses at most that much of the table, and
-                # those points run again on resuming.
+                unwritten = True
+                # At most twice a second, and at most half a second after a point ends: a
+                # stop loses at most that much of the table, and those points run again
+                # on resuming.
                 if time.monotonic() - written >= RESULTS_EVERY_S:
                     write_results(out, list(rows.values()))
-                    written = time.monotonic()
+                    written, unwritten = time.monotonic(), False
                 bar.update(result["status"] == FAILED)
         finally:
             _disconnect(client, cluster)
