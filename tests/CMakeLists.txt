@@ -33,6 +33,13 @@ target_link_libraries(gfo_alloc_test PRIVATE handsim_gfo GTest::gtest_main)
 target_include_directories(gfo_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 gtest_discover_tests(gfo_alloc_test PROPERTIES LABELS unit)
 
+# Separate binary: it replaces malloc, which the sanitizers' runtime owns.
+if(NOT HANDSIM_SANITIZE)
+  add_executable(gfo_out_of_memory_test gfo/solver_out_of_memory_test.cpp)
+  target_link_libraries(gfo_out_of_memory_test PRIVATE handsim_gfo GTest::gtest_main)
+  gtest_discover_tests(gfo_out_of_memory_test PROPERTIES LABELS unit)
+endif()
+
 add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp
   scenario/yaml_reader_test.cpp scenario/fields_test.cpp scenario/mesh_file_test.cpp)
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main yaml-cpp)

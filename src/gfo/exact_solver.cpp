@@ -10,6 +10,7 @@
 #include "handsim/gfo/detail/small_cholesky.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "problem_check.h"
+#include "workspace.h"
 
 namespace handsim::gfo {
 
@@ -27,6 +28,21 @@ const char* to_string(ExactStatus status) {
       return "invalid_input";
   }
   return "unknown";
+}
+
+bool check_params(const ExactParams& params, char* message, std::size_t size) {
+  if (!(params.gap_tolerance > 0 && params.gap_tolerance < 1))
+    std::snprintf(message, size, "gap_tolerance must be in (0, 1), got %g", params.gap_tolerance);
+  else if (!(params.feasibility_tolerance > 0 && params.feasibility_tolerance < 1))
+    std::snprintf(message, size, "feasibility_tolerance must be in (0, 1), got %g",
+                  params.feasibility_tolerance);
+  else if (!(params.warm_start >= 0 && params.warm_start < 1))
+    std::snprintf(message, size, "warm_start must be in [0, 1), got %g", params.warm_start);
+  else if (params.max_iterations < 1)
+    std::snprintf(message, size, "max_iterations must be >= 1, got %d", params.max_iterations);
+  else
+    return true;
+  return false;
 }
 
 template <int MaxContacts>
@@ -47,24 +63,10 @@ const typename ExactSolverT<MaxContacts>::Result& ExactSolverT<MaxContacts>::sol
   r.certificate.setZero();
   r.certificate_bound = 0;
   r.message[0] = '\0';
-  r.forces.resize(0);
-  r.ratios.resize(0);
-  if (!(params.gap_tolerance > 0 && params.gap_tolerance < 1)) {
-    fail(ExactStatus::kInvalidInput, "gap_tolerance must be in (0, 1), got %g",
-         params.gap_tolerance);
-    return r;
-  }
-  if (!(params.feasibility_tolerance > 0 && params.feasibility_tolerance < 1)) {
-    fail(ExactStatus::kInvalidInput, "feasibility_tolerance must be in (0, 1), got %g",
-         params.feasibility_tolerance);
-    return r;
-  }
-  if (!(params.warm_start >= 0 && params.warm_start < 1)) {
-    fail(ExactStatus::kInvalidInput, "warm_start must be in [0, 1), got %g", params.warm_start);
-    return r;
-  }
-  if (params.max_iterations < 1) {
-    fail(ExactStatus::kInvalidInput, "max_iterations must be >= 1, got %d", params.max_iterations);
+  detail::resize_workspace(r.forces, 0);
+  detail::resize_workspace(r.ratios, 0);
+  if (!check_params(params, r.message.data(), r.message.size())) {
+    r.status = ExactStatus::kInvalidInput;
     return r;
   }
   if (!detail::check_problem(problem, MaxContacts == Eigen::Dynamic ? -1 : MaxContacts,
@@ -114,8 +116,9 @@ void ExactSolverT<MaxContacts>::run(const GraspProblem& problem, const ExactPara
   const int m = static_cast<int>(problem.contacts.size());
   const detail::Packs<D> packs(storage.data(), static_cast<std::size_t>(detail::num_packs(m)));
   Result& r = result_;
-  r.forces.setZero(D * m);
-  r.ratios.resize(m);
+  detail::resize_workspace(r.forces, D * m);
+  r.forces.setZero();
+  detail::resize_workspace(r.ratios, m);
 
   detail::Embedding e;
   if (!detail::load_problem<D>(std::span<const Contact>(contacts_.data(), m), problem.wrench_W,
@@ -251,8 +254,8 @@ bool ExactSolverT<MaxContacts>::certify_infeasible(detail::Packs<D> packs,
     fail(ExactStatus::kInfeasible,
          "no forces in the cones apply the wrench: certificate y.Q = %.4g < 0",
          r.certificate.dot(wrench_W));
-  r.forces.resize(0);  // there are none
-  r.ratios.resize(0);
+  detail::resize_workspace(r.forces, 0);  // there are none
+  detail::resize_workspace(r.ratios, 0);
   r.norm = 0;
   return true;
 }

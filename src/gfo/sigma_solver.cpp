@@ -7,6 +7,7 @@
 
 #include "handsim/gfo/grasp_matrix.h"
 #include "problem_check.h"
+#include "workspace.h"
 
 #include <Eigen/LU>
 
@@ -24,6 +25,20 @@ const char* to_string(SolveStatus status) {
       return "invalid_input";
   }
   return "unknown";
+}
+
+bool check_params(const SigmaParams& params, char* message, std::size_t size) {
+  if (!(params.alpha > 0 && params.alpha < 1))
+    std::snprintf(message, size, "alpha must be in (0, 1), got %g", params.alpha);
+  else if (!(params.dead_band > 0 && params.dead_band <= 1))
+    std::snprintf(message, size, "dead_band must be in (0, 1], got %g", params.dead_band);
+  else if (params.max_iterations < 1)
+    std::snprintf(message, size, "max_iterations must be >= 1, got %d", params.max_iterations);
+  else if (!(params.gravity > 0 && std::isfinite(params.gravity)))
+    std::snprintf(message, size, "gravity must be positive and finite, got %g", params.gravity);
+  else
+    return true;
+  return false;
 }
 
 template <int MaxContacts>
@@ -46,9 +61,7 @@ const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::sol
     const GraspProblem& problem, const SigmaParams& params, std::span<const double> sigma0) {
   if (sigma0.size() != problem.contacts.size()) {
     result_.iterations = 0;
-    result_.forces.resize(0);
-    result_.sigma.resize(0);
-    result_.ratios.resize(0);
+    clear_result();
     result_.norm = 0;
     fail(SolveStatus::kInvalidInput, "warm start has %zu weights for %zu contacts", sigma0.size(),
          problem.contacts.size());
@@ -69,20 +82,8 @@ template <int MaxContacts>
 bool SigmaSolverT<MaxContacts>::validate(const GraspProblem& problem, const SigmaParams& params,
                                          const double* sigma0) {
   const int m = static_cast<int>(problem.contacts.size());
-  if (!(params.alpha > 0 && params.alpha < 1)) {
-    fail(SolveStatus::kInvalidInput, "alpha must be in (0, 1), got %g", params.alpha);
-    return false;
-  }
-  if (!(params.dead_band > 0 && params.dead_band <= 1)) {
-    fail(SolveStatus::kInvalidInput, "dead_band must be in (0, 1], got %g", params.dead_band);
-    return false;
-  }
-  if (params.max_iterations < 1) {
-    fail(SolveStatus::kInvalidInput, "max_iterations must be >= 1, got %d", params.max_iterations);
-    return false;
-  }
-  if (!(params.gravity > 0 && std::isfinite(params.gravity))) {
-    fail(SolveStatus::kInvalidInput, "gravity must be positive and finite, got %g", params.gravity);
+  if (!check_params(params, result_.message.data(), result_.message.size())) {
+    result_.status = SolveStatus::kInvalidInput;
     return false;
   }
   if (!(problem.mass > 0 && std::isfinite(problem.mass))) {
@@ -137,7 +138,7 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   };
 
   // Right-hand sides: Q (scaled moment), then W N column by column.
-  rhs_.resize(6, m + 1);
+  detail::resize_workspace(rhs_, 6, m + 1);
   rhs_.col(0).template head<3>() = problem.wrench_W.template head<3>();
   rhs_.col(0).template tail<3>() = problem.wrench_W.template tail<3>() * inv_l;
   for (int i = 0; i < m; ++i) {
@@ -147,12 +148,12 @@ bool SigmaSolverT<MaxContacts>::build(const GraspProblem& problem, const SigmaPa
   }
   for (int j = 0; j <= m; ++j) solve_A(rhs_.col(j));
 
-  Fc0_.resize(d * m);
-  Pc_.resize(d * m, m);
-  mu2_.resize(m);
-  band2_.resize(m);
-  sigma_lo_.resize(m);
-  sigma_hi_.resize(m);
+  detail::resize_workspace(Fc0_, d * m);
+  detail::resize_workspace(Pc_, d * m, m);
+  detail::resize_workspace(mu2_, m);
+  detail::resize_workspace(band2_, m);
+  detail::resize_workspace(sigma_lo_, m);
+  detail::resize_workspace(sigma_hi_, m);
   for (int i = 0; i < m; ++i) {
     const Contact& c = contacts_[i];
     Frame& fr = frames_[i];
@@ -209,7 +210,7 @@ void SigmaSolverT<MaxContacts>::iterate_from(int m, const SigmaParams& params) {
 template <int MaxContacts>
 void SigmaSolverT<MaxContacts>::iterate(const GraspProblem& problem, const SigmaParams& params) {
   const int m = num_contacts_;
-  Fc_.resize(vars_per_contact(problem.model) * m);
+  detail::resize_workspace(Fc_, vars_per_contact(problem.model) * m);
   if (problem.model == ContactModel::kPoint)
     iterate_from<3, min_contacts(ContactModel::kPoint)>(m, params);
   else
@@ -299,8 +300,8 @@ void SigmaSolverT<MaxContacts>::finish(ContactModel model) {
   const int m = num_contacts_;
   const int d = vars_per_contact(model);
   auto& F = result_.forces;
-  F.resize(d * m);
-  result_.ratios.resize(m);
+  detail::resize_workspace(F, d * m);
+  detail::resize_workspace(result_.ratios, m);
   for (int i = 0; i < m; ++i) {
     const Contact& c = contacts_[i];
     const Frame& fr = frames_[i];
@@ -313,25 +314,58 @@ void SigmaSolverT<MaxContacts>::finish(ContactModel model) {
 }
 
 template <int MaxContacts>
+void SigmaSolverT<MaxContacts>::clear_result() {
+  detail::resize_workspace(result_.forces, 0);
+  detail::resize_workspace(result_.sigma, 0);
+  detail::resize_workspace(result_.ratios, 0);
+}
+
+template <int MaxContacts>
 const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::run(
     const GraspProblem& problem, const SigmaParams& params, const double* sigma0) {
   result_.iterations = 0;
   result_.norm = 0;
   result_.message[0] = '\0';
   if (!validate(problem, params, sigma0)) {
-    result_.forces.resize(0);
-    result_.sigma.resize(0);
-    result_.ratios.resize(0);
+    clear_result();
     return result_;
   }
+  try {
+    if (!size_and_build(problem, params, sigma0)) {
+      clear_result();
+      return result_;
+    }
+    iterate(problem, params);
+  } catch (...) {
+    // An allocation of the general solver's workspace threw (std::bad_alloc): what it
+    // holds is valid but of mixed sizes, and the result's weights are no warm start.
+    num_contacts_ = 0;
+    clear_result();
+    fail(SolveStatus::kInvalidInput, "out of memory for %zu contacts", problem.contacts.size());
+    throw;
+  }
+  if (!std::isfinite(result_.norm)) {
+    clear_result();
+    result_.norm = 0;
+    fail(SolveStatus::kInvalidInput,
+         "the forces overflow a double: the wrench, mass or gravity is too large");
+  }
+  return result_;
+}
+
+// Sizes the workspace for the problem's contacts, sets the starting weights and builds
+// F(sigma); false for a degenerate grasp.
+template <int MaxContacts>
+bool SigmaSolverT<MaxContacts>::size_and_build(const GraspProblem& problem,
+                                               const SigmaParams& params, const double* sigma0) {
   const int m = static_cast<int>(problem.contacts.size());
   num_contacts_ = m;
   // sigma0 may point into result_.sigma (solve_warm): copy it before anything is written.
-  sigma_start_.resize(m);
+  detail::resize_workspace(sigma_start_, m);
   for (int i = 0; i < m; ++i) sigma_start_(i) = sigma0 == nullptr ? 0.0 : sigma0[i];
   if constexpr (MaxContacts == Eigen::Dynamic) contacts_.resize(m);
-  sigma_init_.resize(m);
-  result_.sigma.resize(m);
+  detail::resize_workspace(sigma_init_, m);
+  detail::resize_workspace(result_.sigma, m);
   for (int i = 0; i < m; ++i) {
     Contact c = problem.contacts[i];
     c.n_W.normalize();
@@ -343,14 +377,7 @@ const typename SigmaSolverT<MaxContacts>::Result& SigmaSolverT<MaxContacts>::run
   }
 
   if constexpr (MaxContacts == Eigen::Dynamic) frames_.resize(m);
-  if (!build(problem, params)) {
-    result_.forces.resize(0);
-    result_.sigma.resize(0);
-    result_.ratios.resize(0);
-    return result_;
-  }
-  iterate(problem, params);
-  return result_;
+  return build(problem, params);
 }
 
 template class SigmaSolverT<kHandMaxContacts>;

@@ -98,9 +98,29 @@ void fill_contacts(std::vector<gfo::Contact>& out, const Array& positions, const
     k.max_normal_force = max_normal_force[i];
   }
 }
+// As many contacts as a grasp file may hold, checked before anything is allocated.
+void check_contact_count(py::ssize_t m) {
+  if (m > scenario::kMaxGraspContacts)
+    throw py::value_error("positions: " + std::to_string(m) + " contacts; at most " +
+                          std::to_string(scenario::kMaxGraspContacts) + " (as in a grasp file)");
+}
 void check_contact_shapes(const Array& positions, const Array& normals) {
   expect_shape(positions, "positions", {-1, 3});
+  check_contact_count(positions.shape(0));
   expect_shape(normals, "normals", {positions.shape(0), 3});
+}
+
+// The settings' domains, as the solvers check them, and the iteration bound of a grasp
+// file: a ValueError when the object is made, not at its first solve.
+template <class Params>
+Params checked(const Params& params) {
+  char why[160];
+  if (!gfo::check_params(params, why, sizeof why)) throw py::value_error(why);
+  if (params.max_iterations > scenario::kMaxSigmaIterations)
+    throw py::value_error("max_iterations must be at most " +
+                          std::to_string(scenario::kMaxSigmaIterations) + ", got " +
+                          std::to_string(params.max_iterations));
+  return params;
 }
 
 gfo::Vector6d wrench_of(const double* w) {
@@ -110,7 +130,7 @@ gfo::Vector6d wrench_of(const double* w) {
 }
 
 gfo::SigmaParams sigma_params(double alpha, double dead_band, int max_iterations, double gravity) {
-  return {alpha, dead_band, max_iterations, gravity};
+  return checked(gfo::SigmaParams{alpha, dead_band, max_iterations, gravity});
 }
 
 // The solvers' invalid-input message, as the CLI prints it, raised as ValueError.
@@ -179,7 +199,7 @@ class PySigmaSolver {
  public:
   PySigmaSolver(const std::string& model, double alpha, double dead_band, int max_iterations,
                 double gravity)
-      : model_(model_of(model)), params_{alpha, dead_band, max_iterations, gravity} {}
+      : model_(model_of(model)), params_(sigma_params(alpha, dead_band, max_iterations, gravity)) {}
 
   py::dict solve(const Array& positions, const Array& normals, py::handle mu, const Array& wrench,
                  double mass, py::handle mu_torsion, py::handle sigma0) {
@@ -216,7 +236,7 @@ class PySigmaSolver {
 class PyExactSolver {
  public:
   PyExactSolver(const std::string& model, const gfo::ExactParams& params)
-      : model_(model_of(model)), params_(params) {}
+      : model_(model_of(model)), params_(checked(params)) {}
 
   py::dict solve(const Array& positions, const Array& normals, py::handle mu, const Array& wrench,
                  py::handle mu_torsion, py::handle max_normal_force) {
@@ -266,6 +286,7 @@ struct Batch {
       throw py::value_error("positions: expected shape (N, m, 3)");
     n = p.shape(0);
     m = p.shape(1);
+    check_contact_count(m);
     if (nrm.ndim() != 3 || nrm.shape(0) != n || nrm.shape(1) != m || nrm.shape(2) != 3)
       throw py::value_error("normals: expected the shape of positions (N, m, 3)");
     const bool mu_ok = mu.ndim() == 0 || (mu.ndim() == 1 && mu.shape(0) == m) ||
@@ -356,7 +377,7 @@ py::dict exact_batch(const Array& positions, const Array& normals, const Array& 
                      const gfo::ExactParams& params) {
   return solve_batch<gfo::HandExactSolver, gfo::ExactSolver>(
       Batch(positions, normals, mu, wrench, Array(py::float_(0.0))), model_of(model), mu_torsion,
-      params);
+      checked(params));
 }
 
 py::dict margin(const Array& positions, const Array& normals, const Array& wrench, double mass,

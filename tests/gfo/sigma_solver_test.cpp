@@ -203,6 +203,24 @@ TEST(SigmaSolver, InfeasibleGraspStopsWithFiniteNumbers) {
   EXPECT_TRUE(r.ratios.allFinite());
 }
 
+// Weights of 1e299 give forces whose squares overflow: a status, never NaN.
+TEST(SigmaSolver, ForcesBeyondADoubleAreAStatusNotNan) {
+  const std::vector<Contact> c = testing::example1_contacts();
+  for (const auto& [gravity, wrench_scale] : {std::pair{1e300, 1.0}, std::pair{9.81, 1e300}}) {
+    SigmaSolver solver;
+    const GraspProblem p{ContactModel::kPoint, c, testing::example1_wrench() * wrench_scale, 1.0};
+    const auto& r = solver.solve(p, {.gravity = gravity});
+    EXPECT_EQ(r.status, SolveStatus::kInvalidInput) << gravity;
+    EXPECT_NE(std::string(r.message.data()).find("overflow"), std::string::npos)
+        << r.message.data();
+    EXPECT_EQ(r.norm, 0);
+    EXPECT_EQ(r.forces.size(), 0);
+    // The next solve is a cold start, as after any failed solve.
+    EXPECT_TRUE(solver.solve_warm({ContactModel::kPoint, c, testing::example1_wrench(), 1.0}, {})
+                    .converged());
+  }
+}
+
 TEST(SigmaSolver, CollinearContactsAreADegenerateGrasp) {
   std::vector<Contact> c = {
       {{-0.01, 0, 0}, {1, 0, 0}, 1, 1},

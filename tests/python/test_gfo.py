@@ -146,6 +146,45 @@ def test_a_degenerate_or_hopeless_grasp_is_a_status_never_nan():
     assert s["status"] == "not_converged" and np.all(np.isfinite(s["forces"]))
 
 
+def test_forces_beyond_a_double_are_a_status_never_nan(example1):
+    g = example1
+    with pytest.raises(ValueError, match="the forces overflow a double"):
+        gfo.SigmaSolver(gravity=1e300).solve(g["positions"], g["normals"], g["mu"], g["wrench"],
+                                             g["mass"])
+    with pytest.raises(ValueError, match="grasp 0: the forces overflow a double"):
+        gfo.sigma_batch(g["positions"][None], g["normals"][None], g["mu"], g["wrench"], g["mass"],
+                        gravity=1e300)
+
+
+def test_settings_are_checked_when_the_solver_is_made():
+    for kwargs, message in [({"alpha": 2}, r"alpha must be in \(0, 1\), got 2"),
+                            ({"dead_band": 0}, "dead_band must be in"),
+                            ({"max_iterations": 10**6}, "max_iterations must be at most 10000"),
+                            ({"gravity": -1}, "gravity must be positive")]:
+        with pytest.raises(ValueError, match=message):
+            gfo.SigmaSolver(**kwargs)
+    with pytest.raises(ValueError, match="gap_tolerance must be in"):
+        gfo.ExactSolver(gap_tolerance=2)
+    with pytest.raises(ValueError, match="alpha must be in"):
+        gfo.sigma_batch(np.zeros((1, 3, 3)), np.ones((1, 3, 3)), 0.5, np.zeros(6), 1.0, alpha=2)
+
+
+def test_more_contacts_than_a_grasp_file_holds_are_refused_before_any_allocation(example1):
+    s = gfo.SigmaSolver()
+    for m in (65, 100_000):
+        p = np.tile([0.01, 0, 0], (m, 1))
+        with pytest.raises(ValueError, match=f"positions: {m} contacts; at most 64"):
+            s.solve(p, p, 0.8, np.zeros(6), 0.1)
+        with pytest.raises(ValueError, match="at most 64"):
+            gfo.ExactSolver().solve(p, p, 0.8, np.zeros(6))
+    with pytest.raises(ValueError, match="at most 64"):
+        gfo.sigma_batch(np.zeros((1, 65, 3)), np.ones((1, 65, 3)), 0.5, np.zeros(6), 1.0)
+    # The solver is as it was.
+    g = example1
+    r = s.solve(g["positions"], g["normals"], g["mu"], g["wrench"], g["mass"])
+    assert r["status"] == "converged"
+
+
 def test_a_solver_keeps_its_settings():
     s = gfo.SigmaSolver(alpha=0.5, dead_band=0.6, max_iterations=7, gravity=9.8)
     assert (s.model, s.alpha, s.dead_band, s.max_iterations, s.gravity) == ("point", 0.5, 0.6, 7, 9.8)

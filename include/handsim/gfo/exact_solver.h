@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <type_traits>
 #include <vector>
 
@@ -49,6 +50,10 @@ enum class ExactStatus {
 };
 
 const char* to_string(ExactStatus status);
+
+// True when every setting is in its domain (above); otherwise writes why into `message`
+// (`size` bytes, NUL-terminated) and returns false. Every solve checks this first.
+bool check_params(const ExactParams& params, char* message, std::size_t size);
 
 namespace detail {
 struct Embedding;  // the stages' state, private to gfo (src/gfo/exact_stages.h)

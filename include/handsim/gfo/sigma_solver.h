@@ -9,6 +9,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <span>
 #include <type_traits>
 #include <vector>
@@ -34,6 +35,10 @@ enum class SolveStatus {
 };
 
 const char* to_string(SolveStatus status);
+
+// True when every setting is in its domain (above); otherwise writes why into `message`
+// (`size` bytes, NUL-terminated) and returns false. Every solve checks this first.
+bool check_params(const SigmaParams& params, char* message, std::size_t size);
 
 // Weights are kept within [kSigmaFloor, kSigmaCap] times their initial value M g/(mu m):
 // a contact that cannot be brought into its cone makes sigma grow geometrically, and this
@@ -98,7 +103,10 @@ class SigmaSolverT {
 
   const Result& run(const GraspProblem& problem, const SigmaParams& params, const double* sigma0);
   bool validate(const GraspProblem& problem, const SigmaParams& params, const double* sigma0);
+  bool size_and_build(const GraspProblem& problem, const SigmaParams& params,
+                      const double* sigma0);                           // false: degenerate
   bool build(const GraspProblem& problem, const SigmaParams& params);  // false: degenerate
+  void clear_result();  // no forces, weights or ratios
   void iterate(const GraspProblem& problem, const SigmaParams& params);
   template <int D, int M>
   void iterate_from(int m, const SigmaParams& params);  // the sized loop for m >= M contacts
