@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "bounded_read.h"
+
 namespace handsim::scenario {
 
 int CsvTable::column(const std::string& name) const {
@@ -57,19 +59,7 @@ CsvTable parse_csv(const std::string& text, const std::string& name) {
 }
 
 CsvTable read_csv(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw std::runtime_error(path + ": cannot open file: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open file: " + std::strerror(errno));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxCsvBytes)
-    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes; at most " +
-                             std::to_string(kMaxCsvBytes) + " are read");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw std::runtime_error(path + ": read error: " + std::strerror(errno));
-  return parse_csv(text.str(), path);
+  return parse_csv(read_bounded(path, kMaxCsvBytes), path);
 }
 
 }  // namespace handsim::scenario

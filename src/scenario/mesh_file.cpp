@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "bounded_read.h"
 #include "handsim/scenario/load_error.h"
 #include "yaml_reader.h"
 
@@ -28,18 +29,7 @@ class Parser {
     throw LoadError(path_ + ": " + (line > 0 ? "line " + std::to_string(line) + ": " : "") + what);
   }
 
-  std::string read_all() const {
-    std::ifstream in(path_, std::ios::binary);
-    if (!in) fail(std::string("cannot open file: ") + std::strerror(errno));
-    std::string text;
-    char buf[65536];
-    while (in.read(buf, sizeof buf) || in.gcount() > 0) {
-      text.append(buf, static_cast<std::size_t>(in.gcount()));
-      if (text.size() > kMaxMeshFileBytes)
-        fail("more than " + std::to_string(kMaxMeshFileBytes) + " bytes");
-    }
-    return text;
-  }
+  std::string read_all() const { return read_bounded(path_, kMaxMeshFileBytes); }
 
   void add_triangle(int a, int b, int c, long line) {
     if (mesh_.triangles.size() >= kMaxMeshTriangles)
@@ -121,12 +111,14 @@ class Parser {
     std::string line;
     long number = 0;
     std::vector<int> facet;
+    bool ended = false;  // an ASCII STL ends with 'endsolid': without it, the file was cut
     while (std::getline(in, line)) {
       ++number;
       std::istringstream words(line);
       std::string tag;
       if (!(words >> tag)) continue;
       tag = lower(tag);
+      if (ended) fail("'" + cut_for_message(tag) + "' after 'endsolid'", number);
       if (tag == "vertex") {
         double x, y, z;
         if (!(words >> x >> y >> z)) fail("expected 'vertex x y z'", number);
@@ -135,11 +127,13 @@ class Parser {
         if (facet.size() != 3) fail("a facet needs exactly 3 vertices", number);
         add_triangle(facet[0], facet[1], facet[2], number);
         facet.clear();
-      } else if (tag != "solid" && tag != "facet" && tag != "outer" && tag != "endloop" &&
-                 tag != "endsolid") {
+      } else if (tag == "endsolid") {
+        ended = true;
+      } else if (tag != "solid" && tag != "facet" && tag != "outer" && tag != "endloop") {
         fail("'" + cut_for_message(tag) + "' is not STL", number);
       }
     }
+    if (!ended) fail("no 'endsolid': the file ends early (cut short?)", number);
   }
 
   model::ConvexMesh parse(const std::string& data) {

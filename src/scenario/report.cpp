@@ -16,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "base64.h"
+#include "bounded_read.h"
 #include "handsim/scenario/csv.h"
+#include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
 #include "replay_script.h"
@@ -30,10 +32,52 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr int kMaxTicks = 12;  // per axis: tick_step() gives at most about seven
 constexpr std::uintmax_t kMaxInlined = 16u << 20;  // bytes: a larger snapshot sheet is linked
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw OutputError(p.string() + ": cannot read");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+// Bounds on what the page reads of a run: a run's summary.json is about 1 kB (5 kB with
+// criteria), its replay.json about 0.1 MB per second simulated.
+constexpr std::size_t kMaxSummaryBytes = 1u << 20;
+constexpr int kMaxSummaryDepth = 16;
+constexpr std::size_t kMaxReplayBytes = 64u << 20;
+
+std::string slurp(const fs::path& p, std::size_t max_bytes) {
+  try {
+    return read_bounded(p.string(), max_bytes);
+  } catch (const LoadError& e) {
+    throw OutputError(e.what());
+  }
+}
+
+// summary.json, with the type of every key the page reads checked: the error names the
+// file and the key.
+Json read_summary(const fs::path& file) {
+  const std::string text = slurp(file, kMaxSummaryBytes);
+  int depth = 0;
+  Json summary;
+  try {
+    summary = Json::parse(text, [&](int d, Json::parse_event_t, Json&) {
+      depth = std::max(depth, d);
+      return true;
+    });
+  } catch (const Json::exception& e) {
+    throw OutputError(file.string() + ": " + e.what());
+  }
+  const auto fail = [&](const std::string& what) {
+    throw OutputError(file.string() + ": " + what);
+  };
+  if (depth > kMaxSummaryDepth)
+    fail("nested " + std::to_string(depth) + " deep; a run's summary is at most " +
+         std::to_string(kMaxSummaryDepth));
+  if (!summary.is_object()) fail("expected a JSON object");
+  const auto expect = [&](const char* key, bool (Json::*is)() const noexcept, const char* what) {
+    if (summary.contains(key) && !(summary[key].*is)())
+      fail(std::string("key '") + key + "': expected " + what + ", got " +
+           summary[key].type_name());
+  };
+  for (const char* key : {"scenario", "status", "message", "video", "video_message"})
+    expect(key, &Json::is_string, "a string");
+  for (const char* key : {"simulated_s", "control_periods", "wall_s", "real_time_factor"})
+    expect(key, &Json::is_number, "a number");
+  for (const char* key : {"finger_colors", "criteria"}) expect(key, &Json::is_object, "an object");
+  return summary;
 }
 
 std::string escape(const std::string& s) {
@@ -352,7 +396,12 @@ void append_replay_section(std::string& o, const fs::path& dir, const ReportInpu
   std::string from_file;
   const std::string* data = input.replay_json;
   if (data == nullptr) {
-    from_file = slurp(file);
+    try {
+      from_file = read_bounded(file.string(), kMaxReplayBytes);
+    } catch (const LoadError& e) {
+      o += "<h2>3D replay</h2>\n<p class='note'>" + escape(e.what()) + ": no replay.</p>\n";
+      return;
+    }
     data = &from_file;
   }
   o += "<h2>3D replay</h2>\n";
@@ -534,12 +583,7 @@ img, video { max-width: 100%; } ul.files { columns: 2; }
 }  // namespace
 
 std::string report_html(const fs::path& dir, const LogTable& table, const ReportInput& input) {
-  Json summary;
-  try {
-    summary = Json::parse(slurp(dir / "summary.json"));
-  } catch (const Json::exception& e) {
-    throw OutputError((dir / "summary.json").string() + ": " + e.what());
-  }
+  const Json summary = read_summary(dir / "summary.json");
   Log log{table, {}};
   log.t = log.column("t");
   std::map<int, std::string> colors;
@@ -575,7 +619,7 @@ std::string report_html(const fs::path& dir, const LogTable& table, const Report
     o << "<h2>Snapshots</h2>\n";
     if (fs::file_size(snapshots, ec) <= kMaxInlined)
       o << "<img alt='four moments of the run' src='data:image/png;base64,"
-        << base64(slurp(snapshots)) << "'>\n";
+        << base64(slurp(snapshots, kMaxInlined)) << "'>\n";
     else
       o << "<p><a href='snapshots.png'>snapshots.png</a></p>\n";
   }
@@ -601,8 +645,13 @@ void write_report(const fs::path& dir, const ReportInput& input) {
   if (!fs::is_regular_file(dir / RunDirectory::kMarker, ec))
     throw OutputError(dir.string() + ": not a handsim run (no " +
                       std::string(RunDirectory::kMarker) + ")");
-  write_atomically(dir / "report.html", input.log ? report_html(dir, *input.log, input)
-                                                  : report_html(dir, read_log(dir), input));
+  std::string page;
+  try {
+    page = input.log ? report_html(dir, *input.log, input) : report_html(dir, read_log(dir), input);
+  } catch (const Json::exception& e) {  // a criterion of summary.json of an unexpected type
+    throw OutputError((dir / "summary.json").string() + ": " + e.what());
+  }
+  write_atomically(dir / "report.html", page);
 }
 
 }  // namespace handsim::scenario

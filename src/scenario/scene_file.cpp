@@ -35,7 +35,8 @@ constexpr double kMaxGain = 1e9;                           // contact stiffness 
 // m/s: the divergence check must stop a run long before ODE's state overflows.
 constexpr double kMaxSpeed = 1e4;
 constexpr double kMaxTorque = 1e4;  // N m
-constexpr double kMaxForce = 1e4;   // N: a push, a force floor
+constexpr std::size_t kMaxPalmShapes = 64;
+constexpr double kMaxForce = 1e4;  // N: a push, a force floor
 constexpr double kMaxYawDeg = 360;
 constexpr double kMaxRampTime = 10;    // s: the longest approach or break ramp
 constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
@@ -540,7 +541,7 @@ void joint_defaults(model::FingerModel& f) {
 // A finger's design: hand.finger (every key required), or a finger's own (every key
 // optional: what it does not give is hand.finger's).
 template <typename A>
-void design_fields(A& a, model::FingerModel& f, Presence p) {
+void joint_and_link_fields(A& a, model::FingerModel& f, Presence p) {
   constexpr std::size_t kMax = model::kMaxJointsPerFinger;
   a.list(
       "joints", f.joints, Count{1, kMax, "joints"},
@@ -548,6 +549,11 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
   a.list(
       "links", f.links, Count{1, kMax, "links"},
       [](auto& l, model::LinkModel& link) { fields(l, link); }, p);
+}
+
+template <typename A>
+void design_fields(A& a, model::FingerModel& f, Presence p) {
+  joint_and_link_fields(a, f, p);
   a.check(a.has("links") || !a.has("joints") ? "links" : "joints", [&]() -> std::string {
     if (f.links.size() == f.joints.size()) return "";
     return std::to_string(f.links.size()) + " links for " + std::to_string(f.joints.size()) +
@@ -570,6 +576,61 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
     return "a universal knuckle needs joints 1 and 2 on one anchor with perpendicular axes, "
            "and link 1 a sphere on it";
   });
+}
+
+// ---- Values from a URDF, held to the YAML hand's rules ----
+
+// `value`, written as the resolved scenario.yaml writes it and read back by the same
+// list of fields into a copy: "" when every value passes the rules a YAML hand's must,
+// else the first it breaks, as `key: what` with the key within `visit`'s fields.
+template <typename T, typename Visit>
+std::string broken_rule(const T& value, Visit&& visit) {
+  T copy = value;
+  YAML::Emitter out;
+  {
+    Writer w(out);
+    visit(w, copy);
+  }
+  T back = value;
+  try {
+    Reader::map(YamlNode::parse(out.c_str(), "urdf"), [&](auto& a) { visit(a, back); });
+  } catch (const LoadError& e) {
+    // "urdf:L:C: key 'links[2].mass': must be in ..." (the place is in the text above).
+    const std::string m = e.what();
+    const std::size_t k = m.find(": key '");
+    const std::size_t end = k == std::string::npos ? k : m.find("': ", k + 7);
+    if (end == std::string::npos) return m;
+    return m.substr(k + 7, end - k - 7) + ": " + m.substr(end + 3);
+  }
+  return "";
+}
+
+// The index N - 1 of `list[N]` at the start of `key`, and the rest of the key after it;
+// -1 if the key does not start with that list.
+std::pair<int, std::string> item_of(const std::string& key, const std::string& list) {
+  if (key.rfind(list + "[", 0) != 0) return {-1, ""};
+  const std::size_t close = key.find(']', list.size());
+  if (close == std::string::npos) return {-1, ""};
+  const int n = std::atoi(key.c_str() + list.size() + 1);
+  return {n - 1, key.substr(close + 1)};
+}
+
+// The URDF element behind `key` ("joints[2].torque_limit", "links[1].shapes[2].size").
+std::string urdf_element(const std::string& key, const UrdfHand::FingerSource& src) {
+  const auto at = [](const std::vector<std::string>& v, int i) {
+    return i >= 0 && i < static_cast<int>(v.size()) ? v[static_cast<std::size_t>(i)] : "?";
+  };
+  if (const auto [j, rest] = item_of(key, "joints"); j >= 0)
+    return "joint '" + at(src.joints, j) + "'";
+  const auto [l, rest] = item_of(key, "links");
+  if (l < 0) return "the finger";
+  if (const auto [shape, more] = item_of(rest.substr(rest.empty() ? 0 : 1), "shapes"); shape >= 0) {
+    const std::vector<std::string> none;
+    const auto& shapes = l < static_cast<int>(src.shapes.size()) ? src.shapes[l] : none;
+    if (shape < static_cast<int>(shapes.size()))
+      return "link '" + shapes[shape] + "' (collision shape " + std::to_string(shape + 1) + ")";
+  }
+  return "link '" + at(src.links, l) + "'";
 }
 
 // One finger of hand.fingers: where it is, its own design keys where it differs from
@@ -602,8 +663,17 @@ void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design
     if (a.has("joints") || a.has("links"))
       return "a URDF finger's joints and links come from the URDF";
     if (!a.has("tip")) return "missing required key 'tip' (its sphere, in the tip link's frame)";
-    const std::string why = urdf.hand->finger(urdf.palm, tip_link, urdf.rotation, f, tip_frame);
+    UrdfHand::FingerSource source;
+    const std::string why =
+        urdf.hand->finger(urdf.palm, tip_link, urdf.rotation, f, tip_frame, source);
     if (!why.empty()) return why;
+    const std::string broken = broken_rule(f, [](auto& d, model::FingerModel& g) {
+      joint_and_link_fields(d, g, Presence::kRequired);
+    });
+    if (!broken.empty()) {
+      const std::string key = broken.substr(0, broken.find(": "));
+      return urdf_element(key, source) + " of " + urdf.hand->path() + ": " + broken;
+    }
     f.base_W = urdf.position;
     f.yaw = 0;
     joint_defaults(f);
@@ -669,15 +739,26 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers,
     context.rotation = model::rotation_rpy(rpy);
   }
   // The palm's shapes, in world axes: a URDF's palm, or as the resolved file wrote them.
-  a.list("palm_shapes", palm, Count{.max = 64, .noun = "shapes"},
-         [](auto& item, model::LinkShape& shape) { fields(item, shape); });
+  const auto palm_list = [](auto& h, std::vector<model::LinkShape>& shapes) {
+    h.list("palm_shapes", shapes, Count{.max = kMaxPalmShapes, .noun = "shapes"},
+           [](auto& item, model::LinkShape& shape) { fields(item, shape); });
+  };
+  palm_list(a, palm);
   a.check("palm_shapes", [&]() -> std::string {
     if (!urdf) return "";
     if (a.has("palm_shapes")) return "a URDF hand's palm shapes come from hand.urdf";
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.linear() = context.rotation;
     pose.translation() = context.position;
-    return urdf->palm_shapes(context.palm, pose, palm);
+    std::vector<std::string> links;
+    if (std::string why = urdf->palm_shapes(context.palm, pose, kMaxPalmShapes, palm, links);
+        !why.empty())
+      return why;
+    const std::string broken = broken_rule(palm, palm_list);
+    if (broken.empty()) return "";
+    const int k = item_of(broken.substr(0, broken.find(": ")), "palm_shapes").first;
+    return "link '" + (k >= 0 && k < static_cast<int>(links.size()) ? links[k] : "?") + "' of " +
+           urdf->path() + ": " + broken;
   });
   const bool from_urdf = A::kReading && a.has("urdf");
   a.section(

@@ -1,13 +1,17 @@
 #include "urdf_hand.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
+#include <map>
 #include <mutex>
-#include <set>
 #include <vector>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "bounded_read.h"
 #include "handsim/model/object_model.h"
 #include "handsim/scenario/load_error.h"
 #include "mesh_file.h"
@@ -41,6 +45,64 @@ class Collect final : public console_bridge::OutputHandler {
 };
 std::mutex g_parse;
 
+// "" if the XML text is within the bounds on depth, links and joints, else what is wrong,
+// with its line. Scanned, not parsed: comments, CDATA, processing instructions and
+// declarations are skipped, attribute values may hold '>' and '/'.
+std::string xml_bounds_problem(const std::string& x) {
+  const auto line_of = [&](std::size_t at) {
+    return std::to_string(1 + std::count(x.begin(), x.begin() + static_cast<long>(at), '\n'));
+  };
+  const auto skip_past = [&](std::size_t at, const char* end) {
+    const std::size_t e = x.find(end, at);
+    return e == std::string::npos ? x.size() : e + std::strlen(end);
+  };
+  const auto name_is = [&](std::size_t at, const char* name) {
+    const std::size_t n = std::strlen(name);
+    return x.compare(at, n, name) == 0 &&
+           (at + n >= x.size() || !std::isalnum(static_cast<unsigned char>(x[at + n])));
+  };
+  int depth = 0;
+  long links = 0, joints = 0, elements = 0;
+  for (std::size_t i = x.find('<'); i < x.size(); i = x.find('<', i)) {
+    if (x.compare(i, 4, "<!--") == 0) {
+      i = skip_past(i, "-->");
+    } else if (x.compare(i, 9, "<![CDATA[") == 0) {
+      i = skip_past(i, "]]>");
+    } else if (x.compare(i, 2, "<?") == 0) {
+      i = skip_past(i, "?>");
+    } else if (x.compare(i, 2, "<!") == 0) {
+      i = skip_past(i, ">");
+    } else if (x.compare(i, 2, "</") == 0) {
+      --depth;
+      i = skip_past(i, ">");
+    } else {
+      const std::size_t name = i + 1;
+      std::size_t j = name;
+      char quote = 0;
+      for (; j < x.size() && (quote != 0 || x[j] != '>'); ++j)
+        if (quote == 0 && (x[j] == '"' || x[j] == '\''))
+          quote = x[j];
+        else if (quote == x[j])
+          quote = 0;
+      const bool empty = j < x.size() && x[j - 1] == '/';
+      if (depth == 1 && name_is(name, "link") && ++links > kMaxUrdfLinks)
+        return "line " + line_of(i) + ": more than " + std::to_string(kMaxUrdfLinks) +
+               " links (a hand has tens)";
+      if (depth == 1 && name_is(name, "joint") && ++joints > kMaxUrdfJoints)
+        return "line " + line_of(i) + ": more than " + std::to_string(kMaxUrdfJoints) +
+               " joints (a hand has tens)";
+      if (++elements > kMaxUrdfElements)
+        return "line " + line_of(i) + ": more than " + std::to_string(kMaxUrdfElements) +
+               " elements";
+      if (!empty && ++depth > kMaxUrdfDepth)
+        return "line " + line_of(i) + ": elements nested more than " +
+               std::to_string(kMaxUrdfDepth) + " deep (a URDF is about 4)";
+      i = j + 1;
+    }
+  }
+  return "";
+}
+
 // Roll, pitch and yaw of R = Rz(yaw) Ry(pitch) Rx(roll).
 Vector3d rpy(const Matrix3d& R) {
   return {std::atan2(R(2, 1), R(2, 2)), std::asin(std::clamp(-R(2, 0), -1.0, 1.0)),
@@ -63,27 +125,63 @@ std::vector<std::string> UrdfHand::link_names() const {
 
 // From the text if given, else from the file.
 void UrdfHand::parse(const std::string* xml) {
+  std::string text;
+  if (xml == nullptr) {
+    text = read_bounded(path_, kMaxUrdfBytes);
+    xml = &text;
+  } else if (xml->size() > kMaxUrdfBytes) {
+    throw LoadError(path_ + ": more than " + std::to_string(kMaxUrdfBytes) + " bytes");
+  }
+  if (const std::string why = xml_bounds_problem(*xml); !why.empty())
+    throw LoadError(path_ + ": " + why);
   Collect messages;
   {
     std::lock_guard<std::mutex> lock(g_parse);
     console_bridge::useOutputHandler(&messages);
-    model_ = xml ? urdf::parseURDF(*xml) : urdf::parseURDFFile(path_);
+    model_ = urdf::parseURDF(*xml);
     console_bridge::restorePreviousOutputHandler();
   }
   if (!model_)
     throw LoadError(path_ + ": not a URDF that parses" +
                     (messages.first.empty() ? std::string() : ": " + messages.first));
+  if (const std::string why = tree_problem(); !why.empty()) {
+    cut_cycles();
+    throw LoadError(path_ + ": " + why);
+  }
 }
 
-// urdfdom's links hold their children by shared pointers: a link that is its own
-// ancestor (which it accepts) would keep its cycle alive. Cutting every link's children
+// urdfdom keeps one parent per link and does not look for loops: a link's second parent
+// joint, or a loop of links, would be left out of the hand without a word.
+std::string UrdfHand::tree_problem() const {
+  std::map<std::string, std::string> parent_joint;  // child link -> joint
+  for (const auto& [name, joint] : model_->joints_) {
+    if (!joint) continue;
+    const auto [it, fresh] = parent_joint.emplace(joint->child_link_name, name);
+    if (!fresh)
+      return "link '" + joint->child_link_name + "' is the child of joints '" + it->second +
+             "' and '" + name + "'; a link has one parent";
+  }
+  for (const auto& [name, link] : model_->links_) {
+    std::size_t up = 0;
+    for (urdf::LinkConstSharedPtr l = link; l; l = l->getParent())
+      if (++up > model_->links_.size())
+        return "a closed loop of joints through link '" + name + "'";
+  }
+  return "";
+}
+
+// urdfdom's links hold their children by shared pointers: a loop of links (which it
+// accepts, and parse() refuses) would keep itself alive. Cutting every link's children
 // frees any model.
-UrdfHand::~UrdfHand() {
-  if (!model_) return;
+void UrdfHand::cut_cycles() {
   for (auto& [name, link] : model_->links_) {
     link->child_links.clear();
     link->child_joints.clear();
   }
+}
+
+UrdfHand::~UrdfHand() {
+  if (model_) cut_cycles();
 }
 
 std::string UrdfHand::collision_shapes(const urdf::Link& l, const Isometry3d& T,
@@ -123,7 +221,9 @@ std::string UrdfHand::collision_shapes(const urdf::Link& l, const Isometry3d& T,
         if (mesh_path.is_relative())
           mesh_path = std::filesystem::path(path_).parent_path() / mesh_path;
         std::error_code ec;
-        if (!std::filesystem::is_regular_file(mesh_path, ec)) return where + ": no such file";
+        if (!std::filesystem::exists(mesh_path, ec)) return where + ": no such file";
+        if (!std::filesystem::is_regular_file(mesh_path, ec))
+          return where + ": not a regular file (a mesh is an .obj or .stl file)";
         try {
           shape.mesh = read_mesh_file(mesh_path, 1.0);
         } catch (const LoadError& e) {
@@ -142,20 +242,24 @@ std::string UrdfHand::collision_shapes(const urdf::Link& l, const Isometry3d& T,
 }
 
 std::string UrdfHand::palm_shapes(const std::string& palm, const Isometry3d& palm_pose,
-                                  std::vector<model::LinkShape>& shapes) const {
+                                  std::size_t max_shapes, std::vector<model::LinkShape>& shapes,
+                                  std::vector<std::string>& shape_links) const {
   const std::string root = palm.empty() ? model_->getRoot()->name : palm;
   const urdf::LinkConstSharedPtr link = model_->getLink(root);
   if (!link) return "no link '" + root + "' in " + path_;
   shapes.clear();
-  // The palm and what hangs from it by fixed joints, depth first; a closed loop was
-  // refused by finger() or stops at a link seen before.
+  shape_links.clear();
+  // The palm and what hangs from it by fixed joints, depth first (a tree: parse() refused
+  // loops and second parents).
   std::vector<std::pair<urdf::LinkConstSharedPtr, Isometry3d>> open{{link, palm_pose}};
-  std::set<std::string> seen;
   while (!open.empty()) {
     const auto [l, T] = open.back();
     open.pop_back();
-    if (!seen.insert(l->name).second) continue;
     if (const std::string why = collision_shapes(*l, T, shapes); !why.empty()) return why;
+    if (shapes.size() > max_shapes)
+      return "more than " + std::to_string(max_shapes) + " collision shapes on the palm '" + root +
+             "' and the links fixed to it, at link '" + l->name + "' (" + path_ + ")";
+    shape_links.resize(shapes.size(), l->name);
     for (const urdf::JointSharedPtr& j : l->child_joints)
       if (j && j->type == urdf::Joint::FIXED)
         if (const urdf::LinkConstSharedPtr child = model_->getLink(j->child_link_name))
@@ -166,21 +270,16 @@ std::string UrdfHand::palm_shapes(const std::string& palm, const Isometry3d& pal
 
 std::string UrdfHand::finger(const std::string& palm, const std::string& tip_link,
                              const Matrix3d& palm_rotation, model::FingerModel& f,
-                             Isometry3d& tip_link_pose) const {
+                             Isometry3d& tip_link_pose, FingerSource& source) const {
   const std::string root = palm.empty() ? model_->getRoot()->name : palm;
   if (!model_->getLink(root)) return "no link '" + root + "' in " + path_;
   urdf::LinkConstSharedPtr tip = model_->getLink(tip_link);
   if (!tip) return "no link '" + tip_link + "' in " + path_;
   // The chain, from the tip up to the palm.
   std::vector<urdf::LinkConstSharedPtr> chain;
-  std::set<std::string> seen;
   for (urdf::LinkConstSharedPtr l = tip; l->name != root; l = l->getParent()) {
     if (!l->getParent() || !l->parent_joint)
       return "link '" + tip_link + "' does not hang from the palm '" + root + "' in " + path_;
-    // urdfdom accepts a link that is its own ancestor; walking up from it never ends.
-    if (!seen.insert(l->name).second)
-      return "a closed loop: link '" + l->name + "' is its own ancestor, above '" + tip_link +
-             "' in " + path_;
     chain.push_back(l);
   }
   std::reverse(chain.begin(), chain.end());  // palm side first
@@ -189,7 +288,7 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
   T.linear() = palm_rotation;
   f.joints.clear();
   f.links.clear();
-  std::vector<Isometry3d> frames;
+  source = {};
   for (const urdf::LinkConstSharedPtr& l : chain) {
     const urdf::JointConstSharedPtr j = l->parent_joint;
     T = T * pose(j->parent_to_joint_origin_transform);
@@ -218,6 +317,9 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
       f.joints.push_back(jm);
       f.links.emplace_back();
       f.links.back().mass = 0;
+      source.joints.push_back(j->name);
+      source.links.emplace_back();
+      source.shapes.emplace_back();
     } else if (j->type != urdf::Joint::FIXED) {
       const char* kind = j->type == urdf::Joint::PRISMATIC  ? "prismatic"
                          : j->type == urdf::Joint::FLOATING ? "floating"
@@ -231,6 +333,8 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
     if (f.joints.empty()) continue;
     // The link joins the last revolute joint's link: its mass and its shapes.
     model::LinkModel& link = f.links.back();
+    std::string& names = source.links.back();
+    names += (names.empty() ? "" : " + ") + l->name;
     if (l->inertial) {
       const urdf::Inertial& in = *l->inertial;
       if (!(in.mass > 0)) return "link '" + l->name + "' has no mass (" + path_ + ")";
@@ -252,6 +356,7 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
       link.mass = m;
     }
     if (const std::string why = collision_shapes(*l, T, link.shapes); !why.empty()) return why;
+    source.shapes.back().resize(link.shapes.size(), l->name);
   }
   if (f.joints.empty())
     return "no revolute joint from the palm '" + root + "' to '" + tip_link + "' in " + path_;

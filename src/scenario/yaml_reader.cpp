@@ -15,6 +15,8 @@
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 
+#include "bounded_read.h"
+
 namespace handsim::scenario {
 
 YamlNode::YamlNode(YAML::Node node, std::shared_ptr<const std::string> file, std::string path,
@@ -164,25 +166,7 @@ YamlNode YamlNode::parse(const std::string& text_in, const std::string& file) {
 }
 
 YamlNode YamlNode::load_file(const std::string& path) {
-  // A directory opens as an empty stream on Linux: it would read as an empty document.
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec))
-    throw LoadError(path + ": cannot open file: it is a directory");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw LoadError(path + ": cannot open file: " + std::strerror(errno));
-  const auto size = std::filesystem::file_size(path, ec);
-  if (!ec && size > kMaxFileBytes)
-    throw LoadError(path + ": " + std::to_string(size) + " bytes; at most " +
-                    std::to_string(kMaxFileBytes) + " are read");
-  // At most one byte past the limit is read, so that a device or a pipe that never ends
-  // (a file named /dev/zero) ends the read all the same.
-  std::string text(kMaxFileBytes + 1, '\0');
-  in.read(text.data(), static_cast<std::streamsize>(text.size()));
-  if (in.bad()) throw LoadError(path + ": read error: " + std::strerror(errno));
-  if (static_cast<std::size_t>(in.gcount()) > kMaxFileBytes)
-    throw LoadError(path + ": more than " + std::to_string(kMaxFileBytes) + " bytes");
-  text.resize(static_cast<std::size_t>(in.gcount()));
-  return parse(text, path);
+  return parse(read_bounded(path, kMaxFileBytes), path);
 }
 
 std::string YamlNode::where() const {

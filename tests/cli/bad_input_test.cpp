@@ -348,6 +348,9 @@ TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
        "scenes: cannot open file: it is a directory"},
       {"compare_missing", "compare /nonexistent/a.csv /nonexistent/b.csv", 2,
        "/nonexistent/a.csv: cannot open file: No such file or directory"},
+      // A device's size is 0: the bytes read are counted instead.
+      {"compare_device", "compare /dev/zero /dev/zero", 2, "/dev/zero: more than 268435456 bytes"},
+      {"run_device", "run /dev/zero", 2, "/dev/zero: more than 1048576 bytes"},
       // --set indices: whole numbers from 1, one per name.
       {"set_index_zero", "run scenes/screwing.yaml --set timeline[0].time=1", 2,
        "--set timeline[0].time: malformed index '[0]': one [N] per name, list items count from 1"},

@@ -78,6 +78,51 @@ TEST(RunCli, ReportWritesThePageOfARunAndRefusesAnythingElse) {
   EXPECT_EQ(handsim("report").exit_code, 2);
 }
 
+// A run's summary.json or replay.json edited by hand: a wrong type, nesting, or a size
+// beyond its bound is exit 2 naming the file and the key, or a page without the replay
+// that says why; never an internal error.
+TEST(RunCli, ReportOfAnEditedRunSaysWhatIsWrong) {
+  const fs::path dir = fresh_path("cli_report_edited");
+  ASSERT_EQ(handsim("run scenes/box_on_table.yaml --quiet --no-render --out '" + dir.string() + "'")
+                .exit_code,
+            0);
+  const std::string summary = slurp(dir / "summary.json");
+  const auto with_summary = [&](const std::string& text) {
+    std::ofstream(dir / "summary.json", std::ios::binary) << text;
+    return handsim("report '" + dir.string() + "'");
+  };
+  const std::string file = (dir / "summary.json").string();
+  struct Case {
+    std::string text, message;
+  };
+  std::string deep = std::string(2000, '[') + std::string(2000, ']');
+  const std::vector<Case> cases = {
+      {"{\"scenario\": 5}", file + ": key 'scenario': expected a string, got number"},
+      {"{\"criteria\": [1]}", file + ": key 'criteria': expected an object, got array"},
+      {"{\"criteria\": {\"ok\": \"yes\"}}", file + ": [json.exception.type_error"},
+      {"{\"a\": " + deep + "}", file + ": nested 2000 deep; a run's summary is at most 16"},
+      {"[1, 2]", file + ": expected a JSON object"},
+      {"{\"message\": \"" + std::string(2u << 20, 'x') + "\"}",
+       file + ": 2097167 bytes; at most 1048576 are read"},
+  };
+  for (const Case& c : cases) {
+    const CliRun r = with_summary(c.text);
+    EXPECT_EQ(r.exit_code, 2) << c.message << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
+  }
+  std::ofstream(dir / "summary.json", std::ios::binary) << summary;
+  // A replay.json past its bound: the page, without the replay, says so.
+  {
+    std::ofstream replay(dir / "replay.json", std::ios::binary);
+    replay << "[" << std::string(65u << 20, ' ') << "]";
+  }
+  const CliRun r = handsim("report '" + dir.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(slurp(dir / "report.html").find("bytes; at most 67108864 are read: no replay."),
+            std::string::npos);
+  EXPECT_LT(fs::file_size(dir / "report.html"), 1u << 20);
+}
+
 // --no-replay: no replay.json, and a page whose replay section says why it has none, as
 // handsim report's page of that run does too.
 TEST(RunCli, NoReplayLeavesTheReplayOutAndSaysSo) {

@@ -25,16 +25,23 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (links.size() > 50) return 0;
   for (const std::string& palm : links) {
     std::vector<model::LinkShape> shapes;
-    if (hand->palm_shapes(palm, Eigen::Isometry3d::Identity(), shapes).empty())
+    std::vector<std::string> shape_links;
+    if (hand->palm_shapes(palm, Eigen::Isometry3d::Identity(), 64, shapes, shape_links).empty()) {
+      if (shapes.size() > 64 || shape_links.size() != shapes.size()) std::abort();
       for (const model::LinkShape& shape : shapes)
         if (!shape.position_F.allFinite() || !shape.rpy.allFinite()) std::abort();
+    }
   }
   for (const std::string& palm : links)
     for (const std::string& tip : links) {
       model::FingerModel f;
       Eigen::Isometry3d tip_pose;
-      if (!hand->finger(palm, tip, Eigen::Matrix3d::Identity(), f, tip_pose).empty()) continue;
+      scenario::UrdfHand::FingerSource source;
+      if (!hand->finger(palm, tip, Eigen::Matrix3d::Identity(), f, tip_pose, source).empty())
+        continue;
       if (f.dof() < 1 || f.dof() > model::kMaxJointsPerFinger) std::abort();
+      if (source.joints.size() != f.joints.size() || source.links.size() != f.links.size())
+        std::abort();
       if (f.links.size() != f.joints.size()) std::abort();
       for (const model::JointModel& j : f.joints)
         if (!j.anchor.allFinite() || !(std::abs(j.axis.norm() - 1) < 1e-9) || !(j.lower < j.upper))

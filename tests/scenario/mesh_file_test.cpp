@@ -9,8 +9,10 @@
 #include <string>
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include "bounded_read.h"
 #include "error_of.h"
 
 namespace handsim::scenario {
@@ -110,11 +112,37 @@ TEST(MeshFile, ErrorsNameTheFileAndTheLine) {
                 "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
                 "  endloop\n endfacet\n"),
             "line 6: a facet needs exactly 3 vertices");
+  // Cut short: no endsolid (a whole file's facets parse, so only the end can tell).
+  const std::string facet =
+      " facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n   vertex 0 1 0\n"
+      "  endloop\n endfacet\n";
+  EXPECT_EQ(bad("cut.stl", "solid x\n" + facet),
+            "line 8: no 'endsolid': the file ends early (cut short?)");
+  EXPECT_EQ(bad("after.stl", "solid x\n" + facet + "endsolid x\n" + facet),
+            "line 10: 'facet' after 'endsolid'");
   EXPECT_EQ(bad("junk.stl", "nothing here"),
             "neither binary STL (its size does not match its triangle count) nor ASCII STL");
   EXPECT_EQ(bad("m.ply", "ply\n"), "expected an .obj or .stl file");
   EXPECT_NE(error_of([] { read_mesh_file("/nonexistent/x.obj", 1.0); }).find("cannot open"),
             std::string::npos);
+}
+
+// Files are read through one bounded reader: a device or a FIFO ends the read as a file
+// would, whatever its size says.
+TEST(BoundedRead, DevicesAndPipesAreBoundedByTheBytesRead) {
+  EXPECT_EQ(error_of([] { read_bounded("/dev/zero", 1000); }), "/dev/zero: more than 1000 bytes");
+  EXPECT_EQ(read_bounded("/dev/null", 1000), "");
+  const std::filesystem::path fifo =
+      std::filesystem::path(::testing::TempDir()) / (std::to_string(getpid()) + "_fifo");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_EQ(read_bounded(fifo.string(), 1000), "") << "a FIFO with no writer blocked?";
+  std::filesystem::remove(fifo);
+  const std::filesystem::path p = write("ten.txt", std::string(10, 'x'));
+  EXPECT_EQ(read_bounded(p.string(), 10), std::string(10, 'x'));
+  EXPECT_EQ(error_of([&] { read_bounded(p.string(), 9); }),
+            p.string() + ": 10 bytes; at most 9 are read");
+  EXPECT_EQ(error_of([] { read_bounded("/tmp", 9); }), "/tmp: cannot open file: it is a directory");
 }
 
 TEST(MeshFile, TooManyTrianglesIsAnError) {

@@ -526,7 +526,7 @@ TEST(SceneFile, UrdfHands) {
   flat.replace(flat.find("ixx='1e-6'"), 10, "ixx='-1e-6'");
   expect_error(path, {hand(urdf("flat.urdf", joint2 + flat), finger)},
                "link 'l2': inertia not positive definite");
-  // A link that is its own ancestor (urdfdom takes it).
+  // A link that is its own ancestor, through a second parent (urdfdom takes both).
   std::ofstream(dir + "loop.urdf")
       << "<robot name='r'><link name='palm'/><link name='a'/><link name='b'/>"
          "<joint name='j1' type='revolute'><parent link='palm'/><child link='a'/><axis xyz='0 1 "
@@ -537,11 +537,99 @@ TEST(SceneFile, UrdfHands) {
          "<joint name='j3' type='revolute'><parent link='b'/><child link='a'/><axis xyz='0 1 0'/>"
          "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
   expect_error(path, {hand(dir + "loop.urdf", "tip_link: b, " + tip)},
-               "a closed loop: link 'b' is its own ancestor");
+               "link 'a' is the child of joints 'j1' and 'j3'; a link has one parent");
+  // A loop that hangs from nothing: urdfdom takes it, and would leave it out.
+  std::ofstream(dir + "island.urdf")
+      << "<robot name='r'><link name='palm'/><link name='a'/><link name='b'/>"
+         "<joint name='j2' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 1 0'/>"
+         "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint>"
+         "<joint name='j3' type='revolute'><parent link='b'/><child link='a'/><axis xyz='0 1 0'/>"
+         "<limit lower='-1' upper='1' effort='1' velocity='1'/></joint></robot>";
+  expect_error(path, {hand(dir + "island.urdf", "tip_link: b, " + tip)},
+               "a closed loop of joints through link 'a'");
   expect_error(path, {hand(good, "base: [0, 0, 0], " + finger)}, "placed by hand.position");
   expect_error(path, {hand(good, tip + ", initial_joints_deg: [10, 20]")},
                "missing required key 'tip_link'");
   expect_error(path, {"hand.palm=l1"}, "'palm' places a hand from hand.urdf");
+}
+
+// Every value a URDF gives passes the rules a YAML hand's does (the resolved scenario.yaml
+// holds them), named by the URDF file, element and link; and a URDF is bounded in size,
+// depth and links before it is parsed.
+TEST(SceneFile, UrdfValuesKeepTheYamlHandsRules) {
+  const std::string dir = ::testing::TempDir() + std::to_string(getpid()) + "_rules_";
+  const std::string path = testing::scene_path("box_on_table.yaml");
+  const std::string good =
+      "<robot name='r'><link name='palm'><collision><geometry><cylinder radius='0.02' "
+      "length='0.01'/></geometry></collision></link>"
+      "<joint name='j1' type='revolute'><parent link='palm'/><child link='l1'/>"
+      "<origin xyz='0.09 0 0.1'/><axis xyz='0 1 0'/>"
+      "<limit lower='-1' upper='2' effort='0.5' velocity='1'/></joint>"
+      "<link name='l1'><inertial><mass value='0.02'/>"
+      "<inertia ixx='1e-6' iyy='5e-6' izz='5e-6' ixy='0' ixz='0' iyz='0'/></inertial>"
+      "<collision><geometry><box size='0.05 0.01 0.01'/></geometry></collision></link>"
+      "<joint name='tipj' type='fixed'><parent link='l1'/><child link='tip'/></joint>"
+      "<link name='tip'><inertial><mass value='0.005'/>"
+      "<inertia ixx='1e-7' iyy='1e-7' izz='1e-7' ixy='0' ixz='0' iyz='0'/></inertial></link>"
+      "</robot>";
+  const auto with = [&](const std::string& name, const std::string& from, const std::string& to) {
+    std::string text = good;  // every `from` replaced
+    for (std::size_t at = from.empty() ? std::string::npos : text.find(from);
+         at != std::string::npos; at = text.find(from, at + to.size()))
+      text.replace(at, from.size(), to);
+    std::ofstream(dir + name) << text;
+    return "hand={urdf: " + dir + name +
+           ", fingers: [{name: a, tip_link: tip, tip: {position: [0.06, 0, 0], radius: 0.008, "
+           "mass: 0.005}, initial_joints_deg: [10]}]}";
+  };
+  EXPECT_NO_THROW(load_scenario(path, {with("good.urdf", "", "")}));
+  struct Case {
+    std::string name, from, to, expected;
+  };
+  const std::vector<Case> cases = {
+      {"heavy.urdf", "value='0.02'", "value='1e300'",
+       "link 'l1 + tip' of " + dir + "heavy.urdf: links[1].mass: must be in [1e-05, 1000] kg"},
+      {"light.urdf", "<mass value='0.0", "<mass value='1e-12' was='0.0",
+       "links[1].mass: must be in [1e-05, 1000] kg, got 2e-12"},
+      {"effort.urdf", "effort='0.5'", "effort='1e300'",
+       "joint 'j1' of " + dir + "effort.urdf: joints[1].torque_limit: must be in (0, 10000] N m"},
+      {"negative.urdf", "size='0.05 0.01 0.01'", "size='-0.05 0.01 0.01'",
+       "link 'l1' (collision shape 1) of " + dir + "negative.urdf: links[1].shapes[1].size"},
+      {"huge.urdf", "size='0.05 0.01 0.01'", "size='1e6 0.01 0.01'",
+       "links[1].shapes[1].size: every number must be in [0.0001, 10] m"},
+      {"zero.urdf", "size='0.05 0.01 0.01'", "size='0 0.01 0.01'", "links[1].shapes[1].size"},
+      {"inertia.urdf", "ixx='1e-6' iyy='5e-6' izz='5e-6'", "ixx='1e30' iyy='1e30' izz='1e30'",
+       "links[1].inertia"},
+      {"palm.urdf", "radius='0.02'", "radius='-0.02'",
+       "link 'palm' of " + dir + "palm.urdf: palm_shapes[1].size"},
+  };
+  for (const Case& c : cases) expect_error(path, {with(c.name, c.from, c.to)}, c.expected);
+
+  // More palm shapes than a YAML hand may have: refused while they are gathered.
+  std::string shapes;
+  for (int k = 0; k < 70; ++k)
+    shapes += "<collision><origin xyz='0 0 " + std::to_string(0.01 * k) +
+              "'/><geometry><sphere radius='0.005'/></geometry></collision>";
+  expect_error(path,
+               {with("many.urdf", "</collision></link><joint name='j1'",
+                     "</collision>" + shapes + "</link><joint name='j1'")},
+               "more than 64 collision shapes on the palm 'palm'");
+  // Bounds checked before urdfdom parses: depth (its parser recurses), links, size.
+  {
+    std::ofstream deep(dir + "deep.urdf");
+    deep << "<robot name='r'>\n";
+    for (int k = 0; k < 100000; ++k) deep << "<a>";
+    deep << "</robot>";
+  }
+  expect_error(path,
+               {"hand={urdf: " + dir +
+                "deep.urdf, fingers: [{name: a, tip_link: tip, tip: "
+                "{position: [0, 0, 0], radius: 0.008, mass: 0.005}}]}"},
+               dir + "deep.urdf: line 2: elements nested more than 32 deep");
+  std::string links;
+  for (int k = 0; k < 600; ++k) links += "<link name='x" + std::to_string(k) + "'/>";
+  expect_error(path, {with("links.urdf", "<link name='palm'>", links + "<link name='palm'>")},
+               "links.urdf: line 1: more than 512 links");
 }
 
 // A URDF hand's palm: its collision shapes and those of the links fixed to it, placed in
