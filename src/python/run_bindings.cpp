@@ -1,8 +1,14 @@
 // Scenarios and runs from Python: load_scenario(), run() with the log in memory, and a
 // grasp-force method written in Python in the controller's loop (control::ForceMethod).
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <pybind11/numpy.h>
@@ -22,6 +28,61 @@ namespace py = pybind11;
 using namespace pybind11::literals;
 
 namespace {
+
+// What a force method returned, for the error: an array by its shape, anything else by
+// its type (never the whole value, which may be large).
+std::string described(const py::object& r, const py::array& as_array) {
+  if (py::isinstance<py::array>(r) || (as_array && as_array.ndim() > 0)) {
+    const py::array a = as_array ? as_array : py::array(r);
+    std::string shape = "(";
+    for (py::ssize_t i = 0; i < a.ndim(); ++i)
+      shape += (i ? ", " : "") + std::to_string(a.shape(i));
+    return "an array of shape " + shape + (a.ndim() == 1 ? ",)" : ")");
+  }
+  return "a " + py::str(py::type::of(r).attr("__name__")).cast<std::string>();
+}
+
+// Interrupts Python code that the run's thread runs past a time limit: a force method
+// that computes for longer than the run may take gets a TimeoutError at its next Python
+// instruction. A call blocked in C (time.sleep, I/O, a lock, a C extension) cannot be
+// interrupted; the run stops when it returns. Destroyed (joined) without the GIL.
+class PythonWatchdog {
+ public:
+  PythonWatchdog(double limit_s, unsigned long thread)
+      : thread_(thread),
+        deadline_(std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                      std::chrono::duration<double>(limit_s))),
+        watcher_([this] { watch(); }) {}
+  ~PythonWatchdog() {
+    {
+      const std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    wake_.notify_one();
+    watcher_.join();
+  }
+  PythonWatchdog(const PythonWatchdog&) = delete;
+  PythonWatchdog& operator=(const PythonWatchdog&) = delete;
+  bool fired() const { return fired_; }
+
+ private:
+  void watch() {
+    std::unique_lock<std::mutex> lock(mutex_);
+    if (wake_.wait_until(lock, deadline_, [this] { return done_; })) return;
+    lock.unlock();
+    const py::gil_scoped_acquire gil;
+    PyThreadState_SetAsyncExc(thread_, PyExc_TimeoutError);
+    fired_ = true;
+  }
+  const unsigned long thread_;
+  const std::chrono::steady_clock::time_point deadline_;
+  std::mutex mutex_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::atomic<bool> fired_{false};
+  std::thread watcher_;  // last: starts once the rest is set
+};
 
 // Calls f(contacts, wrench, previous) each time the controller asks for forces.
 //   contacts: {"position": (m, 3) relative to the object's centre, world axes, m;
@@ -61,7 +122,7 @@ class PyForceMethod final : public control::ForceMethod {
     const auto F = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(r);
     if (!F || F.ndim() != 2 || F.shape(0) != m || F.shape(1) != 3)
       throw py::value_error("force_method: expected an array of shape (" + std::to_string(m) +
-                            ", 3) or None, got " + py::repr(r).cast<std::string>());
+                            ", 3) or None, got " + described(r, F));
     for (py::ssize_t i = 0; i < m; ++i)
       out[static_cast<std::size_t>(i)] = Eigen::Vector3d(F.at(i, 0), F.at(i, 1), F.at(i, 2));
     return true;
@@ -110,11 +171,31 @@ py::dict run(const scenario::Scenario& sc, const std::optional<std::string>& out
     options.force_method = &*method;
   }
   scenario::RunSummary s;
-  {
+  const unsigned long thread = PyThread_get_thread_ident();
+  bool interrupted = false;
+  try {
     // Other Python threads run meanwhile; the force method takes the GIL back to call f.
     const py::gil_scoped_release released;
-    s = scenario::run_scenario(sc, options);
+    std::optional<PythonWatchdog> watchdog;
+    if (force_method && time_limit_s > 0) watchdog.emplace(time_limit_s, thread);
+    try {
+      s = scenario::run_scenario(sc, options);
+    } catch (...) {
+      interrupted = watchdog && watchdog->fired();
+      throw;
+    }
+  } catch (py::error_already_set& e) {
+    PyThreadState_SetAsyncExc(thread, nullptr);  // one not yet delivered goes too
+    if (interrupted && e.matches(PyExc_TimeoutError))
+      throw scenario::TimeLimitExceeded("stopped in force_method: over the time limit of " +
+                                        py::repr(py::float_(time_limit_s)).cast<std::string>() +
+                                        " s");
+    throw;
+  } catch (...) {
+    PyThreadState_SetAsyncExc(thread, nullptr);
+    throw;
   }
+  PyThreadState_SetAsyncExc(thread, nullptr);
   const py::object json = py::module_::import("json");
   return py::dict("summary"_a = json.attr("loads")(scenario::summary_json(sc, s)),
                   "log"_a = log_arrays(table),
@@ -124,16 +205,28 @@ py::dict run(const scenario::Scenario& sc, const std::optional<std::string>& out
 }  // namespace
 
 void bind_run(py::module_& m) {
-  py::register_exception<scenario::LoadError>(m, "LoadError", PyExc_ValueError);
-  // WriteError derives from OutputError: registered first, so that the derived one is
-  // matched before its base.
-  py::register_exception<scenario::WriteError>(m, "WriteError", PyExc_OSError);
-  py::register_exception<scenario::OutputError>(m, "OutputError", PyExc_OSError);
+  static py::exception<scenario::LoadError> load_error(m, "LoadError", PyExc_ValueError);
+  static py::exception<scenario::OutputError> output_error(m, "OutputError", PyExc_OSError);
+  static py::exception<scenario::WriteError> write_error(m, "WriteError", output_error.ptr());
+  // A message may quote a file name or a value that is not UTF-8: its bytes are kept as
+  // \xNN escapes (PyErr_SetString would leave the message empty).
   py::register_exception_translator([](std::exception_ptr p) {
+    const auto raise = [](PyObject* type, const char* what) {
+      PyObject* text = PyUnicode_DecodeUTF8(what, static_cast<Py_ssize_t>(std::strlen(what)),
+                                            "backslashreplace");
+      PyErr_SetObject(type, text);
+      Py_XDECREF(text);
+    };
     try {
       if (p) std::rethrow_exception(p);
     } catch (const scenario::TimeLimitExceeded& e) {
-      PyErr_SetString(PyExc_TimeoutError, e.what());
+      raise(PyExc_TimeoutError, e.what());
+    } catch (const scenario::WriteError& e) {  // derived from OutputError: first
+      raise(write_error.ptr(), e.what());
+    } catch (const scenario::OutputError& e) {
+      raise(output_error.ptr(), e.what());
+    } catch (const scenario::LoadError& e) {
+      raise(load_error.ptr(), e.what());
     }
   });
 

@@ -5,6 +5,8 @@ import csv
 import json
 import os
 import subprocess
+import sys
+import time
 
 import numpy as np
 import pytest
@@ -92,7 +94,9 @@ def test_a_run_with_out_writes_what_the_executable_does(source, tmp_path):
                                                       "summary.json"]
     with open(tmp_path / "run" / "log.csv") as f:
         assert len(list(csv.DictReader(f))) == len(r["log"]["t"])
-    with pytest.raises(handsim.OutputError, match="previous run"):
+    # In Python's words: force=True, not the command line's --force.
+    with pytest.raises(handsim.OutputError, match=r"holds a previous run \(force=True replaces "
+                                                  r"it\)$"):
         handsim.run(sc, out=tmp_path / "run")
     handsim.run(sc, out=tmp_path / "run", force=True)
 
@@ -107,6 +111,24 @@ def test_overrides_are_the_command_lines(source, handsim_exe, tmp_path):
     assert written.split("\n", 1)[1] == sc.resolved_yaml()
     listed = handsim.load_scenario(scene, overrides=["object.mass=0.2"])
     assert yaml.safe_load(listed.resolved_yaml())["object"]["mass"] == 0.2
+
+
+def test_overrides_that_are_not_key_values_raise_with_the_reason(source):
+    scene = source / "scenes/screwing.yaml"
+    with pytest.raises(ValueError, match=r"overrides: expected a dict or a list of 'KEY=VALUE' "
+                                         r"strings, got the str 'object.mass=0.2'"):
+        handsim.load_scenario(scene, overrides="object.mass=0.2")
+    for value, kind in [(1j, "complex"), (float("nan"), "float"), ({1, 2}, "set")]:
+        with pytest.raises(ValueError, match=rf"overrides\['object.mass'\]: a {kind} has no "
+                                             "YAML form"):
+            handsim.load_scenario(scene, overrides={"object.mass": value})
+    with pytest.raises(ValueError, match=r"expected 'KEY=VALUE' strings, got 3"):
+        handsim.load_scenario(scene, overrides=[3])
+    # A file name that is not UTF-8 is named in the message, not dropped from it.
+    with pytest.raises(handsim.LoadError, match=r"^\\xff\\xfe\.yaml: cannot open file"):
+        gfo.load_grasp(b"\xff\xfe.yaml")
+    with pytest.raises(ValueError, match="is not UTF-8: pass the name as a str"):
+        handsim.load_scenario(b"\xff.yaml")
 
 
 def test_a_bad_key_raises_the_executables_message(source, handsim_exe, tmp_path):
@@ -185,8 +207,14 @@ def test_a_method_that_gives_nothing_or_fails_is_handled(source, tmp_path):
     assert set(log["solve_status"][log["solve_status"] != ""]) == {"not_given"}
     assert np.all(np.isfinite(log["obj_z"]))
 
-    with pytest.raises(ValueError, match=r"force_method: expected an array of shape \(4, 3\)"):
+    # The error names the shape or type it got, not the whole value.
+    with pytest.raises(ValueError, match=r"force_method: expected an array of shape \(4, 3\) or "
+                                         r"None, got an array of shape \(2, 3\)$"):
         handsim.run(sc, force_method=lambda c, w, p: np.zeros((2, 3)))
+    with pytest.raises(ValueError, match=r"or None, got an array of shape \(4, 100000\)$"):
+        handsim.run(sc, force_method=lambda c, w, p: np.zeros((4, 100000)))
+    with pytest.raises(ValueError, match=r"or None, got a dict$"):
+        handsim.run(sc, force_method=lambda c, w, p: {"forces": 1})
 
     class Oops(Exception):
         pass
@@ -231,6 +259,24 @@ def test_the_documented_example_holds_the_box(source):
     assert worst["equilibrium"] < 1e-6
 
 
+def test_the_time_limit_interrupts_a_force_method_that_computes_too_long(source, tmp_path):
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml")
+    calls = []
+
+    def computes(contacts, wrench, previous):  # 30 s of Python on its first call
+        calls.append(1)
+        t = time.monotonic()
+        while len(calls) == 1 and time.monotonic() - t < 30:
+            pass
+
+    with pytest.raises(TimeoutError, match=r"^stopped in force_method: over the time limit of "
+                                           r"0\.5 s$"):
+        handsim.run(sc, out=tmp_path / "run", force_method=computes, time_limit_s=0.5)
+    assert calls == [1] and os.listdir(tmp_path) == []
+    # Nothing is left pending for the next Python code: the same thread runs on.
+    assert handsim.run(sc, time_limit_s=600)["summary"]["status"] == "completed"
+
+
 def test_a_run_over_its_time_limit_raises_and_writes_nothing(source, tmp_path):
     sc = handsim.load_scenario(source / "scenes/screwing.yaml")
     with pytest.raises(TimeoutError, match=r"stopped at t = [0-9.]+ s: over the time limit "
@@ -240,3 +286,12 @@ def test_a_run_over_its_time_limit_raises_and_writes_nothing(source, tmp_path):
     with pytest.raises(ValueError, match="time_limit_s: expected a positive number"):
         handsim.run(sc, time_limit_s=0)
     assert handsim.run(sc, time_limit_s=600)["summary"]["status"] == "completed"
+
+
+def test_import_says_at_once_that_numpy_is_missing():
+    # numpy made unimportable, as in an interpreter without Debian's python3-numpy.
+    p = subprocess.run([sys.executable, "-c", "import sys; sys.modules['numpy'] = None; "
+                        "import handsim"], capture_output=True, text=True)
+    assert p.returncode == 1
+    assert p.stderr.strip().endswith("ImportError: handsim needs numpy (Debian: python3-numpy, "
+                                     "which /usr/bin/python3 finds)"), p.stderr

@@ -11,7 +11,14 @@ only the pure-Python modules (screwing_report, sweep).
 """
 
 import json as _json
+import os as _os
 import sys as _sys
+
+try:
+    import numpy as _numpy  # noqa: F401  the solvers, runs and criteria need it
+except ImportError:
+    raise ImportError("handsim needs numpy (Debian: python3-numpy, which /usr/bin/python3 "
+                      "finds)") from None
 
 try:
     from handsim import _core
@@ -33,8 +40,15 @@ def __getattr__(name):
 def _override(key, value):
     """One --set KEY=VALUE from a Python value: JSON is YAML, so numbers, lists, dicts,
     booleans and strings keep their type; a str is taken as YAML text as it is."""
-    text = value if isinstance(value, str) else _json.dumps(value)
-    return f"{key}={text}"
+    if not isinstance(key, str):
+        raise ValueError(f"overrides: a key is a str such as 'object.mass', got {key!r}")
+    if isinstance(value, str):
+        return f"{key}={value}"
+    try:
+        return f"{key}={_json.dumps(value, allow_nan=False)}"
+    except (TypeError, ValueError):
+        raise ValueError(f"overrides[{key!r}]: a {type(value).__name__} has no YAML form (give a "
+                         "finite number, a str, a bool, or a list or dict of them)") from None
 
 
 def _overrides(overrides):
@@ -42,7 +56,26 @@ def _overrides(overrides):
         return []
     if isinstance(overrides, dict):
         return [_override(k, v) for k, v in overrides.items()]
-    return list(overrides)  # "KEY=VALUE" strings, as the command line's
+    if isinstance(overrides, (str, bytes)):
+        raise ValueError(f"overrides: expected a dict or a list of 'KEY=VALUE' strings, got the "
+                         f"{type(overrides).__name__} {overrides[:60]!r} (write [{overrides[:60]!r}])")
+    items = list(overrides)  # "KEY=VALUE" strings, as the command line's
+    for o in items:
+        if not isinstance(o, str):
+            raise ValueError(f"overrides: expected 'KEY=VALUE' strings, got {o!r}")
+    return items
+
+
+def _path(path, what="path"):
+    """A file name as the C++ side takes it: a str, or an os.PathLike or bytes that
+    decodes to one."""
+    p = _os.fspath(path)
+    if isinstance(p, bytes):
+        try:
+            p = p.decode()
+        except UnicodeDecodeError:
+            raise ValueError(f"{what}: {p!r} is not UTF-8: pass the name as a str") from None
+    return p
 
 
 if _core is not None:
@@ -58,7 +91,7 @@ if _core is not None:
         """Loads and validates a scenario file. `overrides`: {key: value} with the keys of
         `handsim run --set` (a str value is YAML text), or a list of "KEY=VALUE" strings.
         Raises LoadError with the CLI's message (file:line:col: key ...: what)."""
-        return _core._load_scenario(str(path), _overrides(overrides))
+        return _core._load_scenario(_path(path), _overrides(overrides))
 
     def parse_scenario(text, name="<string>", overrides=None):
         """The same from YAML text; `name` stands for the file in messages."""
@@ -84,14 +117,20 @@ if _core is not None:
             scenario = load_scenario(scenario)
         if time_limit_s is not None and not time_limit_s > 0:
             raise ValueError(f"time_limit_s: expected a positive number, got {time_limit_s!r}")
-        return _core._run(scenario, None if out is None else str(out), force, render,
-                          force_method, time_limit_s or 0.0, report, replay)
+        try:
+            return _core._run(scenario, None if out is None else _path(out, "out"), force,
+                              render, force_method, time_limit_s or 0.0, report, replay)
+        except OutputError as e:  # the command line's words for the option
+            message = str(e).replace("(use --force to replace it)", "(force=True replaces it)")
+            if message == str(e):
+                raise
+            raise OutputError(message) from None
 
     def write_report(run_dir, replay=True):
         """Writes run_dir/report.html again from the run's files, as `handsim report`
         does (after the criteria are in its summary.json); replay=False leaves out the
         3D replay. Raises OutputError when run_dir is not a run handsim wrote."""
-        _core._write_report(str(run_dir), bool(replay))
+        _core._write_report(_path(run_dir, "run_dir"), bool(replay))
 
     def criteria(result, scenario):
         """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run
