@@ -58,10 +58,13 @@ int compare_command(int argc, const char* const* argv, std::ostream& out, std::o
                   "%ld values in %zu columns compared (atol %g, rtol %g): %ld outside tolerance\n",
                   r.compared, r.columns, options.atol, options.rtol, r.outside);
     out << line;
-    out << "worst per column (column, t, run, golden):\n";
-    for (std::size_t k = 0; k < std::min<std::size_t>(10, r.worst.size()); ++k) {
+    // Columns whose values all agree exactly have no worst value: no table for them.
+    std::size_t shown = 0;
+    while (shown < std::min<std::size_t>(10, r.worst.size()) && r.worst[shown].excess != -INFINITY)
+      ++shown;
+    if (shown > 0) out << "worst per column (column, t, run, golden):\n";
+    for (std::size_t k = 0; k < shown; ++k) {
       const scenario::ColumnWorst& d = r.worst[k];
-      if (d.excess == -INFINITY) break;
       auto cut = [](const std::string& s) { return s.size() > 40 ? s.substr(0, 40) + "..." : s; };
       std::snprintf(line, sizeof line, "  %-16s t=%-8s run=%-16s golden=%-16s %s\n",
                     cut(d.column).c_str(), cut(d.time).c_str(), cut(d.run).c_str(),

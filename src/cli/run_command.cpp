@@ -72,11 +72,15 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     const scenario::Scenario sc = scenario::load_scenario(file, overrides);
     const scenario::RunSummary r = scenario::run_scenario(sc, options);
     if (!quiet) {
+      // The real-time factor to three significant digits, without an exponent.
+      const double factor = r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0;
       char line[160];
       std::snprintf(line, sizeof line,
-                    ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), %ld steps -> ",
-                    to_string(r.status), r.simulated_s, r.wall_s,
-                    r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0, r.physics_steps);
+                    factor < 100 ? ": %s, %.3f s simulated in %.3f s wall (%.3gx real time), "
+                                   "%ld steps -> "
+                                 : ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), "
+                                   "%ld steps -> ",
+                    to_string(r.status), r.simulated_s, r.wall_s, factor, r.physics_steps);
       out << sc.name << line << r.out_dir << "\n";
     }
     if (!r.video_message.empty())

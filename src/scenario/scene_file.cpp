@@ -42,6 +42,8 @@ constexpr double kMaxRampTime = 10;    // s: the longest approach or break ramp
 constexpr double kIkTolerance = 1e-6;  // m: an initial_tip is reached to within this
 
 constexpr long kMaxPhysicsSteps = 10'000'000;  // minutes of wall time headless
+// Steps x QuickStep iterations, what a step's cost grows with: 10^7 steps at 20.
+constexpr double kMaxSolverSweeps = 2e8;
 constexpr std::size_t kMaxCameras = 8;
 constexpr double kMaxFps = 1000;
 constexpr double kMaxFrames = 100'000;
@@ -49,10 +51,12 @@ constexpr double kMaxFrames = 100'000;
 bool whole(double x) { return std::abs(x - std::round(x)) <= 1e-9 * std::max(1.0, std::abs(x)); }
 
 // After defaults: the period is a whole number of physics steps, the duration a whole
-// number of periods, and the run within kMaxPhysicsSteps. The error names the key that
-// the file set (the period, else the time step), or the duration.
+// number of periods, and the run within kMaxPhysicsSteps and kMaxSolverSweeps. The error
+// names the key that the file set (the period, else the time step; the iterations), or the
+// duration.
 void check_timing(const Scenario& s, const YamlNode& duration,
-                  const std::optional<YamlNode>& time_step, const std::optional<YamlNode>& period) {
+                  const std::optional<YamlNode>& time_step, const std::optional<YamlNode>& period,
+                  const std::optional<YamlNode>& iterations) {
   const double h = s.world.physics.time_step, T = s.control.period;
   const double steps = T / h;
   if (!whole(steps) || std::round(steps) < 1) {
@@ -72,6 +76,16 @@ void check_timing(const Scenario& s, const YamlNode& duration,
                    " s)");
   if (!whole(periods) || std::round(periods) < 1)
     duration.error("must be a whole number of control periods (" + format_number(T) + " s)");
+  // The solver's cost: each step's QuickStep sweeps.
+  const double sweeps = s.duration / h * s.world.physics.quickstep_iterations;
+  if (sweeps > kMaxSolverSweeps) {
+    const std::string why = "at most " + format_number(kMaxSolverSweeps) +
+                            " physics steps x QuickStep iterations, here " +
+                            format_number(s.duration / h) + " x " +
+                            std::to_string(s.world.physics.quickstep_iterations);
+    if (iterations) iterations->error(why);
+    duration.error(why);
+  }
 }
 
 // 8 hex digits of FNV-1a over the overrides, in order.
@@ -980,7 +994,8 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
     const auto physics = root.find("physics");
     const auto control = root.find("control");
     check_timing(s, root.at("duration"), physics ? physics->find("time_step") : std::nullopt,
-                 control ? control->find("period") : std::nullopt);
+                 control ? control->find("period") : std::nullopt,
+                 physics ? physics->find("quickstep_iterations") : std::nullopt);
     // Defaults that depend on the values read so far.
     for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
     // Each set of overrides has its own default directory, so variants never share one.

@@ -360,6 +360,13 @@ TEST(BadInput, CommandLinesExitTwoWithTheOptionNamed) {
        "malformed index '[1x]'"},
       {"set_index_twice", "run scenes/screwing.yaml --set 'timeline[1][2].time=1'", 2,
        "malformed index '[1][2]'"},
+      // Steps bounded, and steps times the solver's iterations too.
+      {"set_sweeps",
+       "run scenes/box_on_table.yaml --set physics.time_step=1e-5 --set control.period=0.01 "
+       "--set physics.quickstep_iterations=10000",
+       2,
+       "--set physics.quickstep_iterations: key 'physics.quickstep_iterations': at most 2e+08 "
+       "physics steps x QuickStep iterations, here 100000 x 10000"},
       {"set_odd_step_default_period",
        "run scenes/box_on_table.yaml --set control.period=0.01 --set physics.time_step=0.003", 2,
        "must be a whole number of physics steps (time_step 0.003 s)"},

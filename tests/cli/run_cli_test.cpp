@@ -1,4 +1,5 @@
 // End-to-end: handsim run and handsim compare through the executable.
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -48,6 +49,28 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   r = handsim("compare '" + (again / "log.csv").string() + "' '" + (dir / "log.csv").string() +
               "' --atol 1e-12 --rtol 1e-9");
   EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  // Logs that agree in every value: the count, and no empty table of worst values.
+  r = handsim("compare '" + (dir / "log.csv").string() + "' '" + (dir / "log.csv").string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.out << r.err;
+  EXPECT_NE(r.out.find(": 0 outside tolerance\n"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("worst per column"), std::string::npos) << r.out;
+}
+
+// The run's line: the real-time factor to three significant digits (a factor of 1.43 is
+// not "1x").
+TEST(RunCli, TheRunsLineGivesTheRealTimeFactorToThreeDigits) {
+  const fs::path dir = fresh_path("cli_rtf");
+  const CliRun r = handsim("run scenes/box_on_table.yaml --no-render --out '" + dir.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::size_t open = r.out.find(" wall ("), x = r.out.find("x real time)");
+  ASSERT_NE(open, std::string::npos) << r.out;
+  ASSERT_NE(x, std::string::npos) << r.out;
+  const std::string factor = r.out.substr(open + 7, x - open - 7);
+  std::size_t digits = 0;
+  for (char c : factor) digits += std::isdigit(static_cast<unsigned char>(c)) != 0;
+  EXPECT_TRUE(digits >= 3 && (factor.find('.') != std::string::npos || factor.size() >= 3) &&
+              factor.find('e') == std::string::npos)
+      << factor;
 }
 
 // The number of frames in a video, by ffprobe.

@@ -295,3 +295,13 @@ def test_import_says_at_once_that_numpy_is_missing():
     assert p.returncode == 1
     assert p.stderr.strip().endswith("ImportError: handsim needs numpy (Debian: python3-numpy, "
                                      "which /usr/bin/python3 finds)"), p.stderr
+
+
+def test_the_readmes_python_block_runs(source, monkeypatch):
+    text = (source / "README.md").read_text()
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(source)
+    names = {}
+    exec(compile(block, "README.md", "exec"), names)
+    assert names["mine"]["summary"]["status"] == "completed"
+    assert names["mine"]["summary"]["solver_periods"]["user"] > 200

@@ -321,6 +321,17 @@ def test_a_point_whose_process_crashes_or_hangs_is_recorded_and_the_rest_run(
     ("random:\n  samples: 4\n  keys:\n    object.mass: {normal: [0, 1]}\n",
      r"spec\.yaml:5:19: random\.keys\.object\.mass\.normal: unknown kind"),
     ("grid:\n  object.mass: [0.1]\nrandom: {samples: 2, keys: {}}\n", r"grid or random: give exactly one"),
+    # Bounded before anything is built: 10^10 points took 24 GB before the kernel killed it.
+    ("grid:\n  object.mass: {from: 0.1, to: 0.2, num: 100000}\n"
+     "  object.friction: {from: 0.5, to: 1, num: 100000}\n",
+     r"spec\.yaml:3:3: grid: 100000 x 100000 = 10000000000 points; at most 100000"),
+    ("grid:\n  object.mass: !!python/object:os.system [0.1]\n",
+     r"spec\.yaml:3:16: the tag tag:yaml\.org,2002:python/object:os\.system is not plain "
+     r"YAML"),
+    ("timeout_s: 0\ngrid:\n  object.mass: [0.1]\n",
+     r"spec\.yaml:2:12: timeout_s: expected a number of seconds in \(0, 86400\], got 0"),
+    ("plot: {value: nosuch}\ngrid:\n  object.mass: [0.1]\n",
+     r"spec\.yaml:2:15: plot.value: expected ok or a criterion's column"),
 ])
 def test_a_mistake_in_the_spec_names_its_place(tmp_path, source, handsim_exe, body, message):
     spec = spec_file(tmp_path, source, body)
@@ -331,11 +342,50 @@ def test_a_mistake_in_the_spec_names_its_place(tmp_path, source, handsim_exe, bo
     assert not (tmp_path / "out").exists()
 
 
-def test_a_bad_key_of_a_point_stops_the_sweep_before_it_runs(tmp_path, source, handsim_exe):
+def test_a_spec_refused_before_any_point_runs_leaves_nothing_behind(tmp_path, source,
+                                                                    handsim_exe):
+    out = tmp_path / "out"
     spec = spec_file(tmp_path, source, "grid:\n  object.colour: [red]\n")
-    p = run_sweep(handsim_exe, spec, tmp_path / "out", check=False)
+    p = run_sweep(handsim_exe, spec, out, check=False)
     assert p.returncode == 2 and "object.colour" in p.stderr
-    assert not (tmp_path / "out" / "results.csv").exists()
+    missing = tmp_path / "missing.yaml"
+    missing.write_text("scenario: nowhere.yaml\ngrid:\n  object.mass: [0.1]\n")
+    p = run_sweep(handsim_exe, missing, out, check=False)
+    assert p.returncode == 2 and "nowhere.yaml: cannot open file" in p.stderr, p.stderr
+    unreachable = spec_file(tmp_path, source, "grid:\n  object.mass: [0.1]\n", "later.yaml")
+    p = run_sweep(handsim_exe, unreachable, out, "--scheduler", f"tcp://127.0.0.1:{free_port()}",
+                  check=False)
+    assert p.returncode == 2, p.stderr
+    p = run_sweep(handsim_exe, "/dev/zero", out, check=False)
+    assert p.returncode == 2 and "/dev/zero: more than 1048576 bytes" in p.stderr, p.stderr
+    assert not out.exists()
+    # The corrected spec runs into the same directory.
+    run_sweep(handsim_exe, unreachable, out, "--workers", "1")
+    assert [r["status"] for r in rows_of(out)] == ["completed"]
+
+
+def test_workers_are_bounded(tmp_path, source, handsim_exe):
+    spec = spec_file(tmp_path, source, "grid:\n  object.mass: [0.1]\n")
+    p = run_sweep(handsim_exe, spec, tmp_path / "out", "--workers", "1000000", check=False)
+    assert p.returncode == 2 and "--workers must be in [1, 256], got 1000000" in p.stderr
+    assert not (tmp_path / "out").exists()
+
+
+def test_an_interrupted_sweep_says_how_to_resume_it(tmp_path, source, handsim_exe):
+    spec = spec_file(tmp_path, source, "grid:\n  object.mass: [0.1, 0.12, 0.14]\n")
+    out = tmp_path / "out"
+    fake, gate = gated_handsim(tmp_path, handsim_exe, free_runs=1)
+    p = subprocess.Popen([handsim_exe, "sweep", str(spec), "--out", str(out), "--quiet",
+                          "--run-in", "process", "--handsim", str(fake), "--workers", "1"],
+                         stderr=subprocess.PIPE, text=True, start_new_session=True)
+    wait_until(lambda: (out / "results.csv").exists() and len(rows_of(out)) == 1, p,
+               "one point in results.csv")
+    p.send_signal(signal.SIGINT)
+    gate.unlink()  # the point at the gate ends, and its worker with it
+    _, err = p.communicate(timeout=300)
+    assert p.returncode == 130, err
+    assert f"handsim sweep: interrupted; the same command resumes it in {out}" in err
+    assert "Traceback" not in err
 
 
 def test_the_output_directory_is_never_taken_over(tmp_path, source, handsim_exe):

@@ -13,6 +13,7 @@ bad input.
 
 import argparse
 import csv
+import io
 import json
 import math
 import os
@@ -41,15 +42,34 @@ SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 # The log's columns of words; every other column is numbers (blank: NaN).
 TEXT_COLUMNS = ("phase", "solver", "solve_status")
+# The criteria's groups, the first part of a dotted criterion (tracking.max_pos_error_m).
+CRITERIA_GROUPS = ("run", "tracking", "no_slip", "force_tracking", "solver", "gait")
+
+# What is read of a run, as handsim itself bounds it (src/scenario/bounded_read.h).
+MAX_LOG_BYTES = 256 << 20
+MAX_TEXT_BYTES = 1 << 20  # summary.json, scenario.yaml, a sweep spec
+
+
+def read_bounded(path, max_bytes):
+    """The text of the file at `path`, at most max_bytes of it: the bytes are counted as
+    they are read, so that a device (/dev/zero) ends the read as a file does. Raises
+    ValueError (more than max_bytes, not UTF-8) or OSError."""
+    with open(path, "rb") as f:
+        data = f.read(max_bytes + 1)
+    if len(data) > max_bytes:
+        raise ValueError(f"{path}: more than {max_bytes} bytes")
+    try:
+        return data.decode()
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not UTF-8 text (byte {e.start})") from None
 
 
 def columns_of_csv(path):
     """log.csv as {column: numpy array}, as handsim.run() returns the log: numbers as
     floats (blank NaN), the TEXT_COLUMNS as str arrays."""
-    with open(path, newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        body = list(reader)
+    reader = csv.reader(io.StringIO(read_bounded(path, MAX_LOG_BYTES), newline=""))
+    header = next(reader, None)
+    body = list(reader)
     if not header or not body:
         raise ValueError(f"{path} has no rows")
     for n, row in enumerate(body):
@@ -69,8 +89,8 @@ def columns_of_csv(path):
 
 def load(run_dir):
     log = columns_of_csv(os.path.join(run_dir, "log.csv"))
-    with open(os.path.join(run_dir, "scenario.yaml")) as f:
-        scenario = yaml.load(f, Loader=SAFE_LOADER)
+    scenario = yaml.load(read_bounded(os.path.join(run_dir, "scenario.yaml"), MAX_TEXT_BYTES),
+                         Loader=SAFE_LOADER)
     return log, scenario
 
 
@@ -128,8 +148,7 @@ def settled_at(idx, t, its):
 def analyze(run_dir):
     """The criteria of the run in run_dir."""
     log, sc = load(run_dir)
-    with open(os.path.join(run_dir, "summary.json")) as f:
-        summary = json.load(f)
+    summary = json.loads(read_bounded(os.path.join(run_dir, "summary.json"), MAX_TEXT_BYTES))
     return analyze_run(log, sc, summary)
 
 
@@ -322,8 +341,9 @@ def warm_vs_cold(run_dir):
 
 
 def identical_apart_from_timing(a, b):
-    with open(os.path.join(a, "log.csv")) as fa, open(os.path.join(b, "log.csv")) as fb:
-        ra, rb = list(csv.DictReader(fa)), list(csv.DictReader(fb))
+    ra, rb = (list(csv.DictReader(io.StringIO(read_bounded(os.path.join(d, "log.csv"),
+                                                           MAX_LOG_BYTES), newline="")))
+              for d in (a, b))
     if len(ra) != len(rb):
         return False
     return all({k: v for k, v in x.items() if k != "solve_us"} ==
@@ -340,10 +360,12 @@ def write_atomically(path, data):
 
 
 def main():
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("run")
-    ap.add_argument("--cold")
-    ap.add_argument("--repeat")
+    intro, usage, criteria = __doc__.split("\n\n")[:3]
+    ap = argparse.ArgumentParser(prog="tools/screwing_report.py", description=intro,
+                                 epilog="The criteria: " + criteria)
+    ap.add_argument("run", metavar="RUN_DIR", help="a run's directory (handsim run --out)")
+    ap.add_argument("--cold", metavar="COLD_RUN_DIR", help="the same scenario run cold, for 5")
+    ap.add_argument("--repeat", metavar="REPEAT_RUN_DIR", help="the same scenario run again, for 6")
     args = ap.parse_args()
     try:
         criteria = analyze(args.run)
@@ -354,10 +376,10 @@ def main():
             criteria["determinism"] = {"identical_apart_from_solve_us": same, "ok": same}
             criteria["ok"] = criteria["ok"] and same
         path = os.path.join(args.run, "summary.json")
-        with open(path) as f:
-            summary = json.load(f)
-    except (OSError, ValueError, KeyError) as e:
-        sys.exit(f"screwing_report: {e}")
+        summary = json.loads(read_bounded(path, MAX_TEXT_BYTES))
+    except (OSError, ValueError, KeyError, yaml.YAMLError) as e:
+        print(f"screwing_report: {e}", file=sys.stderr)
+        sys.exit(2)
     summary["criteria"] = criteria
     write_atomically(path, json.dumps(summary, indent=2) + "\n")
     print(json.dumps(criteria, indent=2))

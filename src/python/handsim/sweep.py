@@ -42,6 +42,9 @@ from handsim import _override, screwing_report
 from handsim.screwing_report import write_atomically
 
 SPEC_KEYS = {"scenario", "set", "grid", "random", "plot", "timeout_s"}
+MAX_POINTS = 100_000     # a sweep's points, grid or random
+MAX_TIMEOUT_S = 86_400   # s: one point's limit
+MAX_WORKERS = 256        # a local cluster's workers
 MARKER = "sweep.json"
 # Columns that measure the machine, not the run: left out when two runs are compared.
 TIMING_COLUMNS = {"wall_s", "real_time_factor", "solver.solve_us_median", "solver.solve_us_max"}
@@ -82,7 +85,8 @@ def _number(path, node, key):
     return v
 
 
-def _count(path, node, key, low=1, high=100000):
+def _count(path, node, key, low=1, high=None):
+    high = MAX_POINTS if high is None else high
     v = _value(node)
     if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= high:
         raise SpecError(f"{_where(path, node)}: {key}: expected a whole number in [{low}, {high}],"
@@ -156,14 +160,34 @@ def _random_sampler(path, node, key):
     return lambda rng: rng.randint(lo, hi)
 
 
+_PLAIN_TAGS = {f"tag:yaml.org,2002:{t}" for t in ("str", "int", "float", "bool", "null", "seq",
+                                                 "map", "merge")}
+
+
+def _plain_yaml(path, root):
+    """Refuses a node with a tag outside YAML's own (!!python/object and the like): a spec
+    holds numbers, strings, lists and mappings."""
+    todo = [root]
+    while todo:
+        node = todo.pop()
+        if node.tag not in _PLAIN_TAGS:
+            raise SpecError(f"{_where(path, node)}: the tag {node.tag} is not plain YAML (a spec "
+                            "holds numbers, strings, lists and mappings)")
+        if isinstance(node, yaml.SequenceNode):
+            todo.extend(node.value)
+        elif isinstance(node, yaml.MappingNode):
+            todo.extend(n for kv in node.value for n in kv)
+
+
 def load_spec(path):
     """The spec as {scenario, fixed, keys, points, plot, timeout_s}: points is a list of
     {key: value}, in a fixed order (grid: the last key varies fastest)."""
     try:
-        with open(path) as f:
-            text = f.read()
+        text = screwing_report.read_bounded(path, screwing_report.MAX_TEXT_BYTES)
     except OSError as e:
         raise SpecError(f"{path}: cannot read: {e.strerror}") from None
+    except ValueError as e:
+        raise SpecError(str(e)) from None
     try:
         root = yaml.compose(text)
     except yaml.YAMLError as e:
@@ -172,6 +196,7 @@ def load_spec(path):
         raise SpecError(f"{where}: {getattr(e, 'problem', e)}") from None
     if root is None:
         raise SpecError(f"{path}: empty spec")
+    _plain_yaml(path, root)
     top = _mapping(path, root, "the spec")
     for k, (knode, _) in top.items():
         if k not in SPEC_KEYS:
@@ -193,6 +218,11 @@ def load_spec(path):
                 for k, (_, v) in _mapping(path, top["grid"][1], "grid").items()}
         if not axes:
             raise SpecError(f"{_where(path, top['grid'][1])}: grid: no keys")
+        size = math.prod(len(v) for v in axes.values())
+        if size > MAX_POINTS:  # before a point is built
+            raise SpecError(f"{_where(path, top['grid'][1])}: grid: "
+                            f"{' x '.join(str(len(v)) for v in axes.values())} = {size} points; "
+                            f"at most {MAX_POINTS}")
         points = [{}]
         for k, values in axes.items():
             points = [dict(p, **{k: v}) for p in points for v in values]
@@ -212,15 +242,25 @@ def load_spec(path):
         rng = random.Random(seed)
         points = [{k: s(rng) for k, s in samplers.items()} for _ in range(samples)]
         keys = list(samplers)
-    if len(points) > 100000:
-        raise SpecError(f"{path}: {len(points)} points: at most 100000")
     plot = {"value": "ok"}
     if "plot" in top:
         for k, (knode, v) in _mapping(path, top["plot"][1], "plot").items():
             if k != "value":
                 raise SpecError(f"{_where(path, knode)}: plot.{k}: unknown key (value)")
-            plot["value"] = _value(v)
-    timeout = _number(path, top["timeout_s"][1], "timeout_s") if "timeout_s" in top else 600
+            value = _value(v)
+            groups = screwing_report.CRITERIA_GROUPS
+            if value != "ok" and not (isinstance(value, str) and "." in value and
+                                      value.split(".", 1)[0] in groups):
+                raise SpecError(f"{_where(path, v)}: plot.value: expected ok or a criterion's "
+                                f"column of results.csv (a name in {', '.join(groups)}, such as "
+                                f"no_slip.max_friction_ratio), got {value!r}")
+            plot["value"] = value
+    timeout = 600
+    if "timeout_s" in top:
+        timeout = _number(path, top["timeout_s"][1], "timeout_s")
+        if not 0 < timeout <= MAX_TIMEOUT_S:
+            raise SpecError(f"{_where(path, top['timeout_s'][1])}: timeout_s: expected a number "
+                            f"of seconds in (0, {MAX_TIMEOUT_S}], got {timeout!r}")
     return {"scenario": scenario, "fixed": fixed, "keys": keys, "points": points, "plot": plot,
             "timeout_s": timeout}
 
@@ -409,23 +449,33 @@ def store_point(out, index, files):
 
 # ---- The output directory ----
 
-def prepare_out(out, spec):
-    """DIR must be new, empty, or a sweep of the same points (resumed). Returns the rows
-    already finished."""
+def _marker_text(spec):
     marker = {"scenario": spec["scenario"], "fixed": spec["fixed"], "keys": spec["keys"],
               "points": spec["points"]}
-    marker_text = json.dumps(marker, indent=1, sort_keys=True) + "\n"
+    return json.dumps(marker, indent=1, sort_keys=True) + "\n"
+
+
+def check_out(out, spec):
+    """DIR must be new, empty, or a sweep of the same points (resumed). Returns the rows
+    already finished; writes nothing."""
     path = os.path.join(out, MARKER)
     if os.path.exists(path):
         with open(path) as f:
-            if f.read() != marker_text:
+            if f.read() != _marker_text(spec):
                 raise SpecError(f"{out}: holds a sweep of other points; use another --out")
         return read_results(out)
     if os.path.exists(out) and (not os.path.isdir(out) or os.listdir(out)):
         raise SpecError(f"{out}: exists and is not a sweep's directory (never overwritten)")
-    os.makedirs(out, exist_ok=True)
-    write_atomically(path, marker_text.encode())
     return []
+
+
+def create_out(out, spec):
+    """DIR as a sweep of these points, once they have all resolved: a spec refused earlier
+    leaves nothing behind to refuse its correction."""
+    path = os.path.join(out, MARKER)
+    if not os.path.exists(path):
+        os.makedirs(out, exist_ok=True)
+        write_atomically(path, _marker_text(spec).encode())
 
 
 # ---- The plot ----
@@ -632,7 +682,7 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
     if run_in not in RUN_IN:
         raise ValueError(f"run_in: expected one of {', '.join(RUN_IN)}, got {run_in!r}")
     spec = load_spec(spec_path)
-    done_rows = prepare_out(out, spec)
+    done_rows = check_out(out, spec)
     finished = {int(r["point"]): r for r in done_rows if r["status"] != FAILED}
     todo = [i for i in range(len(spec["points"])) if i not in finished]
     rows = dict(finished)
@@ -654,6 +704,7 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
                 raise
             client, cluster = starting.result()
         try:
+            create_out(out, spec)
             futures = {}
             for i in todo:
                 args = (texts[i], label_of(spec, i), spec["timeout_s"])
@@ -696,6 +747,7 @@ def sweep(spec_path, out, handsim_exe, scheduler=None, workers=None, progress=Tr
         finally:
             _disconnect(client, cluster)
     bar.close()
+    create_out(out, spec)  # a sweep with nothing to run: new and empty, or finished
     ordered = [rows[i] for i in sorted(rows)]
     write_results(out, ordered)
     figure = plot(out, spec, ordered)
@@ -754,7 +806,7 @@ def main(argv=None):
     ap.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="a running Dask scheduler "
                     "(default: a local cluster, one worker per core)")
     ap.add_argument("--workers", type=int, metavar="N",
-                    help="workers of the local cluster (default: cores)")
+                    help=f"workers of the local cluster, at most {MAX_WORKERS} (default: cores)")
     ap.add_argument("--run-in", choices=RUN_IN, default="worker",
                     help="where a point runs: in the worker's process (default; a crash "
                          "restarts the worker) or as a handsim run process of its own")
@@ -763,11 +815,15 @@ def main(argv=None):
                          "same path on every worker)")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
     a = ap.parse_args(argv)
-    if a.workers is not None and a.workers < 1:
-        ap.error("--workers must be at least 1")
+    if a.workers is not None and not 1 <= a.workers <= MAX_WORKERS:
+        ap.error(f"--workers must be in [1, {MAX_WORKERS}], got {a.workers}")
     try:
         rows, figure = sweep(a.spec, a.out, a.handsim, a.scheduler, a.workers,
                              progress=not a.quiet and sys.stderr.isatty(), run_in=a.run_in)
+    except KeyboardInterrupt:
+        print(f"\nhandsim sweep: interrupted; the same command resumes it in {a.out}",
+              file=sys.stderr)
+        return 130
     except SpecError as e:
         print(f"handsim sweep: {e}", file=sys.stderr)
         return 2
