@@ -436,7 +436,7 @@ TEST(Limits, InvalidUtf8InAPathStillGivesValidJson) {
     SCOPED_TRACE(cmd);
     const CliRun r = handsim(std::string(cmd) + " " + shell_quoted(file.string()) + " --json");
     EXPECT_EQ(r.exit_code, 0) << r.err;
-    EXPECT_NO_THROW(nlohmann::json::parse(r.out)) << r.out;
+    EXPECT_NO_THROW(EXPECT_TRUE(nlohmann::json::parse(r.out).is_object())) << r.out;
   }
 }
 

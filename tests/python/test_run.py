@@ -305,3 +305,15 @@ def test_the_readmes_python_block_runs(source, monkeypatch):
     exec(compile(block, "README.md", "exec"), names)
     assert names["mine"]["summary"]["status"] == "completed"
     assert names["mine"]["summary"]["solver_periods"]["user"] > 200
+
+
+def test_the_criteria_tool_says_what_it_does_and_exits_2_on_bad_input(source, tmp_path):
+    tool = str(source / "tools/screwing_report.py")
+    p = subprocess.run([sys.executable, tool, "--help"], capture_output=True, text=True)
+    assert p.returncode == 0
+    help_text = " ".join(p.stdout.split())
+    assert "written into its summary.json" in help_text
+    assert help_text.endswith("Exit 0 if criteria 0-4 (and 6 when given) hold, 1 if not, 2 on "
+                              "bad input."), help_text
+    p = subprocess.run([sys.executable, tool, str(tmp_path)], capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.startswith("screwing_report: "), p.stderr

@@ -511,6 +511,9 @@ TEST(SceneFile, UrdfHands) {
   EXPECT_EQ(part.mesh.vertices.at(1), Eigen::Vector3d(0.02, 0, 0)) << "scaled as the URDF says";
   expect_error(path, {hand(with_mesh("missing_mesh.urdf", "nothing.stl"), finger)},
                "link 'l2': mesh 'nothing.stl' (" + dir + "missing_mesh.urdf): no such file");
+  expect_error(path, {hand(with_mesh("device_mesh.urdf", "/dev/zero"), finger)},
+               "link 'l2': mesh '/dev/zero' (" + dir +
+                   "device_mesh.urdf): not a regular file (a mesh is an .obj or .stl file)");
   expect_error(path, {hand(with_mesh("uri_mesh.urdf", "package://hand/part.stl"), finger)},
                "only paths, absolute or relative to the URDF, are read (not package:// URIs)");
   std::ofstream(dir + "dent.obj")
