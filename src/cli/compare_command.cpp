@@ -29,8 +29,9 @@ void print_compare_help(std::ostream& out) {
          "Compares two logs column by column: |run - golden| <= atol + rtol |golden| for every\n"
          "row of every selected column (default: every column but solve_us; REGEX is RE2,\n"
          "matched against whole names). Two cells also match when their text is identical; a\n"
-         "NaN or infinity against anything else does not. Prints the worst difference per\n"
-         "column (column, time, values). Logs may end lines in LF or CRLF.\n"
+         "NaN or infinity against anything else does not. Prints the worst difference of\n"
+         "each column that differs (column, time, values). Logs may end lines in LF or CRLF;\n"
+         "each is read up to 256 MiB, a device or a pipe too.\n"
          "Exit: 0 within tolerance, 1 not, 2 bad input (missing columns, other time bases).\n";
 }
 

@@ -17,8 +17,10 @@ void print_report_help(std::ostream& out) {
          "file). handsim run writes it too; run this after tools/screwing_report.py has\n"
          "added the criteria. Only a directory that handsim run wrote is accepted, and only\n"
          "report.html in it is written, holding the directory's lock.\n"
-         "Exit: 0 written, 2 not a run, its lock held, or a file of it unreadable, 5 the\n"
-         "page not written.\n";
+         "Exit: 0 written, 2 not a run, its lock held, or a file of it unreadable or\n"
+         "malformed (summary.json over 1 MiB or 16 levels, or a key of the wrong type: the\n"
+         "message names it), 5 the page not written. A replay.json over 64 MiB leaves the\n"
+         "replay out, and the page says why.\n";
 }
 
 int report_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
