@@ -408,6 +408,7 @@ py::dict margin(const Array& positions, const Array& normals, const Array& wrenc
 py::array_t<double> grasp_matrix(const Array& positions, const std::optional<Array>& normals,
                                  const std::string& model) {
   expect_shape(positions, "positions", {-1, 3});
+  check_contact_count(positions.shape(0));
   const py::ssize_t m = positions.shape(0);
   const gfo::ContactModel cm = model_of(model);
   if (cm == gfo::ContactModel::kSoft && !normals)

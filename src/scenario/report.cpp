@@ -469,16 +469,22 @@ void criteria_rows(const Json& group, const Json& limits, const std::string& pre
   }
 }
 
+// A criterion's "ok": met only when it is true; a value of another type is not met.
+bool met(const Json& group) {
+  const auto it = group.find("ok");
+  return it != group.end() && it->is_boolean() && it->get<bool>();
+}
+
 std::string criteria_table(const Json& criteria) {
   std::ostringstream o;
-  const bool ok = criteria.value("ok", false);
+  const bool ok = met(criteria);
   o << "<h2>Criteria: <span class='" << (ok ? "pass" : "fail") << "'>"
     << (ok ? "every one met" : "not all met") << "</span></h2>\n"
     << "<table><tr><th>criterion</th><th>value</th><th>limit</th><th></th></tr>\n";
   for (const auto& [name, group] : criteria.items()) {
     if (!group.is_object()) continue;
     const bool has_ok = group.contains("ok");
-    const bool g_ok = group.value("ok", false);
+    const bool g_ok = met(group);
     o << "<tr class='group'><th colspan='3'>" << escape(name) << "</th><th class='"
       << (has_ok ? (g_ok ? "pass" : "fail") : "") << "'>"
       << (has_ok ? (g_ok ? "pass" : "fail") : "") << "</th></tr>\n";

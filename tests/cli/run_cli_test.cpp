@@ -122,7 +122,6 @@ TEST(RunCli, ReportOfAnEditedRunSaysWhatIsWrong) {
   const std::vector<Case> cases = {
       {"{\"scenario\": 5}", file + ": key 'scenario': expected a string, got number"},
       {"{\"criteria\": [1]}", file + ": key 'criteria': expected an object, got array"},
-      {"{\"criteria\": {\"ok\": \"yes\"}}", file + ": [json.exception.type_error"},
       {"{\"a\": " + deep + "}", file + ": nested 2000 deep; a run's summary is at most 16"},
       {"[1, 2]", file + ": expected a JSON object"},
       {"{\"message\": \"" + std::string(2u << 20, 'x') + "\"}",
@@ -133,6 +132,13 @@ TEST(RunCli, ReportOfAnEditedRunSaysWhatIsWrong) {
     EXPECT_EQ(r.exit_code, 2) << c.message << "\n" << r.err;
     EXPECT_NE(r.err.find(c.message), std::string::npos) << r.err;
   }
+  // Criteria of unexpected types inside: shown as they are, never met.
+  CliRun shown = with_summary(
+      "{\"criteria\": {\"ok\": \"yes\", \"tracking\": {\"ok\": 1, \"limits\": [2], "
+      "\"max_pos_error_m\": {\"a\": [1]}}}}");
+  EXPECT_EQ(shown.exit_code, 0) << shown.err;
+  const std::string page = slurp(dir / "report.html");
+  EXPECT_NE(page.find("Criteria: <span class='fail'>not all met</span>"), std::string::npos);
   std::ofstream(dir / "summary.json", std::ios::binary) << summary;
   // A replay.json past its bound: the page, without the replay, says so.
   {

@@ -179,6 +179,8 @@ def test_more_contacts_than_a_grasp_file_holds_are_refused_before_any_allocation
             gfo.ExactSolver().solve(p, p, 0.8, np.zeros(6))
     with pytest.raises(ValueError, match="at most 64"):
         gfo.sigma_batch(np.zeros((1, 65, 3)), np.ones((1, 65, 3)), 0.5, np.zeros(6), 1.0)
+    with pytest.raises(ValueError, match="at most 64"):
+        gfo.grasp_matrix(np.zeros((65, 3)))
     # The solver is as it was.
     g = example1
     r = s.solve(g["positions"], g["normals"], g["mu"], g["wrench"], g["mass"])
