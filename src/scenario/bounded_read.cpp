@@ -51,7 +51,8 @@ std::string read_bounded(const std::string& path, std::size_t max_bytes) {
     const ssize_t n = ::read(fd.get(), buf, sizeof buf);
     if (n < 0) {
       if (errno == EINTR) continue;
-      if (errno == EAGAIN) break;  // a FIFO whose writer has not opened it: nothing to read
+      // Non-blocking still (fcntl failed): a FIFO whose writer has not written.
+      if (errno == EAGAIN) break;
       throw fail(std::string("read error: ") + std::strerror(errno));
     }
     if (n == 0) break;

@@ -594,11 +594,16 @@ void design_fields(A& a, model::FingerModel& f, Presence p) {
 
 // ---- Values from a URDF, held to the YAML hand's rules ----
 
+// The first rule a value breaks: the key within the visited fields ("links[2].mass") and
+// what is wrong; `key` is empty when every value passes.
+struct BrokenRule {
+  std::string key, what;
+};
+
 // `value`, written as the resolved scenario.yaml writes it and read back by the same
-// list of fields into a copy: "" when every value passes the rules a YAML hand's must,
-// else the first it breaks, as `key: what` with the key within `visit`'s fields.
+// list of fields into a copy: every value must pass the rules a YAML hand's does.
 template <typename T, typename Visit>
-std::string broken_rule(const T& value, Visit&& visit) {
+BrokenRule broken_rule(const T& value, Visit&& visit) {
   T copy = value;
   YAML::Emitter out;
   {
@@ -613,10 +618,10 @@ std::string broken_rule(const T& value, Visit&& visit) {
     const std::string m = e.what();
     const std::size_t k = m.find(": key '");
     const std::size_t end = k == std::string::npos ? k : m.find("': ", k + 7);
-    if (end == std::string::npos) return m;
-    return m.substr(k + 7, end - k - 7) + ": " + m.substr(end + 3);
+    if (end == std::string::npos) return {"?", m};
+    return {m.substr(k + 7, end - k - 7), m.substr(end + 3)};
   }
-  return "";
+  return {};
 }
 
 // The index N - 1 of `list[N]` at the start of `key`, and the rest of the key after it;
@@ -681,13 +686,12 @@ void finger_fields(A& a, model::FingerModel& f, const model::FingerModel& design
     const std::string why =
         urdf.hand->finger(urdf.palm, tip_link, urdf.rotation, f, tip_frame, source);
     if (!why.empty()) return why;
-    const std::string broken = broken_rule(f, [](auto& d, model::FingerModel& g) {
+    const BrokenRule broken = broken_rule(f, [](auto& d, model::FingerModel& g) {
       joint_and_link_fields(d, g, Presence::kRequired);
     });
-    if (!broken.empty()) {
-      const std::string key = broken.substr(0, broken.find(": "));
-      return urdf_element(key, source) + " of " + urdf.hand->path() + ": " + broken;
-    }
+    if (!broken.key.empty())
+      return urdf_element(broken.key, source) + " of " + urdf.hand->path() + ": " + broken.key +
+             ": " + broken.what;
     f.base_W = urdf.position;
     f.yaw = 0;
     joint_defaults(f);
@@ -768,11 +772,11 @@ void hand_fields(A& a, std::vector<model::FingerModel>& fingers,
     if (std::string why = urdf->palm_shapes(context.palm, pose, kMaxPalmShapes, palm, links);
         !why.empty())
       return why;
-    const std::string broken = broken_rule(palm, palm_list);
-    if (broken.empty()) return "";
-    const int k = item_of(broken.substr(0, broken.find(": ")), "palm_shapes").first;
+    const BrokenRule broken = broken_rule(palm, palm_list);
+    if (broken.key.empty()) return "";
+    const int k = item_of(broken.key, "palm_shapes").first;
     return "link '" + (k >= 0 && k < static_cast<int>(links.size()) ? links[k] : "?") + "' of " +
-           urdf->path() + ": " + broken;
+           urdf->path() + ": " + broken.key + ": " + broken.what;
   });
   const bool from_urdf = A::kReading && a.has("urdf");
   a.section(
