@@ -2,6 +2,7 @@
 // staged beside its directory and moved into place when it ends, never deletes a file it
 // did not write, holds a lock while it writes, and reaches no shell. Also `compare` on
 // logs that must not pass (NaN), and the commands' limits and last-resort errors.
+#include <algorithm>
 #include <cctype>
 #include <chrono>
 #include <filesystem>
@@ -210,22 +211,28 @@ TEST(SafeOutputs, AKilledRunLeavesTheDirectoryAsItWas) {
   ASSERT_EQ(handsim(std::string(kQuickRun) + " --out " + shell_quoted(dir.string())).exit_code, 0);
   const std::string log = slurp((dir / "log.csv").string());
   // The rendered run's ffmpeg waits at the gate, and exits without writing once it opens:
-  // the run is killed once its staged log exists, before it can end.
+  // the run cannot end, so its staging directory stays, and it is killed once that holds
+  // its scenario.yaml. Its log may be growing or done by then (the simulation does not
+  // wait for the frames); its summary.json, written last, cannot exist.
   const fs::path gate = fresh_path("killed_gate");
   const fs::path bin = gated_ffmpeg("killed_bin", gate, "exit 1");
-  const std::string partial = (staging_of(dir) / "log.csv.partial").string();
+  const std::string started = (staging_of(dir) / "scenario.yaml").string();
   const std::string cmd =
       std::string("cd '") + HANDSIM_SOURCE_DIR +
       "' && ( PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin") + " '" + HANDSIM_EXE +
       "' run scenes/screwing.yaml --quiet --force --out " + shell_quoted(dir.string()) +
-      " >/dev/null 2>&1 & pid=$!; for i in $(seq 6000); do [ -e " + shell_quoted(partial) +
+      " >/dev/null 2>&1 & pid=$!; for i in $(seq 6000); do [ -e " + shell_quoted(started) +
       " ] && break; sleep 0.05; done; kill -9 $pid; wait $pid ) 2>/dev/null";
   std::system(cmd.c_str());
   fs::remove(gate);
-  ASSERT_TRUE(fs::exists(partial)) << "the run never started its log?";
+  ASSERT_TRUE(fs::exists(started)) << "the run never started?";
   EXPECT_EQ(slurp((dir / "log.csv").string()), log);
   EXPECT_EQ(summary_of(dir)["scenario"], "box_on_table");
-  EXPECT_FALSE(fs::exists(staging_of(dir) / "log.csv"));
+  // No half file under a whole file's name: a log that is not done is log.csv.partial.
+  if (fs::exists(staging_of(dir) / "log.csv")) {
+    const std::string staged = slurp((staging_of(dir) / "log.csv").string());
+    EXPECT_EQ(std::count(staged.begin(), staged.end(), '\n'), 301) << "not the whole log";
+  }
   EXPECT_FALSE(fs::exists(staging_of(dir) / "summary.json"));
   // The next run holds the lock, so the staging directory is a dead run's: it goes.
   const CliRun r = handsim("run scenes/finger_press.yaml --quiet --no-render --force --out " +
@@ -243,16 +250,16 @@ TEST(SafeOutputs, ASecondRunIntoALiveRunsDirectoryFailsAtOnce) {
   // The first run cannot end before the gate opens, after the second run has tried.
   const fs::path gate = fresh_path("locked_gate");
   const fs::path bin = gated_ffmpeg("locked_bin", gate, "exec /usr/bin/ffmpeg \"$@\"");
-  const std::string partial = (staging_of(dir) / "log.csv.partial").string();
+  const fs::path started = staging_of(dir) / "scenario.yaml";
   const std::string first = std::string("cd '") + HANDSIM_SOURCE_DIR +
                             "' && ( PATH=" + shell_quoted(bin.string() + ":/usr/bin:/bin") + " '" +
                             HANDSIM_EXE + "' run scenes/screwing.yaml --quiet --out " +
                             shell_quoted(dir.string()) + " >/dev/null 2>&1; touch " +
                             shell_quoted(done.string()) + " ) &";
   std::system(first.c_str());
-  for (int i = 0; i < 6000 && !fs::exists(partial); ++i)
+  for (int i = 0; i < 6000 && !fs::exists(started); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  ASSERT_TRUE(fs::exists(partial));
+  ASSERT_TRUE(fs::exists(started));
   const CliRun r = handsim(std::string(kQuickRun) + " --force --out " + shell_quoted(dir.string()));
   fs::remove(gate);
   EXPECT_EQ(r.exit_code, 2) << r.err;
