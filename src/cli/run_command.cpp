@@ -1,4 +1,5 @@
 #include <unistd.h>
+#include <cmath>
 #include <cstdio>
 #include <new>
 #include <ostream>
@@ -72,15 +73,17 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     const scenario::Scenario sc = scenario::load_scenario(file, overrides);
     const scenario::RunSummary r = scenario::run_scenario(sc, options);
     if (!quiet) {
-      // The real-time factor to three significant digits, without an exponent.
+      // The real-time factor to three significant digits (or more, at 100 and up), without
+      // an exponent: "0.0123", "1.50", "10.0", "2345". %g would drop the zeros ("10").
       const double factor = r.wall_s > 0 ? r.simulated_s / r.wall_s : 0.0;
-      char line[160];
+      int decimals = 0;
+      if (factor > 0 && factor < 100)
+        decimals = std::min(12, 2 - static_cast<int>(std::floor(std::log10(factor))));
+      char line[200];
       std::snprintf(line, sizeof line,
-                    factor < 100 ? ": %s, %.3f s simulated in %.3f s wall (%.3gx real time), "
-                                   "%ld steps -> "
-                                 : ": %s, %.3f s simulated in %.3f s wall (%.0fx real time), "
-                                   "%ld steps -> ",
-                    to_string(r.status), r.simulated_s, r.wall_s, factor, r.physics_steps);
+                    ": %s, %.3f s simulated in %.3f s wall (%.*fx real time), %ld steps -> ",
+                    to_string(r.status), r.simulated_s, r.wall_s, decimals, factor,
+                    r.physics_steps);
       out << sc.name << line << r.out_dir << "\n";
     }
     if (!r.video_message.empty())
