@@ -510,6 +510,7 @@ std::string summary_json(const Scenario& sc, const RunSummary& summary) {
   j["dropped_contacts"] = summary.counters.dropped_contacts;
   j["capped_contacts"] = summary.counters.capped_contacts;
   j["ode_messages"] = summary.counters.ode_messages;
+  j["contact_friction_ratio_max"] = summary.counters.max_friction_ratio;
   // Per finger, in mm.
   auto per_finger_mm = [](const std::vector<double>& m) {
     nlohmann::ordered_json v = nlohmann::ordered_json::object();

@@ -224,6 +224,7 @@ void fields(A& a, model::PhysicsModel& p) {
   a.field("stepper", p.stepper, choice<model::Stepper>(model::kStepperNames));
   a.field("quickstep_iterations", p.quickstep_iterations, Integer{.lo = 1, .hi = 10000});
   a.field("max_contacts_per_pair", p.max_contacts_per_pair, Integer{.lo = 1, .hi = 8});
+  a.field("friction", p.friction, choice<model::FrictionModel>(model::kFrictionModelNames));
   a.field("max_speed", p.max_speed,
           Number{.lo = 0, .hi = kMaxSpeed, .lo_open = true, .unit = "m/s"});
 }

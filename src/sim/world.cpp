@@ -208,10 +208,25 @@ struct World::Impl {
     int finger;
     bool object_is_body1;
     Eigen::Vector3d point_W, normal_W;  // normal into the object
+    dGeomID g1, g2;
+    double mu;
+    Eigen::Vector3d contact_normal_W;  // ODE's
   };
   std::array<dJointFeedback, kMaxContacts> feedback{};
   std::array<ContactRecord, kMaxContacts> records{};
   int num_contacts = 0;
+  // The last step's pairs of geoms in contact, for the friction direction of the next
+  // (friction_axis()), and the sum of each pair's tangential forces (its axis matters, not
+  // its sign).
+  struct LastContact {
+    dGeomID g1, g2;
+    Eigen::Vector3d tangential_W;
+    double ratio;  // |tangential| / (mu x normal), the pair's sums
+  };
+  std::array<LastContact, kMaxContacts> last{};
+  int num_last = 0;
+  // Over the run: the largest tangential force of a pair of geoms over mu x its normal force.
+  double max_friction_ratio = 0;
   int dropped = 0;
   long capped = 0;
   // Sums over the physics steps of the current control period.
@@ -300,6 +315,83 @@ struct World::Impl {
     static_cast<Impl*>(data)->collide(a, b);
   }
 
+  // ODE's friction is a pyramid: with Approx1 each of two axes takes up to mu x normal
+  // force, so along a diagonal the tangential force reaches sqrt(2) mu N. Turning the
+  // axes each step bounds the force by the cone instead:
+  // - A sliding contact (its pair of geoms at its friction limit at the last step, and
+  //   slipping now) gets its first axis along its slip and no friction across it (mu2 =
+  //   0): Coulomb's sliding friction, mu N against the slip, which a push across the slip
+  //   turns. Per contact: the points of a turning patch slip each their own way.
+  // - A sticking one gets its first axis along the tangential force that its pair carried
+  //   at the last step, and mu on both axes: where the force does not turn it lies along
+  //   the first axis, whose bound is the cone's, and the second carries only what it
+  //   turned by in one step. The pair's force, not the contact's own: ODE splits a patch's
+  //   load among its contacts unevenly from step to step, contacts whose axes fan out
+  //   hold more together than their cone, and they build twists nothing outside asked for.
+  // - A new pair, or one that carried no tangential force, gets a fixed axis.
+  // Sliding needs the limit as well as the slip: on the slip alone, the fingertip of
+  // scenes/finger_press.yaml, at a third of its cone, was taken for sliding at nearly
+  // every step, and with no friction across its slip it crept on.
+  struct Friction {
+    Eigen::Vector3d axis;
+    bool sliding;
+  };
+  static constexpr double kSlidingSpeed = 1e-5;  // m/s
+  static constexpr double kAtLimit = 0.95;       // of mu x normal force
+  Friction friction_axis(const dContactGeom& g, dBodyID b1, dBodyID b2,
+                         const Eigen::Vector3d& n) const {
+    const LastContact* pair = nullptr;
+    for (int i = 0; i < num_last && !pair; ++i)
+      if ((last[i].g1 == g.g1 && last[i].g2 == g.g2) || (last[i].g1 == g.g2 && last[i].g2 == g.g1))
+        pair = &last[i];
+    if (!pair) return {n.unitOrthogonal(), false};
+    if (pair->ratio >= kAtLimit) {
+      const Eigen::Vector3d p = vec(g.pos);
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      dVector3 u;
+      if (b1) {
+        dBodyGetPointVel(b1, p.x(), p.y(), p.z(), u);
+        v += vec(u);
+      }
+      if (b2) {
+        dBodyGetPointVel(b2, p.x(), p.y(), p.z(), u);
+        v -= vec(u);
+      }
+      const Eigen::Vector3d slip = v - n.dot(v) * n;
+      if (slip.norm() > kSlidingSpeed) return {slip.normalized(), true};
+    }
+    const Eigen::Vector3d t = pair->tangential_W - n.dot(pair->tangential_W) * n;
+    if (t.norm() > 1e-9) return {t.normalized(), false};  // N
+    return {n.unitOrthogonal(), false};
+  }
+
+  // After a step: what friction_axis() needs of it, and the run's largest friction ratio
+  // per pair of geoms. A pair's contacts are consecutive (one dCollide() each), with
+  // their geoms in one order, so their forces on the joints' first bodies add up.
+  void remember_contacts() {
+    num_last = 0;
+    for (int first = 0; first < num_contacts;) {
+      int end = first;
+      Eigen::Vector3d sum_t = Eigen::Vector3d::Zero();
+      double sum_normal = 0;
+      for (; end < num_contacts && records[end].g1 == records[first].g1 &&
+             records[end].g2 == records[first].g2;
+           ++end) {
+        // f1 is the force on the joint's first body, whichever geom's that is.
+        const Eigen::Vector3d f = vec(feedback[end].f1);
+        const Eigen::Vector3d& n = records[end].contact_normal_W;
+        sum_t += f - n.dot(f) * n;
+        sum_normal += std::abs(n.dot(f));
+      }
+      // Below a millinewton of normal force the ratio is the solver's noise.
+      const double mu = records[first].mu;
+      const double ratio = mu > 0 && sum_normal > 1e-3 ? sum_t.norm() / (mu * sum_normal) : 0;
+      last[num_last++] = {records[first].g1, records[first].g2, sum_t, ratio};
+      max_friction_ratio = std::max(max_friction_ratio, ratio);
+      first = end;
+    }
+  }
+
   void collide(dGeomID a, dGeomID b) {
     const GeomTag* ta = static_cast<const GeomTag*>(dGeomGetData(a));
     const GeomTag* tb = static_cast<const GeomTag*>(dGeomGetData(b));
@@ -338,20 +430,31 @@ struct World::Impl {
       if (soft_erp * (c.geom.depth - ph.surface_layer) / ph.time_step > ph.max_correcting_velocity)
         ++capped;
       c.surface.mode = dContactApprox1 | dContactFDir1 | dContactSoftERP | dContactSoftCFM;
-      c.surface.mu = mu;  // with Approx1: a coefficient, Coulomb pyramid per axis
+      // With Approx1, mu bounds each friction axis's force by mu x normal force: a
+      // pyramid, which friction_axis() turns to bound the force in the cone.
+      c.surface.mu = mu;
       c.surface.soft_erp = soft_erp;
       c.surface.soft_cfm = soft_cfm;
       const Eigen::Vector3d normal = vec(c.geom.normal);
-      const Eigen::Vector3d t1 = normal.unitOrthogonal();  // explicit, deterministic
-      c.fdir1[0] = t1.x();
-      c.fdir1[1] = t1.y();
-      c.fdir1[2] = t1.z();
       const dBodyID b1 = dGeomGetBody(c.geom.g1);
       const dBodyID b2 = dGeomGetBody(c.geom.g2);
+      // The pyramid's axes are fixed: explicit, deterministic.
+      const Friction fr = model->physics.friction == model::FrictionModel::kCone
+                              ? friction_axis(c.geom, b1, b2, normal)
+                              : Friction{normal.unitOrthogonal(), false};
+      c.surface.mode |= dContactMu2;
+      c.surface.mu2 = fr.sliding ? 0.0 : mu;
+      c.fdir1[0] = fr.axis.x();
+      c.fdir1[1] = fr.axis.y();
+      c.fdir1[2] = fr.axis.z();
       const dJointID j = dJointCreateContact(world, contacts, &c);
       dJointAttach(j, b1, b2);
       dJointSetFeedback(j, &feedback[num_contacts]);
       ContactRecord& r = records[num_contacts];
+      r.g1 = c.geom.g1;
+      r.g2 = c.geom.g2;
+      r.mu = mu;
+      r.contact_normal_W = normal;
       r.pair = pair;
       r.kind = other->kind;
       r.finger = other->finger;
@@ -582,7 +685,8 @@ World::World(const WorldModel& model)
 }
 
 model::RunCounters World::counters() const {
-  return {impl_->dropped, impl_->capped, g_ode_messages.load() - ode_messages_at_start_};
+  return {impl_->dropped, impl_->capped, g_ode_messages.load() - ode_messages_at_start_,
+          impl_->max_friction_ratio};
 }
 
 World::~World() = default;
@@ -800,6 +904,7 @@ StepStatus World::step() {
       if (r.finger >= 0) w.finger_sum[r.finger] += on_object;
     }
   }
+  w.remember_contacts();
   dJointGroupEmpty(w.contacts);
 
   // Divergence: every body's state finite and slower than max_speed.

@@ -124,6 +124,14 @@ struct SupportModel {
 enum class Stepper { kStep, kQuickStep };
 inline constexpr std::array<const char*, 2> kStepperNames = {"step", "quickstep"};
 
+// The contacts' friction bound: ODE's pyramid, mu x normal force along each of two fixed
+// axes, sqrt(2) mu N along a diagonal ("pyramid"), or Coulomb's cone, |tangential force|
+// <= mu x normal force in every direction, by turning the axes each step ("cone";
+// World's friction_axis() says how). See docs/simulated-hand.md for why the default is
+// still the pyramid.
+enum class FrictionModel { kCone, kPyramid };
+inline constexpr std::array<const char*, 2> kFrictionModelNames = {"cone", "pyramid"};
+
 struct PhysicsModel {
   double time_step = 0.001;           // s
   double gravity = 9.81;              // m/s^2, along -z
@@ -137,6 +145,7 @@ struct PhysicsModel {
   Stepper stepper = Stepper::kStep;
   int quickstep_iterations = 50;
   int max_contacts_per_pair = 4;
+  FrictionModel friction = FrictionModel::kPyramid;
   // Divergence: any body faster than this (m/s or rad/s) stops the run.
   double max_speed = 50.0;
 };

@@ -58,6 +58,9 @@ struct RunCounters {
   int dropped_contacts = 0;  // contacts beyond the world's feedback capacity
   long capped_contacts = 0;  // contact-steps whose spring force the correcting-velocity cap cut
   long ode_messages = 0;     // messages the physics engine printed while this world stepped
+  // The largest tangential contact force over mu x its normal force, over every contact
+  // of a millinewton or more at every step: above 1 the simulated friction left its cone.
+  double max_friction_ratio = 0;
 };
 
 }  // namespace handsim::model
