@@ -175,8 +175,9 @@ struct SolveOptions {
 
 struct Solved {
   nlohmann::ordered_json json;
-  bool ok = false;       // converged / optimal
-  bool invalid = false;  // bad input found by the solver
+  bool ok = false;        // converged / optimal
+  bool at_bound = false;  // the sigma method's weights_at_bound
+  bool invalid = false;   // bad input found by the solver
   double norm = 0;
   Timing timing;
 };
@@ -199,10 +200,12 @@ Solved solve_one(Solver& solver, const Params& params, const scenario::GraspFile
     s.json = to_json(g, r, t, o.file);
   else
     print_table(g, r, t, o.file, out);
-  if constexpr (requires { r.sigma; })
+  if constexpr (requires { r.sigma; }) {
     s.ok = r.converged();
-  else
+    s.at_bound = r.status == gfo::SolveStatus::kWeightsAtBound;
+  } else {
     s.ok = r.optimal();
+  }
   s.norm = r.norm;
   return s;
 }
@@ -263,7 +266,8 @@ int solve_and_print(const scenario::GraspFile& g, const SolveOptions& o, std::os
       out << line;
     }
   }
-  return (!sigma || rs.ok) && (!exact || re.ok) ? kExitOk : kExitNotConverged;
+  if ((!sigma || rs.ok) && (!exact || re.ok)) return kExitOk;
+  return sigma && rs.at_bound && (!exact || re.ok) ? kExitWeightsAtBound : kExitNotConverged;
 }
 
 }  // namespace

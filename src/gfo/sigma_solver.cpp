@@ -19,6 +19,8 @@ const char* to_string(SolveStatus status) {
       return "converged";
     case SolveStatus::kNotConverged:
       return "not_converged";
+    case SolveStatus::kWeightsAtBound:
+      return "weights_at_bound";
     case SolveStatus::kDegenerateGrasp:
       return "degenerate_grasp";
     case SolveStatus::kInvalidInput:
@@ -270,6 +272,16 @@ void SigmaSolverT<MaxContacts>::sigma_loop(const MatP& Pc, const VecF0& Fc0, Vec
     const auto inside = (fn > 0.0) && (t2 < mu2 * fn2);  // false for NaN too
     result_.iterations = k;
     if (inside.all()) {
+      if ((S >= hi).any()) {
+        int j = 0;
+        while (!(S(j) >= hi(j))) ++j;
+        fail(SolveStatus::kWeightsAtBound,
+             "inside the cones after %d evaluations only with contact %d's weight at its "
+             "bound: the forces are far beyond the grasp's need (the exact solver gives the "
+             "optimum)",
+             k, j + 1);
+        return;
+      }
       result_.status = SolveStatus::kConverged;
       result_.message[0] = '\0';
       return;

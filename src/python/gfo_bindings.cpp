@@ -345,7 +345,9 @@ py::dict solve_batch(const Batch& b, gfo::ContactModel cm, double mu_torsion,
       copy_or_nan(r.forces, b.m * d, forces.mutable_data() + g * b.m * d);
       if constexpr (kSigma) copy_or_nan(r.sigma, b.m, sigma.mutable_data() + g * b.m);
       iterations.mutable_data()[g] = r.iterations;
-      norms.mutable_data()[g] = r.norm;
+      // No forces (an infeasible or degenerate grasp): no norm either.
+      norms.mutable_data()[g] =
+          r.forces.size() == b.m * d ? r.norm : std::numeric_limits<double>::quiet_NaN();
       status[static_cast<std::size_t>(g)] = gfo::to_string(r.status);
     }
   };

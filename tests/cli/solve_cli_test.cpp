@@ -154,6 +154,33 @@ TEST(SolveCli, Example2SoftConverges) {
   EXPECT_LT(j["equilibrium_error"].get<double>(), 1e-12);
 }
 
+// A grasp on which the sigma method gets every force inside its cone only with a weight at
+// its cap, at 1.05e8 N against the exact optimum's 1.55 N (found by a random search of
+// 4-contact grasps on the task's box at mu 0.8): its own status and exit code, 4.
+TEST(SolveCli, ForcesInsideTheConesOnlyAtTheWeightCapAreNotConverged) {
+  const std::string file = write_temp("at_bound.yaml", R"(model: point
+mass: 0.1
+wrench: [0.6681, -0.8358, -0.1551, 0.0432, 0.0105, 0.0073]
+friction: 0.8
+contacts:
+  - {position: [0.015, 0.0115, -0.025], normal: [-1, 0, 0]}
+  - {position: [-0.015, 0, 0.0052], normal: [1, 0, 0]}
+  - {position: [0.0046, 0.015, 0.0241], normal: [0, -1, 0]}
+  - {position: [0.0043, -0.015, 0.0047], normal: [0, 1, 0]}
+)");
+  const CliRun r = handsim("solve '" + file + "' --json");
+  EXPECT_EQ(r.exit_code, 4) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["status"], "weights_at_bound");
+  EXPECT_GT(j["norm"].get<double>(), 1e6);
+  EXPECT_NE(j["message"].get<std::string>().find("bound"), std::string::npos);
+  const CliRun both = handsim("solve '" + file + "' --method both --json");
+  EXPECT_EQ(both.exit_code, 4);
+  const auto jb = nlohmann::json::parse(both.out);
+  EXPECT_EQ(jb["exact"]["status"], "optimal");
+  EXPECT_LT(jb["exact"]["norm"].get<double>(), 2.0);
+}
+
 TEST(SolveCli, OptionsOverrideTheFile) {
   // b = 1 is the literal rule of the paper's text: it never converges on Example 1.
   const CliRun r =

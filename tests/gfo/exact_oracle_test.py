@@ -150,7 +150,8 @@ def main():
                 json.dump(g, f)  # JSON is YAML
             run = subprocess.run([args.handsim, "solve", path, "--method", "both", "--json"],
                                  capture_output=True, text=True)
-            if run.returncode not in (0, 3):
+            # 3: a solver found no forces; 4: the sigma method's weights_at_bound.
+            if run.returncode not in (0, 3, 4):
                 failures.append(f"grasp {k}: exit {run.returncode}: {run.stderr.strip()}")
                 k += 1
                 continue

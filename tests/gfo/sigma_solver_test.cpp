@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/grasp_matrix.h"
 #include "paper_examples.h"
 #include "random_grasps.h"
@@ -131,7 +132,9 @@ TEST(SigmaSolver, RandomGraspsSatisfyEquilibriumConesBoundsAndWarmStart) {
       ASSERT_TRUE(r.ratios.allFinite());
       ASSERT_TRUE(std::isfinite(r.norm));
       if (r.status != SolveStatus::kConverged) {
-        ASSERT_EQ(r.status, SolveStatus::kNotConverged) << r.message.data();
+        ASSERT_TRUE(r.status == SolveStatus::kNotConverged ||
+                    r.status == SolveStatus::kWeightsAtBound)
+            << r.message.data();
         continue;
       }
       ++converged;
@@ -153,6 +156,45 @@ TEST(SigmaSolver, RandomGraspsSatisfyEquilibriumConesBoundsAndWarmStart) {
                 kTrials);
     EXPECT_GT(converged, model == ContactModel::kPoint ? kTrials * 3 / 4 : kTrials / 4);
   }
+}
+
+// The method's weights are capped (kSigmaCap): on some grasps every force gets inside its
+// cone only once a weight reaches the cap, at forces 1e5-1e8 times the optimum. That is
+// not a converged grasp: it has a status of its own, and a converged result is never more
+// than 100 times the exact optimum. 2,000 random 4-contact point grasps at mu 0.8.
+TEST(SigmaSolver, AResultOnlyInsideTheConesAtTheWeightCapIsNotConverged) {
+  std::mt19937_64 rng(2026);
+  int converged = 0, at_bound = 0;
+  double worst = 0;  // sigma's norm over the exact optimum's, converged results
+  for (int trial = 0; trial < 2000; ++trial) {
+    RandomGrasp g = random_grasp(rng, ContactModel::kPoint, 4, 4);
+    for (Contact& c : g.contacts) c.mu = 0.8;
+    const GraspProblem p{g.model, g.contacts, g.Q, 0.1};
+    HandSigmaSolver sigma;
+    const auto& r = sigma.solve(p, {});
+    if (r.status == SolveStatus::kWeightsAtBound) {
+      ++at_bound;
+      EXPECT_NE(std::string(r.message.data()).find("bound"), std::string::npos);
+      EXPECT_TRUE(r.forces.allFinite());
+      // What policy sigma_exact then applies instead.
+      HandExactSolver exact;
+      const auto& e = exact.solve(p);
+      std::printf("trial %d at the weight bound: sigma %.3g N, exact %s %.3g N\n", trial, r.norm,
+                  to_string(e.status), e.norm);
+      continue;
+    }
+    if (r.status != SolveStatus::kConverged) continue;
+    ++converged;
+    HandExactSolver exact;
+    const auto& e = exact.solve(p);
+    if (!e.optimal()) continue;
+    worst = std::max(worst, r.norm / e.norm);
+    EXPECT_LT(r.norm, 100 * e.norm)
+        << "trial " << trial << ": " << r.norm << " N against " << e.norm << " N";
+  }
+  std::printf("of 2000: %d converged (worst %.3g x the optimum), %d at the weight bound\n",
+              converged, worst, at_bound);
+  EXPECT_GT(converged, 1000);
 }
 
 // Every size of the general solver's loops, fixed (up to 8 contacts) and runtime (beyond):

@@ -144,6 +144,10 @@ def test_a_degenerate_or_hopeless_grasp_is_a_status_never_nan():
     s = gfo.SigmaSolver(max_iterations=500).solve(p, [[1, 0, 0]] * 3, 0.3,
                                                   [0, 0, 9.81, 0, 0, 0], 1.0)
     assert s["status"] == "not_converged" and np.all(np.isfinite(s["forces"]))
+    # In a batch, the infeasible grasp has no forces and no norm: NaN, as the docs say.
+    b = gfo.exact_batch(p[None], np.array([[[1.0, 0, 0]] * 3]), 0.3, [0, 0, 9.81, 0, 0, 0])
+    assert b["status"][0] == "infeasible"
+    assert np.all(np.isnan(b["forces"][0])) and np.isnan(b["norm"][0])
 
 
 def test_forces_beyond_a_double_are_a_status_never_nan(example1):

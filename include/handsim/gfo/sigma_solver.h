@@ -28,8 +28,11 @@ struct SigmaParams {
 };
 
 enum class SolveStatus {
-  kConverged,        // every contact strictly inside its cone
-  kNotConverged,     // iteration bound reached, or the weights stalled at their bounds
+  kConverged,     // every contact strictly inside its cone
+  kNotConverged,  // iteration bound reached, or the weights stalled at their bounds
+  // Every contact inside its cone, but only with some weight at kSigmaCap: forces orders
+  // of magnitude beyond the grasp's need, which no hand should be asked for.
+  kWeightsAtBound,
   kDegenerateGrasp,  // W has no full row rank (e.g. collinear contacts)
   kInvalidInput,     // a number or a parameter is out of its domain; see message
 };
