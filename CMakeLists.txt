@@ -186,7 +186,7 @@ handsim_layer(scenario
     src/scenario/mesh_file.cpp src/scenario/urdf_hand.cpp src/scenario/bounded_read.cpp
           src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
-          src/scenario/report.cpp src/scenario/replay.cpp src/scenario/base64.cpp
+          src/scenario/report.cpp src/scenario/criteria.cpp src/scenario/replay.cpp src/scenario/base64.cpp
           ${HANDSIM_REPLAY_SOURCE}
   PUBLIC handsim_gfo handsim_model handsim_sim handsim_control handsim_render
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json PkgConfig::RE2 PkgConfig::URDFDOM Threads::Threads)

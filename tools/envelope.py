@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """The screwing task's envelope: variants of scenes/screwing.yaml (friction, mass, turn,
 which finger breaks and when), each run headless with the solver policies `sigma` and
-`sigma_exact` side by side, judged by handsim.screwing_report, as Markdown tables.
+`sigma_exact` side by side, judged by their own criteria (summary.json), as Markdown tables.
 
     tools/envelope.py --out DIR [--handsim build/handsim] [--jobs 2] [--quick]
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The main job: the paper's screwing task, its warm-start comparison and a repeat run for
-# determinism, the criteria written into runs/screwing/summary.json, the plots, the
-# frames of the main run (runs/screwing/frames/) and its page with the criteria
-# (runs/screwing/report.html).
+# The main job: the paper's screwing task (its criteria in runs/screwing/summary.json and
+# its page, runs/screwing/report.html), its warm-start comparison and a repeat run for
+# determinism (printed by tools/screwing_report.py), the plots and the frames of the main
+# run (runs/screwing/frames/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 handsim=${HANDSIM:-build/handsim}
@@ -14,5 +14,4 @@ tools/plot_run.py runs/screwing
 status=0
 tools/screwing_report.py runs/screwing --cold runs/screwing_cold --repeat runs/screwing_repeat ||
   status=$?
-"$handsim" report runs/screwing
 exit "$status"

@@ -16,6 +16,7 @@ inline constexpr int kExitDiverged = 4;
 inline constexpr int kExitWeightsAtBound = 4;  // solve: the sigma method's weights_at_bound
 inline constexpr int kExitResource = 5;        // out of memory, a write that failed (disk full)
 inline constexpr int kExitInternal = 6;        // a bug: an exception no command expected
+inline constexpr int kExitCriteriaFailed = 7;  // run --check: completed, a criterion failed
 
 // `handsim solve FILE [...]`; argv holds the arguments after "solve".
 int solve_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err);

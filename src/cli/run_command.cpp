@@ -5,6 +5,8 @@
 #include <ostream>
 #include <stdexcept>
 
+#include <nlohmann/json.hpp>
+
 #include "args.h"
 #include "commands.h"
 #include "handsim/scenario/load_error.h"
@@ -16,7 +18,7 @@ namespace handsim::cli {
 
 void print_run_help(std::ostream& out) {
   out << "usage: handsim run FILE [--out DIR] [--set KEY=VALUE]... [--force] [--quiet]\n"
-         "                   [--no-render | --frames none|png] [--no-replay]\n"
+         "                   [--no-render | --frames none|png] [--no-replay] [--check]\n"
          "\n"
          "Runs a scenario (scenes/*.yaml) and writes log.csv, summary.json, scenario.yaml\n"
          "(every value resolved, replayable), replay.json and report.html (the run on one\n"
@@ -37,12 +39,63 @@ void print_run_help(std::ostream& out) {
          "  --frames none|png keep each frame as DIR/frames/<camera>/frame_NNNNN.png (png,\n"
          "                    the default) or only the video and snapshots (none)\n"
          "  --no-replay       no replay.json, and report.html without the 3D replay\n"
+         "  --check           exit 7 when the run completed but a task criterion failed\n"
+         "                    (a grasp run's criteria: summary.json, docs/screwing-task.md);\n"
+         "                    the failed ones on stderr\n"
          "Warns on stderr (even with --quiet) of contacts dropped beyond the feedback capacity\n"
          "or whose spring force physics.max_correcting_velocity cut (summary.json counts both).\n"
          "Exit: 0 completed, 3 grasp lost (the run went on to its end; summary.json gives\n"
-         "when and why), 4 diverged (log up to the divergence), 2 bad input or usage (or an\n"
-         "unusable DIR), 5 out of memory or a failed write, 6 internal error.\n";
+         "when and why), 4 diverged (log up to the divergence), 7 with --check: completed\n"
+         "but a criterion failed, 2 bad input or usage (or an unusable DIR; --check on a\n"
+         "controller without criteria), 5 out of memory or a failed write, 6 internal error.\n";
 }
+
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// The values of `node` (nested per finger, per event) that fail their limit in `limits`,
+// one line each: "  no_slip.max_slip_mm = 4.71 (limit < 1)".
+void failed_values(const Json& node, const Json& limits, const std::string& path,
+                   std::string& lines) {
+  for (const auto& [key, value] : node.items()) {
+    if (key == "limits" || key == "ok") continue;
+    if (value.is_object()) {
+      failed_values(value, limits, path + key + ".", lines);
+      continue;
+    }
+    if (!limits.contains(key)) continue;
+    const std::string op = limits[key][0];
+    const double bound = limits[key][1];
+    const double v = value.is_number() ? value.get<double>() : std::nan("");
+    const bool ok = op == "<"    ? v < bound
+                    : op == "<=" ? v <= bound
+                    : op == ">=" ? v >= bound
+                                 : v == bound;
+    if (ok) continue;
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", bound);
+    lines += "  " + path + key + " = " + value.dump() + " (limit " + op + " " + buf + ")\n";
+  }
+}
+
+// What failed: its values, or "not reached" and why for a group the run ended before.
+std::string failed_criteria(const Json& criteria) {
+  std::string lines;
+  for (const auto& [group, g] : criteria.items()) {
+    if (!g.is_object() || !g.contains("ok") || g["ok"] == true) continue;
+    if (g.contains("reached") && g["reached"] == false) {
+      lines += "  " + group + ": not reached: " + g.value("why", std::string()) + "\n";
+      continue;
+    }
+    const std::size_t before = lines.size();
+    failed_values(g, g.contains("limits") ? g["limits"] : Json::object(), group + ".", lines);
+    if (lines.size() == before) lines += "  " + group + ": failed\n";
+  }
+  return lines;
+}
+
+}  // namespace
 
 int run_command(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {
   std::string file_for_errors;
@@ -66,11 +119,16 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
       if (!options.render) throw UsageError("--frames and --no-render exclude each other");
     }
     const bool quiet = args.flag("--quiet");
+    const bool check = args.flag("--check");
     const std::string file = args.positional(1, 1)[0];
     file_for_errors = file;
     options.progress = !quiet && isatty(STDERR_FILENO);
 
     const scenario::Scenario sc = scenario::load_scenario(file, overrides);
+    if (check && sc.control.controller != control::ControllerKind::kGrasp)
+      throw UsageError(std::string("--check: ") + file + ": a run of the " +
+                       control::to_string(sc.control.controller) +
+                       " controller has no task criteria");
     const scenario::RunSummary r = scenario::run_scenario(sc, options);
     if (!quiet) {
       // The real-time factor to three significant digits (or more, at 100 and up), without
@@ -99,6 +157,11 @@ int run_command(int argc, const char* const* argv, std::ostream& out, std::ostre
     if (r.status != scenario::RunStatus::kCompleted) {
       err << "handsim run: " << file << ": " << r.message << "\n";
       return r.status == scenario::RunStatus::kGraspLost ? kExitGraspLost : kExitDiverged;
+    }
+    if (check && !r.criteria_met) {
+      err << "handsim run: " << file << ": criteria not met:\n"
+          << failed_criteria(Json::parse(r.criteria_json));
+      return kExitCriteriaFailed;
     }
     return kExitOk;
   } catch (const UsageError& e) {

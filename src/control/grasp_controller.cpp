@@ -166,6 +166,7 @@ class GraspController final : public Controller {
       stopped_ = true;
     }
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
+    check_forces(s, target.Q, out);
     out.phase = phase_at(t);
     out.has_desired_pose = true;
     out.p_des_W = target.p_d;
@@ -173,6 +174,35 @@ class GraspController final : public Controller {
   }
 
  private:
+  // What the fingers touching the object are asked for, against the wrench planned and
+  // their cones at the object's friction (not the planning margin's).
+  void check_forces(const model::Sensors& s, const gfo::Vector6d& Q, ControlOutput& out) const {
+    ControlOutput::ForceCheck& c = out.force_check;
+    c = {};
+    gfo::Vector6d sum = gfo::Vector6d::Zero();
+    for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
+      const FingerCommand& cmd = out.fingers[f];
+      const model::FingerSensors& fs = s.fingers[f];
+      if (!cmd.has_desired_force || !fs.in_contact) continue;
+      c.checked = true;
+      const Vector3d& F = cmd.desired_force_W;
+      sum.head<3>() += F;
+      sum.tail<3>() += (fs.contact_point_W - s.p_WO).cross(F);
+      const double fn = F.dot(fs.normal_W);
+      const double ft = (F - fn * fs.normal_W).norm();
+      c.cone_excess = std::max(c.cone_excess, ft - friction_ * fn);
+      const model::FingerModel& fm = world_.fingers[f];
+      for (int k = 0; k < kinematics_[f].dof(); ++k)
+        if (std::abs(cmd.tau_ff(k)) > fm.joints[k].torque_limit) {
+          ++c.torque_limited;
+          break;
+        }
+    }
+    if (!c.checked) return;
+    c.residual_force = (sum.head<3>() - Q.head<3>()).norm();
+    c.residual_moment = (sum.tail<3>() - Q.tail<3>()).norm();
+  }
+
   // The object's desired pose at t and the wrench Q the fingers must apply to follow it.
   struct ObjectTarget {
     Vector3d p_d;

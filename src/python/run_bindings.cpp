@@ -17,6 +17,7 @@
 
 #include "bindings.h"
 #include "handsim/control/controller.h"
+#include "handsim/scenario/criteria.h"
 #include "handsim/scenario/load_error.h"
 #include "handsim/scenario/report.h"
 #include "handsim/scenario/run_dir.h"
@@ -256,6 +257,9 @@ void bind_run(py::module_& m) {
         scenario::write_report(dir, input);
       },
       "dir"_a, "replay"_a);
+  m.def(
+      "_run_criteria", [](const std::string& dir) { return scenario::run_criteria_json(dir); },
+      "dir"_a);
   m.def("_run", &run, "scenario"_a, "out"_a, "force"_a, "render"_a, "force_method"_a,
         "time_limit_s"_a, "report"_a, "replay"_a);
 }

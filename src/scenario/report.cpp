@@ -21,7 +21,9 @@
 #include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
+#include "log_view.h"
 #include "replay_script.h"
+#include "summary_file.h"
 
 namespace handsim::scenario {
 namespace fs = std::filesystem;
@@ -44,40 +46,6 @@ std::string slurp(const fs::path& p, std::size_t max_bytes) {
   } catch (const LoadError& e) {
     throw OutputError(e.what());
   }
-}
-
-// summary.json, with the type of every key the page reads checked: the error names the
-// file and the key.
-Json read_summary(const fs::path& file) {
-  const std::string text = slurp(file, kMaxSummaryBytes);
-  int depth = 0;
-  Json summary;
-  try {
-    summary = Json::parse(text, [&](int d, Json::parse_event_t, Json&) {
-      depth = std::max(depth, d);
-      return true;
-    });
-  } catch (const Json::exception& e) {
-    throw OutputError(file.string() + ": " + e.what());
-  }
-  const auto fail = [&](const std::string& what) {
-    throw OutputError(file.string() + ": " + what);
-  };
-  if (depth > kMaxSummaryDepth)
-    fail("nested " + std::to_string(depth) + " deep; a run's summary is at most " +
-         std::to_string(kMaxSummaryDepth));
-  if (!summary.is_object()) fail("expected a JSON object");
-  const auto expect = [&](const char* key, bool (Json::*is)() const noexcept, const char* what) {
-    if (summary.contains(key) && !(summary[key].*is)())
-      fail(std::string("key '") + key + "': expected " + what + ", got " +
-           summary[key].type_name());
-  };
-  for (const char* key : {"scenario", "status", "message", "video", "video_message"})
-    expect(key, &Json::is_string, "a string");
-  for (const char* key : {"simulated_s", "control_periods", "wall_s", "real_time_factor"})
-    expect(key, &Json::is_number, "a number");
-  for (const char* key : {"finger_colors", "criteria"}) expect(key, &Json::is_object, "an object");
-  return summary;
 }
 
 std::string escape(const std::string& s) {
@@ -123,32 +91,9 @@ std::string value_text(const Json& v) {
 
 // ---- The log ----
 
-struct Log {
-  const LogTable& table;
+// The log, and its times.
+struct Log : LogView {
   std::vector<double> t;
-  int index(const std::string& name) const {
-    const auto it = std::find(table.columns.begin(), table.columns.end(), name);
-    return it == table.columns.end() ? -1 : static_cast<int>(it - table.columns.begin());
-  }
-  std::vector<double> column(const std::string& name) const {
-    std::vector<double> v(static_cast<std::size_t>(table.rows), kNaN);
-    const int c = index(name);
-    if (c >= 0 && !table.text[static_cast<std::size_t>(c)])
-      for (long r = 0; r < table.rows; ++r)
-        v[static_cast<std::size_t>(r)] = table.at(r, static_cast<std::size_t>(c));
-    return v;
-  }
-  std::vector<std::string> words(const std::string& name) const {
-    std::vector<std::string> v(static_cast<std::size_t>(table.rows));
-    const int c = index(name);
-    if (c >= 0 && table.text[static_cast<std::size_t>(c)])
-      for (long r = 0; r < table.rows; ++r) {
-        const double w = table.at(r, static_cast<std::size_t>(c));
-        if (!std::isnan(w))
-          v[static_cast<std::size_t>(r)] = table.words[static_cast<std::size_t>(w)];
-      }
-    return v;
-  }
 };
 
 // log.csv as a LogTable: a column is words where a cell of it is not a number.
@@ -355,8 +300,13 @@ std::string plots(const Log& log, const std::map<int, std::string>& colors) {
                   {"measured", darker(color), magnitude(log, f + "_meas_", &contact), 1.2}},
                  own);
   }
+  // A user's method has no evaluations: its periods are gaps, not zeros.
+  std::vector<double> evaluations = log.column("iterations");
+  const std::vector<std::string> by = log.words("solver");
+  for (std::size_t i = 0; i < evaluations.size(); ++i)
+    if (by[i] == "user") evaluations[i] = kNaN;
   out += chart("Sigma method: evaluations per control period", log.t,
-               {{"evaluations", "#333", log.column("iterations"), 1.2}}, markers);
+               {{"evaluations", "#333", evaluations, 1.2}}, markers);
   std::vector<double> err = magnitude(log, "obj_", nullptr);
   {
     const auto ox = log.column("obj_x"), oy = log.column("obj_y"), oz = log.column("obj_z"),
@@ -496,9 +446,8 @@ std::string criteria_table(const Json& criteria) {
 
 std::string figures_table(const Json& s) {
   std::ostringstream o;
-  o << "<h2>The run</h2>\n<p class='note'>summary.json holds no task criteria yet: "
-       "<code>tools/screwing_report.py RUN</code> computes them, and <code>handsim report "
-       "RUN</code> then writes this page again with them.</p>\n<table>\n";
+  o << "<h2>The run</h2>\n<p class='note'>No task criteria: only a run of the grasp "
+       "controller has them.</p>\n<table>\n";
   for (const auto& [key, v] : s.items()) {
     if (key == "finger_colors" || key == "scenario") continue;
     if (v.is_object()) {
@@ -588,9 +537,43 @@ img, video { max-width: 100%; } ul.files { columns: 2; }
 
 }  // namespace
 
+// summary.json, with the type of every key the page reads checked: the error names the
+// file and the key.
+Json read_summary(const fs::path& file) {
+  const std::string text = slurp(file, kMaxSummaryBytes);
+  int depth = 0;
+  Json summary;
+  try {
+    summary = Json::parse(text, [&](int d, Json::parse_event_t, Json&) {
+      depth = std::max(depth, d);
+      return true;
+    });
+  } catch (const Json::exception& e) {
+    throw OutputError(file.string() + ": " + e.what());
+  }
+  const auto fail = [&](const std::string& what) {
+    throw OutputError(file.string() + ": " + what);
+  };
+  if (depth > kMaxSummaryDepth)
+    fail("nested " + std::to_string(depth) + " deep; a run's summary is at most " +
+         std::to_string(kMaxSummaryDepth));
+  if (!summary.is_object()) fail("expected a JSON object");
+  const auto expect = [&](const char* key, bool (Json::*is)() const noexcept, const char* what) {
+    if (summary.contains(key) && !(summary[key].*is)())
+      fail(std::string("key '") + key + "': expected " + what + ", got " +
+           summary[key].type_name());
+  };
+  for (const char* key : {"scenario", "status", "message", "video", "video_message"})
+    expect(key, &Json::is_string, "a string");
+  for (const char* key : {"simulated_s", "control_periods", "wall_s", "real_time_factor"})
+    expect(key, &Json::is_number, "a number");
+  for (const char* key : {"finger_colors", "criteria"}) expect(key, &Json::is_object, "an object");
+  return summary;
+}
+
 std::string report_html(const fs::path& dir, const LogTable& table, const ReportInput& input) {
   const Json summary = read_summary(dir / "summary.json");
-  Log log{table, {}};
+  Log log{{table}, {}};
   log.t = log.column("t");
   std::map<int, std::string> colors;
   if (summary.contains("finger_colors") && summary["finger_colors"].is_object())

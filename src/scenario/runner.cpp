@@ -18,6 +18,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "criteria_json.h"
 #include "frame_writer.h"
 #include "handsim/control/controller.h"
 #include "handsim/render/renderer.h"
@@ -138,6 +139,13 @@ void desired(Cells& row, const Period& p, double v) {
     row.blank();
 }
 
+void checked(Cells& row, const Period& p, double v) {
+  if (p.out.force_check.checked)
+    row.number(v);
+  else
+    row.blank();
+}
+
 struct Column {
   const char* name;
   void (*write)(Cells&, const Period&);
@@ -166,6 +174,16 @@ constexpr Column kColumns[] = {
     {"solver", [](Cells& r, const Period& p) { r.text(to_string(p.out.forces_from)); }},
     {"solve_us", [](Cells& r, const Period& p) { r.number(p.out.solve_us); }},
     {"solve_status", [](Cells& r, const Period& p) { r.text(p.out.solve_status); }},
+    // The commanded forces checked, whoever gave them (ControlOutput::ForceCheck): blank
+    // where no grasp's forces were commanded.
+    {"residual_force",
+     [](Cells& r, const Period& p) { checked(r, p, p.out.force_check.residual_force); }},
+    {"residual_moment",
+     [](Cells& r, const Period& p) { checked(r, p, p.out.force_check.residual_moment); }},
+    {"cone_excess",
+     [](Cells& r, const Period& p) { checked(r, p, p.out.force_check.cone_excess); }},
+    {"torque_limited",
+     [](Cells& r, const Period& p) { checked(r, p, p.out.force_check.torque_limited); }},
     {"support_fz", [](Cells& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
     {"link_contacts", [](Cells& r, const Period& p) { r.number(p.sensors.link_contacts); }},
     // Contacts no controller plans: a finger on the support, fingers on each other.
@@ -544,6 +562,10 @@ std::string summary_json(const Scenario& sc, const RunSummary& summary) {
                    {"video", summary.video_s}};
   j["video"] = summary.video_status;
   if (!summary.video_message.empty()) j["video_message"] = summary.video_message;
+  if (!summary.criteria_json.empty()) {
+    j["criteria_s"] = summary.criteria_s;
+    j["criteria"] = nlohmann::ordered_json::parse(summary.criteria_json);
+  }
   // Invalid UTF-8 (a message quoting a file) is replaced, so that the file always parses.
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
@@ -654,7 +676,8 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   // The log in memory: the caller's, or the report's.
   LogTable own_table;
   LogTable* log_table = options.table;
-  if (log_table == nullptr && options.write_files && options.report) log_table = &own_table;
+  if (log_table == nullptr && ((options.write_files && options.report) || has_criteria(sc)))
+    log_table = &own_table;
   std::optional<TableRow> table_row;
   if (log_table != nullptr) {
     LogTable& table = *log_table;
@@ -728,6 +751,15 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.counters = world.counters();
   summary.contact_travel_m = travel.travel();
   summary.slip_m = travel.slip();
+  if (has_criteria(sc)) {
+    const auto criteria0 = Clock::now();
+    RunFacts facts{to_string(summary.status), summary.message, summary.slip_m,
+                   summary.finger_on_support_periods, summary.finger_on_finger_periods};
+    const nlohmann::ordered_json c = task_criteria(*log_table, sc, facts);
+    summary.criteria_met = c["ok"].get<bool>();
+    summary.criteria_json = c.dump();
+    summary.criteria_s = seconds_since(criteria0);
+  }
   if (options.write_files) {
     std::string replay_json;
     if (replay) {

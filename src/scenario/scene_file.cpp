@@ -974,6 +974,31 @@ void add_gait_events(const YamlNode& root, Scenario& s) {
 }
 
 template <typename A>
+void fields(A& a, CriteriaLimits& c) {
+  const Number mm{.lo = 0, .hi = 1e4, .lo_open = true, .unit = "mm"};
+  const Number rad{.lo = 0, .hi = 4, .lo_open = true, .unit = "rad"};
+  const Number window{.lo = 0, .hi = 10, .unit = "s"};
+  a.field("max_position_error_mm", c.max_position_error_mm, mm);
+  a.field("max_orientation_error_rad", c.max_orientation_error_rad, rad);
+  a.field("end_position_error_mm", c.end_position_error_mm, mm);
+  a.field("end_orientation_error_rad", c.end_orientation_error_rad, rad);
+  a.field("min_hold_s", c.min_hold_s, Number{.lo = 0, .hi = 1e6, .unit = "s"});
+  a.field("max_slip_mm", c.max_slip_mm, mm);
+  a.field("max_fall_mm", c.max_fall_mm, mm);
+  a.field("slip_window_s", c.slip_window_s, window);
+  a.field("force_window_s", c.force_window_s, window);
+  a.field("force_rms_fraction", c.force_rms_fraction, Number{.lo = 0, .hi = 10, .lo_open = true});
+  a.field("settle_iterations", c.settle_iterations, Integer{.lo = 1, .hi = 100000});
+  a.field("settle_s", c.settle_s, window);
+  a.field("max_residual_force", c.max_residual_force,
+          Number{.lo = 0, .hi = kMaxForce, .lo_open = true, .unit = "N"});
+  a.field("max_residual_moment", c.max_residual_moment,
+          Number{.lo = 0, .hi = kMaxForce, .lo_open = true, .unit = "N m"});
+  a.field("max_cone_excess", c.max_cone_excess,
+          Number{.lo = 0, .hi = kMaxForce, .lo_open = true, .unit = "N"});
+}
+
+template <typename A>
 void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& overrides) {
   a.field("name", s.name, PlainName{}, Presence::kRequired);
   a.field("duration", s.duration, kSeconds, Presence::kRequired);
@@ -1021,6 +1046,7 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
   if constexpr (A::kReading) add_gait_events(a.node(), s);
   a.section("output", [&](auto& o) { o.field("dir", s.output_dir, Text{}); });
   a.section("render", [&](auto& r) { render_fields(r, s.render, s.duration); });
+  a.section("criteria", [&](auto& c) { fields(c, s.criteria); });
 }
 
 Scenario read_scenario(YamlNode root, const std::string& path,

@@ -56,6 +56,36 @@ TEST(RunCli, RunWritesItsOutputsAndRefusesToOverwrite) {
   EXPECT_EQ(r.out.find("worst per column"), std::string::npos) << r.out;
 }
 
+// --check: exit 0 when every criterion holds, 7 when one fails (the failed values on
+// stderr), the status's own code for a lost grasp, and a usage error for a scenario whose
+// controller has no criteria.
+TEST(RunCli, CheckExitsOnTheCriteria) {
+  const std::string out = " --quiet --no-render --no-replay --out '";
+  CliRun r =
+      handsim("run scenes/screwing.yaml --check" + out + fresh_path("check_ok").string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = handsim("run scenes/screwing.yaml --check --set criteria.max_slip_mm=1e-6" + out +
+              fresh_path("check_slip").string() + "'");
+  EXPECT_EQ(r.exit_code, 7) << r.err;
+  EXPECT_NE(r.err.find("criteria not met:\n  no_slip.max_slip_mm = "), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("(limit < 1e-06)"), std::string::npos) << r.err;
+  // Without --check, the same run exits as before: it completed.
+  r = handsim("run scenes/screwing.yaml --set criteria.max_slip_mm=1e-6" + out +
+              fresh_path("nocheck_slip").string() + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  r = handsim(
+      "run scenes/screwing.yaml --check --set object.friction=0.45 "
+      "--set control.grasp.solver=sigma" +
+      out + fresh_path("check_lost").string() + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  const fs::path box = fresh_path("check_box");
+  r = handsim("run scenes/box_on_table.yaml --check" + out + box.string() + "'");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("a run of the hold controller has no task criteria"), std::string::npos)
+      << r.err;
+  EXPECT_FALSE(fs::exists(box));
+}
+
 // The run's line: the real-time factor to three significant digits (a factor of 1.43 is
 // not "1x").
 TEST(RunCli, TheRunsLineGivesTheRealTimeFactorToThreeDigits) {

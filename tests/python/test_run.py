@@ -15,7 +15,7 @@ import yaml
 import handsim
 from handsim import gfo
 
-TIMING = {"wall_s", "real_time_factor", "controller_s", "render_s"}
+TIMING = {"wall_s", "real_time_factor", "controller_s", "render_s", "criteria_s"}
 
 
 def cli_run(handsim_exe, scene, out, *sets):
@@ -39,19 +39,18 @@ def test_a_run_in_memory_equals_the_executables_files(source, handsim_exe, tmp_p
     log = r["log"]
     assert list(log) == list(rows[0])
     assert log["phase"].dtype.kind == "U" and log["t"].dtype == np.float64
-    from handsim import screwing_report
     mine = rows_as_printed(log)
     assert len(mine) == len(rows)
     for a, b in zip(mine, rows):
         a.pop("solve_us"), b.pop("solve_us")
         assert a == b
     for k in summary:
-        if k not in TIMING:
+        if k not in TIMING and k != "criteria":  # the criteria: below
             assert r["summary"][k] == summary[k], k
     # The criteria computed in memory are those of the files, to what the 10 digits log.csv
     # keeps of each number leave of a difference such as a tracking error.
-    c_mem = handsim.criteria(r, sc)
-    c_file = screwing_report.analyze(str(tmp_path / "cli"))
+    c_mem = handsim.criteria(r)
+    c_file = handsim.criteria(str(tmp_path / "cli"))
     for c in (c_mem, c_file):
         for k in ("solve_us_median", "solve_us_max"):
             c["solver"].pop(k)
@@ -227,6 +226,34 @@ def test_a_method_that_gives_nothing_or_fails_is_handled(source, tmp_path):
     assert os.listdir(tmp_path) == []
 
 
+# The criteria check every method's forces: balanced against the planned wrench, inside
+# the cones at the object's friction, given at all. An exact optimum at twice the planning
+# friction leaves the cone; 0.9 of the optimum leaves a tenth of the wrench unbalanced;
+# None every period gives nothing.
+def test_the_criteria_catch_a_method_that_leaves_the_cone_breaks_the_balance_or_gives_nothing(
+        source):
+    sc = handsim.load_scenario(source / "scenes/screwing.yaml")
+    exact = handsim.gfo.ExactSolver()
+
+    def optimum(c, w, scale=1.0):
+        r = exact.solve(c["position"], c["normal"], c["mu"] * scale, w)
+        return r["forces"] if r["status"] == "optimal" else None
+
+    def forces(method):
+        c = handsim.criteria(handsim.run(sc, force_method=method))
+        assert not c["ok"]
+        return c["forces"]
+    balanced = handsim.criteria(handsim.run(sc, force_method=lambda c, w, p: optimum(c, w)))
+    assert balanced["forces"]["ok"], balanced["forces"]
+    assert balanced["forces"]["max_residual_force_N"] < 1e-9
+    wide = forces(lambda c, w, p: optimum(c, w, 2.0))
+    assert wide["max_cone_excess_N"] > 0.1 and wide["max_residual_force_N"] < 1e-9
+    short = forces(lambda c, w, p: None if optimum(c, w) is None else 0.9 * optimum(c, w))
+    assert short["max_residual_force_N"] > 0.05 and short["max_cone_excess_N"] == 0
+    nothing = forces(lambda c, w, p: None)
+    assert nothing["not_given_periods"] > 200 and not nothing["ok"]
+
+
 def test_the_documented_example_holds_the_box(source):
     """docs/examples/pyramid_force_method.py: the linearised-cone method in the loop."""
     import importlib.util
@@ -312,8 +339,8 @@ def test_the_criteria_tool_says_what_it_does_and_exits_2_on_bad_input(source, tm
     p = subprocess.run([sys.executable, tool, "--help"], capture_output=True, text=True)
     assert p.returncode == 0
     help_text = " ".join(p.stdout.split())
-    assert "written into its summary.json" in help_text
-    assert help_text.endswith("Exit 0 if criteria 0-4 (and 6 when given) hold, 1 if not, 2 on "
-                              "bad input."), help_text
+    assert "writes them into every grasp run's summary.json, and this prints them" in help_text
+    assert "Exit 0 if the criteria (and the determinism, when given) hold, 1 if not, 2 on bad "\
+        "input." in help_text, help_text
     p = subprocess.run([sys.executable, tool, str(tmp_path)], capture_output=True, text=True)
     assert p.returncode == 2 and p.stderr.startswith("screwing_report: "), p.stderr

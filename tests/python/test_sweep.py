@@ -51,7 +51,7 @@ def log_without_timing(path):
 def summary_without_timing(path):
     with open(path) as f:
         s = json.load(f)
-    for k in ("wall_s", "real_time_factor", "controller_s", "render_s"):
+    for k in ("wall_s", "real_time_factor", "controller_s", "render_s", "criteria_s"):
         s.pop(k)
     for k in ("solve_us_median", "solve_us_max"):
         s["criteria"]["solver"].pop(k)

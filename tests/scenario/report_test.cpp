@@ -54,9 +54,10 @@ TEST(Report, EveryRunHasAPageThatNeedsNoNetwork) {
   EXPECT_EQ(count(html, "<script>"), 1);
   EXPECT_EQ(count(html, "<script type='application/json' id='handsim-replay-data'>"), 1);
   EXPECT_NE(html.find("Three.js Authors"), std::string::npos);  // its licence travels with it
-  // Before tools/screwing_report.py: the run's own figures, and how to get the criteria.
-  EXPECT_NE(html.find("<td>solver_periods.sigma</td>"), std::string::npos);
-  EXPECT_NE(html.find("handsim report RUN"), std::string::npos);
+  // The run's own criteria, judged on the page.
+  EXPECT_NE(html.find("every one met"), std::string::npos);
+  EXPECT_NE(html.find("<td>max_residual_force_N</td>"), std::string::npos)
+      << html.substr(html.find("<h2>Criteria"), 3000);
   // Written again from log.csv (handsim report), the page is the same.
   write_report(dir);
   EXPECT_EQ(slurp(dir / "report.html"), html);

@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include "handsim/gfo/sigma_solver.h"
 #include "handsim/scenario/csv.h"
@@ -170,6 +171,10 @@ TEST(Runner, LogHasTheDocumentedColumns) {
                                        "solver",
                                        "solve_us",
                                        "solve_status",
+                                       "residual_force",
+                                       "residual_moment",
+                                       "cone_excess",
+                                       "torque_limited",
                                        "support_fz",
                                        "link_contacts",
                                        "finger_support_contacts",
@@ -179,14 +184,14 @@ TEST(Runner, LogHasTheDocumentedColumns) {
          {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z", "sigma", "n_x", "n_y",
           "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 25u + 4 * 18u);
+  ASSERT_EQ(expected.size(), 29u + 4 * 18u);
   const std::vector<model::FingerModel> fingers =
       testing::load_scene("box_on_table.yaml").world.fingers;
   EXPECT_EQ(log_columns(fingers), expected);
   // A finger's joint angles: one column per joint.
   std::vector<model::FingerModel> two(fingers.begin(), fingers.begin() + 2);
   two[1].joints.resize(5);
-  EXPECT_EQ(log_columns(two).size(), 25u + 18u + 20u);
+  EXPECT_EQ(log_columns(two).size(), 29u + 18u + 20u);
   EXPECT_EQ(log_columns(two).back(), "f2_q5");
 
   const fs::path dir = fresh_dir("columns");
@@ -338,6 +343,62 @@ TEST(Runner, InMemoryRunsWriteNothingAndKeepTheLogsCells) {
 }
 
 }  // namespace
+// A grasp run judges itself: its summary holds the criteria, every group met on the
+// shipped task; the commanded forces balance the planned wrench to rounding.
+TEST(Runner, AGraspRunWritesItsCriteriaIntoItsSummary) {
+  const fs::path dir = fresh_dir("criteria");
+  const RunSummary s = run("screwing.yaml", dir);
+  ASSERT_EQ(s.status, RunStatus::kCompleted) << s.message;
+  EXPECT_TRUE(s.criteria_met) << s.criteria_json;
+  const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  ASSERT_TRUE(j.contains("criteria"));
+  const auto& c = j["criteria"];
+  for (const char* g : {"run", "tracking", "no_slip", "force_tracking", "solver", "forces"})
+    EXPECT_EQ(c[g]["ok"], true) << g;
+  EXPECT_EQ(c["ok"], true);
+  EXPECT_LT(c["forces"]["max_residual_force_N"].get<double>(), 1e-12);
+  EXPECT_EQ(c["forces"]["max_cone_excess_N"].get<double>(), 0);
+  EXPECT_GT(c["forces"]["periods_checked"].get<long>(), 200);
+  // The limits are the scenario's: a tighter one fails, and says so.
+  const fs::path tight = fresh_dir("criteria_tight");
+  const RunSummary t = run("screwing.yaml", tight, {"criteria.max_position_error_mm=0.1"});
+  EXPECT_FALSE(t.criteria_met);
+  const auto jt = nlohmann::json::parse(t.criteria_json);
+  EXPECT_EQ(jt["tracking"]["ok"], false);
+  EXPECT_EQ(jt["tracking"]["limits"]["max_position_error_mm"][1], 0.1);
+  EXPECT_EQ(jt["no_slip"]["ok"], true);
+  // A run of another controller has none.
+  const fs::path box = fresh_dir("criteria_box");
+  EXPECT_TRUE(run("box_on_table.yaml", box).criteria_json.empty());
+  EXPECT_FALSE(nlohmann::json::parse(slurp(box / "summary.json")).contains("criteria"));
+}
+
+// A run that ends before the grasp is established, or before the solver ever ran, has
+// criteria all the same: the groups it did not reach say so, and fail.
+TEST(Runner, CriteriaOfARunThatEndsEarlySayNotReached) {
+  for (const auto& [duration, why] :
+       {std::pair{"0.6", "the solver never ran"}, std::pair{"0.66", "ended before the grasp"}}) {
+    SCOPED_TRACE(duration);
+    const RunSummary s =
+        run_scenario(testing::load_scene("screwing.yaml", {std::string("duration=") + duration,
+                                                           "timeline=[{time: 0.5, event: grasp}]",
+                                                           "render.snapshots=[0.1]"}),
+                     [] {
+                       RunOptions o;
+                       o.write_files = false;
+                       return o;
+                     }());
+    ASSERT_EQ(s.status, RunStatus::kCompleted);
+    EXPECT_FALSE(s.criteria_met);
+    const auto c = nlohmann::json::parse(s.criteria_json);
+    EXPECT_EQ(c["run"]["ok"], true);
+    EXPECT_EQ(c["tracking"]["reached"], false);
+    EXPECT_NE(c["tracking"]["why"].get<std::string>().find(why), std::string::npos)
+        << c["tracking"]["why"];
+    EXPECT_EQ(c["ok"], false);
+  }
+}
+
 TEST(Runner, ARunOverItsTimeLimitStopsAndLeavesNothing) {
   const fs::path parent = fresh_dir("time_limit");
   fs::create_directories(parent);

@@ -201,6 +201,16 @@ struct ControlOutput {
   // than three fingers grasp it, or their grasp is degenerate or infeasible), and why.
   bool grasp_lost = false;
   const char* grasp_lost_reason = "";
+  // The period's commanded forces on the object checked, whoever gave them (sigma, exact,
+  // a user's method, or the last forces held): `checked` when a grasp's forces were
+  // commanded to fingers touching the object.
+  struct ForceCheck {
+    bool checked = false;
+    double residual_force = 0;   // N: |sum F - Q's force| against the planned wrench Q
+    double residual_moment = 0;  // N m: |sum (p - p_O) x F - Q's moment|
+    double cone_excess = 0;      // N: the worst contact's |f_t| - mu f_n at the true mu; 0 inside
+    int torque_limited = 0;      // fingers whose commanded torque exceeds a joint's limit
+  } force_check;
   std::vector<FingerCommand> fingers;
 };
 

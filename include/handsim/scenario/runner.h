@@ -109,6 +109,12 @@ struct RunSummary {
   long link_on_object_periods = 0, finger_on_support_periods = 0, finger_on_finger_periods = 0;
   std::string out_dir;
   double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
+  // A grasp run's criteria (criteria.h): summary.json's "criteria" object as JSON text
+  // ("" for a controller that has none), whether every one is met, and the wall time
+  // they took.
+  std::string criteria_json;
+  bool criteria_met = false;
+  double criteria_s = 0;
 };
 
 // The header of log.csv for these fingers: the columns of the run, then per finger its

@@ -11,6 +11,7 @@
 
 #include "handsim/control/controller.h"
 #include "handsim/model/hand_model.h"
+#include "handsim/scenario/criteria.h"
 #include "handsim/scenario/scene_view.h"
 
 namespace handsim::scenario {
@@ -30,6 +31,7 @@ struct Scenario {
   std::vector<control::TimelineEvent> timeline;  // sorted by time
   std::string output_dir;                        // default runs/<name>
   RenderConfig render;
+  CriteriaLimits criteria;  // of a grasp run (criteria.h)
 
   // Whole numbers: the loader rejects a period that is not a whole number of physics
   // steps and a duration that is not a whole number of periods.

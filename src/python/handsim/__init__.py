@@ -128,17 +128,26 @@ if _core is not None:
 
     def write_report(run_dir, replay=True):
         """Writes run_dir/report.html again from the run's files, as `handsim report`
-        does (after the criteria are in its summary.json); replay=False leaves out the
+        does; replay=False leaves out the
         3D replay. Raises OutputError when run_dir is not a run handsim wrote."""
         _core._write_report(_path(run_dir, "run_dir"), bool(replay))
 
-    def criteria(result, scenario):
-        """The task's criteria (tools/screwing_report.py, docs/screwing-task.md) of a run
-        that handsim.run() returned, as they would be computed from its files."""
-        import yaml
-
-        from handsim import screwing_report
-        return screwing_report.analyze_run(result["log"],
-                                           yaml.load(scenario.resolved_yaml(),
-                                                     Loader=screwing_report.SAFE_LOADER),
-                                           result["summary"])
+    def criteria(run, scenario=None):
+        """The task's criteria (docs/screwing-task.md) of a grasp run: `run` is what
+        handsim.run() returned (its summary's "criteria", which the run computed), or a
+        run's directory (computed again from its files, with the limits of its
+        scenario.yaml). `scenario` is not needed. Raises ValueError for a run without
+        criteria (not the grasp controller's), OutputError for a directory that is not a
+        run."""
+        if isinstance(run, dict):
+            c = run.get("summary", {}).get("criteria")
+            if not isinstance(c, dict):
+                raise ValueError("this run has no criteria: only a run of the grasp "
+                                 "controller has them")
+            return c
+        try:
+            return _json.loads(_core._run_criteria(_path(run, "run")))
+        except OutputError as e:
+            if "has no task criteria" in str(e):
+                raise ValueError(str(e)) from None
+            raise

@@ -547,7 +547,8 @@ def plot(out, spec, rows):
 
 
 # Short names of the criteria, for a failing cell of the heatmap.
-_SHORT = {"tracking": "track", "no_slip": "slip", "force_tracking": "force", "solver": "solver"}
+_SHORT = {"tracking": "track", "no_slip": "slip", "force_tracking": "force", "solver": "solver",
+          "forces": "forces"}
 
 
 def _why(row):

@@ -1,0 +1,503 @@
+#include "handsim/scenario/criteria.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "criteria_json.h"
+#include "handsim/scenario/load_error.h"
+#include "handsim/scenario/report.h"
+#include "handsim/scenario/run_dir.h"
+#include "log_view.h"
+#include "summary_file.h"
+
+namespace handsim::scenario {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Eigen::Vector3d;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// s: the sigma method's evaluations must stay at most settle_iterations this long.
+constexpr double kSettledFor = 0.1;
+
+// The log by column name; every column read must be there.
+class Columns {
+ public:
+  explicit Columns(const LogTable& t) : view_{t} {}
+  long rows() const { return view_.table.rows; }
+  std::vector<double> numbers(const std::string& name) const {
+    view_.require(name);
+    return view_.column(name);
+  }
+  std::vector<std::string> words(const std::string& name) const {
+    view_.require(name);
+    return view_.words(name);
+  }
+  std::vector<Vector3d> vectors(const std::string& prefix) const {
+    const std::vector<double> x = numbers(prefix + "x"), y = numbers(prefix + "y"),
+                              z = numbers(prefix + "z");
+    std::vector<Vector3d> v(x.size());
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = {x[i], y[i], z[i]};
+    return v;
+  }
+
+ private:
+  LogView view_;
+};
+
+struct TimedEvent {
+  double time;
+  std::string what;  // "break 1", "finger 2 touches", "grasp", ...
+};
+
+// Scripted events and every finger's contact changes, in time order.
+std::vector<TimedEvent> events(const Scenario& sc, const std::vector<double>& t,
+                               const std::vector<std::vector<double>>& contact) {
+  std::vector<TimedEvent> ev;
+  for (const control::TimelineEvent& e : sc.timeline) {
+    std::string what = control::to_string(e.event);
+    if (control::event_has_finger(e.event)) what += " " + std::to_string(e.finger + 1);
+    ev.push_back({e.time, what});
+  }
+  for (std::size_t k = 0; k < contact.size(); ++k)
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      const double before = i == 0 ? 0.0 : contact[k][i - 1];
+      if (contact[k][i] != before)
+        ev.push_back({t[i], "finger " + std::to_string(k + 1) +
+                                (contact[k][i] == 1 ? " touches" : " leaves")});
+    }
+  std::sort(ev.begin(), ev.end(), [](const TimedEvent& a, const TimedEvent& b) {
+    return a.time != b.time ? a.time < b.time : a.what < b.what;
+  });
+  return ev;
+}
+
+// Per period: whether some time in `times` lies within (t - window, t].
+std::vector<bool> near(const std::vector<double>& t, const std::vector<double>& times,
+                       double window) {
+  std::vector<bool> hit(t.size(), false);
+  for (std::size_t i = 0; i < t.size(); ++i)
+    for (double te : times) {
+      const double d = t[i] - te;
+      if (d >= -kTimeTolerance && d < window - kTimeTolerance) hit[i] = true;
+    }
+  return hit;
+}
+
+// The first time among the periods idx (in time order) from which the evaluations stay
+// at most `limit` for kSettledFor, or NaN.
+double settled_at(const std::vector<std::size_t>& idx, const std::vector<double>& t,
+                  const std::vector<double>& its, int limit) {
+  for (std::size_t a = 0; a < idx.size(); ++a) {
+    const std::size_t i = idx[a];
+    if (its[i] > limit) continue;
+    bool broke = false;
+    for (std::size_t b = a; b < idx.size(); ++b) {
+      const std::size_t j = idx[b];
+      if (t[j] >= t[i] + kSettledFor - kTimeTolerance) return t[i];
+      if (its[j] > limit) {
+        broke = true;
+        break;
+      }
+    }
+    if (!broke) return t[i];
+  }
+  return std::nan("");
+}
+
+Json limit(const char* op, double bound) { return Json::array({op, bound}); }
+
+Json not_reached(const std::string& why) {
+  return Json{{"reached", false}, {"why", why}, {"ok", false}};
+}
+
+// A number, or null where there is none (NaN).
+Json number_or_null(double v) { return std::isnan(v) ? Json(nullptr) : Json(v); }
+
+double median_of(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+std::string seconds_text(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", t);
+  return buf;
+}
+
+}  // namespace
+
+bool has_criteria(const Scenario& scenario) {
+  return scenario.control.controller == control::ControllerKind::kGrasp;
+}
+
+Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& facts) {
+  const CriteriaLimits& L = sc.criteria;
+  const control::GraspConfig& grasp = sc.control.grasp;
+  const Columns log(table);
+  const std::size_t n = static_cast<std::size_t>(log.rows());
+  const int fingers = static_cast<int>(sc.world.fingers.size());
+  const double mu = sc.world.object.friction;
+
+  Json result;
+  result["run"] = {
+      {"status", facts.status}, {"message", facts.message}, {"ok", facts.status == "completed"}};
+  const char* const kGroups[] = {"tracking", "no_slip", "force_tracking", "solver", "forces"};
+  auto all_not_reached = [&](const std::string& why) {
+    for (const char* g : kGroups) result[g] = not_reached(why);
+    result["ok"] = false;
+    return result;
+  };
+  if (n == 0) return all_not_reached("the log has no rows");
+
+  const std::vector<double> t = log.numbers("t");
+  const std::vector<std::string> status = log.words("solve_status"), by = log.words("solver"),
+                                 phase = log.words("phase");
+  std::vector<std::vector<double>> contact(static_cast<std::size_t>(fingers));
+  for (int k = 0; k < fingers; ++k)
+    contact[static_cast<std::size_t>(k)] = log.numbers("f" + std::to_string(k + 1) + "_contact");
+  const std::vector<TimedEvent> ev = events(sc, t, contact);
+  std::vector<double> event_times;
+  for (const TimedEvent& e : ev) event_times.push_back(e.time);
+
+  std::vector<std::size_t> solved;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!status[i].empty()) solved.push_back(i);
+  if (solved.empty()) return all_not_reached("the solver never ran (no grasp)");
+  // The grasp is established once the solver runs and the squeeze ramp is over.
+  const double t_grasp = t[solved.front()] + grasp.squeeze_ramp;
+  std::vector<std::size_t> after;
+  for (std::size_t i = 0; i < n; ++i)
+    if (t[i] >= t_grasp - kTimeTolerance) after.push_back(i);
+  const std::string ended_early =
+      "the run ended before the grasp was established at " + seconds_text(t_grasp) + " s";
+
+  // Tracking.
+  const std::vector<Vector3d> obj = log.vectors("obj_"), des = log.vectors("des_");
+  const std::vector<double> oqw = log.numbers("obj_qw"), oqx = log.numbers("obj_qx"),
+                            oqy = log.numbers("obj_qy"), oqz = log.numbers("obj_qz");
+  const std::vector<double> dqw = log.numbers("des_qw"), dqx = log.numbers("des_qx"),
+                            dqy = log.numbers("des_qy"), dqz = log.numbers("des_qz");
+  if (after.empty()) {
+    result["tracking"] = not_reached(ended_early);
+  } else {
+    double max_pos = 0, max_rot = 0;
+    for (std::size_t i : after) {
+      max_pos = std::max(max_pos, (obj[i] - des[i]).norm());
+      const double dot =
+          std::abs(oqw[i] * dqw[i] + oqx[i] * dqx[i] + oqy[i] * dqy[i] + oqz[i] * dqz[i]);
+      max_rot = std::max(max_rot, 2 * std::acos(std::min(dot, 1.0)));
+    }
+    const double end_pos = (obj[n - 1] - grasp.target_position_W).norm();
+    const double end_yaw = 2 * std::atan2(oqz[n - 1], oqw[n - 1]);
+    const double end_rot = std::abs(end_yaw - grasp.target_yaw);
+    // The motion ends with the lift, or with the gait's last turn or regrasp (its force
+    // ramped in): the hold is what follows.
+    double end_of_motion = t[n - 1];
+    for (const control::TimelineEvent& e : sc.timeline)
+      if (e.event == control::Event::kLift) {
+        end_of_motion = e.time + grasp.lift_duration;
+        for (std::size_t i = 0; i < n; ++i)
+          if (phase[i] == "turn" || phase[i] == "regrasp")
+            end_of_motion = std::max(end_of_motion, t[i] + grasp.squeeze_ramp);
+        break;
+      }
+    const double hold = t[n - 1] - end_of_motion;
+    result["tracking"] = {
+        {"max_position_error_mm", 1e3 * max_pos},
+        {"max_orientation_error_rad", max_rot},
+        {"end_position_error_mm", 1e3 * end_pos},
+        {"end_orientation_error_rad", end_rot},
+        {"hold_s", hold},
+        {"limits",
+         {{"max_position_error_mm", limit("<", L.max_position_error_mm)},
+          {"max_orientation_error_rad", limit("<", L.max_orientation_error_rad)},
+          {"end_position_error_mm", limit("<", L.end_position_error_mm)},
+          {"end_orientation_error_rad", limit("<", L.end_orientation_error_rad)},
+          {"hold_s", limit(">=", L.min_hold_s)}}},
+        {"ok", 1e3 * max_pos < L.max_position_error_mm && max_rot < L.max_orientation_error_rad &&
+                   1e3 * end_pos < L.end_position_error_mm &&
+                   end_rot < L.end_orientation_error_rad && hold >= L.min_hold_s}};
+  }
+
+  // No slip: the measured friction ratio below mu outside a window after every event (and
+  // a finger's own ramp-out after it lets go), the fingertips' slide, no fall. A tip that
+  // touches with no force asked of it is leaving or arriving, not holding. Force tracking
+  // per finger, outside its own window.
+  const std::vector<bool> slip_quiet_near = near(t, event_times, L.slip_window_s);
+  const std::vector<bool> force_quiet_near = near(t, event_times, L.force_window_s);
+  const double ramp_out = grasp.break_ramp + L.slip_window_s;
+  double worst_ratio = 0, worst_t = 0;
+  int worst_finger = -1;
+  Json force = Json::object();
+  bool force_ok = fingers > 0;
+  std::vector<std::vector<double>> ratios(static_cast<std::size_t>(fingers),
+                                          std::vector<double>(n, -kInf));
+  for (int k = 0; k < fingers; ++k) {
+    const std::string f = "f" + std::to_string(k + 1) + "_";
+    const std::vector<Vector3d> F = log.vectors(f + "meas_"), nrm = log.vectors(f + "n_"),
+                                D = log.vectors(f + "des_");
+    std::vector<double> letting_go;
+    for (const control::TimelineEvent& e : sc.timeline)
+      if ((e.event == control::Event::kBreak || e.event == control::Event::kRegrasp) &&
+          e.finger == k)
+        letting_go.push_back(e.time);
+    const std::vector<bool> ramping = near(t, letting_go, ramp_out);
+    double err2 = 0, mags = 0;
+    long tracked = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const bool holding = contact[static_cast<std::size_t>(k)][i] == 1 && !std::isnan(D[i].x());
+      if (!holding) continue;
+      const double fn = F[i].dot(nrm[i]);
+      const double r = fn <= 0 ? kInf : (F[i] - fn * nrm[i]).norm() / fn;
+      if (!slip_quiet_near[i] && !ramping[i] && !std::isnan(r))
+        ratios[static_cast<std::size_t>(k)][i] = r;
+      if (!force_quiet_near[i]) {
+        err2 += (F[i] - D[i]).squaredNorm();
+        mags += D[i].norm();
+        ++tracked;
+      }
+    }
+    if (tracked > 0) {
+      const double rms = std::sqrt(err2 / static_cast<double>(tracked));
+      const double mean = mags / static_cast<double>(tracked);
+      force["f" + std::to_string(k + 1)] = {{"rms_error_N", rms},
+                                            {"mean_desired_N", mean},
+                                            {"fraction", rms / mean},
+                                            {"periods", tracked}};
+      force_ok = force_ok && rms / mean < L.force_rms_fraction;
+    }
+  }
+  if (force.empty()) force_ok = false;
+  // The worst ratio: the first period's, and its first finger's, on a tie.
+  for (std::size_t i = 0; i < n; ++i)
+    for (int k = 0; k < fingers; ++k)
+      if (ratios[static_cast<std::size_t>(k)][i] > worst_ratio) {
+        worst_ratio = ratios[static_cast<std::size_t>(k)][i];
+        worst_t = t[i];
+        worst_finger = k + 1;
+      }
+  double max_slip = 0;
+  for (double s : facts.slip_m) max_slip = std::max(max_slip, s);
+  long link_periods = 0;
+  const std::vector<double> links = log.numbers("link_contacts");
+  for (double v : links) link_periods += v > 0;
+  if (after.empty()) {
+    result["no_slip"] = not_reached(ended_early);
+  } else {
+    // No fall: against the desired height (the box resting on the support after a lost
+    // grasp is a fall, though it is no lower than at the start).
+    double fall = -kInf;
+    for (std::size_t i : after) fall = std::max(fall, des[i].z() - obj[i].z());
+    Json worst_at = nullptr;
+    if (worst_finger > 0) worst_at = {{"t", worst_t}, {"finger", worst_finger}};
+    result["no_slip"] = {
+        {"max_friction_ratio", worst_ratio},
+        {"friction", mu},
+        {"worst_at", worst_at},
+        {"max_slip_mm", 1e3 * max_slip},
+        {"max_fall_below_desired_mm", 1e3 * fall},
+        {"periods_with_link_contacts", link_periods},
+        {"periods_with_finger_on_support", facts.finger_on_support_periods},
+        {"periods_with_finger_on_finger", facts.finger_on_finger_periods},
+        {"limits",
+         {{"max_friction_ratio", limit("<", mu)},
+          {"max_slip_mm", limit("<", L.max_slip_mm)},
+          {"max_fall_below_desired_mm", limit("<", L.max_fall_mm)},
+          {"periods_with_link_contacts", limit("=", 0)},
+          {"periods_with_finger_on_support", limit("=", 0)},
+          {"periods_with_finger_on_finger", limit("=", 0)}}},
+        {"ok", worst_ratio < mu && 1e3 * max_slip < L.max_slip_mm && 1e3 * fall < L.max_fall_mm &&
+                   link_periods == 0 && facts.finger_on_support_periods == 0 &&
+                   facts.finger_on_finger_periods == 0}};
+  }
+  force["limits"] = {{"fraction", limit("<", L.force_rms_fraction)}};
+  force["ok"] = force_ok;
+  result["force_tracking"] = force;
+
+  // The solver: every solve gives forces, and after the grasp and each break either the
+  // sigma method's evaluations settle back to at most settle_iterations within settle_s,
+  // or the exact solver or a user's method served in that window.
+  const std::vector<double> iterations = log.numbers("iterations");
+  const std::vector<double> solve_us = log.numbers("solve_us");
+  std::vector<double> sigma_its(n, kInf);
+  for (std::size_t i = 0; i < n; ++i)
+    if (by[i] == "sigma") sigma_its[i] = iterations[i];
+  int regrasps = 0, turns = 0;
+  double turned = 0;
+  for (const control::TimelineEvent& e : sc.timeline) {
+    regrasps += e.event == control::Event::kRegrasp;
+    if (e.event == control::Event::kTurn) {
+      ++turns;
+      turned += e.yaw;
+    }
+  }
+  std::vector<std::string> statuses;
+  std::vector<double> its, us;
+  long held = 0, periods_by[3] = {0, 0, 0};
+  double first_held = std::nan("");
+  for (std::size_t i : solved) {
+    const std::string s(status[i]);
+    if (std::find(statuses.begin(), statuses.end(), s) == statuses.end()) statuses.push_back(s);
+    its.push_back(iterations[i]);
+    us.push_back(solve_us[i]);
+    if (by[i].empty()) {
+      if (held == 0) first_held = t[i];
+      ++held;
+    }
+    periods_by[0] += by[i] == "sigma";
+    periods_by[1] += by[i] == "exact";
+    periods_by[2] += by[i] == "user";
+  }
+  std::sort(statuses.begin(), statuses.end());
+  Json settle = Json::object();
+  bool settle_ok = true;
+  for (const TimedEvent& e : ev) {
+    const bool counts = e.what.rfind("break", 0) == 0 || e.what.rfind("regrasp", 0) == 0 ||
+                        e.what == "grasp" ||
+                        (regrasps > 0 && e.what.size() > 8 &&
+                         e.what.compare(e.what.size() - 8, 8, " touches") == 0 && e.time > t_grasp);
+    if (!counts) continue;
+    std::vector<std::size_t> idx;
+    for (std::size_t i : solved)
+      if (t[i] >= e.time - kTimeTolerance) idx.push_back(i);
+    if (idx.empty()) continue;
+    double peak = -1;
+    long exact_periods = 0, user_periods = 0;
+    for (std::size_t i : idx) {
+      if (!(t[i] < e.time + 0.5 - kTimeTolerance)) continue;
+      peak = std::max(peak, iterations[i]);
+      exact_periods += by[i] == "exact";
+      user_periods += by[i] == "user";
+    }
+    const double first = t[idx.front()];
+    const double back = settled_at(idx, t, sigma_its, L.settle_iterations) - first;
+    const std::string key =
+        settle.contains(e.what) ? e.what + " at " + seconds_text(e.time) + " s" : e.what;
+    settle[key] = {{"peak_iterations", peak < 0 ? Json(nullptr) : Json(static_cast<long>(peak))},
+                   {"first_solve_t", first},
+                   {"back_to_2_after_s", number_or_null(back)},
+                   {"exact_periods", exact_periods},
+                   {"user_periods", user_periods}};
+    settle_ok = settle_ok && ((!std::isnan(back) && back <= L.settle_s) || exact_periods > 0 ||
+                              user_periods > 0);
+  }
+  std::vector<double> sorted_its = its;
+  std::sort(sorted_its.begin(), sorted_its.end());
+  result["solver"] = {
+      {"statuses", statuses},
+      {"solves", static_cast<long>(solved.size())},
+      {"periods_by_solver",
+       {{"sigma", periods_by[0]}, {"exact", periods_by[1]}, {"user", periods_by[2]}}},
+      {"held_periods", held},
+      {"first_held_t", number_or_null(first_held)},
+      {"iterations_median", static_cast<long>(median_of(its))},
+      {"iterations_max", static_cast<long>(sorted_its.back())},
+      {"solve_us_median", median_of(us)},
+      {"solve_us_max", *std::max_element(us.begin(), us.end())},
+      {"after_events", settle},
+      {"limits", {{"held_periods", limit("=", 0)}, {"back_to_2_after_s", limit("<=", L.settle_s)}}},
+      {"ok", held == 0 && settle_ok}};
+
+  // The commanded forces after the grasp, whoever gave them: W F = Q, inside the cones
+  // at the object's friction, within the fingers' torques; and the periods a user's
+  // method gave nothing.
+  if (after.empty()) {
+    result["forces"] = not_reached(ended_early);
+  } else {
+    const std::vector<double> rf = log.numbers("residual_force"),
+                              rm = log.numbers("residual_moment"), ce = log.numbers("cone_excess"),
+                              tl = log.numbers("torque_limited");
+    double max_rf = 0, max_rm = 0, max_ce = 0;
+    long checked = 0, limited = 0, not_given = 0;
+    double worst_rf_t = std::nan(""), worst_ce_t = std::nan("");
+    for (std::size_t i : after) {
+      not_given += status[i] == "not_given";
+      if (std::isnan(rf[i])) continue;
+      ++checked;
+      if (rf[i] > max_rf) {
+        max_rf = rf[i];
+        worst_rf_t = t[i];
+      }
+      max_rm = std::max(max_rm, rm[i]);
+      if (ce[i] > max_ce) {
+        max_ce = ce[i];
+        worst_ce_t = t[i];
+      }
+      limited += tl[i] > 0;
+    }
+    result["forces"] = {{"periods_checked", checked},
+                        {"max_residual_force_N", max_rf},
+                        {"max_residual_force_t", number_or_null(worst_rf_t)},
+                        {"max_residual_moment_Nm", max_rm},
+                        {"max_cone_excess_N", max_ce},
+                        {"max_cone_excess_t", number_or_null(worst_ce_t)},
+                        {"periods_torque_limited", limited},
+                        {"not_given_periods", not_given},
+                        {"limits",
+                         {{"max_residual_force_N", limit("<", L.max_residual_force)},
+                          {"max_residual_moment_Nm", limit("<", L.max_residual_moment)},
+                          {"max_cone_excess_N", limit("<", L.max_cone_excess)},
+                          {"periods_torque_limited", limit("=", 0)},
+                          {"not_given_periods", limit("=", 0)}}},
+                        {"ok", max_rf < L.max_residual_force && max_rm < L.max_residual_moment &&
+                                   max_ce < L.max_cone_excess && limited == 0 && not_given == 0}};
+  }
+
+  bool ok = true;
+  for (const char* g : {"run", "tracking", "no_slip", "force_tracking", "solver", "forces"})
+    ok = ok && result[g]["ok"].get<bool>();
+  if (turns > 0 || regrasps > 0)
+    result["gait"] = {
+        {"turns", turns}, {"regrasps", regrasps}, {"turned_deg", turned * 180 / M_PI}};
+  result["ok"] = ok;
+  return result;
+}
+
+std::string run_criteria_json(const std::filesystem::path& dir) {
+  const Json summary = read_summary(dir / "summary.json");
+  Scenario sc;
+  try {
+    sc = load_scenario((dir / "scenario.yaml").string());
+  } catch (const LoadError& e) {
+    throw OutputError(e.what());
+  }
+  if (!has_criteria(sc))
+    throw OutputError(dir.string() + ": a run of the " +
+                      std::string(control::to_string(sc.control.controller)) +
+                      " controller has no task criteria");
+  RunFacts facts;
+  const auto text = [&](const char* key) {
+    return summary.contains(key) && summary[key].is_string() ? summary[key].get<std::string>()
+                                                             : std::string();
+  };
+  facts.status = text("status");
+  facts.message = text("message");
+  if (summary.contains("slip_mm") && summary["slip_mm"].is_object())
+    for (const auto& [finger, mm] : summary["slip_mm"].items())
+      if (mm.is_number()) facts.slip_m.push_back(1e-3 * mm.get<double>());
+  if (summary.contains("unplanned_contact_periods") &&
+      summary["unplanned_contact_periods"].is_object()) {
+    const Json& u = summary["unplanned_contact_periods"];
+    if (u.contains("finger_on_support") && u["finger_on_support"].is_number())
+      facts.finger_on_support_periods = u["finger_on_support"].get<long>();
+    if (u.contains("finger_on_finger") && u["finger_on_finger"].is_number())
+      facts.finger_on_finger_periods = u["finger_on_finger"].get<long>();
+  }
+  try {
+    return task_criteria(read_log(dir), sc, facts).dump(2);
+  } catch (const std::invalid_argument& e) {
+    throw OutputError((dir / "log.csv").string() + ": " + e.what());
+  }
+}
+
+}  // namespace handsim::scenario
