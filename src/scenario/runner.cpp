@@ -529,6 +529,8 @@ std::string summary_json(const Scenario& sc, const RunSummary& summary) {
   j["capped_contacts"] = summary.counters.capped_contacts;
   j["ode_messages"] = summary.counters.ode_messages;
   j["contact_friction_ratio_max"] = summary.counters.max_friction_ratio;
+  j["friction_resolved_steps"] = summary.counters.resolved_steps;
+  j["friction_unresolved_steps"] = summary.counters.unresolved_steps;
   // Per finger, in mm.
   auto per_finger_mm = [](const std::vector<double>& m) {
     nlohmann::ordered_json v = nlohmann::ordered_json::object();

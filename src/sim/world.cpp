@@ -225,6 +225,26 @@ struct World::Impl {
   };
   std::array<LastContact, kMaxContacts> last{};
   int num_last = 0;
+  // The last step's contacts one by one: their geoms, point and normal force, which a
+  // contact of this step that matches one bounds its friction with (friction_bound()).
+  struct LastPoint {
+    dGeomID g1, g2;
+    Eigen::Vector3d point_W;
+    double normal;  // N
+  };
+  std::array<LastPoint, kMaxContacts> last_points{};
+  int num_last_points = 0;
+  // This step's contacts as created, for a second solve (recreate_contacts()).
+  std::array<dContact, kMaxContacts> defs{};
+  // Every body's state and force accumulators before the step, to solve it again from.
+  struct BodyState {
+    dVector3 p, v, w, f, t;
+    dQuaternion q;
+  };
+  std::vector<dBodyID> bodies;   // the object and every finger body, filled once
+  std::vector<BodyState> saved;  // sized with `bodies`
+  long resolved_steps = 0;       // steps solved again for their friction bounds
+  long unresolved_steps = 0;     // ... and still off after the last solve
   // Over the run: the largest tangential force of a pair of geoms over mu x its normal force.
   double max_friction_ratio = 0;
   int dropped = 0;
@@ -370,6 +390,7 @@ struct World::Impl {
   // their geoms in one order, so their forces on the joints' first bodies add up.
   void remember_contacts() {
     num_last = 0;
+    num_last_points = num_contacts;
     for (int first = 0; first < num_contacts;) {
       int end = first;
       Eigen::Vector3d sum_t = Eigen::Vector3d::Zero();
@@ -382,6 +403,8 @@ struct World::Impl {
         const Eigen::Vector3d& n = records[end].contact_normal_W;
         sum_t += f - n.dot(f) * n;
         sum_normal += std::abs(n.dot(f));
+        last_points[end] = {records[end].g1, records[end].g2, records[end].point_W,
+                            std::abs(n.dot(f))};
       }
       // Below a millinewton of normal force the ratio is the solver's noise.
       const double mu = records[first].mu;
@@ -389,6 +412,131 @@ struct World::Impl {
       last[num_last++] = {records[first].g1, records[first].g2, sum_t, ratio};
       max_friction_ratio = std::max(max_friction_ratio, ratio);
       first = end;
+    }
+  }
+
+  // ODE's Dantzig solver (dWorldStep) bounds a friction row by mu times its contact's
+  // normal force as that force stood when the solver reached the row, and the rows it
+  // solves later change that force. A contact then slides with its force inside its cone
+  // (a fingertip at 0.74-0.82 mu, sweep point 0040), or holds more than its cone. Where a
+  // step's forces show either (friction_consistent() false), the step is solved again
+  // from the same state: with ODE's own bounds, then with every contact's bound in
+  // newtons, mu times the normal force the last solve gave it. kMaxFrictionSolves solves
+  // at most; the run counts the steps that stay off.
+  static constexpr int kMaxFrictionSolves = 4;
+  static constexpr double kBoundTolerance = 0.02;  // of mu N
+  // m/s after the step: the contact slides. Far above a sticking contact's (1e-11, the
+  // solver's rounding); below the mm/s of a fingertip sliding off.
+  static constexpr double kSlipping = 2e-5;
+
+  // A contact that was there at the last step (the same geoms, within kSameContact) is
+  // bounded in newtons by mu times its last normal force; a new one by ODE's coefficient
+  // (-1 here). The solver then starts from bounds that the last step made consistent, and
+  // a step is solved again only where the load changed (friction_consistent()).
+  static constexpr double kSameContact = 2e-3;  // m
+  double friction_bound(const dContactGeom& g, double mu) const {
+    const Eigen::Vector3d p = vec(g.pos);
+    double best = kSameContact * kSameContact, bound = -1;
+    for (int i = 0; i < num_last_points; ++i) {
+      const LastPoint& l = last_points[i];
+      if (!((l.g1 == g.g1 && l.g2 == g.g2) || (l.g1 == g.g2 && l.g2 == g.g1))) continue;
+      const double d = (l.point_W - p).squaredNorm();
+      if (d < best) {
+        best = d;
+        bound = mu * l.normal;
+      }
+    }
+    return bound;
+  }
+
+  void save_bodies() {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      BodyState& st = saved[i];
+      const dBodyID b = bodies[i];
+      std::copy_n(dBodyGetPosition(b), 3, st.p);
+      std::copy_n(dBodyGetLinearVel(b), 3, st.v);
+      std::copy_n(dBodyGetAngularVel(b), 3, st.w);
+      std::copy_n(dBodyGetForce(b), 3, st.f);
+      std::copy_n(dBodyGetTorque(b), 3, st.t);
+      std::copy_n(dBodyGetQuaternion(b), 4, st.q);
+    }
+  }
+  void restore_bodies() {
+    for (std::size_t i = 0; i < bodies.size(); ++i) {
+      const BodyState& st = saved[i];
+      const dBodyID b = bodies[i];
+      dBodySetPosition(b, st.p[0], st.p[1], st.p[2]);
+      dBodySetQuaternion(b, st.q);
+      dBodySetLinearVel(b, st.v[0], st.v[1], st.v[2]);
+      dBodySetAngularVel(b, st.w[0], st.w[1], st.w[2]);
+      dBodySetForce(b, st.f[0], st.f[1], st.f[2]);
+      dBodySetTorque(b, st.t[0], st.t[1], st.t[2]);
+    }
+  }
+
+  // Contact i's normal and tangential force from its feedback, and its slip speed now. A
+  // sliding contact (no friction across its first axis) counts along that axis only: the
+  // slip across it is its direction turning.
+  void contact_forces(int i, double& normal, double& tangential, double& slip) const {
+    const Eigen::Vector3d f = vec(feedback[i].f1);
+    const Eigen::Vector3d n = vec(defs[i].geom.normal);
+    const bool sliding = defs[i].surface.mu2 == 0;
+    const Eigen::Vector3d axis = vec(defs[i].fdir1);
+    normal = std::abs(n.dot(f));
+    tangential = sliding ? std::abs(axis.dot(f)) : (f - n.dot(f) * n).norm();
+    // The velocity of each body's material point at the contact as the step's constraint
+    // saw it: about the body's centre before the step, x - h v (ODE moves the centre by
+    // h v). About the centre after it, a fingertip turning at 0.3 rad/s shows 3e-5 m/s.
+    const Eigen::Vector3d p = vec(defs[i].geom.pos);
+    const auto point_velocity = [&](dBodyID b) {
+      const Eigen::Vector3d v = vec(dBodyGetLinearVel(b));
+      const Eigen::Vector3d before = vec(dBodyGetPosition(b)) - model->physics.time_step * v;
+      return Eigen::Vector3d(v + vec(dBodyGetAngularVel(b)).cross(p - before));
+    };
+    Eigen::Vector3d v = Eigen::Vector3d::Zero();
+    if (const dBodyID b1 = dGeomGetBody(defs[i].geom.g1)) v += point_velocity(b1);
+    if (const dBodyID b2 = dGeomGetBody(defs[i].geom.g2)) v -= point_velocity(b2);
+    slip = sliding ? std::abs(axis.dot(v)) : (v - n.dot(v) * n).norm();
+  }
+
+  // Every contact inside its cone, and at its edge where it slides.
+  bool friction_consistent() const {
+    for (int i = 0; i < num_contacts; ++i) {
+      double normal, tangential, slip;
+      contact_forces(i, normal, tangential, slip);
+      const double bound = records[i].mu * normal;
+      if (bound < 1e-9) continue;
+      if (tangential > (1 + kBoundTolerance) * bound) return false;
+      if (slip > kSlipping && tangential < (1 - kBoundTolerance) * bound) return false;
+    }
+    return true;
+  }
+
+  // The step's contacts again, from the state before the step: bounded by ODE's
+  // coefficient (Approx1), or in newtons by mu times the normal force of the last solve.
+  void recreate_contacts(bool coefficient) {
+    std::array<double, kMaxContacts> bound{};
+    for (int i = 0; i < num_contacts; ++i) {
+      double normal, tangential, slip;
+      contact_forces(i, normal, tangential, slip);
+      bound[i] = records[i].mu * normal;
+    }
+    dJointGroupEmpty(contacts);
+    restore_bodies();
+    for (int i = 0; i < num_contacts; ++i) {
+      dContact c = defs[i];
+      const bool across = c.surface.mu2 > 0;  // a sliding contact has none across its slip
+      if (coefficient) {
+        c.surface.mode |= dContactApprox1;
+        c.surface.mu = records[i].mu;
+      } else {
+        c.surface.mode &= ~dContactApprox1;
+        c.surface.mu = bound[i];
+      }
+      c.surface.mu2 = across ? c.surface.mu : 0.0;
+      const dJointID j = dJointCreateContact(world, contacts, &c);
+      dJointAttach(j, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
+      dJointSetFeedback(j, &feedback[i]);
     }
   }
 
@@ -444,9 +592,19 @@ struct World::Impl {
                               : Friction{normal.unitOrthogonal(), false};
       c.surface.mode |= dContactMu2;
       c.surface.mu2 = fr.sliding ? 0.0 : mu;
+      if (model->physics.friction == model::FrictionModel::kCone &&
+          model->physics.stepper == Stepper::kStep) {
+        const double bound = friction_bound(c.geom, mu);
+        if (bound > 0) {
+          c.surface.mode &= ~dContactApprox1;
+          c.surface.mu = bound;
+          c.surface.mu2 = fr.sliding ? 0.0 : bound;
+        }
+      }
       c.fdir1[0] = fr.axis.x();
       c.fdir1[1] = fr.axis.y();
       c.fdir1[2] = fr.axis.z();
+      defs[num_contacts] = c;
       const dJointID j = dJointCreateContact(world, contacts, &c);
       dJointAttach(j, b1, b2);
       dJointSetFeedback(j, &feedback[num_contacts]);
@@ -681,12 +839,21 @@ World::World(const WorldModel& model)
     }
     w.fingers.push_back(fg);
   }
+  w.bodies.push_back(w.object);
+  for (const Impl::Finger& f : w.fingers)
+    for (int k = 0; k < f.dof; ++k)
+      if (f.bodies[k]) w.bodies.push_back(f.bodies[k]);
+  w.saved.resize(w.bodies.size());
   begin_period();
 }
 
 model::RunCounters World::counters() const {
-  return {impl_->dropped, impl_->capped, g_ode_messages.load() - ode_messages_at_start_,
-          impl_->max_friction_ratio};
+  return {impl_->dropped,
+          impl_->capped,
+          g_ode_messages.load() - ode_messages_at_start_,
+          impl_->max_friction_ratio,
+          impl_->resolved_steps,
+          impl_->unresolved_steps};
 }
 
 World::~World() = default;
@@ -858,10 +1025,25 @@ StepStatus World::step() {
   }
   w.num_contacts = 0;
   dSpaceCollide(w.space, &w, &Impl::near_callback);
-  if (model_.physics.stepper == Stepper::kStep)
+  const bool cone = model_.physics.friction == model::FrictionModel::kCone;
+  if (model_.physics.stepper == Stepper::kStep) {
+    if (cone) w.save_bodies();
     dWorldStep(w.world, model_.physics.time_step);
-  else
+    // Friction bounds consistent with the normal forces (Impl::friction_consistent()).
+    // The first solve bounds the contacts the last step had by their last normal forces;
+    // where that is off (a load that changed), ODE's own bounds, then those of each solve.
+    if (cone && !w.friction_consistent()) {
+      ++w.resolved_steps;
+      int solves = 1;
+      do {
+        w.recreate_contacts(solves == 1);
+        dWorldStep(w.world, model_.physics.time_step);
+      } while (++solves < Impl::kMaxFrictionSolves && !w.friction_consistent());
+      if (!w.friction_consistent()) ++w.unresolved_steps;
+    }
+  } else {
     dWorldQuickStep(w.world, model_.physics.time_step);
+  }
   time_ += model_.physics.time_step;
   ++steps_;
   ++period_steps_;

@@ -343,6 +343,33 @@ TEST(Runner, InMemoryRunsWriteNothingAndKeepTheLogsCells) {
 }
 
 }  // namespace
+// Sweep point 0040 (mu 0.7, 0.05 kg): with ODE's own friction finger 3 slides 3.5 mm
+// after the break while no pair of bodies ever carries more than 0.91 of its cone. ODE's
+// Dantzig solver bounds each friction row by the normal force as it stood when the row
+// was reached, not as it ends; the cone's steps solved again with consistent bounds
+// (World's friction_consistent()) hold it.
+TEST(Runner, AFingertipInsideItsConeDoesNotSlideWithConsistentFrictionBounds) {
+  const std::vector<std::string> point0040 = {"object.friction=0.7", "object.mass=0.05"};
+  RunOptions in_memory;
+  in_memory.write_files = false;
+  auto with = [&](const char* friction) {
+    std::vector<std::string> o = point0040;
+    o.push_back(std::string("physics.friction=") + friction);
+    return run_scenario(testing::load_scene("screwing.yaml", o), in_memory);
+  };
+  const RunSummary pyramid = with("pyramid"), cone = with("cone");
+  ASSERT_EQ(pyramid.status, RunStatus::kCompleted);
+  ASSERT_EQ(cone.status, RunStatus::kCompleted);
+  EXPECT_GT(pyramid.slip_m[2], 2e-3);
+  EXPECT_LT(pyramid.counters.max_friction_ratio, 0.95);  // inside the cone at every step
+  EXPECT_EQ(pyramid.counters.resolved_steps, 0);
+  EXPECT_LT(*std::max_element(cone.slip_m.begin(), cone.slip_m.end()), 1e-5);
+  EXPECT_GT(cone.counters.resolved_steps, 0);
+  EXPECT_EQ(cone.counters.unresolved_steps, 0);
+  EXPECT_TRUE(cone.criteria_met) << cone.criteria_json;
+  EXPECT_FALSE(pyramid.criteria_met);
+}
+
 // A grasp run judges itself: its summary holds the criteria, every group met on the
 // shipped task; the commanded forces balance the planned wrench to rounding.
 TEST(Runner, AGraspRunWritesItsCriteriaIntoItsSummary) {

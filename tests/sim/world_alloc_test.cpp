@@ -21,8 +21,9 @@ namespace {
 // The runner's inner loop: servo torques, a physics step, sensors; and once per 10 steps
 // the controller (and, with `replay`, the 3D replay's recording). Returns what our code
 // allocated from period `from` to `to` of the scene, run from the start.
-long allocations_between(const char* scene, int from, int to, bool replay = false) {
-  const auto sc = testing::load_scene(scene);
+long allocations_between(const char* scene, int from, int to, bool replay = false,
+                         const std::vector<std::string>& overrides = {}) {
+  const auto sc = testing::load_scene(scene, overrides);
   sim::World world(sc.world);
   std::optional<scenario::ReplayRecorder> recorder;
   if (replay) recorder.emplace(sc, world, world.sensors());
@@ -57,6 +58,14 @@ long allocations_between(const char* scene, int from, int to, bool replay = fals
 TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
   EXPECT_EQ(allocations_between("screwing.yaml", 100, 200), 0);
   EXPECT_EQ(allocations_between("gaiting.yaml", 470, 750), 0);
+  // The cone's steps solved again too: at sweep point 0040 (mu 0.7, 0.05 kg) and through
+  // the gait's regrasps, where the loads change.
+  const std::vector<std::string> cone = {"physics.friction=cone"};
+  EXPECT_EQ(
+      allocations_between("screwing.yaml", 100, 300, false,
+                          {"physics.friction=cone", "object.friction=0.7", "object.mass=0.05"}),
+      0);
+  EXPECT_EQ(allocations_between("gaiting.yaml", 470, 750, false, cone), 0);
   // The replay reserves its whole run when it is made: recording adds no allocation from
   // the first period on, contacts made and broken included (the controller's own, as it
   // starts, are counted on both sides).

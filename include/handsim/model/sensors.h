@@ -61,6 +61,10 @@ struct RunCounters {
   // The largest tangential contact force over mu x its normal force, over every contact
   // of a millinewton or more at every step: above 1 the simulated friction left its cone.
   double max_friction_ratio = 0;
+  // With the cone (PhysicsModel::friction): steps solved again because ODE's friction
+  // bounds did not match the normal forces, and those still off after the last solve.
+  long resolved_steps = 0;
+  long unresolved_steps = 0;
 };
 
 }  // namespace handsim::model
