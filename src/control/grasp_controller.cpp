@@ -166,7 +166,7 @@ class GraspController final : public Controller {
       stopped_ = true;
     }
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
-    check_forces(s, target.Q, out);
+    check_forces(t, s, target.Q, out);
     out.phase = phase_at(t);
     out.has_desired_pose = true;
     out.p_des_W = target.p_d;
@@ -175,10 +175,17 @@ class GraspController final : public Controller {
 
  private:
   // What the fingers touching the object are asked for, against the wrench planned and
-  // their cones at the object's friction (not the planning margin's).
-  void check_forces(const model::Sensors& s, const gfo::Vector6d& Q, ControlOutput& out) const {
+  // their cones at the object's friction (not the planning margin's). Not while a finger
+  // squeezes in (its force ramping from the closing force to the solver's): the forces do
+  // not balance then by design, the support still carrying the object.
+  void check_forces(double t, const model::Sensors& s, const gfo::Vector6d& Q,
+                    ControlOutput& out) const {
     ControlOutput::ForceCheck& c = out.force_check;
     c = {};
+    for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f)
+      if (state_[f] == FingerState::kGrasping && contact_time_[f] >= 0 &&
+          t - contact_time_[f] < grasp_.squeeze_ramp - 1e-9 && !joining(f, t))
+        return;
     gfo::Vector6d sum = gfo::Vector6d::Zero();
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
       const FingerCommand& cmd = out.fingers[f];

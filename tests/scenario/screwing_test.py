@@ -185,6 +185,7 @@ class Robustness(unittest.TestCase):
         self.assertLess(c["no_slip"]["max_slip_mm"], 1.0, what)
         self.assertLess(c["no_slip"]["max_fall_below_desired_mm"], 3.0, what)
         self.assertTrue(c["force_tracking"]["ok"], what)
+        self.assertTrue(c["forces"]["ok"], what)
         return c
 
     # 0.5 N for 0.1 s along x at 2.35 s, in the hold: the error peaks near 4 mm and is back

@@ -203,7 +203,7 @@ struct ControlOutput {
   const char* grasp_lost_reason = "";
   // The period's commanded forces on the object checked, whoever gave them (sigma, exact,
   // a user's method, or the last forces held): `checked` when a grasp's forces were
-  // commanded to fingers touching the object.
+  // commanded to fingers touching the object, and no finger was squeezing in.
   struct ForceCheck {
     bool checked = false;
     double residual_force = 0;   // N: |sum F - Q's force| against the planned wrench Q
