@@ -9,6 +9,7 @@
 
 #include "args.h"
 #include "commands.h"
+#include "handsim/scenario/criteria.h"
 #include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/runner.h"
@@ -67,12 +68,8 @@ void failed_values(const Json& node, const Json& limits, const std::string& path
     if (!limits.contains(key)) continue;
     const std::string op = limits[key][0];
     const double bound = limits[key][1];
-    const double v = value.is_number() ? value.get<double>() : std::nan("");
-    const bool ok = op == "<"    ? v < bound
-                    : op == "<=" ? v <= bound
-                    : op == ">=" ? v >= bound
-                                 : v == bound;
-    if (ok) continue;
+    if (scenario::within_limit(op, bound, value.is_number() ? value.get<double>() : std::nan("")))
+      continue;
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", bound);
     lines += "  " + path + key + " = " + value.dump() + " (limit " + op + " " + buf + ")\n";

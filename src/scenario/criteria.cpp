@@ -136,6 +136,15 @@ std::string seconds_text(double t) {
 
 }  // namespace
 
+bool within_limit(const std::string& op, double bound, double value) {
+  return op == "<"    ? value < bound
+         : op == "<=" ? value <= bound
+         : op == ">=" ? value >= bound
+         : op == ">"  ? value > bound
+         : op == "="  ? value == bound
+                      : false;
+}
+
 bool has_criteria(const Scenario& scenario) {
   return scenario.control.controller == control::ControllerKind::kGrasp;
 }

@@ -17,6 +17,7 @@
 
 #include "base64.h"
 #include "bounded_read.h"
+#include "handsim/scenario/criteria.h"
 #include "handsim/scenario/csv.h"
 #include "handsim/scenario/load_error.h"
 #include "handsim/scenario/run_dir.h"
@@ -384,7 +385,7 @@ void append_replay_section(std::string& o, const fs::path& dir, const ReportInpu
 
 // ---- Criteria and figures ----
 
-// A limit as tools/screwing_report.py writes it: [op, number].
+// A limit as the criteria write it: [op, number].
 std::string limit_verdict(const Json& limit, const Json& value, std::string& text) {
   if (!limit.is_array() || limit.size() != 2 || !limit[0].is_string() || !limit[1].is_number())
     return "";
@@ -392,14 +393,7 @@ std::string limit_verdict(const Json& limit, const Json& value, std::string& tex
   const double bound = limit[1];
   text = op + " " + number(bound);
   if (!value.is_number()) return "";
-  const double v = value;
-  const bool ok = op == "<"    ? v < bound
-                  : op == "<=" ? v <= bound
-                  : op == ">=" ? v >= bound
-                  : op == ">"  ? v > bound
-                  : op == "="  ? v == bound
-                               : false;
-  return ok ? "pass" : "fail";
+  return within_limit(op, bound, value.get<double>()) ? "pass" : "fail";
 }
 
 void criteria_rows(const Json& group, const Json& limits, const std::string& prefix,

@@ -1034,12 +1034,13 @@ StepStatus World::step() {
     // where that is off (a load that changed), ODE's own bounds, then those of each solve.
     if (cone && !w.friction_consistent()) {
       ++w.resolved_steps;
-      int solves = 1;
-      do {
+      bool consistent = false;
+      for (int solves = 1; solves < Impl::kMaxFrictionSolves && !consistent; ++solves) {
         w.recreate_contacts(solves == 1);
         dWorldStep(w.world, model_.physics.time_step);
-      } while (++solves < Impl::kMaxFrictionSolves && !w.friction_consistent());
-      if (!w.friction_consistent()) ++w.unresolved_steps;
+        consistent = w.friction_consistent();
+      }
+      if (!consistent) ++w.unresolved_steps;
     }
   } else {
     dWorldQuickStep(w.world, model_.physics.time_step);

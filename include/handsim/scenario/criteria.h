@@ -45,6 +45,10 @@ struct RunFacts {
   long finger_on_support_periods = 0, finger_on_finger_periods = 0;
 };
 
+// Whether `value op bound` holds, for the ops of a criterion's "limits" ("<", "<=",
+// ">=", ">", "="): false for another op, and for a NaN value.
+bool within_limit(const std::string& op, double bound, double value);
+
 // The criteria of the run in `dir` (its log.csv, scenario.yaml and summary.json), as JSON
 // text: what the run wrote into its summary.json, computed again from its files. Throws
 // OutputError (run_dir.h) naming a file that cannot be read, or a run of a controller that
