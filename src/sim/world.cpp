@@ -236,6 +236,13 @@ struct World::Impl {
   int num_last_points = 0;
   // This step's contacts as created, for a second solve (recreate_contacts()).
   std::array<dContact, kMaxContacts> defs{};
+  // Each contact's friction bound in newtons in this step's solves (next_bound()): the
+  // last solve's (-1: ODE's coefficient), and the one before that was in newtons, with
+  // mu N - bound in it.
+  struct FrictionBound {
+    double used = -1, previous = -1, previous_gap = 0;
+  };
+  std::array<FrictionBound, kMaxContacts> bounds{};
   // Every body's state and force accumulators before the step, to solve it again from.
   struct BodyState {
     dVector3 p, v, w, f, t;
@@ -419,15 +426,19 @@ struct World::Impl {
   // normal force as that force stood when the solver reached the row, and the rows it
   // solves later change that force. A contact then slides with its force inside its cone
   // (a fingertip at 0.74-0.82 mu, sweep point 0040), or holds more than its cone. Where a
-  // step's forces show either (friction_consistent() false), the step is solved again
-  // from the same state: with ODE's own bounds, then with every contact's bound in
-  // newtons, mu times the normal force the last solve gave it. kMaxFrictionSolves solves
-  // at most; the run counts the steps that stay off.
-  static constexpr int kMaxFrictionSolves = 4;
+  // step's forces show either, or a contact slides across its friction's axis
+  // (friction_consistent() false), the step is solved again from the same state: with
+  // ODE's own bounds, then with every contact's bound in newtons where its last solve
+  // put mu N (next_bound()), and with the axes of the contacts that were off turned
+  // (reaxis()). kMaxFrictionSolves solves at most; the run counts the steps that stay off.
+  static constexpr int kMaxFrictionSolves = 8;
   static constexpr double kBoundTolerance = 0.02;  // of mu N
   // m/s after the step: the contact slides. Far above a sticking contact's (1e-11, the
   // solver's rounding); below the mm/s of a fingertip sliding off.
   static constexpr double kSlipping = 2e-5;
+  // m/s: the contact moves at all (100 times the solver's rounding). A contact over its
+  // cone that creeps (a box's corners under a twist, at 1e-8 m/s) is sliding.
+  static constexpr double kCreeping = 1e-9;
 
   // A contact that was there at the last step (the same geoms, within kSameContact) is
   // bounded in newtons by mu times its last normal force; a new one by ODE's coefficient
@@ -474,19 +485,12 @@ struct World::Impl {
     }
   }
 
-  // Contact i's normal and tangential force from its feedback, and its slip speed now. A
-  // sliding contact (no friction across its first axis) counts along that axis only: the
-  // slip across it is its direction turning.
-  void contact_forces(int i, double& normal, double& tangential, double& slip) const {
-    const Eigen::Vector3d f = vec(feedback[i].f1);
+  // Contact i's slip velocity in its tangent plane, body 1's against body 2's: each body's
+  // material point at the contact as the step's constraint saw it, about the body's centre
+  // before the step, x - h v (ODE moves the centre by h v). About the centre after it, a
+  // fingertip turning at 0.3 rad/s shows 3e-5 m/s.
+  Eigen::Vector3d slip_velocity(int i) const {
     const Eigen::Vector3d n = vec(defs[i].geom.normal);
-    const bool sliding = defs[i].surface.mu2 == 0;
-    const Eigen::Vector3d axis = vec(defs[i].fdir1);
-    normal = std::abs(n.dot(f));
-    tangential = sliding ? std::abs(axis.dot(f)) : (f - n.dot(f) * n).norm();
-    // The velocity of each body's material point at the contact as the step's constraint
-    // saw it: about the body's centre before the step, x - h v (ODE moves the centre by
-    // h v). About the centre after it, a fingertip turning at 0.3 rad/s shows 3e-5 m/s.
     const Eigen::Vector3d p = vec(defs[i].geom.pos);
     const auto point_velocity = [&](dBodyID b) {
       const Eigen::Vector3d v = vec(dBodyGetLinearVel(b));
@@ -496,10 +500,39 @@ struct World::Impl {
     Eigen::Vector3d v = Eigen::Vector3d::Zero();
     if (const dBodyID b1 = dGeomGetBody(defs[i].geom.g1)) v += point_velocity(b1);
     if (const dBodyID b2 = dGeomGetBody(defs[i].geom.g2)) v -= point_velocity(b2);
-    slip = sliding ? std::abs(axis.dot(v)) : (v - n.dot(v) * n).norm();
+    return v - n.dot(v) * n;
   }
 
-  // Every contact inside its cone, and at its edge where it slides.
+  // Contact i's normal and tangential force from its feedback, and its slip speed now. A
+  // sliding contact (no friction across its first axis) counts along that axis only; its
+  // slip across the axis is checked apart (slides_off_axis()).
+  void contact_forces(int i, double& normal, double& tangential, double& slip) const {
+    const Eigen::Vector3d f = vec(feedback[i].f1);
+    const Eigen::Vector3d n = vec(defs[i].geom.normal);
+    const Eigen::Vector3d axis = vec(defs[i].fdir1);
+    const bool sliding = defs[i].surface.mu2 == 0;
+    normal = std::abs(n.dot(f));
+    tangential = sliding ? std::abs(axis.dot(f)) : (f - n.dot(f) * n).norm();
+    const Eigen::Vector3d v = slip_velocity(i);
+    slip = sliding ? std::abs(axis.dot(v)) : v.norm();
+  }
+
+  // A sliding contact's friction acts along its first axis, which it takes from the slip
+  // at the start of the step. Coulomb's acts against the slip at the end of it: where the
+  // two differ by more than kSlideTurn, the axis lags the slip. Left to the next step, a
+  // contact then alternates between two directions either side of its true slip at every
+  // step (the friction across the slip overshoots, as an explicit step does).
+  static constexpr double kSlideTurn = 0.0875;  // tan(5 degrees)
+  bool slides_off_axis(int i) const {
+    if (defs[i].surface.mu2 != 0) return false;
+    const Eigen::Vector3d v = slip_velocity(i);
+    if (v.norm() <= kSlipping) return false;
+    const double along = vec(defs[i].fdir1).dot(v);
+    return along <= 0 || (v - along * vec(defs[i].fdir1)).norm() > kSlideTurn * along;
+  }
+
+  // Every contact inside its cone, at its edge where it slides, and sliding along its
+  // friction's axis.
   bool friction_consistent() const {
     for (int i = 0; i < num_contacts; ++i) {
       double normal, tangential, slip;
@@ -508,18 +541,71 @@ struct World::Impl {
       if (bound < 1e-9) continue;
       if (tangential > (1 + kBoundTolerance) * bound) return false;
       if (slip > kSlipping && tangential < (1 - kBoundTolerance) * bound) return false;
+      if (slides_off_axis(i)) return false;
     }
     return true;
   }
 
+  // Contact i's axes for the next solve of the step, from the last solve's:
+  // - A sticking contact over its cone carried its force on its pyramid's diagonal: if
+  //   it slips, it slides (its first axis along the slip, none across); if not, its first
+  //   axis goes along that force, where the pyramid's bound is the cone's.
+  // - A sliding contact that stopped along its axis sticks (friction on both axes again);
+  //   one whose slip left its axis (slides_off_axis()) turns its axis halfway to the slip:
+  //   the true one lies between the two, and halfway is where it lies when they
+  //   alternate symmetrically.
+  void reaxis(int i, bool over, double slip) {
+    dContact& c = defs[i];
+    const Eigen::Vector3d n = vec(c.geom.normal);
+    Eigen::Vector3d axis = vec(c.fdir1);
+    if (c.surface.mu2 != 0) {
+      if (!over) return;
+      const Eigen::Vector3d f = vec(feedback[i].f1);
+      const Eigen::Vector3d t = slip > kCreeping ? slip_velocity(i) : f - n.dot(f) * n;
+      if (t.norm() < 1e-12) return;
+      axis = t.normalized();
+      if (slip > kCreeping) c.surface.mu2 = 0;
+    } else if (slip <= kCreeping) {
+      c.surface.mu2 = c.surface.mu;  // recreate_contacts() sets its bound
+    } else if (slides_off_axis(i)) {
+      const Eigen::Vector3d v = slip_velocity(i).normalized();
+      const Eigen::Vector3d mid = axis + v;
+      axis = mid.norm() > 1e-6 ? mid.normalized() : v;
+    } else {
+      return;
+    }
+    for (int k = 0; k < 3; ++k) c.fdir1[k] = axis[k];
+  }
+
+  // The bound in newtons for contact i's next solve, from its last, which bounded it by
+  // `used` and gave it mu N = `target`. A bound moves the normal force it bounds against
+  // (more friction, less normal force on a tipping finger), and mu N of one solve taken as
+  // the bound of the next can alternate between two values without end. The secant
+  // through the last two solves in newtons finds where the bound is mu N.
+  double next_bound(int i, double target) {
+    FrictionBound& b = bounds[i];
+    if (b.used < 0) return target;  // the last solve took ODE's coefficient
+    const double gap = target - b.used;
+    double next = target;
+    if (b.previous >= 0 && std::abs(gap - b.previous_gap) > 1e-12) {
+      const double secant = b.used - gap * (b.used - b.previous) / (gap - b.previous_gap);
+      if (secant > 0 && secant < 2 * target) next = secant;
+    }
+    b.previous = b.used;
+    b.previous_gap = gap;
+    return next;
+  }
+
   // The step's contacts again, from the state before the step: bounded by ODE's
-  // coefficient (Approx1), or in newtons by mu times the normal force of the last solve.
+  // coefficient (Approx1), or in newtons (next_bound()); each with its axes turned where
+  // its last solve was off (reaxis()).
   void recreate_contacts(bool coefficient) {
     std::array<double, kMaxContacts> bound{};
     for (int i = 0; i < num_contacts; ++i) {
       double normal, tangential, slip;
       contact_forces(i, normal, tangential, slip);
-      bound[i] = records[i].mu * normal;
+      bound[i] = next_bound(i, records[i].mu * normal);
+      reaxis(i, tangential > (1 + kBoundTolerance) * records[i].mu * normal, slip);
     }
     dJointGroupEmpty(contacts);
     restore_bodies();
@@ -533,6 +619,7 @@ struct World::Impl {
         c.surface.mode &= ~dContactApprox1;
         c.surface.mu = bound[i];
       }
+      bounds[i].used = coefficient ? -1 : bound[i];
       c.surface.mu2 = across ? c.surface.mu : 0.0;
       const dJointID j = dJointCreateContact(world, contacts, &c);
       dJointAttach(j, dGeomGetBody(c.geom.g1), dGeomGetBody(c.geom.g2));
@@ -605,6 +692,7 @@ struct World::Impl {
       c.fdir1[1] = fr.axis.y();
       c.fdir1[2] = fr.axis.z();
       defs[num_contacts] = c;
+      bounds[num_contacts] = {(c.surface.mode & dContactApprox1) ? -1.0 : c.surface.mu, -1, 0};
       const dJointID j = dJointCreateContact(world, contacts, &c);
       dJointAttach(j, b1, b2);
       dJointSetFeedback(j, &feedback[num_contacts]);
