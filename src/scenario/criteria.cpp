@@ -202,9 +202,11 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
     double max_pos = 0, max_rot = 0;
     for (std::size_t i : after) {
       max_pos = std::max(max_pos, (obj[i] - des[i]).norm());
-      const double dot =
-          std::abs(oqw[i] * dqw[i] + oqx[i] * dqx[i] + oqy[i] * dqy[i] + oqz[i] * dqz[i]);
-      max_rot = std::max(max_rot, 2 * std::acos(std::min(dot, 1.0)));
+      // The angle of the rotation between the two, from its quaternion's vector part:
+      // 2 acos(w) would take 6e-8 rad off a 6 mrad error from log.csv's 10 digits of w.
+      const Eigen::Quaterniond e = Eigen::Quaterniond(dqw[i], dqx[i], dqy[i], dqz[i]).conjugate() *
+                                   Eigen::Quaterniond(oqw[i], oqx[i], oqy[i], oqz[i]);
+      max_rot = std::max(max_rot, 2 * std::atan2(e.vec().norm(), std::abs(e.w())));
     }
     const double end_pos = (obj[n - 1] - grasp.target_position_W).norm();
     const double end_yaw = 2 * std::atan2(oqz[n - 1], oqw[n - 1]);
