@@ -4,6 +4,7 @@ which finger breaks and when), each run headless with the solver policies `sigma
 `sigma_exact` side by side, judged by their own criteria (summary.json), as Markdown tables.
 
     tools/envelope.py --out DIR [--handsim build/handsim] [--jobs 2] [--quick]
+                      [--set KEY=VALUE]...
 
 Each run goes to DIR/<variant>-<policy>/ (DIR must not exist yet, or hold only an earlier
 envelope: a run directory is replaced with --force). The tables go to stdout and to
@@ -86,6 +87,9 @@ def main():
     ap.add_argument("--handsim", default=os.path.join(ROOT, "build", "handsim"))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--quick", action="store_true", help="a smaller grid")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a value for every run, as handsim run --set "
+                         "(e.g. physics.friction=pyramid); repeatable")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     work = []
@@ -94,7 +98,7 @@ def main():
             for policy in POLICIES:
                 name = f"t{ti}-{row}-{col}-{policy}".replace(".", "_")
                 work.append((ti, row, col, policy, os.path.join(a.out, name),
-                             overrides + (f"control.grasp.solver={policy}",)))
+                             tuple(a.set) + overrides + (f"control.grasp.solver={policy}",)))
     results = {}
     try:
         with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
