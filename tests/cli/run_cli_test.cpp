@@ -73,9 +73,11 @@ TEST(RunCli, CheckExitsOnTheCriteria) {
   r = handsim("run scenes/screwing.yaml --set criteria.max_slip_mm=1e-6" + out +
               fresh_path("nocheck_slip").string() + "'");
   EXPECT_EQ(r.exit_code, 0) << r.err;
+  // Two fingers broken: the two left cannot hold the box.
   r = handsim(
-      "run scenes/screwing.yaml --check --set object.friction=0.45 "
-      "--set control.grasp.solver=sigma" +
+      "run scenes/screwing.yaml --check --set 'timeline=[{time: 0.5, event: grasp}, "
+      "{time: 0.8, event: lift}, {time: 1.5, event: break, finger: 1}, "
+      "{time: 1.8, event: break, finger: 3}]'" +
       out + fresh_path("check_lost").string() + "'");
   EXPECT_EQ(r.exit_code, 3) << r.err;
   const fs::path box = fresh_path("check_box");

@@ -228,8 +228,8 @@ def test_a_method_that_gives_nothing_or_fails_is_handled(source, tmp_path):
 
 # The criteria check every method's forces: balanced against the planned wrench, inside
 # the cones at the object's friction, given at all. An exact optimum at twice the planning
-# friction leaves the cone; 0.9 of the optimum leaves a tenth of the wrench unbalanced;
-# None every period gives nothing.
+# friction leaves the cone, and the fingers slide off until the grasp is lost; 0.9 of the
+# optimum leaves a tenth of the wrench unbalanced; None every period gives nothing.
 def test_the_criteria_catch_a_method_that_leaves_the_cone_breaks_the_balance_or_gives_nothing(
         source):
     sc = handsim.load_scenario(source / "scenes/screwing.yaml")
@@ -246,8 +246,10 @@ def test_the_criteria_catch_a_method_that_leaves_the_cone_breaks_the_balance_or_
     balanced = handsim.criteria(handsim.run(sc, force_method=lambda c, w, p: optimum(c, w)))
     assert balanced["forces"]["ok"], balanced["forces"]
     assert balanced["forces"]["max_residual_force_N"] < 1e-9
-    wide = forces(lambda c, w, p: optimum(c, w, 2.0))
-    assert wide["max_cone_excess_N"] > 0.1 and wide["max_residual_force_N"] < 1e-9
+    wide_run = handsim.run(sc, force_method=lambda c, w, p: optimum(c, w, 2.0))
+    assert wide_run["summary"]["status"] == "grasp_lost"
+    wide = handsim.criteria(wide_run)["forces"]
+    assert wide["max_cone_excess_N"] > 0.1 and wide["max_cone_excess_t"] < wide_run["summary"]["grasp_lost_t"]
     short = forces(lambda c, w, p: None if optimum(c, w) is None else 0.9 * optimum(c, w))
     assert short["max_residual_force_N"] > 0.05 and short["max_cone_excess_N"] == 0
     nothing = forces(lambda c, w, p: None)

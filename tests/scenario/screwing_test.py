@@ -99,14 +99,16 @@ class Screwing(unittest.TestCase):
             with self.subTest(overrides=overrides):
                 self.check(*overrides, parts=("tracking", "no_slip", "force_tracking"))
 
-    # With the sigma method alone, after the break at 2.25 s finger 3 slides 13.7 mm along
-    # its face (the method plans at the full mu once the margin fails); with sigma_exact the
-    # exact solver keeps the margin and it holds.
+    # After the break at 2.25 s the sigma method alone plans at the full mu once its margin
+    # fails, and its forces sit on the cone's edge; they hold, as the exact solver's do.
+    # (ODE's own friction bounds, physics.friction=pyramid, let finger 3 slide 13.3 mm
+    # there: docs/simulated-hand.md.)
     def test_heavy_slippery_late_break(self):
         late = ("object.mass=0.2", "object.friction=0.6", "timeline[3].time=2.25")
         self.check(*late)
-        out = os.path.join(self.tmp.name, "sigma")
-        run(out, *late, "control.grasp.solver=sigma")
+        self.check(*late, "control.grasp.solver=sigma")
+        out = os.path.join(self.tmp.name, "pyramid")
+        run(out, *late, "control.grasp.solver=sigma", "physics.friction=pyramid")
         self.assertFalse(screwing_report.analyze(out)["no_slip"]["ok"])
 
     # Two fingers broken: the two left cannot hold the box. The run says so (status
@@ -126,22 +128,20 @@ class Screwing(unittest.TestCase):
         self.assertFalse(c["run"]["ok"])
         self.assertFalse(c["no_slip"]["ok"])  # it falls below its desired height
 
-    # Too little friction for the sigma method after the break: the box slides out of the
-    # grasp, and the slip and fall criteria see it.
-    # mu 0.45: after the break the sigma method does not converge with the three contacts
-    # left. With the exact solver behind it the grasp holds; alone, finger 3 slides off and
-    # the box drops (the run ends as diverged when that finger swings free at 59 rad/s).
+    # mu 0.45: with the exact solver behind it the grasp holds. The sigma method alone
+    # takes 407 iterations after the break and plans the three contacts left at their
+    # cones' edge: finger 2 slides 2 mm along its face, the run completes, and the slip
+    # criterion fails.
     def test_friction_045_holds_with_the_exact_fallback_only(self):
         self.check("object.friction=0.45")
         out = os.path.join(self.tmp.name, "sigma")
-        # The sigma method alone lets the box slip away: the run ends diverged (exit 4)
-        # or with the grasp lost (exit 3), whichever comes first.
-        run(out, "object.friction=0.45", "control.grasp.solver=sigma", exit_code=(3, 4))
+        run(out, "object.friction=0.45", "control.grasp.solver=sigma")
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
-        self.assertIn(summary["status"], ("diverged", "grasp_lost"))
         self.assertGreater(max(summary["slip_mm"].values()), 1.0)
-        self.assertFalse(screwing_report.analyze(out)["ok"])
+        c = screwing_report.analyze(out)
+        self.assertFalse(c["no_slip"]["ok"])
+        self.assertFalse(c["ok"])
 
     def test_two_runs_identical_apart_from_timing(self):
         a, b = os.path.join(self.tmp.name, "a"), os.path.join(self.tmp.name, "b")
@@ -285,7 +285,10 @@ class HandsAndObjects(unittest.TestCase):
     def test_a_urdf_hand_runs_as_its_yaml_twin(self):
         # tests/scenario/hands/paper_hand.urdf is config/hands/paper_hand.yaml as a URDF
         # (links of cylinders and spheres, with the capsules' mass properties); a URDF's
-        # links are never a universal knuckle, so the YAML hand runs with hinges.
+        # links are never a universal knuckle, so the YAML hand runs with hinges. With the
+        # pyramid, whose fixed axes make a run smooth in its inputs: the cone's decisions
+        # (which steps to solve again) turn the twins' rounding differences (1e-9) into
+        # differences of up to 4e-7 N.
         urdf = os.path.abspath(os.path.join(SOURCE, "tests", "scenario", "hands", "paper_hand.urdf"))
         tips = {"f1": "[0.05, 0, 0.06]", "f2": "[0, 0.05, 0.06]", "f3": "[-0.05, 0, 0.06]",
                 "f4": "[0, -0.05, 0.06]"}
@@ -295,8 +298,9 @@ class HandsAndObjects(unittest.TestCase):
             for n, t in tips.items())
         scene = os.path.join(SOURCE, "scenes", "cylinder.yaml")
         yaml_out = os.path.join(self.tmp.name, "yaml")
-        run(self.out, f"hand={{urdf: {urdf}, fingers: [{fingers}]}}", scene=scene)
-        run(yaml_out, "hand.finger.knuckle=hinges", scene=scene)
+        pyramid = "physics.friction=pyramid"
+        run(self.out, f"hand={{urdf: {urdf}, fingers: [{fingers}]}}", pyramid, scene=scene)
+        run(yaml_out, "hand.finger.knuckle=hinges", pyramid, scene=scene)
         p = subprocess.run([HANDSIM, "compare", os.path.join(self.out, "log.csv"),
                             os.path.join(yaml_out, "log.csv"), "--columns",
                             "^(obj_[xyz]|f[0-9]_(des|meas)_[xyz]|f[0-9]_q[0-9])$",

@@ -128,8 +128,7 @@ inline constexpr std::array<const char*, 2> kStepperNames = {"step", "quickstep"
 // axes, sqrt(2) mu N along a diagonal ("pyramid"), or Coulomb's cone, |tangential force|
 // <= mu x normal force in every direction, its axes turned each step and its bounds
 // consistent with the normal forces ("cone"; world.cpp's friction_axis() and
-// friction_consistent() say how). docs/simulated-hand.md says why the default is still
-// the pyramid.
+// friction_consistent() say how; docs/simulated-hand.md what each gives).
 enum class FrictionModel { kCone, kPyramid };
 inline constexpr std::array<const char*, 2> kFrictionModelNames = {"cone", "pyramid"};
 
@@ -146,7 +145,7 @@ struct PhysicsModel {
   Stepper stepper = Stepper::kStep;
   int quickstep_iterations = 50;
   int max_contacts_per_pair = 4;
-  FrictionModel friction = FrictionModel::kPyramid;
+  FrictionModel friction = FrictionModel::kCone;
   // Divergence: any body faster than this (m/s or rad/s) stops the run.
   double max_speed = 50.0;
 };
