@@ -16,8 +16,11 @@ scenario::Scenario scene(const char* name) {
 }
 
 // One physics step of the box_on_table world, fingers holding by gravity compensation.
+// Argument 0: the friction cone (the default); 1: ODE's pyramid.
 void BM_PhysicsStepBoxOnTable(benchmark::State& state) {
-  const auto sc = scene("box_on_table.yaml");
+  auto sc = scene("box_on_table.yaml");
+  sc.world.physics.friction =
+      state.range(0) ? model::FrictionModel::kPyramid : model::FrictionModel::kCone;
   sim::World w(sc.world);
   for (auto _ : state) {
     for (int f = 0; f < 4; ++f) {
@@ -28,7 +31,7 @@ void BM_PhysicsStepBoxOnTable(benchmark::State& state) {
     benchmark::DoNotOptimize(w.step());
   }
 }
-BENCHMARK(BM_PhysicsStepBoxOnTable);
+BENCHMARK(BM_PhysicsStepBoxOnTable)->Arg(0)->Arg(1);
 
 // A whole headless run (1.5 s simulated): real-time factor = 1.5 s / time per run.
 void BM_FingerPressRun(benchmark::State& state) {
