@@ -137,6 +137,12 @@ foreach(scene screwing cylinder capsule cup gripper_cylinder allegro_cup allegro
   set_tests_properties(${scene}_golden PROPERTIES LABELS golden TIMEOUT 300)
 endforeach()
 
+# The behaviour lock (tests/lock/lock_test.py): every variant the tests run, byte for byte.
+add_test(NAME behaviour_lock
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/lock/lock_test.py $<TARGET_FILE:handsim>
+    ${PROJECT_SOURCE_DIR})
+set_tests_properties(behaviour_lock PROPERTIES LABELS golden TIMEOUT 300)
+
 # The Python package (tests/python/, pytest from Debian python3-pytest), from the build
 # tree: handsim.gfo, scenarios and runs, a force method in the loop, sweeps.
 if(HANDSIM_PYTHON)
