@@ -16,6 +16,7 @@
 #include <utility>
 
 #include "handsim/control/controller.h"
+#include "handsim/control/finger_state.h"
 #include "handsim/control/gait_planner.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
@@ -66,10 +67,6 @@ Blend min_jerk(double t, double duration) {
           x * (60 - 180 * x + 120 * x * x) / (duration * duration)};
 }
 
-// A finger's course: approach, closing, grasping; a break releases and withdraws it; a
-// regrasp releases it, moves it to a new contact and closes it in again.
-enum class FingerState { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn, kMoving };
-
 class GraspController final : public Controller {
  public:
   GraspController(const ControlConfig& config, const model::WorldModel& world, ForceMethod* method)
@@ -80,34 +77,20 @@ class GraspController final : public Controller {
         method_(method) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
-    state_.assign(n, FingerState::kApproach);
-    q_ref_.resize(n);
-    qd_ref_.assign(n, model::JointVector());
-    sigma_.assign(n, 0.0);
-    contact_time_.assign(n, -1.0);
-    periods_apart_.assign(n, 0);
-    break_time_.assign(n, -1.0);
-    last_force_.assign(n, Vector3d::Zero());
-    last_normal_out_.assign(n, Vector3d::Zero());
-    regrasping_.assign(n, 0);
-    join_force_.assign(n, Vector3d::Zero());
-    sigma_join_.assign(n, 0.0);
-    regrasped_.assign(n, 0);
-    const Vector3d none = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-    method_previous_.assign(n, none);
-    method_current_.assign(n, none);
-    target_O_.resize(n);
+    fingers_.resize(n);
     occupants_.reserve(n);
-    moves_.resize(n);
+    const Vector3d none = Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
     for (int f = 0; f < n; ++f) {
-      q_ref_[f] = world.fingers[f].initial_joints;
-      qd_ref_[f].setZero(kinematics_[f].dof());
-      goal_q_.push_back(q_ref_[f]);
-      approach_from_W_.push_back(kinematics_[f].tip_W(q_ref_[f]));
-      root_W_.push_back(kinematics_[f].link_pose(q_ref_[f], -1) *
-                        world.fingers[f].joints[0].anchor);
+      FingerState& fi = fingers_[f];
+      fi.q_ref = world.fingers[f].initial_joints;
+      fi.qd_ref.setZero(kinematics_[f].dof());
+      fi.goal_q = fi.q_ref;
+      fi.approach_from_W = kinematics_[f].tip_W(fi.q_ref);
+      fi.approach_to_W = fi.approach_from_W;
+      fi.method_prev_W = none;
+      fi.method_now_W = none;
+      root_W_.push_back(kinematics_[f].link_pose(fi.q_ref, -1) * world.fingers[f].joints[0].anchor);
     }
-    approach_to_W_ = approach_from_W_;
     // A config made in code without a model (mass 0) gets the truth, as the loader's
     // default does.
     const ObjectBelief model =
@@ -132,16 +115,16 @@ class GraspController final : public Controller {
     if (e.event == Event::kGrasp) {
       grasping_ = true;
       if (unreachable_ >= 0) lose("a finger cannot reach its pre-grasp point at the sensed pose");
-      for (auto& s : state_)
-        if (s == FingerState::kApproach) s = FingerState::kClosing;
+      for (FingerState& fi : fingers_)
+        if (fi.mode == FingerMode::kApproach) fi.mode = FingerMode::kClosing;
     } else if (e.event == Event::kLift) {
       lift_time_ = e.time;
     } else if ((e.event == Event::kBreak || e.event == Event::kRegrasp) && e.finger >= 0) {
       // A regrasp of a finger that does not hold the object (yet) is a no-op.
-      if (e.event == Event::kRegrasp && state_[e.finger] != FingerState::kGrasping) return;
-      state_[e.finger] = FingerState::kReleasing;
-      break_time_[e.finger] = e.time;
-      regrasping_[e.finger] = e.event == Event::kRegrasp;
+      if (e.event == Event::kRegrasp && fingers_[e.finger].mode != FingerMode::kGrasping) return;
+      fingers_[e.finger].mode = FingerMode::kReleasing;
+      fingers_[e.finger].release_t = e.time;
+      fingers_[e.finger].release_is_regrasp = e.event == Event::kRegrasp;
     } else if (e.event == Event::kTurn) {
       turn_base_ += turn_amount_;  // the turn before it has ended (the loader checks)
       turn_t0_ = e.time;
@@ -162,7 +145,7 @@ class GraspController final : public Controller {
     if (lost_reason_ != nullptr && !stopped_) {
       // A lost grasp is a safe stop: every finger holds where it is, under position
       // control, rather than push on contacts that no longer hold anything.
-      for (int f = 0; f < n; ++f) q_ref_[f] = s.fingers[f].q;
+      for (int f = 0; f < n; ++f) fingers_[f].q_ref = s.fingers[f].q;
       stopped_ = true;
     }
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
@@ -183,8 +166,8 @@ class GraspController final : public Controller {
     ControlOutput::ForceCheck& c = out.force_check;
     c = {};
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f)
-      if (state_[f] == FingerState::kGrasping && contact_time_[f] >= 0 &&
-          t - contact_time_[f] < grasp_.squeeze_ramp - 1e-9 && !joining(f, t))
+      if (fingers_[f].mode == FingerMode::kGrasping && fingers_[f].contact_t >= 0 &&
+          t - fingers_[f].contact_t < grasp_.squeeze_ramp - 1e-9 && !joining(f, t))
         return;
     gfo::Vector6d sum = gfo::Vector6d::Zero();
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
@@ -270,18 +253,18 @@ class GraspController final : public Controller {
     const int n = static_cast<int>(kinematics_.size());
     for (int f = 0; f < n; ++f) {
       const model::FingerSensors& fs = s.fingers[f];
-      periods_apart_[f] = fs.in_contact ? 0 : periods_apart_[f] + 1;
-      if (state_[f] == FingerState::kClosing && fs.in_contact) {
-        state_[f] = FingerState::kGrasping;
-        contact_time_[f] = t;
+      fingers_[f].periods_apart = fs.in_contact ? 0 : fingers_[f].periods_apart + 1;
+      if (fingers_[f].mode == FingerMode::kClosing && fs.in_contact) {
+        fingers_[f].mode = FingerMode::kGrasping;
+        fingers_[f].contact_t = t;
       }
-      if (state_[f] == FingerState::kReleasing) {
-        const Vector3d F = release_weight(f, t) * last_force_[f];
+      if (fingers_[f].mode == FingerMode::kReleasing) {
+        const Vector3d F = release_weight(f, t) * fingers_[f].last_force_W;
         set.Q_rest.head<3>() -= F;
         set.Q_rest.tail<3>() -= (fs.contact_point_W - s.p_WO).cross(F);
       }
-      if (state_[f] != FingerState::kGrasping || !fs.in_contact) continue;
-      last_normal_out_[f] = -fs.normal_W;
+      if (fingers_[f].mode != FingerMode::kGrasping || !fs.in_contact) continue;
+      fingers_[f].last_normal_out_W = -fs.normal_W;
       const double mu = grasp_.friction_margin * friction_;  // the planning mu
       const gfo::Contact contact{fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
       if (joining(f, t) && set.m + set.joins < gfo::kHandMaxContacts) {
@@ -289,13 +272,14 @@ class GraspController final : public Controller {
         set.join_contacts[set.joins++] = contact;
         continue;
       }
-      if (regrasped_[f] && sigma_[f] == 0)
-        sigma_[f] = sigma_join_[f];  // the weight it ramped in with
+      if (fingers_[f].has_regrasped && fingers_[f].sigma == 0)
+        fingers_[f].sigma = fingers_[f].sigma_join;  // the weight it ramped in with
       if (set.m + set.joins < gfo::kHandMaxContacts) {
         const int i = set.m++;
         set.ids[i] = f;
         set.contacts[i] = contact;
-        set.sigma0[i] = grasp_.warm_start && sigma_[f] > 0 ? sigma_[f] : 0.0;  // 0: cold, below
+        set.sigma0[i] =
+            grasp_.warm_start && fingers_[f].sigma > 0 ? fingers_[f].sigma : 0.0;  // 0: cold, below
       }
     }
     for (int i = 0; i < set.m; ++i)
@@ -309,8 +293,10 @@ class GraspController final : public Controller {
   // last forces. True when solved_force_ holds this period's forces.
   bool solve_forces(ContactSet& set, double t, ControlOutput& out) {
     if (method_ != nullptr) {
-      std::swap(method_previous_, method_current_);
-      for (Vector3d& F : method_current_) F.setConstant(std::numeric_limits<double>::quiet_NaN());
+      for (FingerState& fi : fingers_) {
+        std::swap(fi.method_prev_W, fi.method_now_W);
+        fi.method_now_W.setConstant(std::numeric_limits<double>::quiet_NaN());
+      }
     }
     out.iterations = 0;
     out.exact_iterations = 0;
@@ -318,9 +304,10 @@ class GraspController final : public Controller {
     out.solve_status = "";
     out.forces_from = ForcesFrom::kNone;
     int grasping = 0, touching = 0;
-    for (std::size_t f = 0; f < state_.size(); ++f) {
-      grasping += state_[f] == FingerState::kGrasping;
-      touching += state_[f] == FingerState::kGrasping && periods_apart_[f] < kContactLostPeriods;
+    for (std::size_t f = 0; f < fingers_.size(); ++f) {
+      grasping += fingers_[f].mode == FingerMode::kGrasping;
+      touching += fingers_[f].mode == FingerMode::kGrasping &&
+                  fingers_[f].periods_apart < kContactLostPeriods;
     }
     if (had_solution_ && grasping < gfo::min_contacts(gfo::ContactModel::kPoint))
       lose("fewer than three fingers grasp the object");
@@ -362,7 +349,7 @@ class GraspController final : public Controller {
     }
     for (int i = 0; i < all.m; ++i) {
       const int f = all.ids[i];
-      all.sigma0[i] = sigma_join_[f] > 0 ? sigma_join_[f] : sigma_[f];
+      all.sigma0[i] = fingers_[f].sigma_join > 0 ? fingers_[f].sigma_join : fingers_[f].sigma;
       if (all.sigma0[i] <= 0) all.sigma0[i] = cold_weight(all, i);
     }
     std::array<Vector3d, gfo::kHandMaxContacts> target{};
@@ -375,9 +362,9 @@ class GraspController final : public Controller {
     for (int j = 0; j < set.joins; ++j) {
       const int f = set.join_ids[j];
       const gfo::Contact& c = set.join_contacts[j];
-      const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
+      const double k = std::min(1.0, (t - fingers_[f].contact_t) / grasp_.squeeze_ramp);
       const Vector3d F = (1 - k) * grasp_.close_force * c.n_W + k * target[set.m + j];
-      join_force_[f] = F;
+      fingers_[f].join_force_W = F;
       set.Q_rest.head<3>() -= F;
       set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
     }
@@ -394,7 +381,7 @@ class GraspController final : public Controller {
     out.iterations += r.iterations;
     if (r.status == gfo::SolveStatus::kConverged) {
       for (int i = 0; i < all.m; ++i) {
-        sigma_join_[all.ids[i]] = r.sigma(i);
+        fingers_[all.ids[i]].sigma_join = r.sigma(i);
         target[i] = r.force(i) + floor * all.contacts[i].n_W;
       }
     } else {
@@ -420,14 +407,14 @@ class GraspController final : public Controller {
   // True when the method gave a finite force for every contact of `set`.
   bool ask_method(const ContactSet& set, std::array<Vector3d, gfo::kHandMaxContacts>& F) {
     std::array<Vector3d, gfo::kHandMaxContacts> previous;
-    for (int i = 0; i < set.m; ++i) previous[i] = method_previous_[set.ids[i]];
+    for (int i = 0; i < set.m; ++i) previous[i] = fingers_[set.ids[i]].method_prev_W;
     const auto m = static_cast<std::size_t>(set.m);
     const ForceQuery query{problem_of(set), std::span<const int>(set.ids.data(), m),
                            std::span<const Vector3d>(previous.data(), m)};
     if (!method_->forces(query, std::span<Vector3d>(F.data(), m))) return false;
     for (int i = 0; i < set.m; ++i)
       if (!F[i].allFinite()) return false;
-    for (int i = 0; i < set.m; ++i) method_current_[set.ids[i]] = F[i];
+    for (int i = 0; i < set.m; ++i) fingers_[set.ids[i]].method_now_W = F[i];
     return true;
   }
   // Contact i's cold weight by the method's rule, M g / (mu_i m), m the contacts in the
@@ -437,8 +424,8 @@ class GraspController final : public Controller {
   }
   // Finger f regrasped and touched the object less than squeeze_ramp ago.
   bool joining(int f, double t) const {
-    return regrasped_[f] && state_[f] == FingerState::kGrasping &&
-           t - contact_time_[f] < grasp_.squeeze_ramp;
+    return fingers_[f].has_regrasped && fingers_[f].mode == FingerMode::kGrasping &&
+           t - fingers_[f].contact_t < grasp_.squeeze_ramp;
   }
 
   static unsigned finger_bits(const ContactSet& set) {
@@ -502,7 +489,7 @@ class GraspController final : public Controller {
     }
     if (r->status == gfo::SolveStatus::kConverged) {
       for (int i = 0; i < m; ++i) {
-        sigma_[set.ids[i]] = r->sigma(i);
+        fingers_[set.ids[i]].sigma = r->sigma(i);
         solved_force_[i] = r->force(i) + floor * set.contacts[i].n_W;
       }
       out.forces_from = ForcesFrom::kSigma;
@@ -570,7 +557,7 @@ class GraspController final : public Controller {
   // paper's abrupt break).
   double release_weight(int f, double t) const {
     if (grasp_.break_ramp <= 0) return 0;
-    return std::max(0.0, 1.0 - (t - break_time_[f]) / grasp_.break_ramp);
+    return std::max(0.0, 1.0 - (t - fingers_[f].release_t) / grasp_.break_ramp);
   }
 
   // Finger f's command: force control (J^T F with feedback on the measured force, damped
@@ -580,17 +567,17 @@ class GraspController final : public Controller {
                       const ContactSet& set, bool solved, FingerCommand& cmd) {
     const model::FingerSensors& fs = s.fingers[f];
     const model::JointVector gq = kinematics_[f].gravity_torques(fs.q, world_.physics.gravity);
-    cmd.sigma = sigma_[f];
+    cmd.sigma = fingers_[f].sigma;
     cmd.kd = config_.joint_kd;
     cmd.has_desired_force = false;
     cmd.desired_force_W.setZero();
     Vector3d F_d = Vector3d::Zero();
     bool force_control = false;
-    switch (stopped_ ? FingerState::kWithdrawn : state_[f]) {
-      case FingerState::kApproach:
-      case FingerState::kWithdrawn:
+    switch (stopped_ ? FingerMode::kWithdrawn : fingers_[f].mode) {
+      case FingerMode::kApproach:
+      case FingerMode::kWithdrawn:
         break;
-      case FingerState::kClosing:
+      case FingerMode::kClosing:
         // Close in along the face's inward normal at close_speed until the simulator
         // reports contact: a velocity command through the joints' damping, so that the tip
         // meets the face moving along its normal and nothing pushes it along the face.
@@ -599,42 +586,42 @@ class GraspController final : public Controller {
         cmd.q_ref = fs.q;
         cmd.qd_ref = kinematics_[f].rates_for(fs.q, grasp_.close_speed * face_normal_in(f, R));
         return;
-      case FingerState::kGrasping: {
+      case FingerMode::kGrasping: {
         F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
         if (fs.in_contact && joining(f, t)) {
-          F_d = join_force_[f];  // join_forces()
+          F_d = fingers_[f].join_force_W;  // join_forces()
           force_control = true;
-          last_force_[f] = F_d;
+          fingers_[f].last_force_W = F_d;
           break;
         }
         if (!solved && set.enough() && had_solution_)
-          F_d = last_force_[f];  // the solver failed this period: hold the last forces
+          F_d = fingers_[f].last_force_W;  // the solver failed this period: hold the last forces
         if (solved) {
           for (int i = 0; i < set.m; ++i)
             if (set.ids[i] == f) {
               // Ramp from the closing force to the solver's over squeeze_ramp.
-              const double k = std::min(1.0, (t - contact_time_[f]) / grasp_.squeeze_ramp);
+              const double k = std::min(1.0, (t - fingers_[f].contact_t) / grasp_.squeeze_ramp);
               F_d = (1 - k) * F_d + k * solved_force_[i];
             }
         }
         force_control = true;
-        last_force_[f] = F_d;
+        fingers_[f].last_force_W = F_d;
         break;
       }
-      case FingerState::kReleasing: {
+      case FingerMode::kReleasing: {
         const double k = release_weight(f, t);
-        F_d = k * last_force_[f];
+        F_d = k * fingers_[f].last_force_W;
         force_control = k > 0;
         if (force_control) break;
-        if (regrasping_[f])
+        if (fingers_[f].release_is_regrasp)
           start_move(f, t, s);
         else
           withdraw(f, fs, R);
         break;
       }
-      case FingerState::kMoving:
+      case FingerMode::kMoving:
         if (follow_move(f, t)) {
-          state_[f] = FingerState::kClosing;
+          fingers_[f].mode = FingerMode::kClosing;
           return command_finger(f, t, s, R, set, solved, cmd);
         }
         break;
@@ -643,10 +630,11 @@ class GraspController final : public Controller {
     if (!force_control) {
       cmd.tau_ff = gq;
       cmd.kp = config_.joint_kp;
-      cmd.q_ref = q_ref_[f];
-      const bool on_path = state_[f] == FingerState::kApproach || state_[f] == FingerState::kMoving;
-      cmd.qd_ref =
-          on_path && !stopped_ ? qd_ref_[f] : model::JointVector(model::JointVector::Zero(n));
+      cmd.q_ref = fingers_[f].q_ref;
+      const bool on_path =
+          fingers_[f].mode == FingerMode::kApproach || fingers_[f].mode == FingerMode::kMoving;
+      cmd.qd_ref = on_path && !stopped_ ? fingers_[f].qd_ref
+                                        : model::JointVector(model::JointVector::Zero(n));
       return;
     }
     const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
@@ -675,7 +663,7 @@ class GraspController final : public Controller {
       // toward it, projected onto those that do not move the contact point (N = I -
       // J^T (J J^T)^-1 J), join the rates that follow it. They push nothing at the
       // contact (J N = 0), and the damping the servo solves stably carries them.
-      const model::JointVector toward = kPostureRate * (goal_q_[f] - fs.q);
+      const model::JointVector toward = kPostureRate * (fingers_[f].goal_q - fs.q);
       cmd.qd_ref =
           J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
     } else {  // fewer than three joints, or a redundant finger at a singular pose
@@ -695,7 +683,7 @@ class GraspController final : public Controller {
   // orientation R. After a regrasp: regrasp_contact() (a box turned under the hand is
   // met off its faces' centres).
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const {
-    if (regrasped_[f]) return target_O_[f];
+    if (fingers_[f].has_regrasped) return fingers_[f].regrasp_O;
     return geometry_.grasp_point(R.transpose() * (root_W_[f] - p_start_));
   }
   // The inward normal at finger f's grasp point: the direction it closes in along.
@@ -718,28 +706,28 @@ class GraspController final : public Controller {
         others.push_back({R.transpose() * (s.fingers[j].contact_point_W - s.p_WO),
                           world_.fingers[j].tip_radius});
     bool fits;
-    target_O_[f] = regrasp_contact(geometry_, R, root_W_[f] - p_start_, grasp_,
-                                   world_.fingers[f].tip_radius, others, fits);
-    regrasped_[f] = 1;
-    const model::SurfacePoint sp = target_O_[f];
+    fingers_[f].regrasp_O = regrasp_contact(geometry_, R, root_W_[f] - p_start_, grasp_,
+                                            world_.fingers[f].tip_radius, others, fits);
+    fingers_[f].has_regrasped = true;
+    const model::SurfacePoint sp = fingers_[f].regrasp_O;
     const Vector3d point = s.p_WO + R * sp.point_O, normal = R * sp.normal_O;
     const double r = world_.fingers[f].tip_radius;
-    Move& m = moves_[f];
+    FingerMove& m = fingers_[f].move;
     m.t0 = t;
     m.center_W = s.p_WO;
     m.via[0] = kinematics_[f].tip_W(s.fingers[f].q);
-    m.via[1] = m.via[0] + last_normal_out_[f] * grasp_.withdraw;
+    m.via[1] = m.via[0] + fingers_[f].last_normal_out_W * grasp_.withdraw;
     m.via[2] = point + normal * (r + grasp_.withdraw);
     m.via[3] = point + normal * (r + grasp_.clearance);
-    sigma_[f] = 0;  // it joins the solve again with the weight it ramps in with
-    sigma_join_[f] = 0;
-    state_[f] = FingerState::kMoving;
+    fingers_[f].sigma = 0;  // it joins the solve again with the weight it ramps in with
+    fingers_[f].sigma_join = 0;
+    fingers_[f].mode = FingerMode::kMoving;
     follow_move(f, t);  // this period's joint targets: where the tip is
   }
 
   // Sets finger f's joint targets on its move at t; true once the move has ended.
   bool follow_move(int f, double t) {
-    const Move& m = moves_[f];
+    const FingerMove& m = fingers_[f].move;
     const double third = grasp_.gait.move_duration / 3;
     const double since = t - m.t0;
     const int leg = std::min(2, static_cast<int>(since / third));
@@ -759,7 +747,7 @@ class GraspController final : public Controller {
   }
 
   // Pre-grasp: the tip `clearance` off its grasp point along the outward normal, for the
-  // object at p_start_, yaw_start_: approach_to_W_ and its joints goal_q_. Returns the
+  // object at p_start_, yaw_start_: approach_to_W and its joints goal_q. Returns the
   // first finger that cannot reach its point (its goal is left as it was), or -1.
   int approach_targets() {
     int unreachable = -1;
@@ -769,9 +757,9 @@ class GraspController final : public Controller {
       const Vector3d target = p_start_ + R * sp.point_O +
                               R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
       model::JointVector q;
-      if (kinematics_[f].inverse(target, goal_q_[f], q, kTargetTolerance)) {
-        goal_q_[f] = q;
-        approach_to_W_[f] = target;
+      if (kinematics_[f].inverse(target, fingers_[f].goal_q, q, kTargetTolerance)) {
+        fingers_[f].goal_q = q;
+        fingers_[f].approach_to_W = target;
       } else if (unreachable < 0) {
         unreachable = static_cast<int>(f);
       }
@@ -796,20 +784,20 @@ class GraspController final : public Controller {
   }
 
   // While they approach, the fingers' joint targets follow their tips' minimum-jerk lines
-  // from where they started (approach_from_W_) to the pre-grasp points (approach_to_W_,
+  // from where they started (approach_from_W) to the pre-grasp points (approach_to_W,
   // which follow the sensed object), with the joint rates of the line's velocity, so that
   // no finger sweeps through the object on its way, as a step of the joint targets can.
   void follow_approach_path(double t) {
     if (approach_t0_ < 0) approach_t0_ = t;
     const Blend b = min_jerk(t - approach_t0_, grasp_.approach_duration);
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
-      if (state_[f] != FingerState::kApproach) continue;
-      qd_ref_[f].setZero(kinematics_[f].dof());
+      if (fingers_[f].mode != FingerMode::kApproach) continue;
+      fingers_[f].qd_ref.setZero(kinematics_[f].dof());
       if (b.s >= 1 || grasp_.approach_duration <= 0) {
-        q_ref_[f] = goal_q_[f];
+        fingers_[f].q_ref = fingers_[f].goal_q;
         continue;
       }
-      aim_along(f, approach_from_W_[f], approach_to_W_[f], b);
+      aim_along(f, fingers_[f].approach_from_W, fingers_[f].approach_to_W, b);
     }
   }
 
@@ -818,9 +806,9 @@ class GraspController final : public Controller {
   // joint rates of v_W there.
   void aim(int f, const Vector3d& p_W, const Vector3d& v_W) {
     model::JointVector q;
-    kinematics_[f].inverse(p_W, q_ref_[f], q, kTargetTolerance);
-    q_ref_[f] = q;
-    qd_ref_[f] = kinematics_[f].rates_for(q, v_W);
+    kinematics_[f].inverse(p_W, fingers_[f].q_ref, q, kTargetTolerance);
+    fingers_[f].q_ref = q;
+    fingers_[f].qd_ref = kinematics_[f].rates_for(q, v_W);
   }
   // The same on the straight line from a_W to b_W at blend b.
   void aim_along(int f, const Vector3d& a_W, const Vector3d& b_W, const Blend& b) {
@@ -829,23 +817,24 @@ class GraspController final : public Controller {
   }
 
   void withdraw(int f, const model::FingerSensors& fs, const Matrix3d& R) {
-    if (state_[f] == FingerState::kWithdrawn) return;
+    if (fingers_[f].mode == FingerMode::kWithdrawn) return;
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
     const Vector3d target = tip - face_normal_in(f, R) * grasp_.withdraw;
     model::JointVector q;
     kinematics_[f].inverse(target, fs.q, q, kTargetTolerance);
-    q_ref_[f] = q;
-    state_[f] = FingerState::kWithdrawn;
+    fingers_[f].q_ref = q;
+    fingers_[f].mode = FingerMode::kWithdrawn;
   }
 
   Phase phase_at(double t) const {
     if (lost_reason_ != nullptr) return Phase::kLost;
-    for (std::size_t f = 0; f < state_.size(); ++f)
-      if (!regrasping_[f] &&
-          (state_[f] == FingerState::kReleasing || state_[f] == FingerState::kWithdrawn))
+    for (std::size_t f = 0; f < fingers_.size(); ++f)
+      if (!fingers_[f].release_is_regrasp && (fingers_[f].mode == FingerMode::kReleasing ||
+                                              fingers_[f].mode == FingerMode::kWithdrawn))
         return Phase::kBroken;
-    for (std::size_t f = 0; f < state_.size(); ++f)
-      if (regrasping_[f] && state_[f] != FingerState::kGrasping) return Phase::kRegrasp;
+    for (std::size_t f = 0; f < fingers_.size(); ++f)
+      if (fingers_[f].release_is_regrasp && fingers_[f].mode != FingerMode::kGrasping)
+        return Phase::kRegrasp;
     if (turn_t0_ >= 0 && t - turn_t0_ < turn_duration_) return Phase::kTurn;
     if (lift_time_ >= 0) return t - lift_time_ < grasp_.lift_duration ? Phase::kLift : Phase::kHold;
     if (grasping_) return Phase::kGrasp;
@@ -857,40 +846,19 @@ class GraspController final : public Controller {
   model::WorldModel world_;
   model::ObjectGeometry geometry_;
   std::vector<model::FingerKinematics> kinematics_;
-  std::vector<Vector3d> root_W_;  // per finger: its first joint's anchor, world
-  std::vector<FingerState> state_;
-  std::vector<model::JointVector> q_ref_, qd_ref_;         // position control's joint targets
-  std::vector<model::JointVector> goal_q_;                 // the joints at the pre-grasp points
-  std::vector<Vector3d> approach_from_W_, approach_to_W_;  // per finger: its approach line
-  double approach_t0_ = -1;                                // s: the first period's time
-  std::vector<double> sigma_;  // per finger: kept when it leaves the solve
-  std::vector<double> contact_time_, break_time_;
-  std::vector<Vector3d> last_force_;
-  std::vector<Vector3d> last_normal_out_;      // per finger: its last contact's outward normal
-  std::vector<char> regrasping_;               // per finger: its release is a regrasp's
-  std::vector<char> regrasped_;                // per finger: it has regrasped (grasp_point_of())
-  std::vector<model::SurfacePoint> target_O_;  // per finger: its last regrasp's contact
-  std::vector<Occupant> occupants_;            // start_move()'s, reserved: no allocation
-  struct Move {                                // a regrasping finger's way to its new contact
-    double t0 = 0;
-    Vector3d center_W = Vector3d::Zero();  // the object's centre when it started
-    std::array<Vector3d, 4> via{};         // tip, out, around, the pre-grasp point
-  };
-  std::vector<Move> moves_;
+  std::vector<Vector3d> root_W_;      // per finger: its first joint's anchor, world
+  std::vector<FingerState> fingers_;  // one per finger
+  double approach_t0_ = -1;           // s: the first period's time
+  std::vector<Occupant> occupants_;   // start_move()'s, reserved: no allocation
   // The turn events: the sum of those before the current one (rad), and the current one.
   double turn_base_ = 0, turn_t0_ = -1, turn_amount_ = 0, turn_duration_ = 1;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
-  std::vector<Vector3d> join_force_;  // per finger: its force while it joins
-  std::vector<double> sigma_join_;    // per finger: join_forces()' weights
   gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
   ForceMethod* method_;               // the caller's, in place of the solvers, or null
-  // Per finger: the method's force in the period before and in this one (NaN: none).
-  std::vector<Vector3d> method_previous_, method_current_;
   gfo::HandSigmaSolver solver_;
   gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
   const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
   bool stopped_ = false;               // the fingers hold still since the grasp was lost
-  std::vector<int> periods_apart_;     // per finger: periods since its tip last touched
   double mass_, friction_;             // the model's (ControlConfig::model)
   Matrix3d inertia_B_;
   Vector3d p_start_;  // the pose the path starts from: sensed, frozen at the lift
