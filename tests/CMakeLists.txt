@@ -74,6 +74,11 @@ target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(control_test PROPERTIES LABELS unit)
 
+# Control's units on hand-made states: no YAML, no other layer than their own and below.
+add_executable(control_unit_test control/grasp_monitor_test.cpp)
+target_link_libraries(control_unit_test PRIVATE handsim_control GTest::gtest_main)
+gtest_discover_tests(control_unit_test PROPERTIES LABELS unit)
+
 add_executable(model_test model/object_model_test.cpp)
 target_link_libraries(model_test PRIVATE handsim_model GTest::gtest_main)
 gtest_discover_tests(model_test PROPERTIES LABELS unit)

@@ -18,6 +18,7 @@
 #include "handsim/control/controller.h"
 #include "handsim/control/finger_state.h"
 #include "handsim/control/gait_planner.h"
+#include "handsim/control/grasp_monitor.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 
@@ -40,9 +41,6 @@ constexpr int kSigmaRetryPeriods = 10;
 // null-space rule, command_finger()): a tenth of the control rate, so that a period's
 // held rates overshoot nothing.
 constexpr double kPostureRate = 10;
-// A grasping fingertip that has not touched the object for this many periods no longer
-// holds it (a contact flickers for a period or two as a tip rolls over a face).
-constexpr int kContactLostPeriods = 5;
 
 ObjectBelief true_object_model(const model::ObjectModel& object) {
   return {object.mass, object.friction, model::object_inertia(object)};
@@ -114,7 +112,7 @@ class GraspController final : public Controller {
   void on_event(const TimelineEvent& e) override {
     if (e.event == Event::kGrasp) {
       grasping_ = true;
-      if (unreachable_ >= 0) lose("a finger cannot reach its pre-grasp point at the sensed pose");
+      if (unreachable_ >= 0) monitor_.lose(LossReason::kUnreachable);
       for (FingerState& fi : fingers_)
         if (fi.mode == FingerMode::kApproach) fi.mode = FingerMode::kClosing;
     } else if (e.event == Event::kLift) {
@@ -139,14 +137,13 @@ class GraspController final : public Controller {
     const ObjectTarget target = object_target(t, s);
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = solve_forces(set, t, out);
-    out.grasp_lost = lost_reason_ != nullptr;
-    out.grasp_lost_reason = lost_reason_ != nullptr ? lost_reason_ : "";
+    out.grasp_lost = monitor_.lost();
+    out.grasp_lost_reason = to_string(monitor_.reason());
     const int n = static_cast<int>(kinematics_.size());
-    if (lost_reason_ != nullptr && !stopped_) {
+    if (monitor_.begin_stop()) {
       // A lost grasp is a safe stop: every finger holds where it is, under position
       // control, rather than push on contacts that no longer hold anything.
       for (int f = 0; f < n; ++f) fingers_[f].q_ref = s.fingers[f].q;
-      stopped_ = true;
     }
     for (int f = 0; f < n; ++f) command_finger(f, t, s, target.R, set, solved, out.fingers[f]);
     check_forces(t, s, target.Q, out);
@@ -209,7 +206,7 @@ class GraspController final : public Controller {
     const double dyaw = grasp_.target_yaw - grasp_.turns_total - yaw_start_;
     const Blend turn = turn_t0_ >= 0 ? min_jerk(t - turn_t0_, turn_duration_) : Blend{0, 0, 0};
     const double yaw_d = yaw_start_ + b.s * dyaw + turn_base_ + turn.s * turn_amount_;
-    if (lift_time_ >= 0 && grasp_.ki > 0 && lost_reason_ == nullptr) {
+    if (lift_time_ >= 0 && grasp_.ki > 0 && !monitor_.lost()) {
       const double cap = kIntegralShare * std::abs(world_.physics.gravity) / grasp_.ki;
       integral_ = (integral_ + config_.period * (p_d - s.p_WO)).cwiseMax(-cap).cwiseMin(cap);
     }
@@ -303,16 +300,7 @@ class GraspController final : public Controller {
     out.solve_us = 0;
     out.solve_status = "";
     out.forces_from = ForcesFrom::kNone;
-    int grasping = 0, touching = 0;
-    for (std::size_t f = 0; f < fingers_.size(); ++f) {
-      grasping += fingers_[f].mode == FingerMode::kGrasping;
-      touching += fingers_[f].mode == FingerMode::kGrasping &&
-                  fingers_[f].periods_apart < kContactLostPeriods;
-    }
-    if (had_solution_ && grasping < gfo::min_contacts(gfo::ContactModel::kPoint))
-      lose("fewer than three fingers grasp the object");
-    if (had_solution_ && touching < gfo::min_contacts(gfo::ContactModel::kPoint))
-      lose("fewer than three fingertips touch the object");
+    monitor_.check_fingers(fingers_, had_solution_);
     if (!set.enough()) return false;
     const auto t0 = std::chrono::steady_clock::now();
     join_forces(set, t, out);
@@ -484,7 +472,7 @@ class GraspController final : public Controller {
     }
     out.solve_status = gfo::to_string(r->status);
     if (r->status == gfo::SolveStatus::kDegenerateGrasp) {
-      lose("the contacts left are collinear or coincident");
+      monitor_.lose(LossReason::kDegenerate);
       return false;
     }
     if (r->status == gfo::SolveStatus::kConverged) {
@@ -501,9 +489,10 @@ class GraspController final : public Controller {
     }
     // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
     // exact solver can. Once the grasp is lost it has nothing to add.
-    if (had_solution_ && lost_reason_ == nullptr) {
+    if (had_solution_ && !monitor_.lost()) {
       set_mu(set, friction_);
-      if (exact_.solve(problem_of(set)).status == gfo::ExactStatus::kInfeasible) lose(kInfeasible);
+      if (exact_.solve(problem_of(set)).status == gfo::ExactStatus::kInfeasible)
+        monitor_.lose(LossReason::kInfeasible);
     }
     return false;
   }
@@ -521,7 +510,7 @@ class GraspController final : public Controller {
       out.exact_iterations += r.iterations;
       out.solve_status = gfo::to_string(r.status);
       if (r.status == gfo::ExactStatus::kDegenerateGrasp) {
-        lose("the contacts left are collinear or coincident");
+        monitor_.lose(LossReason::kDegenerate);
         return false;
       }
       if (r.optimal()) {
@@ -531,7 +520,7 @@ class GraspController final : public Controller {
       }
       if (r.status != gfo::ExactStatus::kInfeasible) return false;  // not converged: hold
     }
-    if (had_solution_) lose(kInfeasible);
+    if (had_solution_) monitor_.lose(LossReason::kInfeasible);
     return false;
   }
 
@@ -543,14 +532,6 @@ class GraspController final : public Controller {
     gfo::ExactParams params;
     params.warm_start = 0.5;
     return exact_.solve(floored(set, l), params);
-  }
-
-  static constexpr const char* kInfeasible =
-      "no contact forces within the friction cones hold the object (exact solver)";
-
-  // The first reason stays.
-  void lose(const char* reason) {
-    if (lost_reason_ == nullptr) lost_reason_ = reason;
   }
 
   // 1 at the break, ramping to 0 over break_ramp; 0 at once when break_ramp is 0 (the
@@ -573,7 +554,7 @@ class GraspController final : public Controller {
     cmd.desired_force_W.setZero();
     Vector3d F_d = Vector3d::Zero();
     bool force_control = false;
-    switch (stopped_ ? FingerMode::kWithdrawn : fingers_[f].mode) {
+    switch (monitor_.stopped() ? FingerMode::kWithdrawn : fingers_[f].mode) {
       case FingerMode::kApproach:
       case FingerMode::kWithdrawn:
         break;
@@ -633,8 +614,8 @@ class GraspController final : public Controller {
       cmd.q_ref = fingers_[f].q_ref;
       const bool on_path =
           fingers_[f].mode == FingerMode::kApproach || fingers_[f].mode == FingerMode::kMoving;
-      cmd.qd_ref = on_path && !stopped_ ? fingers_[f].qd_ref
-                                        : model::JointVector(model::JointVector::Zero(n));
+      cmd.qd_ref = on_path && !monitor_.stopped() ? fingers_[f].qd_ref
+                                                  : model::JointVector(model::JointVector::Zero(n));
       return;
     }
     const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
@@ -827,7 +808,7 @@ class GraspController final : public Controller {
   }
 
   Phase phase_at(double t) const {
-    if (lost_reason_ != nullptr) return Phase::kLost;
+    if (monitor_.lost()) return Phase::kLost;
     for (std::size_t f = 0; f < fingers_.size(); ++f)
       if (!fingers_[f].release_is_regrasp && (fingers_[f].mode == FingerMode::kReleasing ||
                                               fingers_[f].mode == FingerMode::kWithdrawn))
@@ -856,10 +837,9 @@ class GraspController final : public Controller {
   gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
   ForceMethod* method_;               // the caller's, in place of the solvers, or null
   gfo::HandSigmaSolver solver_;
-  gfo::HandExactSolver exact_;         // the exact policy's solver, and the judge of infeasibility
-  const char* lost_reason_ = nullptr;  // set when the grasp is lost (see lose())
-  bool stopped_ = false;               // the fingers hold still since the grasp was lost
-  double mass_, friction_;             // the model's (ControlConfig::model)
+  gfo::HandExactSolver exact_;  // the exact policy's solver, and the judge of infeasibility
+  GraspMonitor monitor_;
+  double mass_, friction_;  // the model's (ControlConfig::model)
   Matrix3d inertia_B_;
   Vector3d p_start_;  // the pose the path starts from: sensed, frozen at the lift
   double yaw_start_;
