@@ -19,6 +19,7 @@
 #include "handsim/control/finger_state.h"
 #include "handsim/control/gait_planner.h"
 #include "handsim/control/grasp_monitor.h"
+#include "handsim/control/object_motion.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/gfo/sigma_solver.h"
 
@@ -52,17 +53,10 @@ using Eigen::Matrix3d;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 
-// Minimum-jerk blend s(tau), tau in [0, 1], with its first two time derivatives.
-struct Blend {
-  double s, ds, dds;
-};
-Blend min_jerk(double t, double duration) {
-  if (t <= 0) return {0, 0, 0};
-  if (t >= duration) return {1, 0, 0};
-  const double x = t / duration;
-  const double x3 = x * x * x;
-  return {x3 * (10 - 15 * x + 6 * x * x), x * x * (30 - 60 * x + 30 * x * x) / duration,
-          x * (60 - 180 * x + 120 * x * x) / (duration * duration)};
+// A config made in code without a model (mass 0) gets the truth, as the loader's
+// default does.
+ObjectBelief belief_of(const ControlConfig& config, const model::WorldModel& world) {
+  return config.model.mass > 0 ? config.model : true_object_model(world.object);
 }
 
 class GraspController final : public Controller {
@@ -72,7 +66,11 @@ class GraspController final : public Controller {
         grasp_(config.grasp),
         world_(world),
         geometry_(world.object),
-        method_(method) {
+        method_(method),
+        // The scene's pose only checks that the fingers can reach an object placed as
+        // the file says; from the first period on the plan follows the sensed pose.
+        motion_(config.grasp, belief_of(config, world), world.physics.gravity, config.period,
+                world.object.position_W, world.object.yaw) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
     fingers_.resize(n);
@@ -89,17 +87,9 @@ class GraspController final : public Controller {
       fi.method_now_W = none;
       root_W_.push_back(kinematics_[f].link_pose(fi.q_ref, -1) * world.fingers[f].joints[0].anchor);
     }
-    // A config made in code without a model (mass 0) gets the truth, as the loader's
-    // default does.
-    const ObjectBelief model =
-        config.model.mass > 0 ? config.model : true_object_model(world.object);
+    const ObjectBelief model = belief_of(config, world);
     mass_ = model.mass;
     friction_ = model.friction;
-    inertia_B_ = model.inertia;
-    // The scene's pose only checks that the fingers can reach an object placed as the file
-    // says; from the first period on the plan follows the sensed pose.
-    p_start_ = world.object.position_W;
-    yaw_start_ = world.object.yaw;
     if (const int f = approach_targets(); f >= 0) {
       char clearance[32];
       std::snprintf(clearance, sizeof clearance, "%g", grasp_.clearance);
@@ -116,7 +106,7 @@ class GraspController final : public Controller {
       for (FingerState& fi : fingers_)
         if (fi.mode == FingerMode::kApproach) fi.mode = FingerMode::kClosing;
     } else if (e.event == Event::kLift) {
-      lift_time_ = e.time;
+      motion_.lift(e.time);
     } else if ((e.event == Event::kBreak || e.event == Event::kRegrasp) && e.finger >= 0) {
       // A regrasp of a finger that does not hold the object (yet) is a no-op.
       if (e.event == Event::kRegrasp && fingers_[e.finger].mode != FingerMode::kGrasping) return;
@@ -124,17 +114,14 @@ class GraspController final : public Controller {
       fingers_[e.finger].release_t = e.time;
       fingers_[e.finger].release_is_regrasp = e.event == Event::kRegrasp;
     } else if (e.event == Event::kTurn) {
-      turn_base_ += turn_amount_;  // the turn before it has ended (the loader checks)
-      turn_t0_ = e.time;
-      turn_amount_ = e.yaw;
-      turn_duration_ = e.duration;
+      motion_.turn(e.time, e.yaw, e.duration);
     }
   }
 
   void update(double t, const model::Sensors& s, ControlOutput& out) override {
     follow_sensed_pose(s);
     follow_approach_path(t);
-    const ObjectTarget target = object_target(t, s);
+    const ObjectTarget target = motion_.target(t, s, !monitor_.lost());
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = solve_forces(set, t, out);
     out.grasp_lost = monitor_.lost();
@@ -188,44 +175,6 @@ class GraspController final : public Controller {
     if (!c.checked) return;
     c.residual_force = (sum.head<3>() - Q.head<3>()).norm();
     c.residual_moment = (sum.tail<3>() - Q.tail<3>()).norm();
-  }
-
-  // The object's desired pose at t and the wrench Q the fingers must apply to follow it.
-  struct ObjectTarget {
-    Vector3d p_d;
-    Quaterniond q_d;
-    Matrix3d R;  // the object's sensed orientation
-    gfo::Vector6d Q;
-  };
-  ObjectTarget object_target(double t, const model::Sensors& s) {
-    const Blend b =
-        lift_time_ >= 0 ? min_jerk(t - lift_time_, grasp_.lift_duration) : Blend{0, 0, 0};
-    const Vector3d dp = grasp_.target_position_W - p_start_;
-    const Vector3d p_d = p_start_ + b.s * dp, v_d = b.ds * dp, a_d = b.dds * dp;
-    // The lift turns the object by what the turn events leave of the target yaw.
-    const double dyaw = grasp_.target_yaw - grasp_.turns_total - yaw_start_;
-    const Blend turn = turn_t0_ >= 0 ? min_jerk(t - turn_t0_, turn_duration_) : Blend{0, 0, 0};
-    const double yaw_d = yaw_start_ + b.s * dyaw + turn_base_ + turn.s * turn_amount_;
-    if (lift_time_ >= 0 && grasp_.ki > 0 && !monitor_.lost()) {
-      const double cap = kIntegralShare * std::abs(world_.physics.gravity) / grasp_.ki;
-      integral_ = (integral_ + config_.period * (p_d - s.p_WO)).cwiseMax(-cap).cwiseMin(cap);
-    }
-    const Vector3d w_d = Vector3d::UnitZ() * (b.ds * dyaw + turn.ds * turn_amount_),
-                   dw_d = Vector3d::UnitZ() * (b.dds * dyaw + turn.dds * turn_amount_);
-    ObjectTarget target;
-    target.p_d = p_d;
-    target.q_d = Quaterniond(Eigen::AngleAxisd(yaw_d, Vector3d::UnitZ()));
-    target.R = s.q_WO.toRotationMatrix();
-    const Matrix3d& R = target.R;
-    const Eigen::AngleAxisd err(target.q_d.toRotationMatrix() * R.transpose());
-    const Vector3d e_R = err.angle() * err.axis();
-    const Matrix3d I_W = R * inertia_B_ * R.transpose();
-    target.Q.head<3>() = mass_ * (a_d + grasp_.kv * (v_d - s.v_WO) + grasp_.kp * (p_d - s.p_WO) +
-                                  grasp_.ki * integral_) +
-                         mass_ * world_.physics.gravity * Vector3d::UnitZ();
-    target.Q.tail<3>() =
-        I_W * (dw_d + grasp_.kw * (w_d - s.w_WO) + grasp_.kr * e_R) + s.w_WO.cross(I_W * s.w_WO);
-    return target;
   }
 
   // The contacts of this period's solve, their starting weights, and the wrench they
@@ -665,7 +614,7 @@ class GraspController final : public Controller {
   // met off its faces' centres).
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const {
     if (fingers_[f].has_regrasped) return fingers_[f].regrasp_O;
-    return geometry_.grasp_point(R.transpose() * (root_W_[f] - p_start_));
+    return geometry_.grasp_point(R.transpose() * (root_W_[f] - motion_.p_start()));
   }
   // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const {
@@ -687,7 +636,7 @@ class GraspController final : public Controller {
         others.push_back({R.transpose() * (s.fingers[j].contact_point_W - s.p_WO),
                           world_.fingers[j].tip_radius});
     bool fits;
-    fingers_[f].regrasp_O = regrasp_contact(geometry_, R, root_W_[f] - p_start_, grasp_,
+    fingers_[f].regrasp_O = regrasp_contact(geometry_, R, root_W_[f] - motion_.p_start(), grasp_,
                                             world_.fingers[f].tip_radius, others, fits);
     fingers_[f].has_regrasped = true;
     const model::SurfacePoint sp = fingers_[f].regrasp_O;
@@ -728,14 +677,16 @@ class GraspController final : public Controller {
   }
 
   // Pre-grasp: the tip `clearance` off its grasp point along the outward normal, for the
-  // object at p_start_, yaw_start_: approach_to_W and its joints goal_q. Returns the
+  // object at the path's start (ObjectMotion): approach_to_W and its joints goal_q.
+  // Returns the
   // first finger that cannot reach its point (its goal is left as it was), or -1.
   int approach_targets() {
     int unreachable = -1;
-    const Matrix3d R = Eigen::AngleAxisd(yaw_start_, Vector3d::UnitZ()).toRotationMatrix();
+    const Vector3d& p_start = motion_.p_start();
+    const Matrix3d R = Eigen::AngleAxisd(motion_.yaw_start(), Vector3d::UnitZ()).toRotationMatrix();
     for (std::size_t f = 0; f < kinematics_.size(); ++f) {
       const model::SurfacePoint sp = grasp_point_of(static_cast<int>(f), R);
-      const Vector3d target = p_start_ + R * sp.point_O +
+      const Vector3d target = p_start + R * sp.point_O +
                               R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
       model::JointVector q;
       if (kinematics_[f].inverse(target, fingers_[f].goal_q, q, kTargetTolerance)) {
@@ -745,22 +696,17 @@ class GraspController final : public Controller {
         unreachable = static_cast<int>(f);
       }
     }
-    planned_p_ = p_start_;
-    planned_yaw_ = yaw_start_;
+    planned_p_ = p_start;
+    planned_yaw_ = motion_.yaw_start();
     return unreachable;
   }
 
-  // Until the lift, the path starts at the sensed pose; before the grasp the pre-grasp
-  // points follow it. At the lift the start is frozen.
+  // Until the lift, the path starts at the sensed pose (ObjectMotion); before the grasp
+  // the pre-grasp points follow it.
   void follow_sensed_pose(const model::Sensors& s) {
-    if (lift_captured_) return;
-    const Matrix3d R = s.q_WO.toRotationMatrix();
-    p_start_ = s.p_WO;
-    yaw_start_ = std::atan2(R(1, 0), R(0, 0));
-    if (lift_time_ >= 0) lift_captured_ = true;
-    if (grasping_) return;
-    const double dyaw = std::remainder(yaw_start_ - planned_yaw_, 2 * M_PI);
-    if ((p_start_ - planned_p_).norm() > kReplanDistance || std::abs(dyaw) > kReplanAngle)
+    if (!motion_.follow_sensed_pose(s) || grasping_) return;
+    const double dyaw = std::remainder(motion_.yaw_start() - planned_yaw_, 2 * M_PI);
+    if ((motion_.p_start() - planned_p_).norm() > kReplanDistance || std::abs(dyaw) > kReplanAngle)
       unreachable_ = approach_targets();
   }
 
@@ -816,8 +762,8 @@ class GraspController final : public Controller {
     for (std::size_t f = 0; f < fingers_.size(); ++f)
       if (fingers_[f].release_is_regrasp && fingers_[f].mode != FingerMode::kGrasping)
         return Phase::kRegrasp;
-    if (turn_t0_ >= 0 && t - turn_t0_ < turn_duration_) return Phase::kTurn;
-    if (lift_time_ >= 0) return t - lift_time_ < grasp_.lift_duration ? Phase::kLift : Phase::kHold;
+    if (motion_.turning(t)) return Phase::kTurn;
+    if (motion_.lifted()) return motion_.lifting(t) ? Phase::kLift : Phase::kHold;
     if (grasping_) return Phase::kGrasp;
     return Phase::kApproach;
   }
@@ -831,24 +777,17 @@ class GraspController final : public Controller {
   std::vector<FingerState> fingers_;  // one per finger
   double approach_t0_ = -1;           // s: the first period's time
   std::vector<Occupant> occupants_;   // start_move()'s, reserved: no allocation
-  // The turn events: the sum of those before the current one (rad), and the current one.
-  double turn_base_ = 0, turn_t0_ = -1, turn_amount_ = 0, turn_duration_ = 1;
   std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
   gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
   ForceMethod* method_;               // the caller's, in place of the solvers, or null
   gfo::HandSigmaSolver solver_;
   gfo::HandExactSolver exact_;  // the exact policy's solver, and the judge of infeasibility
   GraspMonitor monitor_;
+  ObjectMotion motion_;
   double mass_, friction_;  // the model's (ControlConfig::model)
-  Matrix3d inertia_B_;
-  Vector3d p_start_;  // the pose the path starts from: sensed, frozen at the lift
-  double yaw_start_;
-  bool lift_captured_ = false;
-  Vector3d planned_p_;  // the pose the pre-grasp points were planned for
+  Vector3d planned_p_;      // the pose the pre-grasp points were planned for
   double planned_yaw_ = 0;
   int unreachable_ = -1;  // a finger that cannot reach its pre-grasp point, or -1
-  double lift_time_ = -1;
-  Vector3d integral_ = Vector3d::Zero();  // m s: of the position error, from the lift
   bool grasping_ = false;
   bool had_solution_ = false;
   unsigned contact_set_ = 0;    // bit f: finger f in the solve

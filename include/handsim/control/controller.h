@@ -90,10 +90,7 @@ inline const char* to_string(SolverPolicy p) { return kSolverPolicyNames[static_
 inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast<int>(f)]; }
 
 // The grasp controller of the screwing task (controller: grasp). Its law, every period:
-//   object:  Q_f = M (a_d + kv (v_d - v) + kp (p_d - p) + ki int(p_d - p) + g e_z)  [N]
-//            Q_m = I_W (dw_d + kw (w_d - w) + kr e_R) + w x I_W w                   [N m]
-//            with (p_d, R_d) a minimum-jerk path from the pose at `lift` to the target,
-//            e_R the rotation vector of R_d R^T, I_W the object's inertia in world axes;
+//   object:  the wrench Q that follows the object's path (object_motion.h);
 //   forces:  F_d from the solver (`solver`) on the sensed contacts with friction_margin x
 //            mu, ramped in over squeeze_ramp after first contact, out over break_ramp;
 //   fingers: tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q)                        [N m]
