@@ -75,7 +75,8 @@ target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SO
 gtest_discover_tests(control_test PROPERTIES LABELS unit)
 
 # Control's units on hand-made states: no YAML, no other layer than their own and below.
-add_executable(control_unit_test control/grasp_monitor_test.cpp control/object_motion_test.cpp)
+add_executable(control_unit_test control/grasp_monitor_test.cpp control/object_motion_test.cpp
+  control/force_distribution_test.cpp)
 target_link_libraries(control_unit_test PRIVATE handsim_control GTest::gtest_main)
 gtest_discover_tests(control_unit_test PROPERTIES LABELS unit)
 

@@ -6,22 +6,18 @@
 // object comes from its sensors and from ControlConfig::model, never from the scene.
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <span>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 #include "handsim/control/controller.h"
 #include "handsim/control/finger_state.h"
+#include "handsim/control/force_distribution.h"
 #include "handsim/control/gait_planner.h"
 #include "handsim/control/grasp_monitor.h"
 #include "handsim/control/object_motion.h"
-#include "handsim/gfo/exact_solver.h"
-#include "handsim/gfo/sigma_solver.h"
 
 #include <Eigen/LU>
 
@@ -34,10 +30,6 @@ constexpr double kTargetTolerance = 1e-6;
 // far from where they were planned for (m, rad): far above sensor noise, far below the
 // clearance.
 constexpr double kReplanDistance = 1e-3, kReplanAngle = 0.02;
-// sigma_exact: after the sigma method fails to converge, the exact solver serves the same
-// contact set for this many periods before the sigma method is tried again, rather than
-// spend the whole evaluation budget every period on a grasp it cannot solve.
-constexpr int kSigmaRetryPeriods = 10;
 // 1/s: how fast a redundant finger's extra joints return to their posture (its
 // null-space rule, command_finger()): a tenth of the control rate, so that a period's
 // held rates overshoot nothing.
@@ -66,11 +58,12 @@ class GraspController final : public Controller {
         grasp_(config.grasp),
         world_(world),
         geometry_(world.object),
-        method_(method),
         // The scene's pose only checks that the fingers can reach an object placed as
         // the file says; from the first period on the plan follows the sensed pose.
         motion_(config.grasp, belief_of(config, world), world.physics.gravity, config.period,
-                world.object.position_W, world.object.yaw) {
+                world.object.position_W, world.object.yaw),
+        forces_(config.grasp, belief_of(config, world).mass, belief_of(config, world).friction,
+                world.physics.gravity, method, fingers_, monitor_) {
     for (const auto& f : world.fingers) kinematics_.emplace_back(f);
     const int n = static_cast<int>(world.fingers.size());
     fingers_.resize(n);
@@ -123,7 +116,7 @@ class GraspController final : public Controller {
     follow_approach_path(t);
     const ObjectTarget target = motion_.target(t, s, !monitor_.lost());
     ContactSet set = contacts_in_solve(t, s, target.Q);
-    const bool solved = solve_forces(set, t, out);
+    const bool solved = forces_.distribute(set, t, out);
     out.grasp_lost = monitor_.lost();
     out.grasp_lost_reason = to_string(monitor_.reason());
     const int n = static_cast<int>(kinematics_.size());
@@ -151,7 +144,8 @@ class GraspController final : public Controller {
     c = {};
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f)
       if (fingers_[f].mode == FingerMode::kGrasping && fingers_[f].contact_t >= 0 &&
-          t - fingers_[f].contact_t < grasp_.squeeze_ramp - 1e-9 && !joining(f, t))
+          t - fingers_[f].contact_t < grasp_.squeeze_ramp - 1e-9 &&
+          !joining(fingers_[f], t, grasp_.squeeze_ramp))
         return;
     gfo::Vector6d sum = gfo::Vector6d::Zero();
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
@@ -177,21 +171,6 @@ class GraspController final : public Controller {
     c.residual_moment = (sum.tail<3>() - Q.tail<3>()).norm();
   }
 
-  // The contacts of this period's solve, their starting weights, and the wrench they
-  // must apply.
-  struct ContactSet {
-    int m = 0;
-    std::array<int, gfo::kHandMaxContacts> ids{};  // finger of each contact
-    std::array<gfo::Contact, gfo::kHandMaxContacts> contacts{};
-    std::array<double, gfo::kHandMaxContacts> sigma0{};
-    gfo::Vector6d Q_rest;  // Q minus what releasing and joining fingers apply
-    // Regrasping fingers whose force still ramps in: out of the solve, their forces
-    // prescribed (join_forces()).
-    int joins = 0;
-    std::array<int, gfo::kHandMaxContacts> join_ids{};
-    std::array<gfo::Contact, gfo::kHandMaxContacts> join_contacts{};
-    bool enough() const { return m >= gfo::min_contacts(gfo::ContactModel::kPoint); }
-  };
   // Also advances the fingers that touched the object to kGrasping.
   ContactSet contacts_in_solve(double t, const model::Sensors& s, const gfo::Vector6d& Q) {
     ContactSet set;
@@ -213,7 +192,8 @@ class GraspController final : public Controller {
       fingers_[f].last_normal_out_W = -fs.normal_W;
       const double mu = grasp_.friction_margin * friction_;  // the planning mu
       const gfo::Contact contact{fs.contact_point_W - s.p_WO, fs.normal_W.normalized(), mu, 1.0};
-      if (joining(f, t) && set.m + set.joins < gfo::kHandMaxContacts) {
+      if (joining(fingers_[f], t, grasp_.squeeze_ramp) &&
+          set.m + set.joins < gfo::kHandMaxContacts) {
         set.join_ids[set.joins] = f;
         set.join_contacts[set.joins++] = contact;
         continue;
@@ -229,258 +209,8 @@ class GraspController final : public Controller {
       }
     }
     for (int i = 0; i < set.m; ++i)
-      if (set.sigma0[i] == 0.0) set.sigma0[i] = cold_weight(set, i);
+      if (set.sigma0[i] == 0.0) set.sigma0[i] = forces_.cold_weight(set, i);
     return set;
-  }
-
-  // The solve, once three fingers hold the object, by the policy of grasp_.solver. The
-  // friction margin is a preference: what cannot be solved with it is tried with the full
-  // coefficient. A result that did not converge is never applied: the fingers keep their
-  // last forces. True when solved_force_ holds this period's forces.
-  bool solve_forces(ContactSet& set, double t, ControlOutput& out) {
-    if (method_ != nullptr) {
-      for (FingerState& fi : fingers_) {
-        std::swap(fi.method_prev_W, fi.method_now_W);
-        fi.method_now_W.setConstant(std::numeric_limits<double>::quiet_NaN());
-      }
-    }
-    out.iterations = 0;
-    out.exact_iterations = 0;
-    out.solve_us = 0;
-    out.solve_status = "";
-    out.forces_from = ForcesFrom::kNone;
-    monitor_.check_fingers(fingers_, had_solution_);
-    if (!set.enough()) return false;
-    const auto t0 = std::chrono::steady_clock::now();
-    join_forces(set, t, out);
-    bool solved;
-    if (method_ != nullptr) {
-      solved = solve_by_method(set, out);
-    } else if (grasp_.solver == SolverPolicy::kExact) {
-      solved = solve_exact(set, out);
-    } else if (grasp_.solver == SolverPolicy::kSigmaExact && exact_periods_left_ > 0 &&
-               finger_bits(set) == contact_set_) {
-      --exact_periods_left_;
-      solved = solve_exact(set, out);
-    } else {
-      solved = solve_sigma(set, out);
-    }
-    out.solve_us =
-        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    if (!solved) return false;
-    had_solution_ = true;
-    return true;
-  }
-
-  // A regrasping finger back in contact ramps its force in over squeeze_ramp, from the
-  // closing force to its share of the grasp with it: the sigma method's on every contact
-  // (solver_join_, its own warm start), or the exact solver's where that does not
-  // converge. The others then share Q less what it applies, so the object feels no step;
-  // at the ramp's end it joins their solve with the weight it ramped in with.
-  void join_forces(ContactSet& set, double t, ControlOutput& out) {
-    if (set.joins == 0) return;
-    ContactSet all = set;
-    for (int j = 0; j < set.joins; ++j) {
-      all.ids[all.m] = set.join_ids[j];
-      all.contacts[all.m++] = set.join_contacts[j];
-    }
-    for (int i = 0; i < all.m; ++i) {
-      const int f = all.ids[i];
-      all.sigma0[i] = fingers_[f].sigma_join > 0 ? fingers_[f].sigma_join : fingers_[f].sigma;
-      if (all.sigma0[i] <= 0) all.sigma0[i] = cold_weight(all, i);
-    }
-    std::array<Vector3d, gfo::kHandMaxContacts> target{};
-    if (method_ != nullptr) {
-      if (!ask_method(all, target))
-        for (int i = 0; i < all.m; ++i) target[i] = grasp_.close_force * all.contacts[i].n_W;
-    } else {
-      join_targets(all, out, target);
-    }
-    for (int j = 0; j < set.joins; ++j) {
-      const int f = set.join_ids[j];
-      const gfo::Contact& c = set.join_contacts[j];
-      const double k = std::min(1.0, (t - fingers_[f].contact_t) / grasp_.squeeze_ramp);
-      const Vector3d F = (1 - k) * grasp_.close_force * c.n_W + k * target[set.m + j];
-      fingers_[f].join_force_W = F;
-      set.Q_rest.head<3>() -= F;
-      set.Q_rest.tail<3>() -= c.p_OC_W.cross(F);
-    }
-  }
-  // The forces of every contact, the joining ones included, by the sigma method (its own
-  // warm start), else the exact solver, else the closing force.
-  void join_targets(ContactSet& all, ControlOutput& out,
-                    std::array<Vector3d, gfo::kHandMaxContacts>& target) {
-    const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
-                                  world_.physics.gravity};
-    const double floor = grasp_.sigma_min_normal_force;
-    const auto& r = solver_join_.solve(floored(all, floor), params,
-                                       std::span<const double>(all.sigma0.data(), all.m));
-    out.iterations += r.iterations;
-    if (r.status == gfo::SolveStatus::kConverged) {
-      for (int i = 0; i < all.m; ++i) {
-        fingers_[all.ids[i]].sigma_join = r.sigma(i);
-        target[i] = r.force(i) + floor * all.contacts[i].n_W;
-      }
-    } else {
-      const auto& e = exact_with_floor(all, grasp_.min_normal_force);
-      out.exact_iterations += e.iterations;
-      for (int i = 0; i < all.m; ++i)
-        target[i] = e.optimal()
-                        ? Vector3d(e.force(i) + grasp_.min_normal_force * all.contacts[i].n_W)
-                        : Vector3d(grasp_.close_force * all.contacts[i].n_W);
-    }
-  }
-
-  // The caller's method in place of the solver (ForceMethod).
-  bool solve_by_method(const ContactSet& set, ControlOutput& out) {
-    std::array<Vector3d, gfo::kHandMaxContacts> F{};
-    const bool given = ask_method(set, F);
-    out.solve_status = given ? "given" : "not_given";
-    if (!given) return false;
-    for (int i = 0; i < set.m; ++i) solved_force_[i] = F[i];
-    out.forces_from = ForcesFrom::kUser;
-    return true;
-  }
-  // True when the method gave a finite force for every contact of `set`.
-  bool ask_method(const ContactSet& set, std::array<Vector3d, gfo::kHandMaxContacts>& F) {
-    std::array<Vector3d, gfo::kHandMaxContacts> previous;
-    for (int i = 0; i < set.m; ++i) previous[i] = fingers_[set.ids[i]].method_prev_W;
-    const auto m = static_cast<std::size_t>(set.m);
-    const ForceQuery query{problem_of(set), std::span<const int>(set.ids.data(), m),
-                           std::span<const Vector3d>(previous.data(), m)};
-    if (!method_->forces(query, std::span<Vector3d>(F.data(), m))) return false;
-    for (int i = 0; i < set.m; ++i)
-      if (!F[i].allFinite()) return false;
-    for (int i = 0; i < set.m; ++i) fingers_[set.ids[i]].method_now_W = F[i];
-    return true;
-  }
-  // Contact i's cold weight by the method's rule, M g / (mu_i m), m the contacts in the
-  // solve.
-  double cold_weight(const ContactSet& set, int i) const {
-    return mass_ * world_.physics.gravity / (set.contacts[i].mu * set.m);
-  }
-  // Finger f regrasped and touched the object less than squeeze_ramp ago.
-  bool joining(int f, double t) const {
-    return fingers_[f].has_regrasped && fingers_[f].mode == FingerMode::kGrasping &&
-           t - fingers_[f].contact_t < grasp_.squeeze_ramp;
-  }
-
-  static unsigned finger_bits(const ContactSet& set) {
-    unsigned bits = 0;
-    for (int i = 0; i < set.m; ++i) bits |= 1u << set.ids[i];
-    return bits;
-  }
-
-  gfo::GraspProblem problem_of(const ContactSet& set) const {
-    return {gfo::ContactModel::kPoint,
-            std::span<const gfo::Contact>(set.contacts.data(), static_cast<std::size_t>(set.m)),
-            set.Q_rest, mass_};
-  }
-  // The problem for the forces G_i beyond a floor of l along each normal: F_i = l n_i +
-  // G_i with G_i in the cone has f_n >= l and a friction ratio below mu. The G_i apply what
-  // the floor forces do not: Q - sum_i W_i l n_i.
-  gfo::GraspProblem floored(const ContactSet& set, double l) const {
-    gfo::GraspProblem problem = problem_of(set);
-    if (l == 0) return problem;  // the paper's method, every period of most runs
-    for (int i = 0; i < set.m; ++i) {
-      const Vector3d F = l * set.contacts[i].n_W;
-      problem.wrench_W.head<3>() -= F;
-      problem.wrench_W.tail<3>() -= set.contacts[i].p_OC_W.cross(F);
-    }
-    return problem;
-  }
-  void set_mu(ContactSet& set, double mu) const {
-    for (int i = 0; i < set.m; ++i) set.contacts[i].mu = mu;
-  }
-
-  // The sigma method, warm-started per finger, at the planning mu; a contact set that
-  // fails with it keeps the full mu (policy sigma). Under sigma_exact, the exact solver
-  // takes a period the sigma method does not converge in.
-  bool solve_sigma(ContactSet& set, ControlOutput& out) {
-    const int m = set.m;
-    const gfo::SigmaParams params{grasp_.alpha, grasp_.dead_band, grasp_.max_iterations,
-                                  world_.physics.gravity};
-    const double floor = grasp_.sigma_min_normal_force;
-    const gfo::GraspProblem problem = floored(set, floor);
-    const std::span<const double> sigma0(set.sigma0.data(), m);
-    // A new contact set gets the margin again.
-    const unsigned fingers = finger_bits(set);
-    if (fingers != contact_set_) {
-      contact_set_ = fingers;
-      use_margin_ = grasp_.friction_margin < 1;
-    }
-    if (!use_margin_) set_mu(set, friction_);
-    const auto* r = &solver_.solve(problem, params, sigma0);
-    out.iterations = r->iterations;
-    if (r->status != gfo::SolveStatus::kConverged && use_margin_ &&
-        grasp_.solver == SolverPolicy::kSigma) {
-      use_margin_ = false;
-      set_mu(set, friction_);
-      r = &solver_.solve(problem, params, sigma0);
-      out.iterations += r->iterations;
-    }
-    out.solve_status = gfo::to_string(r->status);
-    if (r->status == gfo::SolveStatus::kDegenerateGrasp) {
-      monitor_.lose(LossReason::kDegenerate);
-      return false;
-    }
-    if (r->status == gfo::SolveStatus::kConverged) {
-      for (int i = 0; i < m; ++i) {
-        fingers_[set.ids[i]].sigma = r->sigma(i);
-        solved_force_[i] = r->force(i) + floor * set.contacts[i].n_W;
-      }
-      out.forces_from = ForcesFrom::kSigma;
-      return true;
-    }
-    if (grasp_.solver == SolverPolicy::kSigmaExact) {
-      exact_periods_left_ = kSigmaRetryPeriods;
-      return solve_exact(set, out);
-    }
-    // The sigma method cannot tell a grasp it fails on from one that cannot hold: the
-    // exact solver can. Once the grasp is lost it has nothing to add.
-    if (had_solution_ && !monitor_.lost()) {
-      set_mu(set, friction_);
-      if (exact_.solve(problem_of(set)).status == gfo::ExactStatus::kInfeasible)
-        monitor_.lose(LossReason::kInfeasible);
-    }
-    return false;
-  }
-
-  // The exact optimum with every normal force at least min_normal_force, at the planning
-  // mu, then at the full mu; infeasible at the full mu even without the floor, the grasp
-  // is lost.
-  bool solve_exact(ContactSet& set, ControlOutput& out) {
-    const double floor = grasp_.min_normal_force;
-    const double planning_mu = grasp_.friction_margin * friction_;
-    for (const auto& [mu, l] :
-         {std::pair{planning_mu, floor}, std::pair{friction_, floor}, std::pair{friction_, 0.0}}) {
-      set_mu(set, mu);
-      const auto& r = exact_with_floor(set, l);
-      out.exact_iterations += r.iterations;
-      out.solve_status = gfo::to_string(r.status);
-      if (r.status == gfo::ExactStatus::kDegenerateGrasp) {
-        monitor_.lose(LossReason::kDegenerate);
-        return false;
-      }
-      if (r.optimal()) {
-        for (int i = 0; i < set.m; ++i) solved_force_[i] = r.force(i) + l * set.contacts[i].n_W;
-        out.forces_from = ForcesFrom::kExact;
-        return true;
-      }
-      if (r.status != gfo::ExactStatus::kInfeasible) return false;  // not converged: hold
-    }
-    if (had_solution_) monitor_.lose(LossReason::kInfeasible);
-    return false;
-  }
-
-  // Every normal force at least l: F_i = l n_i + G_i with G_i in the cone, the cone's
-  // apex moved l along the normal into the object, so that f_n >= l and the friction
-  // ratio stays below mu. The G_i are the smallest that apply what the floor forces do
-  // not: Q - sum_i W_i l n_i. Returns the solver's result for the G_i.
-  const gfo::HandExactSolver::Result& exact_with_floor(ContactSet& set, double l) {
-    gfo::ExactParams params;
-    params.warm_start = 0.5;
-    return exact_.solve(floored(set, l), params);
   }
 
   // 1 at the break, ramping to 0 over break_ramp; 0 at once when break_ramp is 0 (the
@@ -518,20 +248,20 @@ class GraspController final : public Controller {
         return;
       case FingerMode::kGrasping: {
         F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
-        if (fs.in_contact && joining(f, t)) {
+        if (fs.in_contact && joining(fingers_[f], t, grasp_.squeeze_ramp)) {
           F_d = fingers_[f].join_force_W;  // join_forces()
           force_control = true;
           fingers_[f].last_force_W = F_d;
           break;
         }
-        if (!solved && set.enough() && had_solution_)
+        if (!solved && set.enough() && forces_.had_solution())
           F_d = fingers_[f].last_force_W;  // the solver failed this period: hold the last forces
         if (solved) {
           for (int i = 0; i < set.m; ++i)
             if (set.ids[i] == f) {
               // Ramp from the closing force to the solver's over squeeze_ramp.
               const double k = std::min(1.0, (t - fingers_[f].contact_t) / grasp_.squeeze_ramp);
-              F_d = (1 - k) * F_d + k * solved_force_[i];
+              F_d = (1 - k) * F_d + k * forces_.solved_force(i);
             }
         }
         force_control = true;
@@ -777,22 +507,14 @@ class GraspController final : public Controller {
   std::vector<FingerState> fingers_;  // one per finger
   double approach_t0_ = -1;           // s: the first period's time
   std::vector<Occupant> occupants_;   // start_move()'s, reserved: no allocation
-  std::array<Vector3d, gfo::kHandMaxContacts> solved_force_{};
-  gfo::HandSigmaSolver solver_join_;  // join_forces()' solver, with its own warm start
-  ForceMethod* method_;               // the caller's, in place of the solvers, or null
-  gfo::HandSigmaSolver solver_;
-  gfo::HandExactSolver exact_;  // the exact policy's solver, and the judge of infeasibility
   GraspMonitor monitor_;
   ObjectMotion motion_;
-  double mass_, friction_;  // the model's (ControlConfig::model)
-  Vector3d planned_p_;      // the pose the pre-grasp points were planned for
+  ForceDistribution forces_;  // over fingers_ and monitor_
+  double mass_, friction_;    // the model's (ControlConfig::model)
+  Vector3d planned_p_;        // the pose the pre-grasp points were planned for
   double planned_yaw_ = 0;
   int unreachable_ = -1;  // a finger that cannot reach its pre-grasp point, or -1
   bool grasping_ = false;
-  bool had_solution_ = false;
-  unsigned contact_set_ = 0;    // bit f: finger f in the solve
-  bool use_margin_ = true;      // plan with friction_margin x mu for this contact set
-  int exact_periods_left_ = 0;  // sigma_exact: periods before the sigma method is retried
 };
 
 }  // namespace
