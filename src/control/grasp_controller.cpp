@@ -13,13 +13,12 @@
 #include <string>
 
 #include "handsim/control/controller.h"
+#include "handsim/control/finger_command.h"
 #include "handsim/control/finger_state.h"
 #include "handsim/control/force_distribution.h"
 #include "handsim/control/gait_planner.h"
 #include "handsim/control/grasp_monitor.h"
 #include "handsim/control/object_motion.h"
-
-#include <Eigen/LU>
 
 namespace handsim::control {
 
@@ -30,10 +29,6 @@ constexpr double kTargetTolerance = 1e-6;
 // far from where they were planned for (m, rad): far above sensor noise, far below the
 // clearance.
 constexpr double kReplanDistance = 1e-3, kReplanAngle = 0.02;
-// 1/s: how fast a redundant finger's extra joints return to their posture (its
-// null-space rule, command_finger()): a tenth of the control rate, so that a period's
-// held rates overshoot nothing.
-constexpr double kPostureRate = 10;
 
 ObjectBelief true_object_model(const model::ObjectModel& object) {
   return {object.mass, object.friction, model::object_inertia(object)};
@@ -241,10 +236,7 @@ class GraspController final : public Controller {
         // Close in along the face's inward normal at close_speed until the simulator
         // reports contact: a velocity command through the joints' damping, so that the tip
         // meets the face moving along its normal and nothing pushes it along the face.
-        cmd.tau_ff = gq;
-        cmd.kp = 0;
-        cmd.q_ref = fs.q;
-        cmd.qd_ref = kinematics_[f].rates_for(fs.q, grasp_.close_speed * face_normal_in(f, R));
+        closing_command(kinematics_[f], fs, gq, grasp_.close_speed * face_normal_in(f, R), cmd);
         return;
       case FingerMode::kGrasping: {
         F_d = grasp_.close_force * (fs.in_contact ? fs.normal_W : face_normal_in(f, R));
@@ -286,56 +278,18 @@ class GraspController final : public Controller {
         }
         break;
     }
-    const int n = kinematics_[f].dof();
     if (!force_control) {
-      cmd.tau_ff = gq;
-      cmd.kp = config_.joint_kp;
-      cmd.q_ref = fingers_[f].q_ref;
       const bool on_path =
           fingers_[f].mode == FingerMode::kApproach || fingers_[f].mode == FingerMode::kMoving;
-      cmd.qd_ref = on_path && !monitor_.stopped() ? fingers_[f].qd_ref
-                                                  : model::JointVector(model::JointVector::Zero(n));
+      const int n = kinematics_[f].dof();
+      position_command(gq, fingers_[f].q_ref,
+                       on_path && !monitor_.stopped()
+                           ? fingers_[f].qd_ref
+                           : model::JointVector(model::JointVector::Zero(n)),
+                       config_.joint_kp, cmd);
       return;
     }
-    const Vector3d F_cmd = F_d + grasp_.force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
-    const model::PointJacobian J = fs.in_contact
-                                       ? kinematics_[f].jacobian_at(fs.q, fs.contact_point_W)
-                                       : kinematics_[f].tip_jacobian(fs.q);
-    cmd.tau_ff = J.transpose() * F_cmd + gq;
-    cmd.kp = 0;
-    cmd.q_ref = fs.q;
-    // Damp relative to the object: a finger in contact moves with its contact point, and
-    // plain joint damping would eat part of the force it must apply. The joint rates that
-    // follow the point are the smallest that do (a redundant finger), or the closest to
-    // it (fewer than three joints).
-    const Vector3d v_point = fs.in_contact
-                                 ? Vector3d(s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO))
-                                 : Vector3d::Zero();
-    const Eigen::FullPivLU<Matrix3d> jjt(n > 3 ? Matrix3d(J * J.transpose()) : Matrix3d::Zero());
-    if (n == 3) {
-      // Square: solved as it is (J J^T would square its condition number).
-      const Eigen::FullPivLU<Matrix3d> lu(J);
-      cmd.qd_ref = lu.isInvertible() ? model::JointVector(lu.solve(v_point))
-                                     : model::JointVector(model::JointVector::Zero(n));
-    } else if (n > 3 && jjt.isInvertible()) {
-      // A redundant finger's joints beyond three return to the posture its pre-grasp
-      // point was reached in, at kPostureRate, through the servo's damping: the rates
-      // toward it, projected onto those that do not move the contact point (N = I -
-      // J^T (J J^T)^-1 J), join the rates that follow it. They push nothing at the
-      // contact (J N = 0), and the damping the servo solves stably carries them.
-      const model::JointVector toward = kPostureRate * (fingers_[f].goal_q - fs.q);
-      cmd.qd_ref =
-          J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
-    } else {  // fewer than three joints, or a redundant finger at a singular pose
-      const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxJointsPerFinger,
-                          model::kMaxJointsPerFinger>
-          jtj = J.transpose() * J;
-      const Eigen::FullPivLU<decltype(jtj)::PlainObject> lu(jtj);
-      cmd.qd_ref = lu.isInvertible() ? model::JointVector(lu.solve(J.transpose() * v_point))
-                                     : model::JointVector(model::JointVector::Zero(n));
-    }
-    cmd.has_desired_force = true;
-    cmd.desired_force_W = F_d;
+    force_command(kinematics_[f], fs, s, F_d, gq, fingers_[f].goal_q, grasp_.force_gain, cmd);
   }
 
   // Where finger f grasps the object (model::ObjectGeometry::grasp_point(), for the

@@ -1,0 +1,96 @@
+// Finger commands on a finger built in code (tests/support/paper_hand.h): the force law's
+// torques, the damping that follows the contact point, and a redundant finger's
+// null-space rates that leave the contact point still.
+#include <gtest/gtest.h>
+
+#include "handsim/control/finger_command.h"
+#include "paper_hand.h"
+
+namespace handsim::control {
+namespace {
+
+using Eigen::Vector3d;
+
+// The finger at its initial joints, touching at its tip's surface point along -x, the
+// object at the origin moving at v and turning at w.
+struct Touch {
+  model::FingerModel fm;
+  model::FingerKinematics kin;
+  model::FingerSensors fs;
+  model::Sensors s;
+  explicit Touch(bool redundant) : fm(testing::paper_finger(redundant)), kin(fm) {
+    fs.q = fm.initial_joints;
+    fs.in_contact = true;
+    fs.contact_point_W = kin.tip_W(fs.q) + Vector3d(-fm.tip_radius, 0, 0);
+    fs.normal_W = Vector3d(1, 0, 0);
+    fs.force_W = Vector3d(0.05, 0, 0.3);  // measured, on the object
+    s.v_WO = Vector3d(0.01, -0.02, 0.03);
+    s.w_WO = Vector3d(0.1, 0.2, -0.3);
+  }
+  Vector3d point_velocity() const { return s.v_WO + s.w_WO.cross(fs.contact_point_W - s.p_WO); }
+};
+
+TEST(FingerCommand, ForceControlIsJacobianTransposeOfTheForceWithFeedback) {
+  Touch t(false);
+  const Vector3d F_d(0.2, 0.05, 0.4);
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  for (double gain : {0.0, 0.3}) {
+    FingerCommand cmd;
+    force_command(t.kin, t.fs, t.s, F_d, g, t.fs.q, gain, cmd);
+    const Vector3d F_cmd = F_d + gain * (F_d - t.fs.force_W);
+    const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
+    EXPECT_LT((cmd.tau_ff - (J.transpose() * F_cmd + g)).norm(), 1e-15) << gain;
+    EXPECT_EQ(cmd.kp, 0);
+    EXPECT_TRUE(cmd.has_desired_force);
+    EXPECT_EQ(cmd.desired_force_W, F_d);
+    // The damping follows the contact point: J qd_ref is its velocity.
+    EXPECT_LT((J * cmd.qd_ref - t.point_velocity()).norm(), 1e-12);
+  }
+}
+
+// Four joints for three coordinates: the rates back to the posture move the joints but
+// not the contact point.
+TEST(FingerCommand, ARedundantFingersPostureRatesLeaveTheContactPointStill) {
+  Touch t(true);
+  ASSERT_EQ(t.kin.dof(), 4);
+  model::JointVector posture = t.fs.q;
+  posture(3) += 0.2;
+  posture(2) -= 0.1;
+  FingerCommand still, moving;
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, still);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, posture, 0, moving);
+  const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
+  EXPECT_LT((J * still.qd_ref - t.point_velocity()).norm(), 1e-12);
+  EXPECT_LT((J * moving.qd_ref - t.point_velocity()).norm(), 1e-12);
+  const model::JointVector null_rates = moving.qd_ref - still.qd_ref;
+  EXPECT_GT(null_rates.norm(), 0.1 * kPostureRate * 0.1);  // it does move the joints
+  EXPECT_LT((J * null_rates).norm(), 1e-12);
+  // Toward the posture: positive along (posture - q).
+  EXPECT_GT(null_rates.dot(posture - t.fs.q), 0);
+}
+
+TEST(FingerCommand, PositionAndClosingCommandsCompensateGravity) {
+  Touch t(false);
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  FingerCommand p;
+  model::JointVector q_ref = t.fs.q, qd_ref = model::JointVector::Zero(3);
+  q_ref(1) += 0.1;
+  qd_ref(2) = 0.5;
+  position_command(g, q_ref, qd_ref, 0.5, p);
+  EXPECT_EQ(p.tau_ff, g);
+  EXPECT_EQ(p.kp, 0.5);
+  EXPECT_EQ(p.q_ref, q_ref);
+  EXPECT_EQ(p.qd_ref, qd_ref);
+  FingerCommand c;
+  const Vector3d v(-0.1, 0, 0);
+  closing_command(t.kin, t.fs, g, v, c);
+  EXPECT_EQ(c.tau_ff, g);
+  EXPECT_EQ(c.kp, 0);
+  EXPECT_EQ(c.qd_ref, t.kin.rates_for(t.fs.q, v));
+  // rates_for() is damped least squares: the tip moves at v to a thousandth.
+  EXPECT_LT((t.kin.tip_jacobian(t.fs.q) * c.qd_ref - v).norm(), 1e-3 * v.norm());
+}
+
+}  // namespace
+}  // namespace handsim::control
