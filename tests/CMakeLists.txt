@@ -76,7 +76,8 @@ gtest_discover_tests(control_test PROPERTIES LABELS unit)
 
 # Control's units on hand-made states: no YAML, no other layer than their own and below.
 add_executable(control_unit_test control/grasp_monitor_test.cpp control/object_motion_test.cpp
-  control/force_distribution_test.cpp control/finger_command_test.cpp)
+  control/force_distribution_test.cpp control/finger_command_test.cpp
+  control/finger_state_test.cpp)
 target_include_directories(control_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(control_unit_test PRIVATE handsim_control GTest::gtest_main)
 gtest_discover_tests(control_unit_test PROPERTIES LABELS unit)

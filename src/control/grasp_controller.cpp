@@ -92,15 +92,20 @@ class GraspController final : public Controller {
       grasping_ = true;
       if (unreachable_ >= 0) monitor_.lose(LossReason::kUnreachable);
       for (FingerState& fi : fingers_)
-        if (fi.mode == FingerMode::kApproach) fi.mode = FingerMode::kClosing;
+        fi.mode = next_mode(fi.mode, FingerTrigger::kGraspEvent, fi.release_is_regrasp);
     } else if (e.event == Event::kLift) {
       motion_.lift(e.time);
     } else if ((e.event == Event::kBreak || e.event == Event::kRegrasp) && e.finger >= 0) {
+      FingerState& fi = fingers_[e.finger];
+      const bool regrasp = e.event == Event::kRegrasp;
+      const FingerMode to =
+          next_mode(fi.mode, regrasp ? FingerTrigger::kRegraspEvent : FingerTrigger::kBreakEvent,
+                    fi.release_is_regrasp);
       // A regrasp of a finger that does not hold the object (yet) is a no-op.
-      if (e.event == Event::kRegrasp && fingers_[e.finger].mode != FingerMode::kGrasping) return;
-      fingers_[e.finger].mode = FingerMode::kReleasing;
-      fingers_[e.finger].release_t = e.time;
-      fingers_[e.finger].release_is_regrasp = e.event == Event::kRegrasp;
+      if (regrasp && to == fi.mode) return;
+      fi.mode = to;
+      fi.release_t = e.time;
+      fi.release_is_regrasp = regrasp;
     } else if (e.event == Event::kTurn) {
       motion_.turn(e.time, e.yaw, e.duration);
     }
@@ -174,8 +179,10 @@ class GraspController final : public Controller {
     for (int f = 0; f < n; ++f) {
       const model::FingerSensors& fs = s.fingers[f];
       fingers_[f].periods_apart = fs.in_contact ? 0 : fingers_[f].periods_apart + 1;
-      if (fingers_[f].mode == FingerMode::kClosing && fs.in_contact) {
-        fingers_[f].mode = FingerMode::kGrasping;
+      const FingerMode touched =
+          next_mode(fingers_[f].mode, FingerTrigger::kTouched, fingers_[f].release_is_regrasp);
+      if (fs.in_contact && touched != fingers_[f].mode) {
+        fingers_[f].mode = touched;
         fingers_[f].contact_t = t;
       }
       if (fingers_[f].mode == FingerMode::kReleasing) {
@@ -265,7 +272,9 @@ class GraspController final : public Controller {
         F_d = k * fingers_[f].last_force_W;
         force_control = k > 0;
         if (force_control) break;
-        if (fingers_[f].release_is_regrasp)
+        // Ramped out: a regrasping finger moves to its new contact, a broken one backs off.
+        if (next_mode(FingerMode::kReleasing, FingerTrigger::kRampedOut,
+                      fingers_[f].release_is_regrasp) == FingerMode::kMoving)
           start_move(f, t, s);
         else
           withdraw(f, fs, R);
@@ -273,8 +282,11 @@ class GraspController final : public Controller {
       }
       case FingerMode::kMoving:
         if (follow_move(f, t)) {
-          fingers_[f].mode = FingerMode::kClosing;
-          return command_finger(f, t, s, R, set, solved, cmd);
+          // At the new pre-grasp point: it closes in from this period on.
+          fingers_[f].mode = next_mode(FingerMode::kMoving, FingerTrigger::kMoveEnded,
+                                       fingers_[f].release_is_regrasp);
+          closing_command(kinematics_[f], fs, gq, grasp_.close_speed * face_normal_in(f, R), cmd);
+          return;
         }
         break;
     }
@@ -335,7 +347,8 @@ class GraspController final : public Controller {
     m.via[3] = point + normal * (r + grasp_.clearance);
     fingers_[f].sigma = 0;  // it joins the solve again with the weight it ramps in with
     fingers_[f].sigma_join = 0;
-    fingers_[f].mode = FingerMode::kMoving;
+    fingers_[f].mode =
+        next_mode(fingers_[f].mode, FingerTrigger::kRampedOut, fingers_[f].release_is_regrasp);
     follow_move(f, t);  // this period's joint targets: where the tip is
   }
 
@@ -434,7 +447,8 @@ class GraspController final : public Controller {
     model::JointVector q;
     kinematics_[f].inverse(target, fs.q, q, kTargetTolerance);
     fingers_[f].q_ref = q;
-    fingers_[f].mode = FingerMode::kWithdrawn;
+    fingers_[f].mode =
+        next_mode(fingers_[f].mode, FingerTrigger::kRampedOut, fingers_[f].release_is_regrasp);
   }
 
   Phase phase_at(double t) const {

@@ -2,17 +2,19 @@
 // keeps of it from one period to the next, in one struct per finger (GraspController
 // holds a vector of them, reserved at construction).
 //
-// The modes and what moves a finger from one to the next:
+// The modes and what moves a finger from one to the next (next_mode(), the one place a
+// mode is decided):
 //
-//   from        to          when
-//   kApproach   kClosing    the grasp event
-//   kClosing    kGrasping   its tip touches the object (contact_t = now)
-//   kGrasping   kReleasing  a break or a regrasp event to it (release_t = now)
-//   kReleasing  kWithdrawn  its force has ramped out, after a break: it backs off
-//   kReleasing  kMoving     its force has ramped out, after a regrasp: it moves
-//   kMoving     kClosing    its move has ended at the new pre-grasp point
+//   from        trigger                          to
+//   kApproach   the grasp event                  kClosing
+//   any mode    a break event to it              kReleasing (release_t = the event's time)
+//   kGrasping   a regrasp event to it            kReleasing (release_t, release_is_regrasp)
+//   kClosing    its tip touches the object       kGrasping (contact_t = now)
+//   kReleasing  its force has ramped out         kMoving after a regrasp, else kWithdrawn
+//   kMoving     its move has ended               kClosing
 //
-// A regrasp event to a finger that is not grasping changes nothing.
+// Every other pair leaves the mode as it is: a regrasp event to a finger that is not
+// grasping changes nothing.
 #pragma once
 
 #include <array>
@@ -25,6 +27,18 @@
 namespace handsim::control {
 
 enum class FingerMode { kApproach, kClosing, kGrasping, kReleasing, kWithdrawn, kMoving };
+enum class FingerTrigger {
+  kGraspEvent,
+  kBreakEvent,
+  kRegraspEvent,
+  kTouched,
+  kRampedOut,
+  kMoveEnded
+};
+
+// The mode a finger in `mode` goes to on `trigger` (the table above); `release_is_regrasp`:
+// its release was a regrasp's.
+FingerMode next_mode(FingerMode mode, FingerTrigger trigger, bool release_is_regrasp);
 
 // A regrasping finger's way to its new contact: out along the normal of the contact it
 // left, around the object's vertical axis, in to the pre-grasp point.
