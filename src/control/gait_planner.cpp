@@ -5,8 +5,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "handsim/control/grasp_model.h"
 #include "handsim/gfo/exact_solver.h"
 #include "handsim/model/finger_kinematics.h"
+#include "handsim/model/tolerances.h"
 
 namespace handsim::control {
 
@@ -18,8 +20,6 @@ using Eigen::Vector3d;
 // s: the object holds still this long after the last regrasp, for the end-of-run
 // criteria (docs/finger-gaiting.md).
 constexpr double kFinalHold = 0.5;
-// m: inverse kinematics must reach each checked point to this (as the controller's).
-constexpr double kReach = 1e-6;
 // m: a moving fingertip's surface stays this far off the object's widest section.
 constexpr double kMoveMargin = 0.002;
 // Points checked along a regrasping finger's way around the object.
@@ -37,7 +37,9 @@ std::string format(double v) {
 }
 
 // The first period start at or after t.
-double on_grid(double t, double period) { return std::ceil(t / period - 1e-9) * period; }
+double on_grid(double t, double period) {
+  return std::ceil(t / period - model::kCountTolerance) * period;
+}
 
 Matrix3d yaw_rotation(double yaw) {
   return Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
@@ -122,7 +124,8 @@ struct Gait {
   bool on_face(const model::SurfacePoint& c, double r) const {
     if (world.object.shape != model::ShapeKind::kBox) return true;
     const int along = std::abs(c.normal_O.x()) > 0.5 ? 1 : 0;
-    return std::abs(c.point_O(along)) <= 0.5 * world.object.size(along) - kEdgeShare * r + 1e-9;
+    return std::abs(c.point_O(along)) <=
+           0.5 * world.object.size(along) - kEdgeShare * r + model::kLengthTolerance;
   }
 };
 
@@ -176,11 +179,13 @@ model::SurfacePoint regrasp_contact(const model::ObjectGeometry& geometry, const
   double best = HUGE_VAL;
   for (std::size_t i = 0; i < count; ++i) {
     const double x = candidates[i];
-    if (std::abs(x) > limit + 1e-12 || std::abs(x - ideal) >= std::abs(best - ideal)) continue;
+    if (std::abs(x) > limit + model::kLengthRounding ||
+        std::abs(x - ideal) >= std::abs(best - ideal))
+      continue;
     bool clear = true;
     for (const Occupant& other : others)
-      if (on_face(other) &&
-          std::abs(x - other.point_O(along)) < radius + other.radius + kTipGap - 1e-9)
+      if (on_face(other) && std::abs(x - other.point_O(along)) <
+                                radius + other.radius + kTipGap - model::kLengthTolerance)
         clear = false;
     if (clear) best = x;
   }
@@ -213,9 +218,10 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
       return "the timeline has turn or regrasp events already: give them or plan them, not both";
   }
   if (lift < 0) return "finger gaiting starts after the lift: the timeline has no lift event";
-  if (std::abs(g.target_yaw) < 1e-12) return "";
+  if (std::abs(g.target_yaw) < model::kAngleRounding) return "";
 
-  const int steps = static_cast<int>(std::ceil(std::abs(g.target_yaw) / gait.max_step - 1e-9));
+  const int steps =
+      static_cast<int>(std::ceil(std::abs(g.target_yaw) / gait.max_step - model::kCountTolerance));
   const double step = g.target_yaw / steps;
   Gait p{config, world, model::ObjectGeometry(world.object), g.target_position_W, {}, {}};
   const double clear = p.geometry.horizontal_reach();
@@ -234,13 +240,13 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
   for (int f = 0; f < n; ++f) {
     const model::FingerModel& fm = world.fingers[f];
     kin.emplace_back(fm);
-    p.home.push_back(kin[f].link_pose(fm.initial_joints, -1) * fm.joints[0].anchor - p.center);
+    p.home.push_back(finger_root_W(fm, kin[f]) - p.center);
     contact[f] = p.geometry.grasp_point(yaw_rotation(world.object.yaw).transpose() * p.home[f]);
     q[f] = fm.initial_joints;
   }
   const auto reach = [&](int f, const Vector3d& point, int k, const char* what) -> std::string {
     model::JointVector next;
-    if (kin[f].inverse(point, q[f], next, kReach)) {
+    if (kin[f].inverse(point, q[f], next, kIkTolerance)) {
       q[f] = next;
       return "";
     }
@@ -283,7 +289,8 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
         bool fits;
         const model::SurfacePoint ideal =
             regrasp_contact(p.geometry, R, p.home[f], g, p.radius(f), {}, fits);
-        const bool same_face = (ideal.normal_O - now[f].normal_O).norm() < 1e-9;
+        const bool same_face =
+            (ideal.normal_O - now[f].normal_O).norm() < model::kDirectionTolerance;
         const double off = (ideal.point_O - now[f].point_O).norm();
         if (!correcting) {
           done[f] = box ? same_face : off <= kSameContact;
@@ -330,11 +337,9 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
     contact = now;
   }
 
-  // The schedule: a regrasp lasts its ramp out, its move, its closing (the clearance at
-  // close_speed, with half again to spare) and its ramp in, then settles.
+  // The schedule: each turn, then its regrasps one after another (regrasp_duration()).
   const double period = config.period;
-  const double regrasp = g.break_ramp + gait.move_duration + 1.5 * g.clearance / g.close_speed +
-                         g.squeeze_ramp + gait.settle;
+  const double regrasp = regrasp_duration(g);
   double t = on_grid(lift + g.lift_duration + gait.settle, period);
   for (int k = 0; k < steps; ++k) {
     TimelineEvent turn;
@@ -356,7 +361,7 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
     }
   }
   plan.end_time = t;
-  if (t + kFinalHold > duration + 1e-9)
+  if (t + kFinalHold > duration + model::kTimeTolerance)
     return "the gait's " + std::to_string(steps) + " turns and " + std::to_string(plan.regrasps) +
            " regrasps end at t = " + format(t) + " s: the run needs a duration of at least " +
            format(t + kFinalHold) + " s (a " + format(kFinalHold) + " s hold after them)";

@@ -17,14 +17,13 @@
 #include "handsim/control/finger_state.h"
 #include "handsim/control/force_distribution.h"
 #include "handsim/control/gait_planner.h"
+#include "handsim/control/grasp_model.h"
 #include "handsim/control/grasp_monitor.h"
 #include "handsim/control/object_motion.h"
+#include "handsim/model/tolerances.h"
 
 namespace handsim::control {
 
-// m: how close inverse kinematics must bring a fingertip to its approach or withdrawal
-// target (a micrometre: far below the contact clearance).
-constexpr double kTargetTolerance = 1e-6;
 // Before the grasp the pre-grasp points follow the sensed object once it has moved this
 // far from where they were planned for (m, rad): far above sensor noise, far below the
 // clearance.
@@ -73,7 +72,7 @@ class GraspController final : public Controller {
       fi.approach_to_W = fi.approach_from_W;
       fi.method_prev_W = none;
       fi.method_now_W = none;
-      root_W_.push_back(kinematics_[f].link_pose(fi.q_ref, -1) * world.fingers[f].joints[0].anchor);
+      root_W_.push_back(finger_root_W(world.fingers[f], kinematics_[f]));
     }
     const ObjectBelief model = belief_of(config, world);
     mass_ = model.mass;
@@ -144,7 +143,7 @@ class GraspController final : public Controller {
     c = {};
     for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f)
       if (fingers_[f].mode == FingerMode::kGrasping && fingers_[f].contact_t >= 0 &&
-          t - fingers_[f].contact_t < grasp_.squeeze_ramp - 1e-9 &&
+          t - fingers_[f].contact_t < grasp_.squeeze_ramp - model::kTimeTolerance &&
           !joining(fingers_[f], t, grasp_.squeeze_ramp))
         return;
     gfo::Vector6d sum = gfo::Vector6d::Zero();
@@ -386,7 +385,7 @@ class GraspController final : public Controller {
       const Vector3d target = p_start + R * sp.point_O +
                               R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
       model::JointVector q;
-      if (kinematics_[f].inverse(target, fingers_[f].goal_q, q, kTargetTolerance)) {
+      if (kinematics_[f].inverse(target, fingers_[f].goal_q, q, kIkTolerance)) {
         fingers_[f].goal_q = q;
         fingers_[f].approach_to_W = target;
       } else if (unreachable < 0) {
@@ -430,7 +429,7 @@ class GraspController final : public Controller {
   // joint rates of v_W there.
   void aim(int f, const Vector3d& p_W, const Vector3d& v_W) {
     model::JointVector q;
-    kinematics_[f].inverse(p_W, fingers_[f].q_ref, q, kTargetTolerance);
+    kinematics_[f].inverse(p_W, fingers_[f].q_ref, q, kIkTolerance);
     fingers_[f].q_ref = q;
     fingers_[f].qd_ref = kinematics_[f].rates_for(q, v_W);
   }
@@ -445,7 +444,7 @@ class GraspController final : public Controller {
     const Vector3d tip = kinematics_[f].tip_W(fs.q);
     const Vector3d target = tip - face_normal_in(f, R) * grasp_.withdraw;
     model::JointVector q;
-    kinematics_[f].inverse(target, fs.q, q, kTargetTolerance);
+    kinematics_[f].inverse(target, fs.q, q, kIkTolerance);
     fingers_[f].q_ref = q;
     fingers_[f].mode =
         next_mode(fingers_[f].mode, FingerTrigger::kRampedOut, fingers_[f].release_is_regrasp);

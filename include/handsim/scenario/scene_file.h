@@ -11,15 +11,13 @@
 
 #include "handsim/control/controller.h"
 #include "handsim/model/hand_model.h"
+#include "handsim/model/tolerances.h"
 #include "handsim/scenario/criteria.h"
 #include "handsim/scenario/scene_view.h"
 
 namespace handsim::scenario {
 
-// s: two times closer than this are the same instant. A run's times are sums of periods
-// and steps, so an event, frame or snapshot time that the file gives as a multiple of
-// the period can come out a few ulps off it.
-inline constexpr double kTimeTolerance = 1e-9;
+using model::kTimeTolerance;  // model/tolerances.h
 
 struct Scenario {
   std::string name;
