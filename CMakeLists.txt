@@ -187,7 +187,7 @@ set_source_files_properties(${HANDSIM_REPLAY_SOURCE} PROPERTIES COMPILE_OPTIONS 
 handsim_layer(scenario
   SOURCES src/scenario/yaml_reader.cpp src/scenario/fields.cpp src/scenario/grasp_file.cpp src/scenario/scene_file.cpp
     src/scenario/mesh_file.cpp src/scenario/urdf_hand.cpp src/scenario/bounded_read.cpp
-          src/scenario/runner.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
+          src/scenario/runner.cpp src/scenario/simulation_loop.cpp src/scenario/run_dir.cpp src/scenario/video.cpp src/scenario/frame_writer.cpp
           src/scenario/csv.cpp src/scenario/log_compare.cpp src/scenario/scene_view.cpp
           src/scenario/report.cpp src/scenario/criteria.cpp src/scenario/replay.cpp src/scenario/base64.cpp
           ${HANDSIM_REPLAY_SOURCE}

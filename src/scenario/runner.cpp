@@ -12,7 +12,6 @@
 #include <limits>
 #include <memory>
 #include <optional>
-#include <random>
 #include <stdexcept>
 #include <system_error>
 
@@ -25,6 +24,7 @@
 #include "handsim/scenario/report.h"
 #include "handsim/scenario/run_dir.h"
 #include "handsim/scenario/scene_view.h"
+#include "handsim/scenario/simulation_loop.h"
 #include "handsim/sim/world.h"
 #include "replay.h"
 #include "video.h"
@@ -572,74 +572,6 @@ std::string summary_json(const Scenario& sc, const RunSummary& summary) {
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
-namespace {
-
-// ---- What the controller senses ----
-
-// The world's readings with SensorNoise added, from one generator seeded per run: the
-// same seed, the same noise. The copy is sized once, so that a period never allocates.
-class NoisySensors {
- public:
-  NoisySensors(const model::SensorNoise& noise, int num_fingers) : noise_(noise), rng_(noise.seed) {
-    noisy_.fingers.resize(num_fingers);
-  }
-  const model::Sensors& read(const model::Sensors& truth) {
-    if (!noise_.any()) return truth;
-    noisy_ = truth;
-    noisy_.p_WO += gaussian(noise_.position);
-    const Eigen::Vector3d r = gaussian(noise_.orientation);
-    if (r.norm() > 0)
-      noisy_.q_WO = (Eigen::Quaterniond(Eigen::AngleAxisd(r.norm(), r.normalized())) * truth.q_WO)
-                        .normalized();
-    for (auto& f : noisy_.fingers) f.force_W += gaussian(noise_.force);
-    return noisy_;
-  }
-
- private:
-  Eigen::Vector3d gaussian(double sigma) {
-    if (sigma <= 0) return Eigen::Vector3d::Zero();
-    std::normal_distribution<double> n(0.0, sigma);
-    return {n(rng_), n(rng_), n(rng_)};
-  }
-  model::SensorNoise noise_;
-  std::mt19937_64 rng_;
-  model::Sensors noisy_;
-};
-
-// ---- The loop ----
-
-// One control period: the events due at t, the controller, then the physics steps with
-// the finger servos closing the joint loops at the physics rate. False if the world
-// diverged.
-// Pushes (the timeline's push events, `pushes`) are the world's, never the controller's:
-// each acts at every physics step from its time for its duration.
-bool step_period(const Scenario& sc, double t, std::size_t& next_event,
-                 const std::vector<control::TimelineEvent>& pushes, control::Controller& controller,
-                 sim::World& world, NoisySensors& sensors, control::ControlOutput& out,
-                 double& controller_s) {
-  while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + kTimeTolerance) {
-    const control::TimelineEvent& e = sc.timeline[next_event++];
-    if (e.event != control::Event::kPush) controller.on_event(e);
-  }
-  const auto c0 = Clock::now();
-  controller.update(t, sensors.read(world.sensors()), out);
-  controller_s += seconds_since(c0);
-  world.begin_period();
-  for (int f = 0; f < static_cast<int>(out.fingers.size()); ++f) {
-    const control::FingerCommand& c = out.fingers[f];
-    world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
-  }
-  for (int k = 0; k < sc.steps_per_period(); ++k) {
-    const double ts = world.time() + kTimeTolerance;
-    for (const control::TimelineEvent& e : pushes)
-      if (ts >= e.time && ts < e.time + e.duration) world.push_object(e.force_W, e.point_O);
-    if (world.step() == sim::StepStatus::kDiverged) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
 std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fingers) {
   std::vector<std::string> names;
   for (const Column& c : kColumns) names.push_back(c.name);
@@ -694,14 +626,10 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   auto controller = control::make_controller(sc.control, sc.world, options.force_method);
   control::ControlOutput out;
   out.fingers.resize(num_fingers);
-  std::size_t next_event = 0;
   ContactTravel travel(num_fingers);
-  NoisySensors sensors(sc.sensors, num_fingers);
+  SimulationLoop loop(sc, world, *controller);
   std::optional<ReplayRecorder> replay;
   if (options.write_files && options.replay) replay.emplace(sc, world, world.sensors());
-  std::vector<control::TimelineEvent> pushes;
-  for (const control::TimelineEvent& e : sc.timeline)
-    if (e.event == control::Event::kPush) pushes.push_back(e);
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
@@ -711,8 +639,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
                     world.time(), options.wall_limit_s);
       throw TimeLimitExceeded(why);
     }
-    if (!step_period(sc, p * sc.control.period, next_event, pushes, *controller, world, sensors,
-                     out, summary.controller_s)) {
+    if (!loop.period(p * sc.control.period, out)) {
       summary.status = RunStatus::kDiverged;
       summary.message = world.divergence_message();
       break;  // the rows so far are complete; this period's is not written
@@ -748,6 +675,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.video_status = frames ? frames->finish(dir, summary) : "off";
 
   summary.wall_s = seconds_since(wall0);
+  summary.controller_s = loop.controller_s();
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.counters = world.counters();

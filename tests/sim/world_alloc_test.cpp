@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "handsim/control/controller.h"
+#include "handsim/scenario/simulation_loop.h"
 #include "handsim/sim/world.h"
 #include "replay.h"
 #include "scene_fixture.h"
@@ -18,8 +19,8 @@ using handsim::testing::allocations;
 namespace handsim {
 namespace {
 
-// The runner's inner loop: servo torques, a physics step, sensors; and once per 10 steps
-// the controller (and, with `replay`, the 3D replay's recording). Returns what our code
+// The runner's period loop (SimulationLoop: events, pushes, sensor noise, the controller,
+// the physics steps; and, with `replay`, the 3D replay's recording). Returns what our code
 // allocated from period `from` to `to` of the scene, run from the start.
 long allocations_between(const char* scene, int from, int to, bool replay = false,
                          const std::vector<std::string>& overrides = {}) {
@@ -29,20 +30,10 @@ long allocations_between(const char* scene, int from, int to, bool replay = fals
   if (replay) recorder.emplace(sc, world, world.sensors());
   auto controller = control::make_controller(sc.control, sc.world);
   control::ControlOutput out;
-  const int fingers = static_cast<int>(sc.world.fingers.size());
-  out.fingers.resize(fingers);
-  std::size_t next_event = 0;
+  out.fingers.resize(sc.world.fingers.size());
+  scenario::SimulationLoop loop(sc, world, *controller);
   auto period = [&](int p) {
-    const double t = p * sc.control.period;
-    while (next_event < sc.timeline.size() && sc.timeline[next_event].time <= t + 1e-12)
-      controller->on_event(sc.timeline[next_event++]);
-    controller->update(t, world.sensors(), out);
-    world.begin_period();
-    for (int f = 0; f < fingers; ++f) {
-      const control::FingerCommand& c = out.fingers[f];
-      world.set_servo(f, c.tau_ff, c.q_ref, c.qd_ref, c.kp, c.kd);
-    }
-    for (int k = 0; k < 10; ++k) EXPECT_EQ(world.step(), sim::StepStatus::kOk);
+    EXPECT_TRUE(loop.period(p * sc.control.period, out));
     if (recorder) recorder->record(world, world.sensors(), out);
   };
   int p = 0;
@@ -66,6 +57,15 @@ TEST(StepPathAllocation, PhysicsStepAndControllerUpdateDoNotAllocate) {
                           {"physics.friction=cone", "object.friction=0.7", "object.mass=0.05"}),
       0);
   EXPECT_EQ(allocations_between("gaiting.yaml", 470, 750, false, cone), 0);
+  // A push during the hold and noisy sensors: the loop's own work.
+  EXPECT_EQ(allocations_between(
+                "screwing.yaml", 100, 300, false,
+                {"timeline=[{time: 0.5, event: grasp}, {time: 0.8, event: lift}, {time: 1.5, "
+                 "event: break, finger: 1}, {time: 2.35, event: push, force: [0.5, 0, 0], "
+                 "duration: 0.1}]",
+                 "sensors.force_noise=0.02", "sensors.position_noise=0.0002",
+                 "sensors.orientation_noise=0.002"}),
+            0);
   // The replay reserves its whole run when it is made: recording adds no allocation from
   // the first period on, contacts made and broken included (the controller's own, as it
   // starts, are counted on both sides).
