@@ -508,6 +508,97 @@ class FrameRecorder {
 
 // ---- summary.json ----
 
+// ---- The run's outputs ----
+
+// One of a run's outputs: fed every period, finished once after the last, in the order
+// the runner made them.
+class RunSink {
+ public:
+  virtual ~RunSink() = default;
+  virtual void period(const sim::World& world, const Period& p, RunSummary& summary) = 0;
+  virtual void finish(RunSummary& summary) = 0;
+};
+
+class LogSink final : public RunSink {
+ public:
+  LogSink(const fs::path& dir, const std::vector<model::FingerModel>& fingers)
+      : log_(dir, fingers) {}
+  void period(const sim::World&, const Period& p, RunSummary&) override { log_.write(p); }
+  void finish(RunSummary&) override { log_.finish(); }
+
+ private:
+  LogWriter log_;
+};
+
+// The log in memory (LogTable), for the caller, the page and the criteria.
+class TableSink final : public RunSink {
+ public:
+  TableSink(LogTable& table, const std::vector<model::FingerModel>& fingers, long periods)
+      : row_(emptied(table, fingers, periods)) {}
+  void period(const sim::World&, const Period& p, RunSummary&) override {
+    write_cells(row_, p);
+    row_.end_row();
+  }
+  void finish(RunSummary&) override {}
+
+ private:
+  // `table` with no rows, its columns those of the log, its cells reserved for the run.
+  static LogTable& emptied(LogTable& table, const std::vector<model::FingerModel>& fingers,
+                           long periods) {
+    table = LogTable{};
+    table.columns = log_columns(fingers);
+    table.text.assign(table.columns.size(), false);
+    table.cells.reserve(table.columns.size() * static_cast<std::size_t>(periods));
+    return table;
+  }
+  TableRow row_;
+};
+
+class TravelSink final : public RunSink {
+ public:
+  explicit TravelSink(int num_fingers) : travel_(num_fingers) {}
+  void period(const sim::World&, const Period& p, RunSummary&) override {
+    travel_.update(p.sensors);
+  }
+  void finish(RunSummary& summary) override {
+    summary.contact_travel_m = travel_.travel();
+    summary.slip_m = travel_.slip();
+  }
+
+ private:
+  ContactTravel travel_;
+};
+
+class FrameSink final : public RunSink {
+ public:
+  FrameSink(const Scenario& sc, const fs::path& dir, FrameFiles files)
+      : dir_(dir), frames_(sc, dir, files) {}
+  void period(const sim::World& world, const Period& p, RunSummary& summary) override {
+    frames_.record(world, p, summary);
+  }
+  void finish(RunSummary& summary) override {
+    summary.video_status = frames_.finish(dir_, summary);
+  }
+
+ private:
+  fs::path dir_;
+  FrameRecorder frames_;
+};
+
+// The 3D replay; its JSON is asked for once the frames have set the arrows' scale.
+class ReplaySink final : public RunSink {
+ public:
+  ReplaySink(const Scenario& sc, sim::World& world) : replay_(sc, world, world.sensors()) {}
+  void period(const sim::World& world, const Period& p, RunSummary&) override {
+    replay_.record(world, p.sensors, p.out);
+  }
+  void finish(RunSummary&) override {}
+  std::string json(double arrow_scale) const { return replay_.json(arrow_scale); }
+
+ private:
+  ReplayRecorder replay_;
+};
+
 }  // namespace
 
 std::string summary_json(const Scenario& sc, const RunSummary& summary) {
@@ -595,41 +686,40 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     out_dir.emplace(requested, options.force);
     dir = out_dir->staging();
   }
-  std::optional<FrameRecorder> frames;
+  // The run's outputs, fed every period and finished after the last in this order.
+  std::vector<std::unique_ptr<RunSink>> sinks;
+  std::unique_ptr<FrameSink> frames;
   if (options.write_files && options.render && sc.render.enabled)
-    frames.emplace(sc, dir, options.frames);
+    frames = std::make_unique<FrameSink>(sc, dir, options.frames);
   if (options.write_files)
     write_atomically(dir / "scenario.yaml",
                      "# " + sc.file +
                          " as run: every value resolved (handsim run can replay it)\n" +
                          resolved_yaml(sc));
   const int num_fingers = static_cast<int>(sc.world.fingers.size());
-  std::optional<LogWriter> log;
-  if (options.write_files) log.emplace(dir, sc.world.fingers);
+  if (options.write_files) sinks.push_back(std::make_unique<LogSink>(dir, sc.world.fingers));
   const long periods = sc.control_periods();
-  // The log in memory: the caller's, or the report's.
+  // The log in memory: the caller's, or the page's and the criteria's.
   LogTable own_table;
   LogTable* log_table = options.table;
   if (log_table == nullptr && ((options.write_files && options.report) || has_criteria(sc)))
     log_table = &own_table;
-  std::optional<TableRow> table_row;
-  if (log_table != nullptr) {
-    LogTable& table = *log_table;
-    table = LogTable{};
-    table.columns = log_columns(sc.world.fingers);
-    table.text.assign(table.columns.size(), false);
-    table.cells.reserve(table.columns.size() * static_cast<std::size_t>(periods));
-    table_row.emplace(table);
-  }
+  if (log_table != nullptr)
+    sinks.push_back(std::make_unique<TableSink>(*log_table, sc.world.fingers, periods));
+  sinks.push_back(std::make_unique<TravelSink>(num_fingers));
 
   sim::World world(sc.world);
   auto controller = control::make_controller(sc.control, sc.world, options.force_method);
   control::ControlOutput out;
   out.fingers.resize(num_fingers);
-  ContactTravel travel(num_fingers);
   SimulationLoop loop(sc, world, *controller);
-  std::optional<ReplayRecorder> replay;
-  if (options.write_files && options.replay) replay.emplace(sc, world, world.sensors());
+  if (frames) sinks.push_back(std::move(frames));
+  ReplaySink* replay = nullptr;
+  if (options.write_files && options.replay) {
+    auto r = std::make_unique<ReplaySink>(sc, world);
+    replay = r.get();
+    sinks.push_back(std::move(r));
+  }
   const auto wall0 = Clock::now();
   summary.status = RunStatus::kCompleted;
   for (long p = 0; p < periods; ++p) {
@@ -658,29 +748,20 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       summary.message = why;
     }
     const Period period{world.time(), world.sensors(), out};
-    if (log) log->write(period);
-    if (table_row) {
-      write_cells(*table_row, period);
-      table_row->end_row();
-    }
-    travel.update(world.sensors());
-    if (replay) replay->record(world, period.sensors, out);
-    if (frames) frames->record(world, period, summary);
+    for (const auto& sink : sinks) sink->period(world, period, summary);
     if (options.progress && (p % 10 == 0 || p + 1 == periods)) progress_bar((p + 1.0) / periods);
   }
   if (options.progress) std::fputc('\n', stderr);
   if (summary.status == RunStatus::kCompleted && summary.grasp_lost_t >= 0)
     summary.status = RunStatus::kGraspLost;
-  if (log) log->finish();
-  summary.video_status = frames ? frames->finish(dir, summary) : "off";
+  summary.video_status = "off";
+  for (const auto& sink : sinks) sink->finish(summary);
 
   summary.wall_s = seconds_since(wall0);
   summary.controller_s = loop.controller_s();
   summary.simulated_s = world.time();
   summary.physics_steps = world.steps();
   summary.counters = world.counters();
-  summary.contact_travel_m = travel.travel();
-  summary.slip_m = travel.slip();
   if (has_criteria(sc)) {
     const auto criteria0 = Clock::now();
     RunFacts facts{to_string(summary.status), summary.message, summary.slip_m,
@@ -701,7 +782,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
       ReportInput input;
       input.log = log_table;
       input.lock = false;  // the staging directory is this run's
-      input.replay = replay.has_value();
+      input.replay = replay != nullptr;
       if (replay) input.replay_json = &replay_json;
       write_report(dir, input);
     }
