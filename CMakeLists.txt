@@ -120,7 +120,7 @@ handsim_layer(model
   PUBLIC Eigen3::Eigen)
 
 # sim: the ODE world (bodies, joints, contacts, sensor readings).
-handsim_layer(sim SOURCES src/sim/world.cpp PUBLIC handsim_model PRIVATE PkgConfig::ODE)
+handsim_layer(sim SOURCES src/sim/world.cpp src/sim/world_build.cpp src/sim/world_contacts.cpp PUBLIC handsim_model PRIVATE PkgConfig::ODE)
 
 # render: scene description to pixels, off screen, and PNG. The drawing itself is a module
 # (handsim_render_gl: OSMesa, and through it LLVM) that the layer loads when a program

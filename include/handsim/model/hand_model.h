@@ -127,7 +127,7 @@ inline constexpr std::array<const char*, 2> kStepperNames = {"step", "quickstep"
 // The contacts' friction bound: ODE's pyramid, mu x normal force along each of two fixed
 // axes, sqrt(2) mu N along a diagonal ("pyramid"), or Coulomb's cone, |tangential force|
 // <= mu x normal force in every direction, its axes turned each step and its bounds
-// consistent with the normal forces ("cone"; world.cpp's friction_axis() and
+// consistent with the normal forces ("cone"; world_contacts.cpp's friction_axis() and
 // friction_consistent() say how; docs/simulated-hand.md what each gives).
 enum class FrictionModel { kCone, kPyramid };
 inline constexpr std::array<const char*, 2> kFrictionModelNames = {"cone", "pyramid"};
