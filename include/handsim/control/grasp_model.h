@@ -10,9 +10,9 @@
 
 namespace handsim::control {
 
-// m: how close inverse kinematics must bring a fingertip to a target on its way (the
-// approach, a regrasp's move, the withdrawal), and to each point the planner checks: a
-// micrometre, far below the contact clearance.
+// m: how close inverse kinematics must bring a fingertip to a target: on its way (the
+// approach, a regrasp's move, the withdrawal), at each point the planner checks, and at a
+// scene's initial_tip. A micrometre, far below the contact clearance.
 inline constexpr double kIkTolerance = 1e-6;
 
 // Where finger f's first joint is, world: the anchor it turns about, fixed to the palm.

@@ -11,7 +11,8 @@
 
 namespace handsim::scenario {
 
-// The thresholds, the scenario's `criteria:` section (its field list is in scene_file.cpp;
+// The thresholds, the scenario's `criteria:` section (its field list is in
+// scene_fields_control.h;
 // the defaults are the screwing task's). Windows after an event cover the periods from
 // the event's time to before its end, to 1e-9 s.
 struct CriteriaLimits {
