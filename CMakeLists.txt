@@ -220,7 +220,8 @@ if(HANDSIM_PYTHON)
   target_compile_options(handsim_python PRIVATE ${HANDSIM_WARNINGS})
   target_link_libraries(handsim_python PRIVATE handsim_scenario)
   # The pure-Python part, copied beside the module (a change re-runs the copy).
-  set(HANDSIM_PYTHON_SOURCES __init__.py screwing_report.py sweep.py)
+  set(HANDSIM_PYTHON_SOURCES __init__.py screwing_report.py sweep.py _sweep_spec.py _sweep_point.py
+      _sweep_results.py _sweep_page.py)
   foreach(f ${HANDSIM_PYTHON_SOURCES})
     configure_file(src/python/handsim/${f} ${HANDSIM_PYTHON_DIR}/${f} COPYONLY)
   endforeach()
