@@ -149,55 +149,60 @@ bool has_criteria(const Scenario& scenario) {
   return scenario.control.controller == control::ControllerKind::kGrasp;
 }
 
-Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& facts) {
-  const CriteriaLimits& L = sc.criteria;
-  const control::GraspConfig& grasp = sc.control.grasp;
-  const Columns log(table);
-  const std::size_t n = static_cast<std::size_t>(log.rows());
-  const int fingers = static_cast<int>(sc.world.fingers.size());
-  const double mu = sc.world.object.friction;
-
-  Json result;
-  result["run"] = {
-      {"status", facts.status}, {"message", facts.message}, {"ok", facts.status == "completed"}};
-  const char* const kGroups[] = {"tracking", "no_slip", "force_tracking", "solver", "forces"};
-  auto all_not_reached = [&](const std::string& why) {
-    for (const char* g : kGroups) result[g] = not_reached(why);
-    result["ok"] = false;
-    return result;
-  };
-  if (n == 0) return all_not_reached("the log has no rows");
-
-  const std::vector<double> t = log.numbers("t");
-  const std::vector<std::string> status = log.words("solve_status"), by = log.words("solver"),
-                                 phase = log.words("phase");
-  std::vector<std::vector<double>> contact(static_cast<std::size_t>(fingers));
-  for (int k = 0; k < fingers; ++k)
-    contact[static_cast<std::size_t>(k)] = log.numbers("f" + std::to_string(k + 1) + "_contact");
-  const std::vector<TimedEvent> ev = events(sc, t, contact);
+// What the criteria's groups read of a run: its log's columns, the scenario and its
+// limits, its events, and the periods of the grasp (from the end of the first solve's
+// squeeze ramp on).
+struct RunView {
+  RunView(const LogTable& table, const Scenario& scenario)
+      : log(table),
+        sc(scenario),
+        L(scenario.criteria),
+        grasp(scenario.control.grasp),
+        n(static_cast<std::size_t>(log.rows())),
+        fingers(static_cast<int>(scenario.world.fingers.size())),
+        mu(scenario.world.object.friction) {}
+  const Columns log;
+  const Scenario& sc;
+  const CriteriaLimits& L;
+  const control::GraspConfig& grasp;
+  const std::size_t n;
+  const int fingers;
+  const double mu;
+  std::vector<double> t;
+  std::vector<std::string> status, by, phase;
+  std::vector<std::vector<double>> contact;  // per finger: its f<k>_contact column
+  std::vector<TimedEvent> ev;
   std::vector<double> event_times;
-  for (const TimedEvent& e : ev) event_times.push_back(e.time);
+  std::vector<std::size_t> solved, after;  // the periods the solver ran; those from t_grasp
+  double t_grasp = 0;
+  std::string ended_early;  // what a group the run ended before says
+  std::vector<Vector3d> obj, des;
+};
 
-  std::vector<std::size_t> solved;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!status[i].empty()) solved.push_back(i);
-  if (solved.empty()) return all_not_reached("the solver never ran (no grasp)");
-  // The grasp is established once the solver runs and the squeeze ramp is over.
-  const double t_grasp = t[solved.front()] + grasp.squeeze_ramp;
-  std::vector<std::size_t> after;
-  for (std::size_t i = 0; i < n; ++i)
-    if (t[i] >= t_grasp - kTimeTolerance) after.push_back(i);
-  const std::string ended_early =
-      "the run ended before the grasp was established at " + seconds_text(t_grasp) + " s";
-
-  // Tracking.
-  const std::vector<Vector3d> obj = log.vectors("obj_"), des = log.vectors("des_");
+// Each function below is one group of the criteria over a RunView (RunFacts: what the
+// run knew that its log does not say), in the order task_criteria() writes them; each
+// starts by naming the view's parts it reads.
+// The pose against the path after the grasp, at the end against the target, and the
+// hold after the motion.
+Json tracking_group(const RunView& v) {
+  const CriteriaLimits& L = v.L;
+  const control::GraspConfig& grasp = v.grasp;
+  const Columns& log = v.log;
+  const Scenario& sc = v.sc;
+  const std::size_t n = v.n;
+  const std::vector<double>& t = v.t;
+  const std::vector<std::string>& phase = v.phase;
+  const std::vector<std::size_t>& after = v.after;
+  const std::string& ended_early = v.ended_early;
+  const std::vector<Vector3d>& obj = v.obj;
+  const std::vector<Vector3d>& des = v.des;
+  Json result;
   const std::vector<double> oqw = log.numbers("obj_qw"), oqx = log.numbers("obj_qx"),
                             oqy = log.numbers("obj_qy"), oqz = log.numbers("obj_qz");
   const std::vector<double> dqw = log.numbers("des_qw"), dqx = log.numbers("des_qx"),
                             dqy = log.numbers("des_qy"), dqz = log.numbers("des_qz");
   if (after.empty()) {
-    result["tracking"] = not_reached(ended_early);
+    result = not_reached(ended_early);
   } else {
     double max_pos = 0, max_rot = 0;
     for (std::size_t i : after) {
@@ -223,7 +228,7 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
         break;
       }
     const double hold = t[n - 1] - end_of_motion;
-    result["tracking"] = {
+    result = {
         {"max_position_error_mm", 1e3 * max_pos},
         {"max_orientation_error_rad", max_rot},
         {"end_position_error_mm", 1e3 * end_pos},
@@ -240,6 +245,26 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
                    end_rot < L.end_orientation_error_rad && hold >= L.min_hold_s}};
   }
 
+  return result;
+}
+
+// "no_slip" and "force_tracking" (one pass over the fingers gives both).
+Json slip_and_force_groups(const RunView& v, const RunFacts& facts) {
+  const CriteriaLimits& L = v.L;
+  const control::GraspConfig& grasp = v.grasp;
+  const Columns& log = v.log;
+  const Scenario& sc = v.sc;
+  const std::size_t n = v.n;
+  const int fingers = v.fingers;
+  const double mu = v.mu;
+  const std::vector<double>& t = v.t;
+  const std::vector<std::vector<double>>& contact = v.contact;
+  const std::vector<double>& event_times = v.event_times;
+  const std::vector<std::size_t>& after = v.after;
+  const std::string& ended_early = v.ended_early;
+  const std::vector<Vector3d>& obj = v.obj;
+  const std::vector<Vector3d>& des = v.des;
+  Json result;
   // No slip: the measured friction ratio below mu outside a window after every event (and
   // a finger's own ramp-out after it lets go), the fingertips' slide, no fall. A tip that
   // touches with no force asked of it is leaving or arriving, not holding. Force tracking
@@ -335,6 +360,21 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
   force["ok"] = force_ok;
   result["force_tracking"] = force;
 
+  return result;
+}
+
+Json solver_group(const RunView& v) {
+  const CriteriaLimits& L = v.L;
+  const Columns& log = v.log;
+  const Scenario& sc = v.sc;
+  const std::size_t n = v.n;
+  const std::vector<double>& t = v.t;
+  const std::vector<std::string>& status = v.status;
+  const std::vector<std::string>& by = v.by;
+  const std::vector<TimedEvent>& ev = v.ev;
+  const std::vector<std::size_t>& solved = v.solved;
+  const double t_grasp = v.t_grasp;
+  Json result;
   // The solver: every solve gives forces, and after the grasp and each break either the
   // sigma method's evaluations settle back to at most settle_iterations within settle_s,
   // or the exact solver or a user's method served in that window.
@@ -343,15 +383,9 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
   std::vector<double> sigma_its(n, kInf);
   for (std::size_t i = 0; i < n; ++i)
     if (by[i] == "sigma") sigma_its[i] = iterations[i];
-  int regrasps = 0, turns = 0;
-  double turned = 0;
-  for (const control::TimelineEvent& e : sc.timeline) {
+  int regrasps = 0;
+  for (const control::TimelineEvent& e : sc.timeline)
     regrasps += e.event == control::Event::kRegrasp;
-    if (e.event == control::Event::kTurn) {
-      ++turns;
-      turned += e.yaw;
-    }
-  }
   std::vector<std::string> statuses;
   std::vector<double> its, us;
   long held = 0, periods_by[3] = {0, 0, 0};
@@ -404,7 +438,7 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
   }
   std::vector<double> sorted_its = its;
   std::sort(sorted_its.begin(), sorted_its.end());
-  result["solver"] = {
+  result = {
       {"statuses", statuses},
       {"solves", static_cast<long>(solved.size())},
       {"periods_by_solver",
@@ -419,11 +453,22 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
       {"limits", {{"held_periods", limit("=", 0)}, {"back_to_2_after_s", limit("<=", L.settle_s)}}},
       {"ok", held == 0 && settle_ok}};
 
+  return result;
+}
+
+Json forces_group(const RunView& v) {
+  const CriteriaLimits& L = v.L;
+  const Columns& log = v.log;
+  const std::vector<double>& t = v.t;
+  const std::vector<std::string>& status = v.status;
+  const std::vector<std::size_t>& after = v.after;
+  const std::string& ended_early = v.ended_early;
+  Json result;
   // The commanded forces after the grasp, whoever gave them: W F = Q, inside the cones
   // at the object's friction, within the fingers' torques; and the periods a user's
   // method gave nothing.
   if (after.empty()) {
-    result["forces"] = not_reached(ended_early);
+    result = not_reached(ended_early);
   } else {
     const std::vector<double> rf = log.numbers("residual_force"),
                               rm = log.numbers("residual_moment"), ce = log.numbers("cone_excess"),
@@ -446,24 +491,81 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
       }
       limited += tl[i] > 0;
     }
-    result["forces"] = {{"periods_checked", checked},
-                        {"max_residual_force_N", max_rf},
-                        {"max_residual_force_t", number_or_null(worst_rf_t)},
-                        {"max_residual_moment_Nm", max_rm},
-                        {"max_cone_excess_N", max_ce},
-                        {"max_cone_excess_t", number_or_null(worst_ce_t)},
-                        {"periods_torque_limited", limited},
-                        {"not_given_periods", not_given},
-                        {"limits",
-                         {{"max_residual_force_N", limit("<", L.max_residual_force)},
-                          {"max_residual_moment_Nm", limit("<", L.max_residual_moment)},
-                          {"max_cone_excess_N", limit("<", L.max_cone_excess)},
-                          {"periods_torque_limited", limit("=", 0)},
-                          {"not_given_periods", limit("=", 0)}}},
-                        {"ok", max_rf < L.max_residual_force && max_rm < L.max_residual_moment &&
-                                   max_ce < L.max_cone_excess && limited == 0 && not_given == 0}};
+    result = {{"periods_checked", checked},
+              {"max_residual_force_N", max_rf},
+              {"max_residual_force_t", number_or_null(worst_rf_t)},
+              {"max_residual_moment_Nm", max_rm},
+              {"max_cone_excess_N", max_ce},
+              {"max_cone_excess_t", number_or_null(worst_ce_t)},
+              {"periods_torque_limited", limited},
+              {"not_given_periods", not_given},
+              {"limits",
+               {{"max_residual_force_N", limit("<", L.max_residual_force)},
+                {"max_residual_moment_Nm", limit("<", L.max_residual_moment)},
+                {"max_cone_excess_N", limit("<", L.max_cone_excess)},
+                {"periods_torque_limited", limit("=", 0)},
+                {"not_given_periods", limit("=", 0)}}},
+              {"ok", max_rf < L.max_residual_force && max_rm < L.max_residual_moment &&
+                         max_ce < L.max_cone_excess && limited == 0 && not_given == 0}};
   }
 
+  return result;
+}
+
+Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& facts) {
+  RunView v(table, sc);
+  const std::size_t n = v.n;
+
+  Json result;
+  result["run"] = {
+      {"status", facts.status}, {"message", facts.message}, {"ok", facts.status == "completed"}};
+  const char* const kGroups[] = {"tracking", "no_slip", "force_tracking", "solver", "forces"};
+  auto all_not_reached = [&](const std::string& why) {
+    for (const char* g : kGroups) result[g] = not_reached(why);
+    result["ok"] = false;
+    return result;
+  };
+  if (n == 0) return all_not_reached("the log has no rows");
+
+  v.t = v.log.numbers("t");
+  v.status = v.log.words("solve_status");
+  v.by = v.log.words("solver");
+  v.phase = v.log.words("phase");
+  v.contact.resize(static_cast<std::size_t>(v.fingers));
+  for (int k = 0; k < v.fingers; ++k)
+    v.contact[static_cast<std::size_t>(k)] =
+        v.log.numbers("f" + std::to_string(k + 1) + "_contact");
+  v.ev = events(sc, v.t, v.contact);
+  for (const TimedEvent& e : v.ev) v.event_times.push_back(e.time);
+
+  for (std::size_t i = 0; i < n; ++i)
+    if (!v.status[i].empty()) v.solved.push_back(i);
+  if (v.solved.empty()) return all_not_reached("the solver never ran (no grasp)");
+  // The grasp is established once the solver runs and the squeeze ramp is over.
+  v.t_grasp = v.t[v.solved.front()] + v.grasp.squeeze_ramp;
+  for (std::size_t i = 0; i < n; ++i)
+    if (v.t[i] >= v.t_grasp - kTimeTolerance) v.after.push_back(i);
+  v.ended_early =
+      "the run ended before the grasp was established at " + seconds_text(v.t_grasp) + " s";
+  v.obj = v.log.vectors("obj_");
+  v.des = v.log.vectors("des_");
+
+  result["tracking"] = tracking_group(v);
+  const Json slip_force = slip_and_force_groups(v, facts);
+  result["no_slip"] = slip_force["no_slip"];
+  result["force_tracking"] = slip_force["force_tracking"];
+  result["solver"] = solver_group(v);
+  result["forces"] = forces_group(v);
+
+  int regrasps = 0, turns = 0;
+  double turned = 0;
+  for (const control::TimelineEvent& e : sc.timeline) {
+    regrasps += e.event == control::Event::kRegrasp;
+    if (e.event == control::Event::kTurn) {
+      ++turns;
+      turned += e.yaw;
+    }
+  }
   bool ok = true;
   for (const char* g : {"run", "tracking", "no_slip", "force_tracking", "solver", "forces"})
     ok = ok && result[g]["ok"].get<bool>();
