@@ -220,7 +220,7 @@ StepStatus World::step() {
     if (cone && !w.friction_consistent()) {
       ++w.resolved_steps;
       bool consistent = false;
-      for (int solves = 1; solves < Impl::kMaxFrictionSolves && !consistent; ++solves) {
+      for (int solves = 1; solves < kMaxFrictionSolves && !consistent; ++solves) {
         w.recreate_contacts(solves == 1);
         dWorldStep(w.world, model_.physics.time_step);
         consistent = w.friction_consistent();

@@ -140,6 +140,69 @@ inline Eigen::Matrix3d z_to(const Eigen::Vector3d& d) {
   return Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), d).toRotationMatrix();
 }
 
+// A finger's bodies and joints in ODE, and its servo.
+struct FingerBodies {
+  // bodies[0] is null with a universal knuckle: link 1 has no body then.
+  std::array<dBodyID, kMaxJointsPerFinger> bodies{};
+  // Hinges; with a universal knuckle joints[0] is the universal joint (ODE's axis 1 is
+  // joint 2, fixed in link 2; axis 2 is joint 1, fixed in the world) and joints[1] is
+  // null.
+  std::array<dJointID, kMaxJointsPerFinger> joints{};
+  bool universal = false;
+  JointVector torque;   // feed-forward, within the torque limits
+  JointVector applied;  // this step's: feed-forward and PD, within the limits
+  // The servo's PD (set_servo(), servo_pd()).
+  JointVector q_ref, qd_ref;
+  double kp = 0, kd = 0;
+  // Per body (link k; none for link 1 of a universal knuckle): mass, and inertia about
+  // the centre of mass in the body's axes.
+  std::array<double, kMaxJointsPerFinger> mass{};
+  std::array<Eigen::Matrix3d, kMaxJointsPerFinger> inertia_B;
+  // M + h kd I at the servo's last set_servo(), factored (servo_pd()).
+  Eigen::LDLT<JointMatrix> spd;
+  // Body origin (the centre of mass) in the link's frame at zero angles.
+  std::array<Eigen::Vector3d, kMaxJointsPerFinger> com_F;
+  int dof = 0;
+};
+
+// ---- The friction cone's rules (world_contacts.cpp) ----
+
+// A sliding contact: its pair of geoms at kAtLimit of its friction or more at the last
+// step, and slipping faster than kSlidingSpeed now (friction_axis()).
+inline constexpr double kSlidingSpeed = 1e-5;  // m/s
+inline constexpr double kAtLimit = 0.95;       // of mu x normal force
+
+// ODE's Dantzig solver (dWorldStep) bounds a friction row by mu times its contact's
+// normal force as that force stood when the solver reached the row, and the rows it
+// solves later change that force. A contact then slides with its force inside its cone
+// (a fingertip at 0.74-0.82 mu, sweep point 0040), or holds more than its cone. Where a
+// step's forces show either, or a contact slides across its friction's axis
+// (friction_consistent() false), the step is solved again from the same state: with
+// ODE's own bounds, then with every contact's bound in newtons where its last solve
+// put mu N (next_bound()), and with the axes of the contacts that were off turned
+// (reaxis()). kMaxFrictionSolves solves at most; the run counts the steps that stay off.
+inline constexpr int kMaxFrictionSolves = 8;
+inline constexpr double kBoundTolerance = 0.02;  // of mu N
+// m/s after the step: the contact slides. Far above a sticking contact's (1e-11, the
+// solver's rounding); below the mm/s of a fingertip sliding off.
+inline constexpr double kSlipping = 2e-5;
+// m/s: the contact moves at all (100 times the solver's rounding). A contact over its
+// cone that creeps (a box's corners under a twist, at 1e-8 m/s) is sliding.
+inline constexpr double kCreeping = 1e-9;
+
+// A contact that was there at the last step (the same geoms, within kSameContact) is
+// bounded in newtons by mu times its last normal force; a new one by ODE's coefficient
+// (-1 here). The solver then starts from bounds that the last step made consistent, and
+// a step is solved again only where the load changed (friction_consistent()).
+inline constexpr double kSameContact = 2e-3;  // m
+
+// A sliding contact's friction acts along its first axis, which it takes from the slip
+// at the start of the step. Coulomb's acts against the slip at the end of it: where the
+// two differ by more than kSlideTurn, the axis lags the slip. Left to the next step, a
+// contact then alternates between two directions either side of its true slip at every
+// step (the friction across the slip overshoots, as an explicit step does).
+inline constexpr double kSlideTurn = 0.0875;  // tan(5 degrees)
+
 // Owns the ODE objects: a constructor that throws halfway still frees what it made.
 struct World::Impl {
   ~Impl();
@@ -160,29 +223,7 @@ struct World::Impl {
   std::vector<dReal> mesh_points;
   std::vector<dTriIndex> mesh_indices;
   dTriMeshDataID mesh_data = nullptr;
-  struct Finger {
-    // bodies[0] is null with a universal knuckle: link 1 has no body then.
-    std::array<dBodyID, kMaxJointsPerFinger> bodies{};
-    // Hinges; with a universal knuckle joints[0] is the universal joint (ODE's axis 1 is
-    // joint 2, fixed in link 2; axis 2 is joint 1, fixed in the world) and joints[1] is
-    // null.
-    std::array<dJointID, kMaxJointsPerFinger> joints{};
-    bool universal = false;
-    JointVector torque;   // feed-forward, within the torque limits
-    JointVector applied;  // this step's: feed-forward and PD, within the limits
-    // The servo's PD (set_servo(), servo_pd()).
-    JointVector q_ref, qd_ref;
-    double kp = 0, kd = 0;
-    // Per body (link k; none for link 1 of a universal knuckle): mass, and inertia about
-    // the centre of mass in the body's axes.
-    std::array<double, kMaxJointsPerFinger> mass{};
-    std::array<Eigen::Matrix3d, kMaxJointsPerFinger> inertia_B;
-    // M + h kd I at the servo's last set_servo(), factored (servo_pd()).
-    Eigen::LDLT<JointMatrix> spd;
-    // Body origin (the centre of mass) in the link's frame at zero angles.
-    std::array<Eigen::Vector3d, kMaxJointsPerFinger> com_F;
-    int dof = 0;
-  };
+  using Finger = FingerBodies;
   std::vector<Finger> fingers;
   std::vector<GeomTag> tags;  // sized before any geom points into it
 
@@ -301,8 +342,6 @@ struct World::Impl {
     Eigen::Vector3d axis;
     bool sliding;
   };
-  static constexpr double kSlidingSpeed = 1e-5;  // m/s
-  static constexpr double kAtLimit = 0.95;       // of mu x normal force
   Friction friction_axis(const dContactGeom& g, dBodyID b1, dBodyID b2,
                          const Eigen::Vector3d& n) const;
 
@@ -311,29 +350,7 @@ struct World::Impl {
   // their geoms in one order, so their forces on the joints' first bodies add up.
   void remember_contacts();
 
-  // ODE's Dantzig solver (dWorldStep) bounds a friction row by mu times its contact's
-  // normal force as that force stood when the solver reached the row, and the rows it
-  // solves later change that force. A contact then slides with its force inside its cone
-  // (a fingertip at 0.74-0.82 mu, sweep point 0040), or holds more than its cone. Where a
-  // step's forces show either, or a contact slides across its friction's axis
-  // (friction_consistent() false), the step is solved again from the same state: with
-  // ODE's own bounds, then with every contact's bound in newtons where its last solve
-  // put mu N (next_bound()), and with the axes of the contacts that were off turned
-  // (reaxis()). kMaxFrictionSolves solves at most; the run counts the steps that stay off.
-  static constexpr int kMaxFrictionSolves = 8;
-  static constexpr double kBoundTolerance = 0.02;  // of mu N
-  // m/s after the step: the contact slides. Far above a sticking contact's (1e-11, the
-  // solver's rounding); below the mm/s of a fingertip sliding off.
-  static constexpr double kSlipping = 2e-5;
-  // m/s: the contact moves at all (100 times the solver's rounding). A contact over its
-  // cone that creeps (a box's corners under a twist, at 1e-8 m/s) is sliding.
-  static constexpr double kCreeping = 1e-9;
-
-  // A contact that was there at the last step (the same geoms, within kSameContact) is
-  // bounded in newtons by mu times its last normal force; a new one by ODE's coefficient
-  // (-1 here). The solver then starts from bounds that the last step made consistent, and
-  // a step is solved again only where the load changed (friction_consistent()).
-  static constexpr double kSameContact = 2e-3;  // m
+  // A contact's bound for the first solve of the step (kSameContact).
   double friction_bound(const dContactGeom& g, double mu) const;
 
   void save_bodies();
@@ -350,12 +367,7 @@ struct World::Impl {
   // slip across the axis is checked apart (slides_off_axis()).
   void contact_forces(int i, double& normal, double& tangential, double& slip) const;
 
-  // A sliding contact's friction acts along its first axis, which it takes from the slip
-  // at the start of the step. Coulomb's acts against the slip at the end of it: where the
-  // two differ by more than kSlideTurn, the axis lags the slip. Left to the next step, a
-  // contact then alternates between two directions either side of its true slip at every
-  // step (the friction across the slip overshoots, as an explicit step does).
-  static constexpr double kSlideTurn = 0.0875;  // tan(5 degrees)
+  // Contact i slides, and its slip left its first axis (kSlideTurn).
   bool slides_off_axis(int i) const;
 
   // Every contact inside its cone, at its edge where it slides, and sliding along its
