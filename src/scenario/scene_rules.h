@@ -14,6 +14,7 @@
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
+#include "handsim/scenario/scene_file.h"
 #include "mesh_file.h"
 #include "urdf_hand.h"
 #include "yaml_reader.h"
