@@ -92,7 +92,8 @@ target_include_directories(sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(sim_test PROPERTIES LABELS unit)
 
-add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/runner_test.cpp
+add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/scene_file_hand_test.cpp
+  scenario/runner_test.cpp
   scenario/scene_view_test.cpp scenario/report_test.cpp scenario/replay_test.cpp)
 target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main
                       nlohmann_json::nlohmann_json)
