@@ -129,7 +129,7 @@ struct GraspConfig {
   bool warm_start = true;  // false: weights re-initialised every period
   SolverPolicy solver = SolverPolicy::kSigmaExact;
   // N: the exact solver plans every normal force at least this large, so that no contact
-  // is planned to go slack (see GraspController::solve_exact).
+  // is planned to go slack (ForceDistribution, force_distribution.h).
   double min_normal_force = 0.1;
   // N: the same floor for the sigma method's forces (0: the paper's method as published).
   // A contact a grasp leaves lightly loaded (one whose opposite finger is regrasping)
