@@ -1,9 +1,11 @@
 // The screwing task's hybrid position/force controller: an object-level pose loop gives
-// the wrench Q, the paper's sigma method (warm-started per finger) distributes it over
-// the contacts, with the exact solver where the policy asks for it, and each finger in
-// contact applies its force through J^T (with feedback on the measured force if
-// force_gain is set); fingers out of contact are position-controlled. Everything it knows of the
-// object comes from its sensors and from ControlConfig::model, never from the scene.
+// the wrench Q (ObjectMotion), the force distribution spreads it over the contacts (the
+// paper's sigma method, warm-started per finger, with the exact solver where the policy
+// asks for it), and each finger in contact applies its force through J^T (finger
+// commands); fingers out of contact are position-controlled. This file orders that work
+// in each period and keeps each finger's mode moving (next_mode()); the units are in
+// include/handsim/control/. Everything it knows of the object comes from its sensors and
+// from ControlConfig::model, never from the scene.
 #include <algorithm>
 #include <array>
 #include <cmath>
