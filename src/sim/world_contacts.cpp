@@ -121,20 +121,21 @@ Eigen::Vector3d World::Impl::slip_velocity(int i) const {
   return v - n.dot(v) * n;
 }
 
-void World::Impl::contact_forces(int i, double& normal, double& tangential, double& slip) const {
+World::Impl::ContactState World::Impl::contact_state(int i) const {
   const Eigen::Vector3d f = vec(feedback[i].f1);
   const Eigen::Vector3d n = vec(defs[i].geom.normal);
   const Eigen::Vector3d axis = vec(defs[i].fdir1);
   const bool sliding = defs[i].surface.mu2 == 0;
-  normal = std::abs(n.dot(f));
-  tangential = sliding ? std::abs(axis.dot(f)) : (f - n.dot(f) * n).norm();
-  const Eigen::Vector3d v = slip_velocity(i);
-  slip = sliding ? std::abs(axis.dot(v)) : v.norm();
+  ContactState c;
+  c.normal = std::abs(n.dot(f));
+  c.tangential = sliding ? std::abs(axis.dot(f)) : (f - n.dot(f) * n).norm();
+  c.slip_W = slip_velocity(i);
+  c.slip = sliding ? std::abs(axis.dot(c.slip_W)) : c.slip_W.norm();
+  return c;
 }
 
-bool World::Impl::slides_off_axis(int i) const {
+bool World::Impl::slides_off_axis(int i, const Eigen::Vector3d& v) const {
   if (defs[i].surface.mu2 != 0) return false;
-  const Eigen::Vector3d v = slip_velocity(i);
   if (v.norm() <= kSlipping) return false;
   const double along = vec(defs[i].fdir1).dot(v);
   return along <= 0 || (v - along * vec(defs[i].fdir1)).norm() > kSlideTurn * along;
@@ -142,32 +143,32 @@ bool World::Impl::slides_off_axis(int i) const {
 
 bool World::Impl::friction_consistent() const {
   for (int i = 0; i < num_contacts; ++i) {
-    double normal, tangential, slip;
-    contact_forces(i, normal, tangential, slip);
-    const double bound = records[i].mu * normal;
+    const ContactState c = contact_state(i);
+    const double bound = records[i].mu * c.normal;
     if (bound < 1e-9) continue;
-    if (tangential > (1 + kBoundTolerance) * bound) return false;
-    if (slip > kSlipping && tangential < (1 - kBoundTolerance) * bound) return false;
-    if (slides_off_axis(i)) return false;
+    if (c.tangential > (1 + kBoundTolerance) * bound) return false;
+    if (c.slip > kSlipping && c.tangential < (1 - kBoundTolerance) * bound) return false;
+    if (slides_off_axis(i, c.slip_W)) return false;
   }
   return true;
 }
 
-void World::Impl::reaxis(int i, bool over, double slip) {
+void World::Impl::reaxis(int i, bool over, const ContactState& state) {
+  const double slip = state.slip;
   dContact& c = defs[i];
   const Eigen::Vector3d n = vec(c.geom.normal);
   Eigen::Vector3d axis = vec(c.fdir1);
   if (c.surface.mu2 != 0) {
     if (!over) return;
     const Eigen::Vector3d f = vec(feedback[i].f1);
-    const Eigen::Vector3d t = slip > kCreeping ? slip_velocity(i) : f - n.dot(f) * n;
+    const Eigen::Vector3d t = slip > kCreeping ? state.slip_W : f - n.dot(f) * n;
     if (t.norm() < 1e-12) return;
     axis = t.normalized();
     if (slip > kCreeping) c.surface.mu2 = 0;
   } else if (slip <= kCreeping) {
     c.surface.mu2 = c.surface.mu;  // recreate_contacts() sets its bound
-  } else if (slides_off_axis(i)) {
-    const Eigen::Vector3d v = slip_velocity(i).normalized();
+  } else if (slides_off_axis(i, state.slip_W)) {
+    const Eigen::Vector3d v = state.slip_W.normalized();
     const Eigen::Vector3d mid = axis + v;
     axis = mid.norm() > 1e-6 ? mid.normalized() : v;
   } else {
@@ -193,10 +194,9 @@ double World::Impl::next_bound(int i, double target) {
 void World::Impl::recreate_contacts(bool coefficient) {
   std::array<double, kMaxContacts> bound{};
   for (int i = 0; i < num_contacts; ++i) {
-    double normal, tangential, slip;
-    contact_forces(i, normal, tangential, slip);
-    bound[i] = next_bound(i, records[i].mu * normal);
-    reaxis(i, tangential > (1 + kBoundTolerance) * records[i].mu * normal, slip);
+    const ContactState c = contact_state(i);
+    bound[i] = next_bound(i, records[i].mu * c.normal);
+    reaxis(i, c.tangential > (1 + kBoundTolerance) * records[i].mu * c.normal, c);
   }
   dJointGroupEmpty(contacts);
   restore_bodies();

@@ -362,13 +362,18 @@ struct World::Impl {
   // fingertip turning at 0.3 rad/s shows 3e-5 m/s.
   Eigen::Vector3d slip_velocity(int i) const;
 
-  // Contact i's normal and tangential force from its feedback, and its slip speed now. A
+  // Contact i's normal and tangential force from its feedback, and its slip now. A
   // sliding contact (no friction across its first axis) counts along that axis only; its
   // slip across the axis is checked apart (slides_off_axis()).
-  void contact_forces(int i, double& normal, double& tangential, double& slip) const;
+  struct ContactState {
+    double normal, tangential;  // N
+    double slip;                // m/s, as counted
+    Eigen::Vector3d slip_W;     // m/s, slip_velocity()
+  };
+  ContactState contact_state(int i) const;
 
   // Contact i slides, and its slip left its first axis (kSlideTurn).
-  bool slides_off_axis(int i) const;
+  bool slides_off_axis(int i, const Eigen::Vector3d& slip_W) const;
 
   // Every contact inside its cone, at its edge where it slides, and sliding along its
   // friction's axis.
@@ -382,7 +387,7 @@ struct World::Impl {
   //   one whose slip left its axis (slides_off_axis()) turns its axis halfway to the slip:
   //   the true one lies between the two, and halfway is where it lies when they
   //   alternate symmetrically.
-  void reaxis(int i, bool over, double slip);
+  void reaxis(int i, bool over, const ContactState& state);
 
   // The bound in newtons for contact i's next solve, from its last, which bounded it by
   // `used` and gave it mu N = `target`. A bound moves the normal force it bounds against
