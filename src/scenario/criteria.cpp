@@ -70,6 +70,7 @@ struct RunView {
 // Each function below is one group of the criteria over a RunView (RunFacts: what the
 // run knew that its log does not say), in the order task_criteria() writes them; each
 // starts by naming the view's parts it reads.
+
 // The pose against the path after the grasp, at the end against the target, and the
 // hold after the motion.
 Json tracking_group(const RunView& v) {
@@ -251,6 +252,7 @@ Json slip_and_force_groups(const RunView& v, const RunFacts& facts) {
   return result;
 }
 
+// Every solve gives forces, and the solver settles after each event.
 Json solver_group(const RunView& v) {
   const CriteriaLimits& L = v.L;
   const Columns& log = v.log;
@@ -344,6 +346,7 @@ Json solver_group(const RunView& v) {
   return result;
 }
 
+// The commanded forces: balanced, inside the cones, within the torques, given.
 Json forces_group(const RunView& v) {
   const CriteriaLimits& L = v.L;
   const Columns& log = v.log;

@@ -38,6 +38,15 @@ struct Box {
   void cold(const ForceDistribution& d) {
     for (int i = 0; i < set.m; ++i) set.sigma0[i] = d.cold_weight(set, i);
   }
+  // By `policy`, with one evaluation for the sigma method: it cannot converge.
+  ForceDistribution starved(SolverPolicy policy) {
+    GraspConfig g;
+    g.solver = policy;
+    g.max_iterations = 1;
+    ForceDistribution d = distribution(g);
+    cold(d);
+    return d;
+  }
 };
 
 // sum_i F_i and sum_i p_i x F_i against the wrench.
@@ -93,11 +102,7 @@ TEST(ForceDistribution, EachPolicysForcesApplyTheWrenchInsideThePlanningCones) {
 // the next kSigmaRetryPeriods of the same contact set; then the sigma method is tried again.
 TEST(ForceDistribution, SigmaExactGivesTheExactSolverARetryWindow) {
   Box box;
-  GraspConfig g;
-  g.solver = SolverPolicy::kSigmaExact;
-  g.max_iterations = 1;
-  ForceDistribution d = box.distribution(g);
-  box.cold(d);
+  ForceDistribution d = box.starved(SolverPolicy::kSigmaExact);
   ControlOutput out;
   ASSERT_TRUE(d.distribute(box.set, 0, out));
   EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
@@ -115,11 +120,7 @@ TEST(ForceDistribution, SigmaExactGivesTheExactSolverARetryWindow) {
 // the full mu in the same period; what it cannot solve at all is not applied.
 TEST(ForceDistribution, SigmaAloneHoldsTheLastForcesWhenItDoesNotConverge) {
   Box box;
-  GraspConfig g;
-  g.solver = SolverPolicy::kSigma;
-  g.max_iterations = 1;
-  ForceDistribution d = box.distribution(g);
-  box.cold(d);
+  ForceDistribution d = box.starved(SolverPolicy::kSigma);
   ControlOutput out;
   EXPECT_FALSE(d.distribute(box.set, 0, out));
   EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
