@@ -67,20 +67,15 @@ target_link_libraries(args_test PRIVATE handsim_cli GTest::gtest_main)
 target_include_directories(args_test PRIVATE ${PROJECT_SOURCE_DIR}/src/cli)
 gtest_discover_tests(args_test PROPERTIES LABELS unit)
 
-# Controllers on made-up sensor readings (no ODE in the loop); scenes give the models.
-add_executable(control_test control/grasp_controller_test.cpp control/gait_planner_test.cpp)
-target_link_libraries(control_test PRIVATE handsim_control handsim_scenario GTest::gtest_main)
-target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
-target_compile_definitions(control_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-gtest_discover_tests(control_test PROPERTIES LABELS unit)
-
-# Control's units on hand-made states: no YAML, no other layer than their own and below.
-add_executable(control_unit_test control/grasp_monitor_test.cpp control/object_motion_test.cpp
+# Control's units and controllers on made-up sensor readings and the paper's hand built in
+# code (tests/support/paper_hand.h): no ODE, no YAML, no layer above control.
+add_executable(control_test control/grasp_controller_test.cpp control/gait_planner_test.cpp
+  control/grasp_monitor_test.cpp control/object_motion_test.cpp
   control/force_distribution_test.cpp control/finger_command_test.cpp
   control/finger_state_test.cpp)
-target_include_directories(control_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-target_link_libraries(control_unit_test PRIVATE handsim_control GTest::gtest_main)
-gtest_discover_tests(control_unit_test PROPERTIES LABELS unit)
+target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_link_libraries(control_test PRIVATE handsim_control GTest::gtest_main)
+gtest_discover_tests(control_test PROPERTIES LABELS unit)
 
 add_executable(model_test model/object_model_test.cpp)
 target_link_libraries(model_test PRIVATE handsim_model GTest::gtest_main)
@@ -93,11 +88,13 @@ target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE
 gtest_discover_tests(sim_test PROPERTIES LABELS unit)
 
 add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/scene_file_hand_test.cpp
+  scenario/scene_file_gait_test.cpp scenario/paper_hand_test.cpp
   scenario/runner_test.cpp
   scenario/scene_view_test.cpp scenario/report_test.cpp scenario/replay_test.cpp)
 target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main
                       nlohmann_json::nlohmann_json)
-target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
+target_include_directories(scenario_run_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim
+                           ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(scenario_run_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(scenario_run_test PROPERTIES LABELS unit)
 

@@ -18,7 +18,7 @@ struct Touch {
   model::FingerKinematics kin;
   model::FingerSensors fs;
   model::Sensors s;
-  explicit Touch(bool redundant) : fm(testing::paper_finger(redundant)), kin(fm) {
+  explicit Touch(bool redundant) : fm(testing::paper_finger(0, redundant)), kin(fm) {
     fs.q = fm.initial_joints;
     fs.in_contact = true;
     fs.contact_point_W = kin.tip_W(fs.q) + Vector3d(-fm.tip_radius, 0, 0);

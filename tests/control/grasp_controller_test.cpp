@@ -1,5 +1,6 @@
-// The grasp controller in process, on sensor readings made up for the test (no ODE):
-// the box where the scene puts it, at rest, four fingertips on its side faces. After the
+// The grasp controller in process, on sensor readings made up for the test (no ODE, no
+// scene file): the paper's hand and box built in code (tests/support/paper_hand.h), the
+// box where it starts, at rest, four fingertips on its side faces. After the
 // squeeze ramp the desired forces must be the solver's: balancing the wrench the pose
 // loop asks for (here gravity alone), inside the planning cones, and mapped to torques
 // by the law the header states.
@@ -9,25 +10,26 @@
 #include <gtest/gtest.h>
 
 #include "handsim/control/controller.h"
-#include "scene_fixture.h"
+#include "paper_hand.h"
 
 namespace handsim::control {
 namespace {
 
 struct Grasp {
-  scenario::Scenario sc;
+  model::WorldModel world;
+  ControlConfig control;
   model::Sensors sensors;
 
-  explicit Grasp(const std::vector<std::string>& overrides = {})
-      : sc(testing::load_scene("screwing.yaml", overrides)) {
-    const model::ObjectModel& box = sc.world.object;
+  explicit Grasp(bool redundant = false)
+      : world(testing::paper_world(redundant)), control(testing::screwing_control(world)) {
+    const model::ObjectModel& box = world.object;
     sensors.p_WO = box.position_W;
     const double hx = 0.5 * box.size.x(), hy = 0.5 * box.size.y();
-    // Fingers 1-4 sit at +x, +y, -x and -y of the box (scenes/screwing.yaml).
+    // Fingers 1-4 sit at +x, +y, -x and -y of the box.
     const Eigen::Vector3d offsets[4] = {{hx, 0, 0}, {0, hy, 0}, {-hx, 0, 0}, {0, -hy, 0}};
     for (int f = 0; f < 4; ++f) {
       model::FingerSensors fs;
-      fs.q = sc.world.fingers[f].initial_joints;
+      fs.q = world.fingers[f].initial_joints;
       fs.in_contact = true;
       fs.contact_steps = 10;
       fs.contact_point_W = box.position_W + offsets[f];
@@ -42,29 +44,29 @@ struct Grasp {
 std::unique_ptr<Controller> controller_off_the_box(Grasp& g, ControlOutput& out) {
   out.fingers.resize(4);
   for (auto& f : g.sensors.fingers) f.in_contact = false;
-  return make_controller(g.sc.control, g.sc.world);
+  return make_controller(g.control, g.world);
 }
 
 TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones) {
   Grasp g;
-  ASSERT_EQ(g.sc.control.controller, ControllerKind::kGrasp);
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  ASSERT_EQ(g.control.controller, ControllerKind::kGrasp);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   out.fingers.resize(4);
   controller->on_event({0.5, Event::kGrasp, -1});
   controller->update(0.5, g.sensors, out);  // contact made in this period
-  const GraspConfig& cfg = g.sc.control.grasp;
+  const GraspConfig& cfg = g.control.grasp;
   const double t = 0.5 + cfg.squeeze_ramp + 0.05;
   // The measured forces equal the desired ones, so the force feedback adds nothing.
   for (int f = 0; f < 4; ++f) g.sensors.fingers[f].force_W = out.fingers[f].desired_force_W;
   controller->update(t, g.sensors, out);
   for (int f = 0; f < 4; ++f) g.sensors.fingers[f].force_W = out.fingers[f].desired_force_W;
-  controller->update(t + g.sc.control.period, g.sensors, out);
+  controller->update(t + g.control.period, g.sensors, out);
   EXPECT_EQ(std::string(out.solve_status), "converged");
   EXPECT_EQ(out.phase, Phase::kGrasp);
 
-  const double m = g.sc.world.object.mass, gravity = g.sc.world.physics.gravity;
-  const double mu = cfg.friction_margin * g.sc.world.object.friction;
+  const double m = g.world.object.mass, gravity = g.world.physics.gravity;
+  const double mu = cfg.friction_margin * g.world.object.friction;
   Eigen::Vector3d force = Eigen::Vector3d::Zero(), moment = Eigen::Vector3d::Zero();
   for (int f = 0; f < 4; ++f) {
     const FingerCommand& c = out.fingers[f];
@@ -78,7 +80,7 @@ TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones
     EXPECT_LE((F - fn * fs.normal_W).norm(), mu * fn * (1 + 1e-9)) << "finger " << f + 1;
     EXPECT_GT(c.sigma, 0);
     // tau = J_c^T (F_d + Kf (F_d - F_meas)) + g(q), here with F_meas = F_d.
-    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const model::FingerKinematics kin(g.world.fingers[f]);
     const Eigen::Vector3d expected = kin.jacobian_at(fs.q, fs.contact_point_W).transpose() * F +
                                      kin.gravity_torques(fs.q, gravity);
     EXPECT_LT((c.tau_ff - expected).norm(), 1e-12) << "finger " << f + 1;
@@ -90,13 +92,13 @@ TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones
 
 TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
   Grasp g;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   out.fingers.resize(4);
   controller->on_event({0.5, Event::kGrasp, -1});
   controller->update(0.5, g.sensors, out);
   controller->update(0.7, g.sensors, out);
-  const GraspConfig& cfg = g.sc.control.grasp;
+  const GraspConfig& cfg = g.control.grasp;
   controller->on_event({0.8, Event::kBreak, 0});
   const double after = 0.8 + cfg.break_ramp + 0.01;
   g.sensors.fingers[0].in_contact = false;  // the finger has let go
@@ -106,9 +108,8 @@ TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   for (int f = 1; f < 4; ++f) force += out.fingers[f].desired_force_W;
   EXPECT_EQ(std::string(out.solve_status), "converged");
-  EXPECT_LT(
-      (force - Eigen::Vector3d(0, 0, g.sc.world.object.mass * g.sc.world.physics.gravity)).norm(),
-      1e-9);
+  EXPECT_LT((force - Eigen::Vector3d(0, 0, g.world.object.mass * g.world.physics.gravity)).norm(),
+            1e-9);
 }
 
 // Holds the first solve: grasp at 0.5 s, past the squeeze ramp at 0.7 s.
@@ -128,7 +129,7 @@ Eigen::Vector3d total_force(const ControlOutput& out) {
 
 TEST(GraspController, TwoFingersLeftIsALostGrasp) {
   Grasp g;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);
   ASSERT_FALSE(out.grasp_lost);
@@ -146,7 +147,7 @@ TEST(GraspController, TwoFingersLeftIsALostGrasp) {
 // the grasp, and every finger then holds still under position control.
 TEST(GraspController, TipsThatNoLongerTouchLoseTheGraspAndTheFingersStop) {
   Grasp g;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);
   g.sensors.fingers[0].in_contact = g.sensors.fingers[1].in_contact = false;
@@ -173,10 +174,10 @@ TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
   for (const SolverPolicy policy : {SolverPolicy::kSigmaExact, SolverPolicy::kSigma}) {
     SCOPED_TRACE(to_string(policy));
     Grasp g;
-    g.sc.control.grasp.max_iterations = 1;
-    g.sc.control.grasp.solver = policy;
-    g.sc.control.grasp.min_normal_force = 1.0;  // above what the weight alone needs
-    const auto controller = make_controller(g.sc.control, g.sc.world);
+    g.control.grasp.max_iterations = 1;
+    g.control.grasp.solver = policy;
+    g.control.grasp.min_normal_force = 1.0;  // above what the weight alone needs
+    const auto controller = make_controller(g.control, g.world);
     ControlOutput out;
     grasp_and_solve(*controller, g.sensors, out);
     if (policy == SolverPolicy::kSigma) {
@@ -187,14 +188,14 @@ TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
     }
     EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
     EXPECT_GT(out.exact_iterations, 0);
-    const double mu = g.sc.control.grasp.friction_margin * g.sc.world.object.friction;
+    const double mu = g.control.grasp.friction_margin * g.world.object.friction;
     for (int f = 0; f < 4; ++f) {
       const Eigen::Vector3d F = out.fingers[f].desired_force_W;
       const Eigen::Vector3d n = g.sensors.fingers[f].normal_W;
       EXPECT_GE(F.dot(n), 1.0 * (1 - 1e-6)) << "finger " << f + 1;
       EXPECT_LE((F - F.dot(n) * n).norm(), mu * F.dot(n) * (1 + 1e-6)) << "finger " << f + 1;
     }
-    const Eigen::Vector3d weight(0, 0, g.sc.world.object.mass * g.sc.world.physics.gravity);
+    const Eigen::Vector3d weight(0, 0, g.world.object.mass * g.world.physics.gravity);
     EXPECT_LT((total_force(out) - weight).norm(), 1e-6);
     // For the next periods the exact solver serves the same contacts directly.
     controller->update(0.71, g.sensors, out);
@@ -207,7 +208,7 @@ TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
 // does not converge, the exact solver proves it infeasible, and the grasp is lost.
 TEST(GraspController, AnInfeasibleGraspIsLostOnTheExactSolversWord) {
   Grasp g;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);
   controller->on_event({0.8, Event::kBreak, 3});
@@ -228,12 +229,12 @@ TEST(GraspController, AnInfeasibleGraspIsLostOnTheExactSolversWord) {
 // The controller plans with control.model, not with the scene's object.
 TEST(GraspController, TheForcesCarryTheModelsMassNotTheTruths) {
   Grasp g;
-  g.sc.control.model.mass = 2 * g.sc.world.object.mass;
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  g.control.model.mass = 2 * g.world.object.mass;
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);
   ASSERT_EQ(out.forces_from, ForcesFrom::kSigma);
-  const Eigen::Vector3d weight(0, 0, g.sc.control.model.mass * g.sc.world.physics.gravity);
+  const Eigen::Vector3d weight(0, 0, g.control.model.mass * g.world.physics.gravity);
   EXPECT_LT((total_force(out) - weight).norm(), 1e-9);
 }
 
@@ -242,10 +243,10 @@ TEST(GraspController, ThePreGraspPointsFollowTheSensedBox) {
   Grasp g;
   ControlOutput out;
   const auto controller = controller_off_the_box(g, out);
-  const double done = g.sc.control.grasp.approach_duration + 0.1;  // the approach line ended
+  const double done = g.control.grasp.approach_duration + 0.1;  // the approach line ended
   controller->update(0.0, g.sensors, out);
   controller->update(done, g.sensors, out);
-  const model::FingerKinematics kin(g.sc.world.fingers[0]);
+  const model::FingerKinematics kin(g.world.fingers[0]);
   const Eigen::Vector3d before = kin.tip_W(out.fingers[0].q_ref);
   g.sensors.p_WO += Eigen::Vector3d(0, 0.01, 0);
   controller->update(done + 0.01, g.sensors, out);
@@ -260,7 +261,7 @@ TEST(GraspController, TheApproachRunsAlongAStraightLine) {
   Grasp g;
   ControlOutput out;
   const auto controller = controller_off_the_box(g, out);
-  const double duration = g.sc.control.grasp.approach_duration;
+  const double duration = g.control.grasp.approach_duration;
   controller->update(0.0, g.sensors, out);
   controller->update(0.5 * duration, g.sensors, out);
   std::vector<model::JointVector> middle_q, middle_qd;
@@ -270,8 +271,8 @@ TEST(GraspController, TheApproachRunsAlongAStraightLine) {
   }
   controller->update(duration, g.sensors, out);
   for (int f = 0; f < 4; ++f) {
-    const model::FingerKinematics kin(g.sc.world.fingers[f]);
-    const Eigen::Vector3d from = kin.tip_W(g.sc.world.fingers[f].initial_joints);
+    const model::FingerKinematics kin(g.world.fingers[f]);
+    const Eigen::Vector3d from = kin.tip_W(g.world.fingers[f].initial_joints);
     const Eigen::Vector3d to = kin.tip_W(out.fingers[f].q_ref);
     ASSERT_GT((to - from).norm(), 0.005) << "finger " << f + 1 << " has no way to go";
     EXPECT_LT((kin.tip_W(middle_q[f]) - 0.5 * (from + to)).norm(), 1e-5) << "finger " << f + 1;
@@ -293,14 +294,14 @@ TEST(GraspController, AClosingFingertipMovesAlongTheFaceNormal) {
   const Eigen::Vector3d inward[4] = {-Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitY(),
                                      Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY()};
   for (int f = 0; f < 4; ++f) {
-    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const model::FingerKinematics kin(g.world.fingers[f]);
     const model::FingerSensors& fs = g.sensors.fingers[f];
     const FingerCommand& c = out.fingers[f];
     const Eigen::Vector3d v = kin.tip_jacobian(fs.q) * c.qd_ref;
-    EXPECT_LT((v - g.sc.control.grasp.close_speed * inward[f]).norm(), 1e-4) << "finger " << f + 1;
+    EXPECT_LT((v - g.control.grasp.close_speed * inward[f]).norm(), 1e-4) << "finger " << f + 1;
     EXPECT_EQ(c.kp, 0);
     EXPECT_FALSE(c.has_desired_force);
-    EXPECT_LT((c.tau_ff - kin.gravity_torques(fs.q, g.sc.world.physics.gravity)).norm(), 1e-12);
+    EXPECT_LT((c.tau_ff - kin.gravity_torques(fs.q, g.world.physics.gravity)).norm(), 1e-12);
   }
 }
 
@@ -309,49 +310,49 @@ TEST(GraspController, AClosingFingertipMovesAlongTheFaceNormal) {
 // rest), so the servo's damping toward them pushes nothing at the contact, and the
 // torques are J^T F + g(q) alone.
 TEST(GraspController, ARedundantFingerReturnsToItsPostureWithoutPushingAtTheContact) {
-  Grasp g({"hand.file=" + std::string(HANDSIM_SOURCE_DIR) + "/config/hands/redundant_hand.yaml"});
-  ASSERT_EQ(g.sc.world.fingers[0].dof(), 4);
+  Grasp g(/*redundant=*/true);
+  ASSERT_EQ(g.world.fingers[0].dof(), 4);
   for (auto& f : g.sensors.fingers) f.q(3) += 0.1;  // off the posture, in every finger
-  const auto controller = make_controller(g.sc.control, g.sc.world);
+  const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   out.fingers.resize(4);
   controller->on_event({0.5, Event::kGrasp, -1});
   controller->update(0.5, g.sensors, out);
-  controller->update(0.5 + g.sc.control.grasp.squeeze_ramp + 0.05, g.sensors, out);
+  controller->update(0.5 + g.control.grasp.squeeze_ramp + 0.05, g.sensors, out);
   ASSERT_EQ(std::string(out.solve_status), "converged");
   for (int f = 0; f < 4; ++f) {
     const model::FingerSensors& fs = g.sensors.fingers[f];
-    const model::FingerKinematics kin(g.sc.world.fingers[f]);
+    const model::FingerKinematics kin(g.world.fingers[f]);
     const model::PointJacobian J = kin.jacobian_at(fs.q, fs.contact_point_W);
     const FingerCommand& c = out.fingers[f];
     ASSERT_EQ(c.qd_ref.size(), 4);
     EXPECT_GT(c.qd_ref.norm(), 0.1) << "finger " << f + 1 << ": no return to the posture";
     EXPECT_LT((J * c.qd_ref).norm(), 1e-12) << "finger " << f + 1;
     const model::JointVector rest = c.tau_ff - J.transpose() * c.desired_force_W -
-                                    kin.gravity_torques(fs.q, g.sc.world.physics.gravity);
+                                    kin.gravity_torques(fs.q, g.world.physics.gravity);
     EXPECT_LT(rest.norm(), 1e-12) << "finger " << f + 1;
   }
 }
 
 TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
-  const scenario::Scenario sc = testing::load_scene("box_on_table.yaml");
-  ASSERT_EQ(sc.control.controller, ControllerKind::kHold);
-  const auto controller = make_controller(sc.control, sc.world);
+  const model::WorldModel world = testing::paper_world();
+  const ControlConfig control = testing::hold_control(world);
+  const auto controller = make_controller(control, world);
   model::Sensors s;
-  s.fingers.resize(sc.world.fingers.size());
+  s.fingers.resize(world.fingers.size());
   for (std::size_t f = 0; f < s.fingers.size(); ++f)
-    s.fingers[f].q = sc.world.fingers[f].initial_joints;
+    s.fingers[f].q = world.fingers[f].initial_joints;
   ControlOutput out;
   out.fingers.resize(s.fingers.size());
   controller->update(0, s, out);
   EXPECT_EQ(out.phase, Phase::kHold);
   for (std::size_t f = 0; f < s.fingers.size(); ++f) {
-    const model::FingerKinematics kin(sc.world.fingers[f]);
+    const model::FingerKinematics kin(world.fingers[f]);
     const FingerCommand& c = out.fingers[f];
-    EXPECT_LT((c.tau_ff - kin.gravity_torques(s.fingers[f].q, sc.world.physics.gravity)).norm(),
+    EXPECT_LT((c.tau_ff - kin.gravity_torques(s.fingers[f].q, world.physics.gravity)).norm(),
               1e-12);
-    EXPECT_EQ(c.q_ref, sc.world.fingers[f].initial_joints);
-    EXPECT_EQ(c.kp, sc.control.joint_kp);
+    EXPECT_EQ(c.q_ref, world.fingers[f].initial_joints);
+    EXPECT_EQ(c.kp, control.joint_kp);
     EXPECT_FALSE(c.has_desired_force);
     EXPECT_EQ(c.qd_ref, model::JointVector::Zero(3));
   }
