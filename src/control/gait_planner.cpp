@@ -163,8 +163,9 @@ model::SurfacePoint regrasp_contact(const model::ObjectGeometry& geometry, const
   const double phi = std::atan2(h.cross(n_W).z(), h.dot(n_W));
   const double ideal =
       std::clamp(-radius * phi * Vector3d::UnitZ().cross(sp.normal_O)(along), -limit, limit);
+  constexpr double kOnFace = 1e-3;  // m: an occupant this near the face's plane is on it
   const auto on_face = [&](const Occupant& other) {
-    return std::abs(other.point_O(axis) - sp.normal_O(axis) * half) < 1e-3;
+    return std::abs(other.point_O(axis) - sp.normal_O(axis) * half) < kOnFace;
   };
   // The candidates: the ideal point, and beside each occupant of the face; the nearest
   // to the ideal that is clear of them all.

@@ -1,4 +1,5 @@
 #include "handsim/model/object_model.h"
+#include "handsim/model/tolerances.h"
 
 #include <algorithm>
 #include <cmath>
@@ -54,7 +55,7 @@ std::string mesh_problem(const ConvexMesh& mesh) {
     const auto& [a, b, c] = mesh.triangles[t];
     const Vector3d n =
         (mesh.vertices[b] - mesh.vertices[a]).cross(mesh.vertices[c] - mesh.vertices[a]);
-    if (a == b || b == c || a == c || !(n.norm() > 1e-12 * size * size))
+    if (a == b || b == c || a == c || !(n.norm() > kRelativeRounding * size * size))
       return "triangle " + std::to_string(t + 1) + " has no area";
   }
   // Closed and consistently wound: every directed edge once, and its reverse once.
@@ -74,7 +75,8 @@ std::string mesh_problem(const ConvexMesh& mesh) {
              std::to_string(e.first + 1) + "-" + std::to_string(e.second + 1) +
              " (the mesh is not closed)";
   const MeshProperties p = mesh_properties(mesh);
-  if (!(std::abs(p.volume) > 1e-9 * size * size * size)) return "the mesh encloses no volume";
+  if (!(std::abs(p.volume) > kRelativeTolerance * size * size * size))
+    return "the mesh encloses no volume";
   if (p.volume < 0)
     return "the triangles are wound clockwise seen from outside (their normals point in)";
   for (int t = 0; t < nt; ++t) {
@@ -168,13 +170,14 @@ Matrix3d object_inertia(const ObjectModel& o) {
 std::string inertia_problem(const Matrix3d& I) {
   if (!I.allFinite()) return "not finite";
   const double scale = I.cwiseAbs().maxCoeff();
-  if (!((I - I.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale)) return "not symmetric";
+  if (!((I - I.transpose()).cwiseAbs().maxCoeff() <= kRelativeRounding * scale))
+    return "not symmetric";
   const Vector3d l =
       Eigen::SelfAdjointEigenSolver<Matrix3d>(I, Eigen::EigenvaluesOnly).eigenvalues();
   if (!(l.minCoeff() > 0))
     return "not positive definite (smallest principal moment " + number(l.minCoeff()) + " kg m^2)";
   // Ascending: the largest is the only one that can exceed the sum of the other two.
-  if (l(2) > (l(0) + l(1)) * (1 + 1e-9))
+  if (l(2) > (l(0) + l(1)) * (1 + kRelativeTolerance))
     return "no rigid body has these principal moments (" + number(l(2)) + " > " + number(l(0)) +
            " + " + number(l(1)) + " kg m^2)";
   return "";
@@ -195,7 +198,7 @@ namespace {
 // The horizontal unit vector of d, or x where d is vertical.
 Vector3d horizontal(const Vector3d& d) {
   const Vector3d h(d.x(), d.y(), 0);
-  return h.norm() > 1e-12 ? Vector3d(h.normalized()) : Vector3d(Vector3d::UnitX());
+  return h.norm() > kAngleRounding ? Vector3d(h.normalized()) : Vector3d(Vector3d::UnitX());
 }
 }  // namespace
 
@@ -230,9 +233,9 @@ SurfacePoint ObjectGeometry::surface_along(const Vector3d& direction_O) const {
     case ShapeKind::kBox: {
       // The side face the ray leaves through: the axis it reaches first.
       const double tx =
-          std::abs(d.x()) > 1e-12 ? 0.5 * object_.size.x() / std::abs(d.x()) : HUGE_VAL;
+          std::abs(d.x()) > kAngleRounding ? 0.5 * object_.size.x() / std::abs(d.x()) : HUGE_VAL;
       const double ty =
-          std::abs(d.y()) > 1e-12 ? 0.5 * object_.size.y() / std::abs(d.y()) : HUGE_VAL;
+          std::abs(d.y()) > kAngleRounding ? 0.5 * object_.size.y() / std::abs(d.y()) : HUGE_VAL;
       const int axis = tx <= ty ? 0 : 1;
       Vector3d n = Vector3d::Zero();
       n(axis) = d(axis) >= 0 ? 1 : -1;
@@ -249,7 +252,7 @@ SurfacePoint ObjectGeometry::surface_along(const Vector3d& direction_O) const {
       Vector3d normal = d;
       for (const Plane& p : planes_O_) {
         const double along = p.n.dot(d);
-        if (along <= 1e-12) continue;
+        if (along <= kAngleRounding) continue;
         if (const double t = p.offset / along; t < best) {
           best = t;
           normal = p.n;

@@ -9,6 +9,10 @@
 
 namespace handsim::render {
 
+// m: a segment or an offset that is drawn (an arrow, a camera's line of sight) shorter
+// than this has no direction worth drawing: a thousandth of a millimetre.
+inline constexpr double kDrawnLength = 1e-6;
+
 class Backend {
  public:
   virtual ~Backend() = default;

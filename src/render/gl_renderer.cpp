@@ -147,7 +147,7 @@ struct Meshes {
 // `grow` (m) thickens every part, for the outline pass.
 void draw_arrow(const Arrow& a, const Meshes& meshes, double grow) {
   const double len = a.vector_W.norm();
-  if (!(len > 1e-6)) return;
+  if (!(len > kDrawnLength)) return;
   glPushMatrix();
   const Eigen::Quaterniond q =
       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), a.vector_W / len);

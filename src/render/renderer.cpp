@@ -110,7 +110,7 @@ std::string camera_problem(const Camera& c) {
     return "image size must be in [1, " + std::to_string(kMaxImageSide) + "] pixels";
   if (!c.position_W.allFinite() || !c.target_W.allFinite() || !std::isfinite(c.fov_deg))
     return "camera numbers must be finite";
-  if ((c.target_W - c.position_W).norm() < 1e-6) return "target must differ from position";
+  if ((c.target_W - c.position_W).norm() < kDrawnLength) return "target must differ from position";
   if (!(c.fov_deg > 0 && c.fov_deg < 180)) return "fov_deg must be in (0, 180)";
   return "";
 }

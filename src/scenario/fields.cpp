@@ -1,4 +1,5 @@
 #include "fields.h"
+#include "handsim/model/tolerances.h"
 
 #include <algorithm>
 #include <charconv>
@@ -99,9 +100,7 @@ std::string Extent::describe() const {
 
 void Direction::read(const YamlNode& n, Eigen::Vector3d& v) const {
   v = n.as_vector(3);
-  // Below this the vector has no direction.
-  constexpr double kMinNorm = 1e-9;
-  if (!(v.norm() > kMinNorm)) n.error(std::string(what) + " must not be zero");
+  if (!(v.norm() > model::kMinAxisNorm)) n.error(std::string(what) + " must not be zero");
   if (normalise) v.normalize();
 }
 

@@ -1,4 +1,5 @@
 #include "handsim/scenario/log_compare.h"
+#include "handsim/model/tolerances.h"
 
 #include <algorithm>
 #include <charconv>
@@ -60,7 +61,7 @@ CompareResult compare_logs(const CsvTable& run, const CsvTable& golden, const Co
     double a = 0, b = 0;
     const bool ok = parse(run.rows[r][t_run], a) && parse(golden.rows[r][t_gold], b) &&
                     std::isfinite(a) && std::isfinite(b) &&
-                    std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
+                    std::abs(a - b) <= model::kTimeTolerance * std::max(1.0, std::abs(b));
     if (!ok)
       throw std::invalid_argument("different time bases at row " + std::to_string(r + 1) +
                                   ": t = " + run.rows[r][t_run].substr(0, 40) + " vs " +

@@ -19,6 +19,7 @@
 
 #include "base64.h"
 #include "bounded_read.h"
+#include "handsim/model/tolerances.h"
 #include "handsim/scenario/criteria.h"
 #include "handsim/scenario/csv.h"
 #include "handsim/scenario/load_error.h"
@@ -51,15 +52,18 @@ double tick_step(double range) {
 std::string chart(const std::string& title, const std::vector<double>& t,
                   const std::vector<Series>& series, const std::vector<Marker>& markers) {
   constexpr double W = 680, H = 210, L = 56, R = 12, T = 26, B = 30;
+  // A series whose range is below kFlat (in its own unit) is drawn flat, one unit either
+  // side; a tick label within kTickZero of a tick step from 0 reads 0, not 1e-17.
+  constexpr double kFlat = 1e-12, kTickZero = 1e-6;
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
   for (const Series& s : series)
     for (double v : s.y)
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!(lo <= hi) || t.empty()) return "";
-  if (hi - lo < 1e-12) lo -= 1, hi += 1;
+  if (hi - lo < kFlat) lo -= 1, hi += 1;
   const double pad = 0.05 * (hi - lo);
   lo -= pad, hi += pad;
-  const double t0 = t.front(), t1 = std::max(t.back(), t0 + 1e-9);
+  const double t0 = t.front(), t1 = std::max(t.back(), t0 + model::kTimeTolerance);
   const auto x = [&](double v) { return L + (W - L - R) * (v - t0) / (t1 - t0); };
   const auto y = [&](double v) { return T + (H - T - B) * (hi - v) / (hi - lo); };
   std::ostringstream o;
@@ -74,13 +78,13 @@ std::string chart(const std::string& title, const std::vector<double>& t,
     if (!(v <= hi)) break;
     o << "<line x1='" << L << "' x2='" << W - R << "' y1='" << y(v) << "' y2='" << y(v)
       << "' class='grid'/><text x='" << L - 4 << "' y='" << y(v) + 4
-      << "' class='tick' text-anchor='end'>" << number(std::abs(v) < ys * 1e-6 ? 0 : v)
+      << "' class='tick' text-anchor='end'>" << number(std::abs(v) < ys * kTickZero ? 0 : v)
       << "</text>\n";
   }
   const double xs = tick_step(t1 - t0), x_first = std::ceil(t0 / xs) * xs;
   for (int i = 0; i < kMaxTicks; ++i) {
     const double v = x_first + i * xs;
-    if (!(v <= t1 + 1e-9)) break;
+    if (!(v <= t1 + model::kTimeTolerance)) break;
     o << "<text x='" << x(v) << "' y='" << H - B + 16 << "' class='tick' text-anchor='middle'>"
       << number(v) << "</text>\n";
   }

@@ -16,12 +16,15 @@
 #include "yaml_reader.h"
 
 #include <yaml-cpp/yaml.h>
+#include "handsim/model/tolerances.h"
 #include "scene_fields_control.h"
 
 namespace handsim::scenario {
 namespace {
 
-bool whole(double x) { return std::abs(x - std::round(x)) <= 1e-9 * std::max(1.0, std::abs(x)); }
+bool whole(double x) {
+  return std::abs(x - std::round(x)) <= model::kCountTolerance * std::max(1.0, std::abs(x));
+}
 
 // After defaults: the period is a whole number of physics steps, the duration a whole
 // number of periods, and the run within kMaxPhysicsSteps and kMaxSolverSweeps. The error

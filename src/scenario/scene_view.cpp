@@ -1,4 +1,5 @@
 #include "handsim/scenario/scene_view.h"
+#include "handsim/model/tolerances.h"
 
 #include <algorithm>
 #include <cmath>
@@ -125,7 +126,7 @@ void describe(const sim::World& world, const model::Sensors& s, const control::C
       link.hides_arrows = false;
       for (const model::LinkShape& part : l.shapes) scene.shapes.push_back(drawn(T, part));
       if (!l.capsule()) continue;
-      if (len > 1e-9) {
+      if (len > model::kLengthTolerance) {
         link.kind = render::Shape::Kind::kCapsule;
         link.pose_W = Eigen::Translation3d(0.5 * (a + b)) *
                       Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), (b - a) / len);

@@ -13,6 +13,7 @@
 
 #include "bounded_read.h"
 #include "handsim/model/object_model.h"
+#include "handsim/model/tolerances.h"
 #include "handsim/scenario/load_error.h"
 #include "mesh_file.h"
 
@@ -300,7 +301,7 @@ std::string UrdfHand::finger(const std::string& palm, const std::string& tip_lin
       model::JointModel jm;
       jm.anchor = T.translation();
       const Vector3d axis = vec(j->axis);
-      if (!(axis.norm() > 1e-9)) return "no axis (" + where + ")";
+      if (!(axis.norm() > model::kMinAxisNorm)) return "no axis (" + where + ")";
       jm.axis = (T.linear() * axis).normalized();
       if (j->type == urdf::Joint::REVOLUTE) {
         if (!j->limits) return "a revolute joint without limits (" + where + ")";

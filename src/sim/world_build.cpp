@@ -2,6 +2,7 @@
 // palm, and each finger's bodies, geoms and joints.
 #include <stdexcept>
 
+#include "handsim/model/tolerances.h"
 #include "world_impl.h"
 
 namespace handsim::sim {
@@ -116,7 +117,8 @@ void World::Impl::reserve_tags(const WorldModel& m) {
   for (const FingerModel& fm : m.fingers) {
     count += 1;
     for (const LinkModel& l : fm.links)
-      count += l.capsule() ? ((l.to - l.from).norm() > 1e-9 ? 1 : 0) : l.shapes.size();
+      count += l.capsule() ? ((l.to - l.from).norm() > model::kLengthTolerance ? 1 : 0)
+                           : l.shapes.size();
   }
   tags.reserve(count);
 }
@@ -185,7 +187,7 @@ World::Impl::Finger World::Impl::build_finger(int f, const FingerModel& fm,
       const Eigen::Matrix3d& I = l.inertia;
       dMassSetParameters(&m, l.mass, 0, 0, 0, I(0, 0), I(1, 1), I(2, 2), I(0, 1), I(0, 2), I(1, 2));
       dMassTranslate(&m, l.com.x(), l.com.y(), l.com.z());
-    } else if (len > 1e-9) {
+    } else if (len > model::kLengthTolerance) {
       dMassSetCapsuleTotal(&m, l.mass, 3, l.radius, len);
       dMatrix3 R;
       fill(R, z_to(d / len));
@@ -228,7 +230,7 @@ World::Impl::Finger World::Impl::build_finger(int f, const FingerModel& fm,
       dGeomSetData(g, &tags.back());
       set_bits(g, kFingerBit, kObjectBit | kSupportBit | kFingerBit | kPalmBit);
     }
-    if (l.capsule() && len > 1e-9) {
+    if (l.capsule() && len > model::kLengthTolerance) {
       tags.push_back({GeomKind::kLink, f, k});
       dGeomID g = dCreateCapsule(space, l.radius, len);
       dGeomSetBody(g, b);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "handsim/model/tolerances.h"
 #include "world_impl.h"
 
 namespace handsim::sim {
@@ -35,7 +36,7 @@ World::Impl::Friction World::Impl::friction_axis(const dContactGeom& g, dBodyID 
     if (slip.norm() > kSlidingSpeed) return {slip.normalized(), true};
   }
   const Eigen::Vector3d t = pair->tangential_W - n.dot(pair->tangential_W) * n;
-  if (t.norm() > 1e-9) return {t.normalized(), false};  // N
+  if (t.norm() > model::kForceTolerance) return {t.normalized(), false};
   return {n.unitOrthogonal(), false};
 }
 
@@ -58,8 +59,10 @@ void World::Impl::remember_contacts() {
                           std::abs(n.dot(f))};
     }
     // Below a millinewton of normal force the ratio is the solver's noise.
+    constexpr double kRatioMinNormal = 1e-3;  // N
     const double mu = records[first].mu;
-    const double ratio = mu > 0 && sum_normal > 1e-3 ? sum_t.norm() / (mu * sum_normal) : 0;
+    const double ratio =
+        mu > 0 && sum_normal > kRatioMinNormal ? sum_t.norm() / (mu * sum_normal) : 0;
     last[num_last++] = {records[first].g1, records[first].g2, sum_t, ratio};
     max_friction_ratio = std::max(max_friction_ratio, ratio);
     first = end;
@@ -145,7 +148,7 @@ bool World::Impl::friction_consistent() const {
   for (int i = 0; i < num_contacts; ++i) {
     const ContactState c = contact_state(i);
     const double bound = records[i].mu * c.normal;
-    if (bound < 1e-9) continue;
+    if (bound < model::kForceTolerance) continue;
     if (c.tangential > (1 + kBoundTolerance) * bound) return false;
     if (c.slip > kSlipping && c.tangential < (1 - kBoundTolerance) * bound) return false;
     if (slides_off_axis(i, c.slip_W)) return false;
@@ -162,7 +165,7 @@ void World::Impl::reaxis(int i, bool over, const ContactState& state) {
     if (!over) return;
     const Eigen::Vector3d f = vec(feedback[i].f1);
     const Eigen::Vector3d t = slip > kCreeping ? state.slip_W : f - n.dot(f) * n;
-    if (t.norm() < 1e-12) return;
+    if (t.norm() < model::kForceRounding) return;
     axis = t.normalized();
     if (slip > kCreeping) c.surface.mu2 = 0;
   } else if (slip <= kCreeping) {
@@ -170,7 +173,7 @@ void World::Impl::reaxis(int i, bool over, const ContactState& state) {
   } else if (slides_off_axis(i, state.slip_W)) {
     const Eigen::Vector3d v = state.slip_W.normalized();
     const Eigen::Vector3d mid = axis + v;
-    axis = mid.norm() > 1e-6 ? mid.normalized() : v;
+    axis = mid.norm() > model::kOppositeDirections ? mid.normalized() : v;
   } else {
     return;
   }
@@ -182,7 +185,7 @@ double World::Impl::next_bound(int i, double target) {
   if (b.used < 0) return target;  // the last solve took ODE's coefficient
   const double gap = target - b.used;
   double next = target;
-  if (b.previous >= 0 && std::abs(gap - b.previous_gap) > 1e-12) {
+  if (b.previous >= 0 && std::abs(gap - b.previous_gap) > model::kForceRounding) {
     const double secant = b.used - gap * (b.used - b.previous) / (gap - b.previous_gap);
     if (secant > 0 && secant < 2 * target) next = secant;
   }

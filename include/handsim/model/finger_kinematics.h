@@ -35,9 +35,10 @@ class FingerKinematics {
   // Joint angles that put the tip centre at `target_W`, by damped least squares from
   // `q_start` (which also selects the elbow branch); a redundant finger takes the
   // smallest steps, so it stays near q_start's posture. Returns false if the residual
-  // stays above `tolerance` (m); q is the best found, within the joint limits.
+  // stays above `tolerance` (m; the controller's is control::kIkTolerance); q is the
+  // best found, within the joint limits.
   bool inverse(const Vector3& target_W, const JointVector& q_start, JointVector& q,
-               double tolerance = 1e-7) const;
+               double tolerance) const;
   // Joint rates that move the tip centre at v_W, by the same damped least squares: the
   // smallest for a redundant finger, the closest for one of fewer than three joints.
   JointVector rates_for(const JointVector& q, const Vector3& v_W) const;
