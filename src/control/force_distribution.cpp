@@ -34,7 +34,7 @@ bool ForceDistribution::distribute(ContactSet& set, double t, ControlOutput& out
   out.iterations = 0;
   out.exact_iterations = 0;
   out.solve_us = 0;
-  out.solve_status = "";
+  out.solve_status = std::monostate{};
   out.forces_from = ForcesFrom::kNone;
   monitor_.check_fingers(fingers_, had_solution_);
   if (!set.enough()) return false;
@@ -120,7 +120,7 @@ void ForceDistribution::join_targets(ContactSet& all, ControlOutput& out,
 bool ForceDistribution::solve_by_method(const ContactSet& set, ControlOutput& out) {
   std::array<Vector3d, gfo::kHandMaxContacts> F{};
   const bool given = ask_method(set, F);
-  out.solve_status = given ? "given" : "not_given";
+  out.solve_status = given ? UserStatus::kGiven : UserStatus::kNotGiven;
   if (!given) return false;
   for (int i = 0; i < set.m; ++i) solved_force_[i] = F[i];
   out.forces_from = ForcesFrom::kUser;
@@ -198,7 +198,7 @@ bool ForceDistribution::solve_sigma(ContactSet& set, ControlOutput& out) {
     r = &solver_.solve(problem, params, sigma0);
     out.iterations += r->iterations;
   }
-  out.solve_status = gfo::to_string(r->status);
+  out.solve_status = r->status;
   if (r->status == gfo::SolveStatus::kDegenerateGrasp) {
     monitor_.lose(LossReason::kDegenerate);
     return false;
@@ -236,7 +236,7 @@ bool ForceDistribution::solve_exact(ContactSet& set, ControlOutput& out) {
     set_mu(set, mu);
     const auto& r = exact_with_floor(set, l);
     out.exact_iterations += r.iterations;
-    out.solve_status = gfo::to_string(r.status);
+    out.solve_status = r.status;
     if (r.status == gfo::ExactStatus::kDegenerateGrasp) {
       monitor_.lose(LossReason::kDegenerate);
       return false;

@@ -118,8 +118,7 @@ class GraspController final : public Controller {
     const ObjectTarget target = motion_.target(t, s, !monitor_.lost());
     ContactSet set = contacts_in_solve(t, s, target.Q);
     const bool solved = forces_.distribute(set, t, out);
-    out.grasp_lost = monitor_.lost();
-    out.grasp_lost_reason = to_string(monitor_.reason());
+    out.loss = monitor_.reason();
     const int n = static_cast<int>(kinematics_.size());
     if (monitor_.begin_stop()) {
       // A lost grasp is a safe stop: every finger holds where it is, under position

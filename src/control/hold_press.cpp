@@ -65,7 +65,7 @@ class HoldPressController final : public Controller {
     out.has_desired_pose = false;
     out.iterations = 0;
     out.solve_us = 0;
-    out.solve_status = "";
+    out.solve_status = std::monostate{};
   }
 
  private:

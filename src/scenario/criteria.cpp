@@ -410,8 +410,9 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
   const std::size_t n = v.n;
 
   Json result;
-  result["run"] = {
-      {"status", facts.status}, {"message", facts.message}, {"ok", facts.status == "completed"}};
+  result["run"] = {{"status", to_string(facts.status)},
+                   {"message", facts.message},
+                   {"ok", facts.status == RunStatus::kCompleted}};
   const char* const kGroups[] = {"tracking", "no_slip", "force_tracking", "solver", "forces"};
   auto all_not_reached = [&](const std::string& why) {
     for (const char* g : kGroups) result[g] = not_reached(why);
@@ -486,7 +487,12 @@ std::string run_criteria_json(const std::filesystem::path& dir) {
     return summary.contains(key) && summary[key].is_string() ? summary[key].get<std::string>()
                                                              : std::string();
   };
-  facts.status = text("status");
+  const std::string status = text("status");
+  const auto* known = std::find(kRunStatusNames.begin(), kRunStatusNames.end(), status);
+  if (known == kRunStatusNames.end())
+    throw OutputError((dir / "summary.json").string() + ": status '" + status +
+                      "' is none of completed, diverged, grasp_lost");
+  facts.status = static_cast<RunStatus>(known - kRunStatusNames.begin());
   facts.message = text("message");
   if (summary.contains("slip_mm") && summary["slip_mm"].is_object())
     for (const auto& [finger, mm] : summary["slip_mm"].items())

@@ -153,7 +153,8 @@ constexpr Column kColumns[] = {
     // the last forces held).
     {"solver", [](Cells& r, const Period& p) { r.text(to_string(p.out.forces_from)); }},
     {"solve_us", [](Cells& r, const Period& p) { r.number(p.out.solve_us); }},
-    {"solve_status", [](Cells& r, const Period& p) { r.text(p.out.solve_status); }},
+    {"solve_status",
+     [](Cells& r, const Period& p) { r.text(control::to_string(p.out.solve_status)); }},
     // The commanded forces checked, whoever gave them (ControlOutput::ForceCheck): blank
     // where no grasp's forces were commanded.
     {"residual_force",

@@ -174,11 +174,11 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     summary.link_on_object_periods += sensed.link_contacts > 0;
     summary.finger_on_support_periods += sensed.finger_support_contacts > 0;
     summary.finger_on_finger_periods += sensed.finger_finger_contacts > 0;
-    if (out.grasp_lost && summary.grasp_lost_t < 0) {
+    if (out.grasp_lost() && summary.grasp_lost_t < 0) {
       summary.grasp_lost_t = p * sc.control.period;
       char why[200];
       std::snprintf(why, sizeof why, "grasp lost at t = %.3f s: %s", summary.grasp_lost_t,
-                    out.grasp_lost_reason);
+                    to_string(out.loss));
       summary.message = why;
     }
     const Period period{world.time(), world.sensors(), out};
@@ -198,7 +198,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.counters = world.counters();
   if (has_criteria(sc)) {
     const auto criteria0 = Clock::now();
-    RunFacts facts{to_string(summary.status), summary.message, summary.slip_m,
+    RunFacts facts{summary.status, summary.message, summary.slip_m,
                    summary.finger_on_support_periods, summary.finger_on_finger_periods};
     const nlohmann::ordered_json c = task_criteria(*log_table, sc, facts);
     summary.criteria_met = c["ok"].get<bool>();

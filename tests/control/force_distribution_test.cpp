@@ -144,11 +144,11 @@ TEST(ForceDistribution, AMethodThatGivesNoFiniteForceIsNotApplied) {
   box.cold(d);
   ControlOutput out;
   EXPECT_FALSE(d.distribute(box.set, 0, out));
-  EXPECT_STREQ(out.solve_status, "not_given");
+  EXPECT_EQ(out.solve_status, SolveWord{UserStatus::kNotGiven});
   EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
   method.nan = false;
   EXPECT_TRUE(d.distribute(box.set, 0.01, out));
-  EXPECT_STREQ(out.solve_status, "given");
+  EXPECT_EQ(out.solve_status, SolveWord{UserStatus::kGiven});
   EXPECT_EQ(out.forces_from, ForcesFrom::kUser);
   EXPECT_EQ(d.solved_force(2), Vector3d(1, 1, 1));
 }

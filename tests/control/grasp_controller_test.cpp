@@ -62,7 +62,7 @@ TEST(GraspController, AfterTheSqueezeRampTheForcesBalanceTheWeightInsideTheCones
   controller->update(t, g.sensors, out);
   for (int f = 0; f < 4; ++f) g.sensors.fingers[f].force_W = out.fingers[f].desired_force_W;
   controller->update(t + g.control.period, g.sensors, out);
-  EXPECT_EQ(std::string(out.solve_status), "converged");
+  EXPECT_EQ(out.solve_status, SolveWord{gfo::SolveStatus::kConverged});
   EXPECT_EQ(out.phase, Phase::kGrasp);
 
   const double m = g.world.object.mass, gravity = g.world.physics.gravity;
@@ -107,7 +107,7 @@ TEST(GraspController, ABrokenFingerRampsOutAndTheOthersCarryTheBox) {
   EXPECT_FALSE(out.fingers[0].has_desired_force);
   Eigen::Vector3d force = Eigen::Vector3d::Zero();
   for (int f = 1; f < 4; ++f) force += out.fingers[f].desired_force_W;
-  EXPECT_EQ(std::string(out.solve_status), "converged");
+  EXPECT_EQ(out.solve_status, SolveWord{gfo::SolveStatus::kConverged});
   EXPECT_LT((force - Eigen::Vector3d(0, 0, g.world.object.mass * g.world.physics.gravity)).norm(),
             1e-9);
 }
@@ -132,15 +132,15 @@ TEST(GraspController, TwoFingersLeftIsALostGrasp) {
   const auto controller = make_controller(g.control, g.world);
   ControlOutput out;
   grasp_and_solve(*controller, g.sensors, out);
-  ASSERT_FALSE(out.grasp_lost);
+  ASSERT_FALSE(out.grasp_lost());
   controller->on_event({0.8, Event::kBreak, 0});
   controller->update(0.8, g.sensors, out);
-  EXPECT_FALSE(out.grasp_lost) << "three fingers still grasp";
+  EXPECT_FALSE(out.grasp_lost()) << "three fingers still grasp";
   controller->on_event({0.9, Event::kBreak, 2});
   controller->update(0.9, g.sensors, out);
-  EXPECT_TRUE(out.grasp_lost);
+  EXPECT_TRUE(out.grasp_lost());
   EXPECT_EQ(out.phase, Phase::kLost);
-  EXPECT_NE(std::string(out.grasp_lost_reason).find("fewer than three"), std::string::npos);
+  EXPECT_EQ(out.loss, LossReason::kFewGrasping);
 }
 
 // Tips that stop touching the box for five periods while grasping it (it slid out) lose
@@ -153,11 +153,11 @@ TEST(GraspController, TipsThatNoLongerTouchLoseTheGraspAndTheFingersStop) {
   g.sensors.fingers[0].in_contact = g.sensors.fingers[1].in_contact = false;
   for (int k = 1; k <= 4; ++k) {
     controller->update(0.7 + 0.01 * k, g.sensors, out);
-    EXPECT_FALSE(out.grasp_lost) << "a contact may flicker, period " << k;
+    EXPECT_FALSE(out.grasp_lost()) << "a contact may flicker, period " << k;
   }
   controller->update(0.75, g.sensors, out);
-  ASSERT_TRUE(out.grasp_lost);
-  EXPECT_NE(std::string(out.grasp_lost_reason).find("touch"), std::string::npos);
+  ASSERT_TRUE(out.grasp_lost());
+  EXPECT_EQ(out.loss, LossReason::kFewTouching);
   for (int f = 0; f < 4; ++f) {
     const FingerCommand& c = out.fingers[f];
     EXPECT_FALSE(c.has_desired_force) << "finger " << f + 1;
@@ -182,8 +182,8 @@ TEST(GraspController, WhereTheSigmaMethodFailsTheExactSolverGivesTheForces) {
     grasp_and_solve(*controller, g.sensors, out);
     if (policy == SolverPolicy::kSigma) {
       EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
-      EXPECT_EQ(std::string(out.solve_status), "not_converged");
-      EXPECT_FALSE(out.grasp_lost) << "not converging is not infeasible";
+      EXPECT_EQ(out.solve_status, SolveWord{gfo::SolveStatus::kNotConverged});
+      EXPECT_FALSE(out.grasp_lost()) << "not converging is not infeasible";
       continue;
     }
     EXPECT_EQ(out.forces_from, ForcesFrom::kExact);
@@ -220,10 +220,9 @@ TEST(GraspController, AnInfeasibleGraspIsLostOnTheExactSolversWord) {
   }
   g.sensors.fingers[3].in_contact = false;
   controller->update(0.8, g.sensors, out);
-  EXPECT_TRUE(out.grasp_lost);
+  EXPECT_TRUE(out.grasp_lost());
   EXPECT_EQ(out.forces_from, ForcesFrom::kNone);
-  EXPECT_NE(std::string(out.grasp_lost_reason).find("exact solver"), std::string::npos)
-      << out.grasp_lost_reason;
+  EXPECT_EQ(out.loss, LossReason::kInfeasible);
 }
 
 // The controller plans with control.model, not with the scene's object.
@@ -319,7 +318,7 @@ TEST(GraspController, ARedundantFingerReturnsToItsPostureWithoutPushingAtTheCont
   controller->on_event({0.5, Event::kGrasp, -1});
   controller->update(0.5, g.sensors, out);
   controller->update(0.5 + g.control.grasp.squeeze_ramp + 0.05, g.sensors, out);
-  ASSERT_EQ(std::string(out.solve_status), "converged");
+  ASSERT_EQ(out.solve_status, SolveWord{gfo::SolveStatus::kConverged});
   for (int f = 0; f < 4; ++f) {
     const model::FingerSensors& fs = g.sensors.fingers[f];
     const model::FingerKinematics kin(g.world.fingers[f]);

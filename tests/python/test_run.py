@@ -56,6 +56,12 @@ def test_a_run_in_memory_equals_the_executables_files(source, handsim_exe, tmp_p
             c["solver"].pop(k)
     assert_close(c_mem, c_file)
     assert c_mem["ok"]
+    # A summary whose status is none of a run's words is refused, by name.
+    bad = tmp_path / "cli" / "summary.json"
+    summary_text = bad.read_text()
+    bad.write_text(summary_text.replace('"status": "completed"', '"status": "finished"'))
+    with pytest.raises(handsim.OutputError, match="status 'finished' is none of completed"):
+        handsim.criteria(str(tmp_path / "cli"))
 
 
 def assert_close(a, b, where="criteria"):

@@ -9,6 +9,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include <Eigen/Core>
@@ -16,6 +17,8 @@
 #include <cmath>
 
 #include "handsim/gfo/contact.h"
+#include "handsim/gfo/exact_solver.h"
+#include "handsim/gfo/sigma_solver.h"
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/model/hand_model.h"
 #include "handsim/model/sensors.h"
@@ -40,7 +43,7 @@ constexpr bool event_has_finger(Event e) {
 }
 
 // What the controller is doing, for the log and the colour of the frames' time bar.
-// kLost: the contacts left cannot hold the object (ControlOutput::grasp_lost).
+// kLost: the contacts left cannot hold the object (ControlOutput::grasp_lost()).
 enum class Phase { kHold, kPress, kApproach, kGrasp, kLift, kBroken, kLost, kTurn, kRegrasp };
 inline constexpr std::array<const char*, 9> kPhaseNames = {
     "hold", "press", "approach", "grasp", "lift", "broken", "lost", "turn", "regrasp"};
@@ -88,6 +91,35 @@ enum class ForcesFrom { kNone, kSigma, kExact, kUser };
 inline constexpr std::array<const char*, 4> kForcesFromNames = {"", "sigma", "exact", "user"};
 inline const char* to_string(SolverPolicy p) { return kSolverPolicyNames[static_cast<int>(p)]; }
 inline const char* to_string(ForcesFrom f) { return kForcesFromNames[static_cast<int>(f)]; }
+
+// What a caller's ForceMethod said (force_distribution.h): forces given, or none.
+enum class UserStatus { kGiven, kNotGiven };
+inline constexpr std::array<const char*, 2> kUserStatusNames = {"given", "not_given"};
+// The last solver's status in a period (ControlOutput::solve_status): none ran, the
+// sigma method's, the exact solver's, or a caller's method's. The log's `solve_status`
+// column is its word (to_string()): "" for none, else the solver's own.
+using SolveWord = std::variant<std::monostate, gfo::SolveStatus, gfo::ExactStatus, UserStatus>;
+inline const char* to_string(const SolveWord& word) {
+  struct Word {
+    const char* operator()(std::monostate) const { return ""; }
+    const char* operator()(gfo::SolveStatus s) const { return gfo::to_string(s); }
+    const char* operator()(gfo::ExactStatus s) const { return gfo::to_string(s); }
+    const char* operator()(UserStatus s) const { return kUserStatusNames[static_cast<int>(s)]; }
+  };
+  return std::visit(Word{}, word);
+}
+
+// Why a grasp was lost (ControlOutput::loss; grasp_monitor.h decides).
+enum class LossReason { kNone, kUnreachable, kFewGrasping, kFewTouching, kDegenerate, kInfeasible };
+// The log's and summary.json's words, indexed by LossReason.
+inline constexpr std::array<const char*, 6> kLossReasonTexts = {
+    "",
+    "a finger cannot reach its pre-grasp point at the sensed pose",
+    "fewer than three fingers grasp the object",
+    "fewer than three fingertips touch the object",
+    "the contacts left are collinear or coincident",
+    "no contact forces within the friction cones hold the object (exact solver)"};
+inline const char* to_string(LossReason r) { return kLossReasonTexts[static_cast<int>(r)]; }
 
 // The grasp controller of the screwing task (controller: grasp). Its law, every period:
 //   object:  the wrench Q that follows the object's path (object_motion.h);
@@ -189,15 +221,15 @@ struct ControlOutput {
   bool has_desired_pose = false;
   Eigen::Vector3d p_des_W = Eigen::Vector3d::Zero();
   Eigen::Quaterniond q_des_W = Eigen::Quaterniond::Identity();
-  int iterations = 0;             // sigma-method evaluations this period
-  int exact_iterations = 0;       // exact-solver interior-point iterations this period
-  const char* solve_status = "";  // the last solver's status this period, "" if none ran
+  int iterations = 0;        // sigma-method evaluations this period
+  int exact_iterations = 0;  // exact-solver interior-point iterations this period
+  SolveWord solve_status;    // the last solver's status this period; none if none ran
   ForcesFrom forces_from = ForcesFrom::kNone;  // kNone: no solve, or the last forces held
   double solve_us = 0;  // time of the grasp-force solve (timing: not deterministic)
   // Once set, for the rest of the run: the contacts left cannot hold the object (fewer
   // than three fingers grasp it, or their grasp is degenerate or infeasible), and why.
-  bool grasp_lost = false;
-  const char* grasp_lost_reason = "";
+  LossReason loss = LossReason::kNone;
+  bool grasp_lost() const { return loss != LossReason::kNone; }
   // The period's commanded forces on the object checked, whoever gave them (sigma, exact,
   // a user's method, or the last forces held): `checked` when a grasp's forces were
   // commanded to fingers touching the object, and no finger was squeezing in.

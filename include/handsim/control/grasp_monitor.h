@@ -13,20 +13,10 @@
 #include <array>
 #include <span>
 
+#include "handsim/control/controller.h"  // LossReason
 #include "handsim/control/finger_state.h"
 
 namespace handsim::control {
-
-enum class LossReason { kNone, kUnreachable, kFewGrasping, kFewTouching, kDegenerate, kInfeasible };
-// The log's and summary.json's words, indexed by LossReason.
-inline constexpr std::array<const char*, 6> kLossReasonTexts = {
-    "",
-    "a finger cannot reach its pre-grasp point at the sensed pose",
-    "fewer than three fingers grasp the object",
-    "fewer than three fingertips touch the object",
-    "the contacts left are collinear or coincident",
-    "no contact forces within the friction cones hold the object (exact solver)"};
-inline const char* to_string(LossReason r) { return kLossReasonTexts[static_cast<int>(r)]; }
 
 // A grasping fingertip that has not touched the object for this many periods no longer
 // holds it (a contact flickers for a period or two as a tip rolls over a face).

@@ -5,6 +5,7 @@
 // handsim.criteria() calls them.
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -38,9 +39,16 @@ struct CriteriaLimits {
   double max_cone_excess = 1e-6;      // N
 };
 
+// kGraspLost: the run went to its end, but the controller lost the grasp (the contacts
+// left could not hold the object) at RunSummary::grasp_lost_t, runner.h.
+enum class RunStatus { kCompleted, kDiverged, kGraspLost };
+inline constexpr std::array<const char*, 3> kRunStatusNames = {"completed", "diverged",
+                                                               "grasp_lost"};
+inline const char* to_string(RunStatus s) { return kRunStatusNames[static_cast<int>(s)]; }
+
 // What the criteria read of a run besides its log and scenario (summary.json's).
 struct RunFacts {
-  std::string status;          // completed, grasp_lost, diverged
+  RunStatus status = RunStatus::kCompleted;
   std::string message;         // why, for a run that did not complete
   std::vector<double> slip_m;  // per finger, the largest slide during one contact
   long finger_on_support_periods = 0, finger_on_finger_periods = 0;

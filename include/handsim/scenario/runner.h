@@ -71,13 +71,6 @@ class TimeLimitExceeded : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// kGraspLost: the run went to its end, but the controller lost the grasp (the contacts
-// left could not hold the object) at RunSummary::grasp_lost_t.
-enum class RunStatus { kCompleted, kDiverged, kGraspLost };
-inline constexpr std::array<const char*, 3> kRunStatusNames = {"completed", "diverged",
-                                                               "grasp_lost"};
-inline const char* to_string(RunStatus s) { return kRunStatusNames[static_cast<int>(s)]; }
-
 struct RunSummary {
   RunStatus status = RunStatus::kCompleted;
   std::string message;
