@@ -198,18 +198,19 @@ model::SurfacePoint regrasp_contact(const model::ObjectGeometry& geometry, const
   return sp;
 }
 
-std::string plan_gait(const ControlConfig& config, const model::WorldModel& world,
-                      const std::vector<TimelineEvent>& timeline, double duration, GaitPlan& plan) {
-  const GraspConfig& g = config.grasp;
-  const GaitConfig& gait = g.gait;
-  plan = {};
+namespace {
+
+// "" and the lift event's time in `lift`, or why gaiting cannot be planned on this hand
+// and timeline.
+std::string check_timeline(const ControlConfig& config, const model::WorldModel& world,
+                           const std::vector<TimelineEvent>& timeline, double& lift) {
   const int n = static_cast<int>(world.fingers.size());
   if (config.controller != ControllerKind::kGrasp) return "finger gaiting needs controller: grasp";
   if (n < 4)
     return "finger gaiting needs four fingers or more (three hold while one moves); the hand "
            "has " +
            std::to_string(n);
-  double lift = -1;
+  lift = -1;
   for (const TimelineEvent& e : timeline) {
     if (e.event == Event::kLift && lift < 0) lift = e.time;
     if (e.event == Event::kBreak)
@@ -219,85 +220,112 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
       return "the timeline has turn or regrasp events already: give them or plan them, not both";
   }
   if (lift < 0) return "finger gaiting starts after the lift: the timeline has no lift event";
-  if (std::abs(g.target_yaw) < model::kAngleRounding) return "";
+  return "";
+}
 
-  const int steps =
-      static_cast<int>(std::ceil(std::abs(g.target_yaw) / gait.max_step - model::kCountTolerance));
-  const double step = g.target_yaw / steps;
-  Gait p{config, world, model::ObjectGeometry(world.object), g.target_position_W, {}, {}};
-  const double clear = p.geometry.horizontal_reach();
-  const auto where = [&](int k) {
-    return "control.grasp.target_yaw_deg " + format(g.target_yaw * 180 / M_PI) + ": step " +
-           std::to_string(k + 1) + " of " + std::to_string(steps) + " (the object turned to " +
-           format((world.object.yaw + (k + 1) * step) * 180 / M_PI) + " deg)";
-  };
-
-  // Each finger's contact (object frame) and the joints its tip was last solved at: the
-  // points it passes through are solved each from the last, the posture the controller's
-  // own inverse kinematics follows.
-  std::vector<model::SurfacePoint> contact(n);
-  std::vector<model::JointVector> q(n);
+// The walk, step by step: each finger's contact (object frame) and the joints its tip
+// was last solved at. The points a finger passes through are solved each from the last,
+// the posture the controller's own inverse kinematics follows.
+struct Walk {
+  Gait gait;
+  int steps;
+  double step;  // rad, each turn's
+  std::vector<model::SurfacePoint> contact;
+  std::vector<model::JointVector> q;
   std::vector<model::FingerKinematics> kin;
-  for (int f = 0; f < n; ++f) {
-    const model::FingerModel& fm = world.fingers[f];
-    kin.emplace_back(fm);
-    p.home.push_back(finger_root_W(fm, kin[f]) - p.center);
-    contact[f] = p.geometry.grasp_point(yaw_rotation(world.object.yaw).transpose() * p.home[f]);
-    q[f] = fm.initial_joints;
+
+  Walk(const ControlConfig& config, const model::WorldModel& world, int steps)
+      : gait{config, world, model::ObjectGeometry(world.object), config.grasp.target_position_W,
+             {},     {}},
+        steps(steps),
+        step(config.grasp.target_yaw / steps) {
+    for (const model::FingerModel& fm : world.fingers) {
+      kin.emplace_back(fm);
+      gait.home.push_back(finger_root_W(fm, kin.back()) - gait.center);
+      contact.push_back(
+          gait.geometry.grasp_point(yaw_rotation(world.object.yaw).transpose() * gait.home.back()));
+      q.push_back(fm.initial_joints);
+    }
   }
-  const auto reach = [&](int f, const Vector3d& point, int k, const char* what) -> std::string {
+
+  int fingers() const { return static_cast<int>(kin.size()); }
+  const std::string& name(int f) const { return gait.world.fingers[f].name; }
+  double yaw_after(int k) const { return gait.world.object.yaw + k * step; }
+  std::string where(int k) const {
+    return "control.grasp.target_yaw_deg " + format(gait.config.grasp.target_yaw * 180 / M_PI) +
+           ": step " + std::to_string(k + 1) + " of " + std::to_string(steps) +
+           " (the object turned to " + format(yaw_after(k + 1) * 180 / M_PI) + " deg)";
+  }
+  // "" with q[f] solved at `point`, or why finger f cannot reach it in step k.
+  std::string reach(int f, const Vector3d& point, int k, const char* what) {
     model::JointVector next;
     if (kin[f].inverse(point, q[f], next, kIkTolerance)) {
       q[f] = next;
       return "";
     }
-    return where(k) + ": finger " + world.fingers[f].name + " cannot reach " + what +
-           " within its joint limits";
-  };
+    return where(k) + ": finger " + name(f) + " cannot reach " + what + " within its joint limits";
+  }
   // The tip's centre touching contact c, `off` beyond it, with the object at R.
-  const auto tip = [&](const model::SurfacePoint& c, int f, const Matrix3d& R, double off) {
-    return Vector3d(p.center + R * (c.point_O + c.normal_O * (p.radius(f) + off)));
-  };
+  Vector3d tip(const model::SurfacePoint& c, int f, const Matrix3d& R, double off) const {
+    return gait.center + R * (c.point_O + c.normal_O * (gait.radius(f) + off));
+  }
 
-  std::vector<std::vector<int>> orders(steps);
-  for (int k = 0; k < steps; ++k) {
-    const Matrix3d R0 = yaw_rotation(world.object.yaw + k * step);
-    const Matrix3d R = yaw_rotation(world.object.yaw + (k + 1) * step);
-    // The turn, every finger holding.
-    std::vector<model::SurfacePoint> now(n);
-    for (int f = 0; f < n; ++f) {
+  // Step k: the turn, every finger holding; the order of its regrasps (`order`); each
+  // move. "" or why the step cannot be made.
+  std::string plan_step(int k, std::vector<int>& order) {
+    const Matrix3d R = yaw_rotation(yaw_after(k + 1));
+    std::vector<model::SurfacePoint> now;
+    if (std::string why = turn(k, now); !why.empty()) return why;
+    const std::vector<model::SurfacePoint> before = now;
+    if (std::string why = regrasp_order(k, R, now, order); !why.empty()) return why;
+    for (const int f : order)
+      if (std::string why = move(k, f, R, before[f], now[f]); !why.empty()) return why;
+    contact = now;
+    return "";
+  }
+
+  // The turn of step k, every finger holding: each contact before it and where it rolls
+  // to (`now`) within reach and on its face.
+  std::string turn(int k, std::vector<model::SurfacePoint>& now) {
+    const Matrix3d R0 = yaw_rotation(yaw_after(k)), R = yaw_rotation(yaw_after(k + 1));
+    now.resize(fingers());
+    for (int f = 0; f < fingers(); ++f) {
       if (std::string why = reach(f, tip(contact[f], f, R0, 0), k, "its contact before the turn");
           !why.empty())
         return why;
-      now[f] = p.rolled(contact[f], p.radius(f), step);
-      if (!p.on_face(now[f], p.radius(f)))
-        return where(k) + ": finger " + world.fingers[f].name +
+      now[f] = gait.rolled(contact[f], gait.radius(f), step);
+      if (!gait.on_face(now[f], gait.radius(f)))
+        return where(k) + ": finger " + name(f) +
                "'s contact would roll off its face: lower control.grasp.gait.max_step_deg";
       if (std::string why = reach(f, tip(now[f], f, R, 0), k, "its contact after the turn");
           !why.empty())
         return why;
     }
-    // The regrasps, in an order that holds: first the fingers whose contact moves to
-    // another face (or round a round object), then those whose contact has come more
-    // than kDrift off the point it should have rolled to (one that found its face
-    // crowded) and now can get there.
-    const std::vector<model::SurfacePoint> before = now;
-    const bool box = world.object.shape == model::ShapeKind::kBox;
+    return "";
+  }
+
+  // The regrasps after the turn of step k, in an order that holds: first the fingers
+  // whose contact moves to another face (or round a round object), then those whose
+  // contact has come more than kDrift off the point it should have rolled to (one that
+  // found its face crowded) and now can get there. `now` ends with the new contacts.
+  std::string regrasp_order(int k, const Matrix3d& R, std::vector<model::SurfacePoint>& now,
+                            std::vector<int>& order) {
+    const bool box = gait.world.object.shape == model::ShapeKind::kBox;
     for (const bool correcting : {false, true}) {
-      std::vector<char> done(n, 0);
+      std::vector<char> done(fingers(), 0);
       int left = 0;
-      for (int f = 0; f < n; ++f) {
+      for (int f = 0; f < fingers(); ++f) {
         bool fits;
-        const model::SurfacePoint ideal =
-            regrasp_contact(p.geometry, R, p.home[f], g, p.radius(f), {}, fits);
+        const model::SurfacePoint ideal = regrasp_contact(
+            gait.geometry, R, gait.home[f], gait.config.grasp, gait.radius(f), {}, fits);
         const bool same_face =
             (ideal.normal_O - now[f].normal_O).norm() < model::kDirectionTolerance;
         const double off = (ideal.point_O - now[f].point_O).norm();
         if (!correcting) {
           done[f] = box ? same_face : off <= kSameContact;
         } else {
-          const bool moved = std::find(orders[k].begin(), orders[k].end(), f) != orders[k].end();
-          const model::SurfacePoint there = p.target(now, f, R, fits);
+          const bool moved = std::find(order.begin(), order.end(), f) != order.end();
+          const model::SurfacePoint there = gait.target(now, f, R, fits);
           done[f] = !box || !same_face || moved || off <= kDrift || !fits ||
                     (there.point_O - ideal.point_O).norm() > kDrift;
         }
@@ -306,52 +334,60 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
       // Where no order moves them all, the fewest fingers possible hold on through the
       // next turn on the face they are leaving, and move after it (never after the
       // last turn).
-      bool ordered = p.order(now, done, left, R, orders[k]);
+      bool ordered = gait.order(now, done, left, R, order);
       for (int keep = 1; !ordered && !correcting && k + 1 < steps && keep < left; ++keep)
-        ordered = p.order(now, done, left, R, orders[k], keep);
+        ordered = gait.order(now, done, left, R, order, keep);
       if (!ordered)
         return where(k) +
                ": no order of its regrasps leaves a grasp that holds while each finger "
                "moves, with room on each face for the fingertips";
     }
-    // Each move: out, around the object, in (GraspController::start_move()).
-    for (const int f : orders[k]) {
-      const double r = p.radius(f);
-      const Vector3d a = tip(before[f], f, R, g.withdraw), c = tip(now[f], f, R, g.withdraw);
-      const double ra = (a - p.center).head<2>().norm(), rc = (c - p.center).head<2>().norm();
-      if (std::min(ra, rc) < clear + r + kMoveMargin)
-        return where(k) + ": finger " + world.fingers[f].name +
-               " would touch the object on its way round it: raise control.grasp.withdraw to " +
-               format(clear + r + kMoveMargin - std::min(ra, rc) + g.withdraw) + " m";
-      for (int i = 0; i <= kArcSamples; ++i) {
-        const Vector3d point = around_axis(p.center, a, c, static_cast<double>(i) / kArcSamples);
-        if (std::string why = reach(f, point, k, "a point of its way round the object");
-            !why.empty())
-          return why;
-      }
-      if (std::string why = reach(f, tip(now[f], f, R, g.clearance), k, "its new pre-grasp point");
-          !why.empty())
-        return why;
-      if (std::string why = reach(f, tip(now[f], f, R, 0), k, "its new contact"); !why.empty())
-        return why;
-    }
-    contact = now;
+    return "";
   }
 
-  // The schedule: each turn, then its regrasps one after another (regrasp_duration()).
+  // Finger f's move from contact `from` to `to` (out, around the object, in:
+  // GraspController::start_move()), clear of the object and within reach.
+  std::string move(int k, int f, const Matrix3d& R, const model::SurfacePoint& from,
+                   const model::SurfacePoint& to) {
+    const GraspConfig& g = gait.config.grasp;
+    const double r = gait.radius(f), clear = gait.geometry.horizontal_reach();
+    const Vector3d a = tip(from, f, R, g.withdraw), c = tip(to, f, R, g.withdraw);
+    const double ra = (a - gait.center).head<2>().norm(), rc = (c - gait.center).head<2>().norm();
+    if (std::min(ra, rc) < clear + r + kMoveMargin)
+      return where(k) + ": finger " + name(f) +
+             " would touch the object on its way round it: raise control.grasp.withdraw to " +
+             format(clear + r + kMoveMargin - std::min(ra, rc) + g.withdraw) + " m";
+    for (int i = 0; i <= kArcSamples; ++i) {
+      const Vector3d point = around_axis(gait.center, a, c, static_cast<double>(i) / kArcSamples);
+      if (std::string why = reach(f, point, k, "a point of its way round the object"); !why.empty())
+        return why;
+    }
+    if (std::string why = reach(f, tip(to, f, R, g.clearance), k, "its new pre-grasp point");
+        !why.empty())
+      return why;
+    return reach(f, tip(to, f, R, 0), k, "its new contact");
+  }
+};
+
+// The schedule on the control period's grid, from the lift's end and its settling: each
+// turn by `step`, then its regrasps one after another (regrasp_duration()), and a hold of
+// kFinalHold before the run's end. "" or why the run is too short.
+std::string schedule(const ControlConfig& config, double lift, double step,
+                     const std::vector<std::vector<int>>& orders, double duration, GaitPlan& plan) {
+  const GraspConfig& g = config.grasp;
   const double period = config.period;
   const double regrasp = regrasp_duration(g);
-  double t = on_grid(lift + g.lift_duration + gait.settle, period);
-  for (int k = 0; k < steps; ++k) {
+  double t = on_grid(lift + g.lift_duration + g.gait.settle, period);
+  for (const std::vector<int>& order : orders) {
     TimelineEvent turn;
     turn.time = t;
     turn.event = Event::kTurn;
     turn.yaw = step;
-    turn.duration = gait.turn_duration;
+    turn.duration = g.gait.turn_duration;
     plan.events.push_back(turn);
     ++plan.turns;
-    t = on_grid(t + gait.turn_duration + gait.settle, period);
-    for (const int f : orders[k]) {
+    t = on_grid(t + g.gait.turn_duration + g.gait.settle, period);
+    for (const int f : order) {
       TimelineEvent e;
       e.time = t;
       e.event = Event::kRegrasp;
@@ -363,10 +399,29 @@ std::string plan_gait(const ControlConfig& config, const model::WorldModel& worl
   }
   plan.end_time = t;
   if (t + kFinalHold > duration + model::kTimeTolerance)
-    return "the gait's " + std::to_string(steps) + " turns and " + std::to_string(plan.regrasps) +
-           " regrasps end at t = " + format(t) + " s: the run needs a duration of at least " +
-           format(t + kFinalHold) + " s (a " + format(kFinalHold) + " s hold after them)";
+    return "the gait's " + std::to_string(plan.turns) + " turns and " +
+           std::to_string(plan.regrasps) + " regrasps end at t = " + format(t) +
+           " s: the run needs a duration of at least " + format(t + kFinalHold) + " s (a " +
+           format(kFinalHold) + " s hold after them)";
   return "";
+}
+
+}  // namespace
+
+std::string plan_gait(const ControlConfig& config, const model::WorldModel& world,
+                      const std::vector<TimelineEvent>& timeline, double duration, GaitPlan& plan) {
+  plan = {};
+  double lift = -1;
+  if (std::string why = check_timeline(config, world, timeline, lift); !why.empty()) return why;
+  const double target = config.grasp.target_yaw;
+  if (std::abs(target) < model::kAngleRounding) return "";
+  const int steps = static_cast<int>(
+      std::ceil(std::abs(target) / config.grasp.gait.max_step - model::kCountTolerance));
+  Walk walk(config, world, steps);
+  std::vector<std::vector<int>> orders(steps);
+  for (int k = 0; k < steps; ++k)
+    if (std::string why = walk.plan_step(k, orders[k]); !why.empty()) return why;
+  return schedule(config, lift, target / steps, orders, duration, plan);
 }
 
 }  // namespace handsim::control
