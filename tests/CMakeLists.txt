@@ -72,7 +72,7 @@ gtest_discover_tests(args_test PROPERTIES LABELS unit)
 add_executable(control_test control/grasp_controller_test.cpp control/gait_planner_test.cpp
   control/grasp_monitor_test.cpp control/object_motion_test.cpp
   control/force_distribution_test.cpp control/finger_command_test.cpp
-  control/finger_state_test.cpp)
+  control/finger_state_test.cpp control/grasp_model_test.cpp control/hold_press_test.cpp)
 target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_link_libraries(control_test PRIVATE handsim_control GTest::gtest_main)
 gtest_discover_tests(control_test PROPERTIES LABELS unit)

@@ -333,29 +333,5 @@ TEST(GraspController, ARedundantFingerReturnsToItsPostureWithoutPushingAtTheCont
   }
 }
 
-TEST(HoldController, EveryFingerHoldsItsPoseAgainstGravity) {
-  const model::WorldModel world = testing::paper_world();
-  const ControlConfig control = testing::hold_control(world);
-  const auto controller = make_controller(control, world);
-  model::Sensors s;
-  s.fingers.resize(world.fingers.size());
-  for (std::size_t f = 0; f < s.fingers.size(); ++f)
-    s.fingers[f].q = world.fingers[f].initial_joints;
-  ControlOutput out;
-  out.fingers.resize(s.fingers.size());
-  controller->update(0, s, out);
-  EXPECT_EQ(out.phase, Phase::kHold);
-  for (std::size_t f = 0; f < s.fingers.size(); ++f) {
-    const model::FingerKinematics kin(world.fingers[f]);
-    const FingerCommand& c = out.fingers[f];
-    EXPECT_LT((c.tau_ff - kin.gravity_torques(s.fingers[f].q, world.physics.gravity)).norm(),
-              1e-12);
-    EXPECT_EQ(c.q_ref, world.fingers[f].initial_joints);
-    EXPECT_EQ(c.kp, control.joint_kp);
-    EXPECT_FALSE(c.has_desired_force);
-    EXPECT_EQ(c.qd_ref, model::JointVector::Zero(3));
-  }
-}
-
 }  // namespace
 }  // namespace handsim::control
