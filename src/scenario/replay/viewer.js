@@ -122,25 +122,9 @@ function webglAvailable() {
   }
 }
 
-function start(root, data) {
-  const times = decode(data.t, Float64Array);
-  const phase = decode(data.phase, Uint8Array);
-  const poses = decode(data.poses, Float32Array);
-  const forces = decode(data.forces, Float32Array);
-  const periods = data.periods;
-  const shapes = data.shapes.length;
-  const fingers = data.fingers.length;
-  if (periods === 0) {
-    root.textContent = 'The run ended before its first control period: nothing to replay.';
-    return;
-  }
-  if (times.length !== periods ||
-      poses.length !== periods * shapes * kPoseFloats ||
-      forces.length !== periods * fingers * kForceFloats)
-    throw new Error('replay data: arrays do not match its counts');
-
-  const width = root.clientWidth || 720;
-  const height = Math.round(width * 0.62);
+// The renderer (width x height, in `root`), the scene of every shape, and the overlay
+// drawn over it: each finger's desired and measured force arrows and its friction cone.
+function buildScene(root, data, width, height) {
   const renderer = new THREE.WebGLRenderer({ antialias: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
   renderer.setSize(width, height);
@@ -191,21 +175,13 @@ function start(root, data) {
     return m;
   });
 
-  const cameras = data.cameras.length > 0 ? data.cameras : [
-    { name: 'main', position: [0.2, -0.24, 0.17], target: [0, 0, 0.075], fov_deg: 32 }];
-  const camera = new THREE.PerspectiveCamera(cameras[0].fov_deg, width / height, 0.005, 20);
-  camera.up.set(0, 0, 1);
-  const controls = new OrbitControls(camera, renderer.domElement);
-  function view(c) {
-    camera.fov = c.fov_deg;
-    camera.position.fromArray(c.position);
-    controls.target.fromArray(c.target);
-    camera.updateProjectionMatrix();
-    controls.update();
-  }
-  view(cameras[0]);
+  return { renderer, scene, overlay, meshes, arrows, cones };
+}
 
-  // ---- Controls ----
+// The bar under the canvas (play, the time slider over the events' marks, the readout,
+// speed, camera, cones) and the key of the fingers' colours and the arrows' scale.
+function buildControls(data, times, cameras, events) {
+  const periods = data.periods;
   const bar = element('div', { class: 'replay-controls' });
   const play = element('button', { type: 'button', id: 'replay-play' }, 'Play');
   const t0 = times[0], t1 = times[periods - 1];
@@ -239,7 +215,6 @@ function start(root, data) {
   }
   key.append(element('span', {}, `thick: desired, thin: measured force; 1 cm of arrow = ${
     (0.01 / data.arrow_scale).toPrecision(2)} N`));
-  const events = eventsOf(data, times, phase, forces);
   for (const e of events) {
     const at = t1 > t0 ? (e.t - t0) / (t1 - t0) : 0;
     const label = `t = ${e.t.toFixed(2)} s: ${e.label}`;
@@ -249,29 +224,17 @@ function start(root, data) {
     m.dataset.t = String(e.t);
     track.appendChild(m);
   }
-  root.append(bar, key);
 
-  // ---- State ----
-  let t = t0, index = 0, playing = false, last = 0, pending = false;
+  return { bar, key, play, slider, readout, speed, coneBox, viewSelect, track, t0, t1 };
+}
+
+// place(i, withCones): the scene at period i, every shape at its pose and each finger's
+// arrows (and, `withCones`, its cone) at its contact.
+function placer(data, poses, forces, meshes, arrows, cones) {
+  const shapes = data.shapes.length;
+  const fingers = data.fingers.length;
   const tip = new THREE.Vector3(), vector = new THREE.Vector3(), up = new THREE.Vector3(0, 1, 0);
-  // While playing: ms between frames, each frame's own work, and the periods shown and
-  // passed over (a frame that comes later than the next period's time skips it).
-  const frameTimes = [];
-  const workTimes = [];
-  const periodsPlayed = { shown: 0, skipped: 0 };
-
-  function indexAt(time) {
-    // The last period that ended at or before `time`.
-    let lo = 0, hi = periods - 1;
-    while (lo < hi) {
-      const mid = (lo + hi + 1) >> 1;
-      if (times[mid] <= time + 1e-9) lo = mid; else hi = mid - 1;
-    }
-    return lo;
-  }
-
-  function show(i) {
-    index = i;
+  return (i, withCones) => {
     const base = i * shapes * kPoseFloats;
     for (let k = 0; k < shapes; ++k) {
       const o = base + k * kPoseFloats;
@@ -291,15 +254,82 @@ function start(root, data) {
       arrows[f].measured.set(tip, inContact ? vector : vector.set(0, 0, 0));
       vector.set(-forces[o + 10], -forces[o + 11], -forces[o + 12]);
       const cone = cones[f];
-      cone.visible = coneBox.checked && inContact && vector.length() > 0.5;
+      cone.visible = withCones && inContact && vector.length() > 0.5;
       if (cone.visible) {
         cone.position.copy(tip);
         cone.quaternion.setFromUnitVectors(up, vector.normalize());
       }
     }
+  };
+}
+
+function start(root, data) {
+  const times = decode(data.t, Float64Array);
+  const phase = decode(data.phase, Uint8Array);
+  const poses = decode(data.poses, Float32Array);
+  const forces = decode(data.forces, Float32Array);
+  const periods = data.periods;
+  const shapes = data.shapes.length;
+  const fingers = data.fingers.length;
+  if (periods === 0) {
+    root.textContent = 'The run ended before its first control period: nothing to replay.';
+    return;
+  }
+  if (times.length !== periods ||
+      poses.length !== periods * shapes * kPoseFloats ||
+      forces.length !== periods * fingers * kForceFloats)
+    throw new Error('replay data: arrays do not match its counts');
+
+  const width = root.clientWidth || 720;
+  const height = Math.round(width * 0.62);
+  const { renderer, scene, overlay, meshes, arrows, cones } =
+    buildScene(root, data, width, height);
+
+  const cameras = data.cameras.length > 0 ? data.cameras : [
+    { name: 'main', position: [0.2, -0.24, 0.17], target: [0, 0, 0.075], fov_deg: 32 }];
+  const camera = new THREE.PerspectiveCamera(cameras[0].fov_deg, width / height, 0.005, 20);
+  camera.up.set(0, 0, 1);
+  const controls = new OrbitControls(camera, renderer.domElement);
+  function view(c) {
+    camera.fov = c.fov_deg;
+    camera.position.fromArray(c.position);
+    controls.target.fromArray(c.target);
+    camera.updateProjectionMatrix();
+    controls.update();
+  }
+  view(cameras[0]);
+
+  const events = eventsOf(data, times, phase, forces);
+  const { bar, key, play, slider, readout, speed, coneBox, viewSelect, track, t0, t1 } =
+    buildControls(data, times, cameras, events);
+  root.append(bar, key);
+
+  // ---- State ----
+  let t = t0, index = 0, playing = false, last = 0, pending = false;
+  const place = placer(data, poses, forces, meshes, arrows, cones);
+  // While playing: ms between frames, each frame's own work, and the periods shown and
+  // passed over (a frame that comes later than the next period's time skips it).
+  const frameTimes = [];
+  const workTimes = [];
+  const periodsPlayed = { shown: 0, skipped: 0 };
+
+  function indexAt(time) {
+    // The last period that ended at or before `time`.
+    let lo = 0, hi = periods - 1;
+    while (lo < hi) {
+      const mid = (lo + hi + 1) >> 1;
+      if (times[mid] <= time + 1e-9) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  function show(i) {
+    index = i;
+    place(i, coneBox.checked);
     slider.value = String(t);
     readout.textContent = `t = ${times[i].toFixed(2)} s  ${data.phases[phase[i]]}`;
   }
+
 
   function draw() {
     renderer.clear();
