@@ -225,6 +225,9 @@ Json slip_and_force_groups(const RunView& v, const RunFacts& facts) {
     for (std::size_t i : after) fall = std::max(fall, des[i].z() - obj[i].z());
     Json worst_at = nullptr;
     if (worst_finger > 0) worst_at = {{"t", worst_t}, {"finger", worst_finger}};
+    // Which link of which finger, which fingers: "f1.link3", "f1-f2" (UnplannedPlaces).
+    Json places = Json::object();
+    for (const auto& [place, periods] : facts.unplanned_places) places[place] = periods;
     result["no_slip"] = {
         {"max_friction_ratio", worst_ratio},
         {"friction", mu},
@@ -234,6 +237,7 @@ Json slip_and_force_groups(const RunView& v, const RunFacts& facts) {
         {"periods_with_link_contacts", link_periods},
         {"periods_with_finger_on_support", facts.finger_on_support_periods},
         {"periods_with_finger_on_finger", facts.finger_on_finger_periods},
+        {"unplanned_contacts_at", places},
         {"limits",
          {{"max_friction_ratio", limit("<", mu)},
           {"max_slip_mm", limit("<", L.max_slip_mm)},
@@ -434,7 +438,15 @@ Json task_criteria(const LogTable& table, const Scenario& sc, const RunFacts& fa
 
   for (std::size_t i = 0; i < n; ++i)
     if (!v.status[i].empty()) v.solved.push_back(i);
-  if (v.solved.empty()) return all_not_reached("the solver never ran (no grasp)");
+  if (v.solved.empty()) {
+    // Where no fingertip grasped, what touched instead says why.
+    std::string why = "the solver never ran (no grasp)";
+    for (std::size_t i = 0; i < facts.unplanned_places.size(); ++i)
+      why += (i == 0 ? "; contacts no controller plans: " : ", ") +
+             facts.unplanned_places[i].first + " in " +
+             std::to_string(facts.unplanned_places[i].second) + " periods";
+    return all_not_reached(why);
+  }
   // The grasp is established once the solver runs and the squeeze ramp is over.
   v.t_grasp = v.t[v.solved.front()] + v.grasp.squeeze_ramp;
   for (std::size_t i = 0; i < n; ++i)
@@ -504,6 +516,9 @@ std::string run_criteria_json(const std::filesystem::path& dir) {
       facts.finger_on_support_periods = u["finger_on_support"].get<long>();
     if (u.contains("finger_on_finger") && u["finger_on_finger"].is_number())
       facts.finger_on_finger_periods = u["finger_on_finger"].get<long>();
+    if (u.contains("by_place") && u["by_place"].is_object())
+      for (const auto& [place, periods] : u["by_place"].items())
+        if (periods.is_number()) facts.unplanned_places.emplace_back(place, periods.get<long>());
   }
   try {
     return task_criteria(read_log(dir), sc, facts).dump(2);

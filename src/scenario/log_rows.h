@@ -5,6 +5,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -167,6 +168,8 @@ constexpr Column kColumns[] = {
      [](Cells& r, const Period& p) { checked(r, p, p.out.force_check.torque_limited); }},
     {"support_fz", [](Cells& r, const Period& p) { r.number(p.sensors.support_force_W.z()); }},
     {"link_contacts", [](Cells& r, const Period& p) { r.number(p.sensors.link_contacts); }},
+    {"palm_on_object",
+     [](Cells& r, const Period& p) { r.number(p.sensors.palm_on_object ? 1 : 0); }},
     // Contacts no controller plans: a finger on the support, fingers on each other.
     {"finger_support_contacts",
      [](Cells& r, const Period& p) { r.number(p.sensors.finger_support_contacts); }},
@@ -185,6 +188,14 @@ struct FingerColumn {
   const char* name;
   void (*write)(Cells&, const Finger&);
 };
+// The members of a bit set as the digits of a number, lowest first: bits 1 and 2 (links
+// or fingers 2 and 3) read 23; none, 0.
+inline double digits(std::uint32_t bits) {
+  double v = 0;
+  for (int k = 0; k < 32; ++k)
+    if (bits & (1u << k)) v = 10 * v + (k + 1);
+  return v;
+}
 // A blank cell where the finger has no force command, or no contact.
 inline void commanded(Cells& row, const Finger& f, int axis) {
   if (f.command.has_desired_force)
@@ -217,6 +228,13 @@ constexpr FingerColumn kFingerColumns[] = {
     {"p_z", [](Cells& r, const Finger& f) { contact_point(r, f, 2); }},
     // How far the fingertip slid over the object this period, m (rolling excluded).
     {"slip", [](Cells& r, const Finger& f) { r.number(f.sensors.slip); }},
+    // What it touches that no controller plans, at the period's last step: its links on
+    // the object and the fingers on it, as digits (23: links, or fingers, 2 and 3; 0:
+    // none); the palm; the support.
+    {"links", [](Cells& r, const Finger& f) { r.number(digits(f.sensors.links_on_object)); }},
+    {"touches", [](Cells& r, const Finger& f) { r.number(digits(f.sensors.fingers_touching)); }},
+    {"on_palm", [](Cells& r, const Finger& f) { r.number(f.sensors.touches_palm ? 1 : 0); }},
+    {"on_support", [](Cells& r, const Finger& f) { r.number(f.sensors.on_support ? 1 : 0); }},
 };
 // Then the finger's joint angles, q1 to qn.
 

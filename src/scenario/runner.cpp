@@ -33,6 +33,47 @@ void progress_bar(double fraction) {
 
 }  // namespace
 
+// ---- Unplanned contacts ----
+
+UnplannedPlaces::UnplannedPlaces(const std::vector<model::FingerModel>& fingers)
+    : on_palm_(fingers.size(), 0), on_support_(fingers.size(), 0) {
+  for (std::size_t f = 0; f < fingers.size(); ++f) {
+    names_.push_back(fingers[f].name);
+    links_.emplace_back(fingers[f].links.size(), 0);
+    fingers_.emplace_back(fingers.size(), 0);
+  }
+}
+
+void UnplannedPlaces::count(const model::Sensors& s) {
+  palm_ += s.palm_on_object;
+  for (std::size_t f = 0; f < s.fingers.size() && f < names_.size(); ++f) {
+    const model::FingerSensors& fs = s.fingers[f];
+    for (std::size_t k = 0; k < links_[f].size(); ++k)
+      links_[f][k] += (fs.links_on_object >> k) & 1u;
+    for (std::size_t g = f; g < names_.size(); ++g)
+      fingers_[f][g] += (fs.fingers_touching >> g) & 1u;
+    on_palm_[f] += fs.touches_palm;
+    on_support_[f] += fs.on_support;
+  }
+}
+
+std::vector<std::pair<std::string, long>> UnplannedPlaces::named() const {
+  std::vector<std::pair<std::string, long>> out;
+  const auto add = [&](std::string name, long periods) {
+    if (periods > 0) out.emplace_back(std::move(name), periods);
+  };
+  for (std::size_t f = 0; f < names_.size(); ++f)
+    for (std::size_t k = 0; k < links_[f].size(); ++k)
+      add(names_[f] + ".link" + std::to_string(k + 1), links_[f][k]);
+  add("palm", palm_);
+  for (std::size_t f = 0; f < names_.size(); ++f)
+    for (std::size_t g = f; g < names_.size(); ++g)
+      add(names_[f] + "-" + names_[g], fingers_[f][g]);
+  for (std::size_t f = 0; f < names_.size(); ++f) add(names_[f] + "-palm", on_palm_[f]);
+  for (std::size_t f = 0; f < names_.size(); ++f) add(names_[f] + "-support", on_support_[f]);
+  return out;
+}
+
 // ---- summary.json ----
 
 std::string summary_json(const Scenario& sc, const RunSummary& summary) {
@@ -70,9 +111,12 @@ std::string summary_json(const Scenario& sc, const RunSummary& summary) {
     from[k == 0 ? "none" : control::kForcesFromNames[k]] = summary.forces_from[k];
   j["solver_periods"] = from;
   // Control periods that ended with a contact no controller plans.
+  nlohmann::ordered_json places = nlohmann::ordered_json::object();
+  for (const auto& [place, periods] : summary.unplanned_places.named()) places[place] = periods;
   j["unplanned_contact_periods"] = {{"link_on_object", summary.link_on_object_periods},
                                     {"finger_on_support", summary.finger_on_support_periods},
-                                    {"finger_on_finger", summary.finger_on_finger_periods}};
+                                    {"finger_on_finger", summary.finger_on_finger_periods},
+                                    {"by_place", places}};
   j["frames"] = summary.frames;
   // Scene update, drawing and waiting for a free frame slot on the simulation's thread;
   // PNG encoding and feeding ffmpeg on the writer's.
@@ -110,6 +154,7 @@ std::vector<std::string> log_columns(const std::vector<model::FingerModel>& fing
 
 RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   RunSummary summary;
+  summary.unplanned_places = UnplannedPlaces(sc.world.fingers);
   // Everything is written into the staging directory and moved to `requested` at the end.
   std::optional<RunDirectory> out_dir;
   fs::path dir;
@@ -174,6 +219,7 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
     summary.link_on_object_periods += sensed.link_contacts > 0;
     summary.finger_on_support_periods += sensed.finger_support_contacts > 0;
     summary.finger_on_finger_periods += sensed.finger_finger_contacts > 0;
+    summary.unplanned_places.count(sensed);
     if (out.grasp_lost() && summary.grasp_lost_t < 0) {
       summary.grasp_lost_t = p * sc.control.period;
       char why[200];
@@ -198,8 +244,12 @@ RunSummary run_scenario(const Scenario& sc, const RunOptions& options) {
   summary.counters = world.counters();
   if (has_criteria(sc)) {
     const auto criteria0 = Clock::now();
-    RunFacts facts{summary.status, summary.message, summary.slip_m,
-                   summary.finger_on_support_periods, summary.finger_on_finger_periods};
+    RunFacts facts{summary.status,
+                   summary.message,
+                   summary.slip_m,
+                   summary.finger_on_support_periods,
+                   summary.finger_on_finger_periods,
+                   summary.unplanned_places.named()};
     const nlohmann::ordered_json c = task_criteria(*log_table, sc, facts);
     summary.criteria_met = c["ok"].get<bool>();
     summary.criteria_json = c.dump();

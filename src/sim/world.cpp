@@ -236,18 +236,32 @@ StepStatus World::step() {
 
   // Feedback is valid now, until the contact group is emptied.
   sensors_.link_contacts = 0;
+  sensors_.palm_on_object = false;
   sensors_.finger_support_contacts = 0;
   sensors_.finger_finger_contacts = 0;
   std::vector<FingerSensors>& fs = sensors_.fingers;
-  for (auto& f : fs) f.in_contact = false;
+  for (auto& f : fs) {
+    f.in_contact = false;
+    f.links_on_object = 0;
+    f.fingers_touching = 0;
+    f.touches_palm = false;
+    f.on_support = false;
+  }
   for (int i = 0; i < w.num_contacts; ++i) {
     const Impl::ContactRecord& r = w.records[i];
     if (r.pair == ContactPair::kFingerSupport) {
       ++sensors_.finger_support_contacts;
+      if (r.finger >= 0) fs[r.finger].on_support = true;
       continue;
     }
     if (r.pair == ContactPair::kFingerFinger) {
       ++sensors_.finger_finger_contacts;
+      if (r.other_finger < 0) {
+        fs[r.finger].touches_palm = true;
+      } else {
+        fs[r.finger].fingers_touching |= 1u << r.other_finger;
+        fs[r.other_finger].fingers_touching |= 1u << r.finger;
+      }
       continue;
     }
     const dJointFeedback& fb = w.feedback[i];
@@ -268,6 +282,10 @@ StepStatus World::step() {
       s.normal_W = r.normal_W;
     } else {
       ++sensors_.link_contacts;  // a finger's link, or the palm
+      if (r.finger >= 0)
+        fs[r.finger].links_on_object |= 1u << r.link;
+      else
+        sensors_.palm_on_object = true;
       // A link pushing the object is still that finger's force on it.
       if (r.finger >= 0) w.finger_sum[r.finger] += on_object;
     }

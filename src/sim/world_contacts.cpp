@@ -297,6 +297,15 @@ void World::Impl::collide(dGeomID a, dGeomID b) {
     r.pair = pair;
     r.kind = other->kind;
     r.finger = other->finger;
+    r.link = other->link;
+    r.other_finger = -1;
+    if (!with_object) {
+      const GeomTag* first = ta->finger >= 0 ? ta : tb;
+      const GeomTag* second = first == ta ? tb : ta;
+      r.finger = first->finger;
+      r.link = first->link;
+      r.other_finger = second->finger;
+    }
     r.object_is_body1 = b1 == object;
     r.point_W = vec(c.geom.pos);
     if (with_object) {

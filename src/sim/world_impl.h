@@ -231,7 +231,12 @@ struct World::Impl {
   struct ContactRecord {
     ContactPair pair;
     GeomKind kind;  // with the object: kTip, kLink or kSupport, what touches it
+    // With the object: the finger (-1: the palm or the support) and its link. Between
+    // two other geoms: the finger's side first (the palm's is -1) and other_finger the
+    // other side's (-1: the palm or the support).
     int finger;
+    int link;
+    int other_finger;
     bool object_is_body1;
     Eigen::Vector3d point_W, normal_W;  // normal into the object
     dGeomID g1, g2;

@@ -177,21 +177,23 @@ TEST(Runner, LogHasTheDocumentedColumns) {
                                        "torque_limited",
                                        "support_fz",
                                        "link_contacts",
+                                       "palm_on_object",
                                        "finger_support_contacts",
                                        "finger_finger_contacts"};
   for (const char* f : {"f1_", "f2_", "f3_", "f4_"})
     for (const char* c :
-         {"contact", "des_x", "des_y", "des_z", "meas_x", "meas_y", "meas_z", "sigma", "n_x", "n_y",
-          "n_z", "p_x", "p_y", "p_z", "slip", "q1", "q2", "q3"})
+         {"contact", "des_x",   "des_y",      "des_z", "meas_x", "meas_y", "meas_z", "sigma",
+          "n_x",     "n_y",     "n_z",        "p_x",   "p_y",    "p_z",    "slip",   "links",
+          "touches", "on_palm", "on_support", "q1",    "q2",     "q3"})
       expected.push_back(std::string(f) + c);
-  ASSERT_EQ(expected.size(), 29u + 4 * 18u);
+  ASSERT_EQ(expected.size(), 30u + 4 * 22u);
   const std::vector<model::FingerModel> fingers =
       testing::load_scene("box_on_table.yaml").world.fingers;
   EXPECT_EQ(log_columns(fingers), expected);
   // A finger's joint angles: one column per joint.
   std::vector<model::FingerModel> two(fingers.begin(), fingers.begin() + 2);
   two[1].joints.resize(5);
-  EXPECT_EQ(log_columns(two).size(), 29u + 18u + 20u);
+  EXPECT_EQ(log_columns(two).size(), 30u + 22u + 24u);
   EXPECT_EQ(log_columns(two).back(), "f2_q5");
 
   const fs::path dir = fresh_dir("columns");
@@ -368,6 +370,41 @@ TEST(Runner, AFingertipInsideItsConeDoesNotSlideWithConsistentFrictionBounds) {
   EXPECT_EQ(cone.counters.unresolved_steps, 0);
   EXPECT_TRUE(cone.criteria_met) << cone.criteria_json;
   EXPECT_FALSE(pyramid.criteria_met);
+}
+
+// Contacts no controller plans are named by where they are: a fingertip sunk inside its
+// last link's capsule (5 mm against the link's 6 mm, at the capsule's end) touches the
+// box with that link, link 3 of each finger, never with the tip; the log, the summary and
+// the criteria say so. Finger 1 breaks at 1.5 s, so it touches for fewer periods.
+TEST(Runner, AContactNoControllerPlansIsNamedByFingerAndLink) {
+  const fs::path dir = fresh_dir("unplanned");
+  const RunSummary s =
+      run("screwing.yaml", dir,
+          {"hand.finger.tip.radius=0.005", "hand.finger.tip.position=[0.092, 0, 0]"});
+  const auto places = s.unplanned_places.named();
+  ASSERT_EQ(places.size(), 4u);
+  for (int f = 0; f < 4; ++f) {
+    EXPECT_EQ(places[f].first, "f" + std::to_string(f + 1) + ".link3");
+    EXPECT_GT(places[f].second, 0);
+    EXPECT_LE(places[f].second, s.link_on_object_periods);
+  }
+  EXPECT_LT(places[0].second, places[1].second) << "finger 1 lets go";
+  const auto j = nlohmann::json::parse(slurp(dir / "summary.json"));
+  EXPECT_EQ(j["unplanned_contact_periods"]["by_place"]["f2.link3"], places[1].second);
+  // No fingertip ever grasps: the criteria say what touched instead.
+  const auto c = nlohmann::json::parse(s.criteria_json);
+  EXPECT_EQ(c["no_slip"]["ok"], false);
+  EXPECT_EQ(c["no_slip"]["why"],
+            "the solver never ran (no grasp); contacts no controller plans: f1.link3 in " +
+                std::to_string(places[0].second) +
+                " periods, f2.link3 in 241 periods, f3.link3 in "
+                "241 periods, f4.link3 in 241 periods");
+  // The log: finger 2's links column reads 3 where it touches with link 3.
+  const Log log = read_log(dir / "log.csv");
+  const int links = log.column("f2_links");
+  long periods = 0;
+  for (const auto& row : log.rows) periods += row[links] == "3";
+  EXPECT_EQ(periods, places[1].second);
 }
 
 // A grasp run judges itself: its summary holds the criteria, every group met on the

@@ -1,6 +1,8 @@
 #include "handsim/sim/world.h"
 
+#include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <stdexcept>
 
@@ -190,6 +192,8 @@ TEST(World, FingersStandOnTheSupportUnlessExcluded) {
     const double top = m.support.position_W.z() + 0.5 * m.support.size.z();
     double lowest = 1e9;
     int contacts = 0;
+    std::array<int, 4> on_support{};  // steps, per finger
+    int support_steps = 0;            // steps with any finger on the support
     // Finger 3 is driven to point straight down from its base, through the support's top;
     // the others hold their pose.
     const Eigen::Vector3d down(0, 1.45, 0.1);
@@ -206,7 +210,11 @@ TEST(World, FingersStandOnTheSupportUnlessExcluded) {
       w.joint_state(2, q, qd);
       lowest = std::min(lowest, w.kinematics(2).tip_W(q).z() - m.fingers[2].tip_radius);
       contacts += w.sensors().finger_support_contacts;
+      for (int f = 0; f < 4; ++f) on_support[f] += w.sensors().fingers[f].on_support;
+      support_steps += w.sensors().finger_support_contacts > 0;
     }
+    EXPECT_EQ(on_support[2], support_steps) << "finger 3's are the support's contacts";
+    EXPECT_EQ(on_support[0] + on_support[1] + on_support[3], 0) << "only finger 3 goes down";
     if (excluded) {
       EXPECT_EQ(contacts, 0);
       EXPECT_LT(lowest, top - 0.005) << "passes through";
@@ -229,14 +237,21 @@ TEST(World, FingersMeetEachOtherUnlessExcluded) {
     if (excluded) m.collisions.exclude.push_back({"f2", "f1"});
     World w(m);
     int contacts = 0;
+    std::uint32_t on_f1 = 0, on_f2 = 0;  // who touched fingers 1 and 2
     for (int k = 0; k < 5; ++k) {
       ASSERT_EQ(w.step(), StepStatus::kOk);
       contacts += w.sensors().finger_finger_contacts;
+      on_f1 |= w.sensors().fingers[0].fingers_touching;
+      on_f2 |= w.sensors().fingers[1].fingers_touching;
     }
-    if (excluded)
+    if (excluded) {
       EXPECT_EQ(contacts, 0);
-    else
+      EXPECT_EQ(on_f1 | on_f2, 0u);
+    } else {
       EXPECT_GT(contacts, 0);
+      EXPECT_EQ(on_f1, 1u << 1) << "finger 2, and no other, touched finger 1";
+      EXPECT_EQ(on_f2, 1u << 0) << "finger 1 touched finger 2";
+    }
   }
 }
 
@@ -256,11 +271,14 @@ TEST(World, TheBoxRestsOnThePalmUnlessExcluded) {
     m.palm.push_back(plate);
     if (excluded) m.collisions.exclude.push_back({"object", "palm"});
     World w(m);
-    int link_contacts = 0;
+    int link_contacts = 0, palm_steps = 0;
     for (int k = 0; k < 300; ++k) {
       ASSERT_EQ(step_compensated(w), StepStatus::kOk) << w.divergence_message();
       link_contacts += w.sensors().link_contacts;
+      palm_steps += w.sensors().palm_on_object;
+      for (const FingerSensors& fs : w.sensors().fingers) EXPECT_EQ(fs.links_on_object, 0u);
     }
+    EXPECT_EQ(palm_steps > 0, link_contacts > 0) << "the palm's are the link contacts";
     const double drop = m.object.position_W.z() - w.sensors().p_WO.z();
     if (excluded) {
       EXPECT_EQ(link_contacts, 0);
@@ -292,7 +310,28 @@ TEST(World, FingersMeetThePalmExceptWhereTheyHangFromIt) {
     World w(m);
     ASSERT_EQ(w.step(), StepStatus::kOk);
     EXPECT_EQ(w.sensors().finger_finger_contacts > 0, on_tip);
+    EXPECT_EQ(w.sensors().fingers[0].touches_palm, on_tip);
+    EXPECT_FALSE(w.sensors().fingers[1].touches_palm);
   }
+}
+
+// A link on the object is named by its finger and its number: the box put across finger
+// 1's second link (the one joint 2 moves) is on bit 1 of that finger's links_on_object,
+// and on no other finger's; the fingertip is not a link.
+TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
+  WorldModel m = hand();
+  const FingerKinematics kin(m.fingers[0]);
+  const JointVector& q0 = m.fingers[0].initial_joints;
+  const LinkModel& second = m.fingers[0].links[1];
+  m.support.position_W.z() -= 0.5;  // out of the way
+  m.object.position_W = kin.link_pose(q0, 1) * (0.5 * (second.from + second.to));
+  m.object.size = Eigen::Vector3d(0.01, 0.01, 0.01);
+  World w(m);
+  ASSERT_EQ(w.step(), StepStatus::kOk);
+  EXPECT_EQ(w.sensors().fingers[0].links_on_object, 1u << 1);
+  EXPECT_FALSE(w.sensors().fingers[0].in_contact) << "the tip is elsewhere";
+  for (int f = 1; f < 4; ++f) EXPECT_EQ(w.sensors().fingers[f].links_on_object, 0u) << f + 1;
+  EXPECT_GT(w.sensors().link_contacts, 0);
 }
 
 TEST(World, TorquesAreClampedToTheLimits) {

@@ -8,6 +8,7 @@
 #include <array>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace handsim::scenario {
@@ -52,6 +53,8 @@ struct RunFacts {
   std::string message;         // why, for a run that did not complete
   std::vector<double> slip_m;  // per finger, the largest slide during one contact
   long finger_on_support_periods = 0, finger_on_finger_periods = 0;
+  // Where those and the links' were, with their periods (UnplannedPlaces::named()).
+  std::vector<std::pair<std::string, long>> unplanned_places;
 };
 
 // Whether `value op bound` holds, for the ops of a criterion's "limits" ("<", "<=",

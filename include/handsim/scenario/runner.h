@@ -19,6 +19,7 @@
 #include <array>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "handsim/model/sensors.h"
@@ -71,6 +72,26 @@ class TimeLimitExceeded : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// Control periods that ended with a contact no controller plans, by where it was (the
+// period's last step: model::FingerSensors).
+class UnplannedPlaces {
+ public:
+  explicit UnplannedPlaces(const std::vector<model::FingerModel>& fingers = {});
+  void count(const model::Sensors& s);
+  // The places that had any, with their periods, in this order: each finger's links on
+  // the object ("f1.link3"), the palm on it ("palm"), two fingers touching ("f1-f2"; a
+  // finger's own links meeting, "f1-f1"), a finger on the palm ("f1-palm") and on the
+  // support ("f1-support"). Finger names are the scene's.
+  std::vector<std::pair<std::string, long>> named() const;
+
+ private:
+  std::vector<std::string> names_;
+  std::vector<std::vector<long>> links_;  // [finger][link]
+  long palm_ = 0;
+  std::vector<std::vector<long>> fingers_;  // [f][g], g >= f
+  std::vector<long> on_palm_, on_support_;  // [finger]
+};
+
 struct RunSummary {
   RunStatus status = RunStatus::kCompleted;
   std::string message;
@@ -100,6 +121,7 @@ struct RunSummary {
   // Control periods that ended with a finger link on the object, a finger on the support,
   // or fingers on each other.
   long link_on_object_periods = 0, finger_on_support_periods = 0, finger_on_finger_periods = 0;
+  UnplannedPlaces unplanned_places;  // the same, by where
   std::string out_dir;
   double grasp_lost_t = -1;  // s: when the grasp was lost (status kGraspLost), else -1
   // A grasp run's criteria (criteria.h): summary.json's "criteria" object as JSON text
