@@ -18,6 +18,41 @@ bool universal_knuckle_fits(const FingerModel& f) {
          (l1.from - j1.anchor).norm() <= kLengthTolerance;
 }
 
+bool within_tip(const FingerModel& f, const LinkShape& shape) {
+  const Eigen::Matrix3d R = shape.rotation_F();
+  const Eigen::Vector3d c = shape.position_F - f.tip_F;  // the shape's origin, from the tip
+  const double reach = f.tip_radius + kLengthTolerance;
+  const Eigen::Vector3d axis = R.col(2);  // a cylinder's or a capsule's
+  const double half = 0.5 * shape.size.y();
+  switch (shape.kind) {
+    case ShapeKind::kSphere:
+      return c.norm() + shape.size.x() <= reach;
+    case ShapeKind::kCapsule:
+      return (c + half * axis).norm() + shape.size.x() <= reach &&
+             (c - half * axis).norm() + shape.size.x() <= reach;
+    case ShapeKind::kCylinder:
+      // The farthest points of an end disc are on its rim, away from the tip's axis.
+      for (const double side : {-1.0, 1.0}) {
+        const Eigen::Vector3d e = c + side * half * axis;
+        const double along = e.dot(axis), across = (e - along * axis).norm();
+        if (std::hypot(along, across + shape.size.x()) > reach) return false;
+      }
+      return true;
+    case ShapeKind::kBox:
+      for (int corner = 0; corner < 8; ++corner) {
+        const Eigen::Vector3d s((corner & 1) ? 0.5 : -0.5, (corner & 2) ? 0.5 : -0.5,
+                                (corner & 4) ? 0.5 : -0.5);
+        if ((c + R * s.cwiseProduct(shape.size)).norm() > reach) return false;
+      }
+      return true;
+    case ShapeKind::kMesh:
+      for (const Eigen::Vector3d& v : shape.mesh.vertices)
+        if ((c + R * v).norm() > reach) return false;
+      return !shape.mesh.vertices.empty();
+  }
+  return false;
+}
+
 Eigen::Matrix3d rotation_rpy(const Eigen::Vector3d& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
           Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *

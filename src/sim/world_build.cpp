@@ -221,6 +221,7 @@ World::Impl::Finger World::Impl::build_finger(int f, const FingerModel& fm,
     set_rotation(b, T.linear());
     // Geoms, offset from the centre of mass, in the link's frame.
     for (const model::LinkShape& shape : l.shapes) {
+      if (k == last && model::within_tip(fm, shape)) continue;  // the fingertip's own
       tags.push_back({GeomKind::kLink, f, k});
       dGeomID g = create_shape(shape.kind, shape.size, shape.mesh);
       dGeomSetBody(g, b);

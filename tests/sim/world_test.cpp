@@ -334,6 +334,41 @@ TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
   EXPECT_GT(w.sensors().link_contacts, 0);
 }
 
+// A shape of the last link inside the fingertip's sphere (a URDF tip link's own collision
+// sphere) is the fingertip's: a box under the tip touches the tip alone. One a little
+// larger than the tip is a link's, and touches as link 3.
+TEST(World, ALastLinksShapeInsideTheTipIsTheTip) {
+  for (const double radius : {0.008, 0.0085}) {
+    SCOPED_TRACE("a sphere of " + std::to_string(radius) + " m at the tip");
+    WorldModel m = hand();
+    FingerModel& f = m.fingers[0];
+    LinkModel& last = f.links[2];
+    // The link as shapes: its capsule and the sphere, with the capsule's mass.
+    LinkShape rod;
+    rod.kind = ShapeKind::kCapsule;
+    const Eigen::Vector3d d = last.to - last.from;
+    rod.size = Eigen::Vector3d(last.radius, d.norm(), 0);
+    rod.position_F = 0.5 * (last.from + last.to);
+    rod.rpy = Eigen::Vector3d(0, M_PI / 2, 0);  // z along the link's x
+    LinkShape ball;
+    ball.kind = ShapeKind::kSphere;
+    ball.size = Eigen::Vector3d(radius, 0, 0);
+    ball.position_F = f.tip_F;
+    last.shapes = {rod, ball};
+    last.com = rod.position_F;
+    last.inertia = Eigen::Vector3d(1e-7, 1e-6, 1e-6).asDiagonal();
+    const FingerKinematics kin(f);
+    m.support.position_W.z() -= 0.5;  // out of the way
+    m.object.size = Eigen::Vector3d(0.01, 0.01, 0.01);
+    m.object.position_W =
+        kin.tip_W(f.initial_joints) - Eigen::Vector3d(0, 0, f.tip_radius + 0.005 - 0.0003);
+    World w(m);
+    ASSERT_EQ(w.step(), StepStatus::kOk);
+    EXPECT_TRUE(w.sensors().fingers[0].in_contact);
+    EXPECT_EQ(w.sensors().fingers[0].links_on_object, radius > f.tip_radius ? 1u << 2 : 0u);
+  }
+}
+
 TEST(World, TorquesAreClampedToTheLimits) {
   World w(hand());
   // A huge torque saturates at 0.5 N m and the world stays sane for a short while.

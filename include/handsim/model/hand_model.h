@@ -113,6 +113,12 @@ inline bool uses_universal_knuckle(const FingerModel& f) {
   return f.knuckle != Knuckle::kHinges && universal_knuckle_fits(f);
 }
 
+// Whether `shape`, on the finger's last link, lies wholly inside the fingertip's sphere
+// (to kLengthTolerance): a URDF tip link's own collision sphere, for one. The world
+// builds no geom for it: the fingertip stands for it, so that a touch of the tip is
+// never a link's too.
+bool within_tip(const FingerModel& f, const LinkShape& shape);
+
 // A static block whose top face supports the object.
 struct SupportModel {
   Eigen::Vector3d size = Eigen::Vector3d(0.2, 0.2, 0.017);
