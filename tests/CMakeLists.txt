@@ -165,7 +165,7 @@ set_tests_properties(behaviour_lock PROPERTIES LABELS golden TIMEOUT 300 ${SCRAT
 # The Python package (tests/python/, pytest from Debian python3-pytest), from the build
 # tree: handsim.gfo, scenarios and runs, a force method in the loop, sweeps.
 if(HANDSIM_PYTHON)
-  foreach(suite gfo run sweep)
+  foreach(suite gfo run sweep make_hand)
     add_test(NAME python_${suite}
       COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
               ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${suite}.py

@@ -1,0 +1,63 @@
+"""tools/make_hand.py: every hand it draws loads (its URDF parses, every finger's start is
+within its joint limits and reach), its draws stay in their ranges, the same seed writes
+the same files, and it never replaces a file."""
+
+import re
+import subprocess
+import sys
+
+import pytest
+
+import handsim
+
+
+def make(source, out, *args):
+    return subprocess.run([sys.executable, str(source / "tools" / "make_hand.py"), *args,
+                           "--out", str(out)], capture_output=True, text=True)
+
+
+def scene_with(source, hand_yaml):
+    """scenes/gripper_cylinder.yaml with its hand block replaced by a hand file."""
+    text = (source / "scenes" / "gripper_cylinder.yaml").read_text()
+    start, end = text.index("\nhand:"), text.index("\ncontrol:")
+    return text[:start] + f"\nhand: {{file: {hand_yaml}}}" + text[end:]
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_every_drawn_hand_loads(source, tmp_path, seed):
+    p = make(source, tmp_path, "--seed", str(seed))
+    assert p.returncode == 0, p.stderr
+    hand_yaml = p.stdout.strip()
+    urdf = (tmp_path / f"hand_seed{seed}.urdf").read_text()
+    fingers = len(re.findall(r'_abduct" type="revolute"', urdf))
+    joints = len(re.findall(r'type="revolute"', urdf)) // fingers
+    assert 3 <= fingers <= 5 and 2 <= joints <= 5
+    # Collision geometry on every link, the tip link's included.
+    links = re.findall(r'<link name="([^"]+)">(.*?)</link>', urdf)
+    assert all("<collision>" in body for name, body in links), [n for n, b in links]
+    assert sum(name.endswith("_tip") for name, body in links) == fingers
+    scene = tmp_path / "scene.yaml"
+    scene.write_text(scene_with(source, hand_yaml))
+    assert handsim.load_scenario(str(scene)).fingers == fingers
+
+
+def test_the_same_seed_writes_the_same_hand_and_nothing_is_replaced(source, tmp_path):
+    assert make(source, tmp_path / "a", "--seed", "7").returncode == 0
+    assert make(source, tmp_path / "b", "--seed", "7").returncode == 0
+    for name in ("hand_seed7.urdf", "hand_seed7.yaml"):
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    before = (tmp_path / "a" / "hand_seed7.urdf").read_bytes()
+    again = make(source, tmp_path / "a", "--seed", "7")
+    assert again.returncode == 1 and "exists: not replaced" in again.stderr
+    assert (tmp_path / "a" / "hand_seed7.urdf").read_bytes() == before
+
+
+def test_the_held_out_hand_is_the_issues(source, tmp_path):
+    p = make(source, tmp_path, "--held-out")
+    assert p.returncode == 0, p.stderr
+    urdf = (tmp_path / "hand_held_out.urdf").read_text()
+    assert len(re.findall(r'_abduct"', urdf)) == 3
+    assert len(re.findall(r'type="revolute"', urdf)) == 12
+    links = re.findall(r'<link name="f\d_link\d">.*?<cylinder radius="([0-9.]+)"', urdf)
+    assert len(links) == 9 and set(links) == {"0.006"}
+    assert re.search(r'<link name="f1_tip">.*?<sphere radius="0.008"/>', urdf)
