@@ -3,6 +3,7 @@
 
   tools/make_hand.py --seed 7 --out DIR          a hand drawn from seed 7
   tools/make_hand.py --held-out --out DIR        the fixed hand of docs/simulated-hand.md
+  tools/make_hand.py --seed 7 --out DIR --scenes  and the task's scene for each object
 
 A hand is a palm (a thin disc above the fingers) and 3-5 fingers evenly spaced on a ring,
 each an abduction joint about the palm's normal, then 1-4 flexion joints, then a fixed
@@ -156,6 +157,38 @@ def hand_block(h, urdf_name):
     return "\n".join(lines) + "\n"
 
 
+# The task's objects (--scenes): the shipped 3 cm cylinder, and the shapes the hand issue
+# found link contacts on. Centres at mid-height on the support (top at 1.7 cm).
+OBJECTS = {
+    "cylinder": {"shape": "cylinder", "radius": 0.015, "length": 0.06, "position": [0, 0, 0.047]},
+    "cylinder4": {"shape": "cylinder", "radius": 0.02, "length": 0.06, "position": [0, 0, 0.047]},
+    "sphere5": {"shape": "sphere", "radius": 0.025, "position": [0, 0, 0.042]},
+    "box": {"size": [0.04, 0.04, 0.06], "position": [0, 0, 0.047]},
+    "capsule": {"shape": "capsule", "radius": 0.015, "length": 0.03, "position": [0, 0, 0.047]},
+}
+
+
+def scenes(h, hand_yaml_name):
+    """{file name: YAML text}: scenes/gripper_cylinder.yaml's task (grasp, lift to 8 cm
+    turning by 30 degrees, hold) with this hand, for each object of OBJECTS."""
+    import yaml
+    template = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "scenes",
+                            "gripper_cylinder.yaml")
+    with open(template) as f:
+        task = yaml.safe_load(f)
+    out = {}
+    for name, shape in OBJECTS.items():
+        sc = dict(task)
+        sc["name"] = f"{h['name']}_{name}"
+        sc["hand"] = {"file": hand_yaml_name}
+        sc["object"] = dict(shape, mass=0.1, friction=1.0)
+        sc.pop("render", None)  # headless: the criteria are the point
+        out[f"{h['name']}_{name}.yaml"] = (
+            f"# Written by tools/make_hand.py: scenes/gripper_cylinder.yaml's task with hand "
+            f"{h['name']} on a {name}.\n" + yaml.safe_dump(sc, sort_keys=False))
+    return out
+
+
 def write_new(path, text):
     """Writes `text` to `path`, which must not exist: a run never overwrites what it did
     not write."""
@@ -170,6 +203,8 @@ def main(argv):
     which.add_argument("--seed", type=int, help="draw the hand from this seed")
     which.add_argument("--held-out", action="store_true", help="the fixed held-out hand")
     p.add_argument("--out", required=True, help="directory to write into (made if missing)")
+    p.add_argument("--scenes", action="store_true",
+                   help="also write the lift-and-turn task's scene for each object")
     a = p.parse_args(argv)
     h = held_out() if a.held_out else draw(a.seed)
     os.makedirs(a.out, exist_ok=True)
@@ -177,6 +212,9 @@ def main(argv):
     try:
         write_new(os.path.join(a.out, urdf_name), urdf(h))
         write_new(os.path.join(a.out, f"hand_{h['name']}.yaml"), hand_block(h, urdf_name))
+        if a.scenes:
+            for name, text in scenes(h, f"hand_{h['name']}.yaml").items():
+                write_new(os.path.join(a.out, name), text)
     except FileExistsError as e:
         print(f"make_hand.py: {e.filename} exists: not replaced", file=sys.stderr)
         return 1

@@ -61,3 +61,11 @@ def test_the_held_out_hand_is_the_issues(source, tmp_path):
     links = re.findall(r'<link name="f\d_link\d">.*?<cylinder radius="([0-9.]+)"', urdf)
     assert len(links) == 9 and set(links) == {"0.006"}
     assert re.search(r'<link name="f1_tip">.*?<sphere radius="0.008"/>', urdf)
+
+
+def test_the_scenes_are_the_task_with_the_hand_on_each_object(source, tmp_path):
+    p = make(source, tmp_path, "--held-out", "--scenes")
+    assert p.returncode == 0, p.stderr
+    for name in ("cylinder", "cylinder4", "sphere5", "box", "capsule"):
+        sc = handsim.load_scenario(str(tmp_path / f"held_out_{name}.yaml"))
+        assert sc.name == f"held_out_{name}" and sc.fingers == 3 and sc.duration == 3.0
