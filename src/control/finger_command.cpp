@@ -2,6 +2,8 @@
 
 #include <Eigen/LU>
 
+#include "handsim/model/tolerances.h"
+
 namespace handsim::control {
 
 using Eigen::Matrix3d;
@@ -33,7 +35,20 @@ void force_command(const model::FingerKinematics& kin, const model::FingerSensor
     // The rates toward the posture, projected onto those that do not move the contact
     // point (N = I - J^T (J J^T)^-1 J), join the rates that follow it: they push nothing
     // at the contact, and the damping the servo solves stably carries them.
-    const model::JointVector toward = kPostureRate * (posture_q - fs.q);
+    model::JointVector toward = kPostureRate * (posture_q - fs.q);
+    if (fs.in_contact) {
+      // grad c = (d tip / dq - d anchor / dq)^T n / |d|: the anchor and the tip are both
+      // points of the last link, and |d| does not change as it turns.
+      const int last = n - 1;
+      const Vector3d anchor =
+          kin.link_pose(fs.q, last) * kin.model().joints[static_cast<std::size_t>(last)].anchor;
+      const Vector3d d = kin.tip_W(fs.q) - anchor;
+      const double c = d.normalized().dot(fs.normal_W);
+      if (d.norm() > model::kLengthTolerance && c < kLeanCos) {
+        const model::PointJacobian dd = kin.tip_jacobian(fs.q) - kin.jacobian_at(fs.q, anchor);
+        toward += kClearanceRate * (kLeanCos - c) * (dd.transpose() * fs.normal_W) / d.norm();
+      }
+    }
     cmd.qd_ref =
         J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
   } else {  // fewer than three joints, or a redundant finger at a singular pose

@@ -70,6 +70,53 @@ TEST(FingerCommand, ARedundantFingersPostureRatesLeaveTheContactPointStill) {
   EXPECT_GT(null_rates.dot(posture - t.fs.q), 0);
 }
 
+// c = u . n, u from the last joint's anchor to the tip's centre (finger_command.h).
+double lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
+                const Vector3d& n) {
+  const int last = kin.dof() - 1;
+  const Vector3d anchor = kin.link_pose(q, last) * kin.model().joints[last].anchor;
+  return (kin.tip_W(q) - anchor).normalized().dot(n);
+}
+
+// A redundant finger whose last link leans toward the object (c below kLeanCos) gets
+// null-space rates that raise c, at kClearanceRate x (kLeanCos - c) along its gradient
+// (checked against c's finite differences), and still leave the contact point still; one
+// that stands behind its tip gets none beyond its posture's.
+TEST(FingerCommand, ARedundantFingersLastLinkTurnsIntoTheContactWhereItLeans) {
+  Touch t(true);
+  const int last = t.kin.dof() - 1;
+  const Vector3d anchor = t.kin.link_pose(t.fs.q, last) * t.fm.joints[last].anchor;
+  const Vector3d u = (t.kin.tip_W(t.fs.q) - anchor).normalized();
+  const Vector3d across = u.cross(Vector3d::UnitY()).normalized();  // in the finger's plane
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
+  t.s.v_WO.setZero();
+  t.s.w_WO.setZero();
+  FingerCommand standing, leaning;
+  t.fs.normal_W = u;  // c = 1
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, standing);
+  EXPECT_LT(standing.qd_ref.norm(), 1e-12) << "at its posture, behind its tip: no motion";
+  t.fs.normal_W = (across - 0.2 * u).normalized();  // c = -0.196
+  const double c = lean_cos(t.kin, t.fs.q, t.fs.normal_W);
+  ASSERT_LT(c, 0);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, leaning);
+  EXPECT_LT((J * leaning.qd_ref).norm(), 1e-12) << "the contact point stays";
+  model::JointVector grad(t.kin.dof());
+  for (int j = 0; j < t.kin.dof(); ++j) {
+    model::JointVector dq = model::JointVector::Zero(t.kin.dof());
+    dq(j) = 1e-6;
+    grad(j) = (lean_cos(t.kin, t.fs.q + dq, t.fs.normal_W) -
+               lean_cos(t.kin, t.fs.q - dq, t.fs.normal_W)) /
+              2e-6;
+  }
+  EXPECT_GT(grad.dot(leaning.qd_ref), 0) << "c rises";
+  // The rates are the gradient's part that leaves the contact still, scaled as stated.
+  const Eigen::Matrix3d jjt = J * J.transpose();
+  const model::JointVector pull = kClearanceRate * (kLeanCos - c) * grad;
+  const model::JointVector expected = pull - J.transpose() * jjt.ldlt().solve(J * pull);
+  EXPECT_LT((leaning.qd_ref - expected).norm(), 1e-6 * expected.norm());
+}
+
 TEST(FingerCommand, PositionAndClosingCommandsCompensateGravity) {
   Touch t(false);
   const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
