@@ -55,6 +55,7 @@ add_executable(scenario_test scenario/grasp_file_test.cpp scenario/csv_test.cpp
 target_link_libraries(scenario_test PRIVATE handsim_scenario GTest::gtest_main yaml-cpp)
 # The YAML reader and the field lists are private to the scenario layer.
 target_include_directories(scenario_test PRIVATE ${PROJECT_SOURCE_DIR}/src/scenario)
+target_compile_definitions(scenario_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(scenario_test PROPERTIES LABELS unit ${SCRATCH})
 
 # End-to-end tests of the executable; they run it from the source tree. Extra arguments go

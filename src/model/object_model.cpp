@@ -89,6 +89,11 @@ std::string mesh_problem(const ConvexMesh& mesh) {
                " m outside the plane of triangle " + std::to_string(t + 1);
     }
   }
+  // A sliver (within the convexity tolerance, a needle 4 m long and a fraction of a
+  // millimetre across) gets an inertia, from sums of cancelling terms, that no rigid body
+  // has: no object a hand can hold, and one ODE's mass would reject.
+  if (const std::string why = inertia_problem(p.unit_inertia / p.volume); !why.empty())
+    return "too thin for its inertia to be a rigid body's: per kg of mass, " + why;
   return "";
 }
 

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -50,6 +51,20 @@ TEST(MeshFile, ObjWithTextureAndNormalIndicesAndNegativeIndices) {
   EXPECT_EQ(m.triangles[3], (std::array<int, 3>{1, 2, 3}));
   EXPECT_EQ(model::mesh_problem(m), "");
   EXPECT_NEAR(model::mesh_properties(m).volume, 8.0 / 6.0, 1e-12);
+}
+
+// The fuzzer's find (tests/fuzz/corpus/mesh/sliver_obj: the cup's OBJ with a few bytes
+// changed): a sliver 4.45 m tall and 0.4 mm across, closed and convex to the checks'
+// tolerance, whose computed inertia no rigid body has. It is refused by the mesh checks,
+// not by an abort when the world is built.
+TEST(MeshFile, ASliverWhoseInertiaNoBodyHasIsRefused) {
+  std::ifstream in(std::string(HANDSIM_SOURCE_DIR) + "/tests/fuzz/corpus/mesh/sliver_obj",
+                   std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  ASSERT_GT(bytes.size(), 1u);
+  const model::ConvexMesh m = parse_mesh(bytes.substr(1), "sliver.obj", 0.01);  // byte 0: OBJ
+  EXPECT_EQ(model::mesh_problem(m).rfind("too thin for its inertia to be a rigid body's", 0), 0u)
+      << model::mesh_problem(m);
 }
 
 TEST(MeshFile, PolygonsBecomeFans) {
