@@ -2,7 +2,8 @@
 # Builds the libFuzzer targets (clang 14, ASan + UBSan) in build-fuzz/ and runs each for
 # SECONDS (default 60) from the seed corpus in tests/fuzz/corpus/ (and the shipped scenes).
 #   tools/fuzz.sh [SECONDS] [TARGET...]     default: every target
-# With FUZZ_RUNS=N set, each target runs N executions instead of for SECONDS. With
+# With FUZZ_RUNS=N set, each target runs N executions instead of for SECONDS, and with
+# FUZZ_SEED=S from libFuzzer's seed S (else a random one) on the same inputs. With
 # FUZZ_BUILD_DIR=DIR, the targets of that already configured build (-DHANDSIM_FUZZ=ON) are
 # used: tools/sanitize.sh does so. A crash leaves its input as crash-* in the build
 # directory; make it a seed and a regression test. Exits non-zero on the first finding.
@@ -39,6 +40,7 @@ for t in "${targets[@]}"; do
   done
   limit=(-max_total_time="$seconds")
   [ -n "${FUZZ_RUNS:-}" ] && limit=(-runs="$FUZZ_RUNS")
+  [ -n "${FUZZ_SEED:-}" ] && limit+=(-seed="$FUZZ_SEED")
   echo "fuzz: $t"
   (cd "$build" && set +e && "./tests/fuzz/$t" "${limit[@]}" -timeout=20 -rss_limit_mb=4096 -print_final_stats=1 \
      "corpus/$corpus" >"fuzz-$t.log" 2>&1
