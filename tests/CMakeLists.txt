@@ -92,7 +92,7 @@ add_executable(model_test model/object_model_test.cpp model/hand_model_test.cpp)
 target_link_libraries(model_test PRIVATE handsim_model GTest::gtest_main)
 gtest_discover_tests(model_test PROPERTIES LABELS unit ${SCRATCH})
 
-add_executable(sim_test sim/world_test.cpp sim/friction_test.cpp)
+add_executable(sim_test sim/world_test.cpp sim/contacts_test.cpp sim/friction_test.cpp)
 target_link_libraries(sim_test PRIVATE handsim_scenario GTest::gtest_main)
 target_include_directories(sim_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/sim)
 target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

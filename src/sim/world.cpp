@@ -248,7 +248,7 @@ StepStatus World::step() {
     f.on_support = false;
   }
   for (int i = 0; i < w.num_contacts; ++i) {
-    const Impl::ContactRecord& r = w.records[i];
+    const ContactRecord& r = w.records[i];
     if (r.pair == ContactPair::kFingerSupport) {
       ++sensors_.finger_support_contacts;
       if (r.finger >= 0) fs[r.finger].on_support = true;

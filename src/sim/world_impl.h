@@ -203,6 +203,23 @@ inline constexpr double kSameContact = 2e-3;  // m
 // step (the friction across the slip overshoots, as an explicit step does).
 inline constexpr double kSlideTurn = 0.0875;  // tan(5 degrees)
 
+// One contact of a physics step, as the sensors and the friction checks read it.
+struct ContactRecord {
+  ContactPair pair;
+  GeomKind kind;  // with the object: kTip, kLink or kSupport, what touches it
+  // With the object: the finger (-1: the palm or the support) and its link. Between
+  // two other geoms: the finger's side first (the palm's is -1) and other_finger the
+  // other side's (-1: the palm or the support).
+  int finger;
+  int link;
+  int other_finger;
+  bool object_is_body1;
+  Eigen::Vector3d point_W, normal_W;  // normal into the object
+  dGeomID g1, g2;
+  double mu;
+  Eigen::Vector3d contact_normal_W;  // ODE's
+};
+
 // Owns the ODE objects: a constructor that throws halfway still frees what it made.
 struct World::Impl {
   ~Impl();
@@ -227,22 +244,6 @@ struct World::Impl {
   std::vector<Finger> fingers;
   std::vector<GeomTag> tags;  // sized before any geom points into it
 
-  // One physics step's contacts.
-  struct ContactRecord {
-    ContactPair pair;
-    GeomKind kind;  // with the object: kTip, kLink or kSupport, what touches it
-    // With the object: the finger (-1: the palm or the support) and its link. Between
-    // two other geoms: the finger's side first (the palm's is -1) and other_finger the
-    // other side's (-1: the palm or the support).
-    int finger;
-    int link;
-    int other_finger;
-    bool object_is_body1;
-    Eigen::Vector3d point_W, normal_W;  // normal into the object
-    dGeomID g1, g2;
-    double mu;
-    Eigen::Vector3d contact_normal_W;  // ODE's
-  };
   std::array<dJointFeedback, kMaxContacts> feedback{};
   std::array<ContactRecord, kMaxContacts> records{};
   int num_contacts = 0;
