@@ -16,6 +16,10 @@ add_test(NAME scratch_dir COMMAND ${CMAKE_COMMAND} -DDIR=${HANDSIM_SCRATCH}
 set_tests_properties(scratch_dir PROPERTIES FIXTURES_SETUP scratch)
 set(SCRATCH FIXTURES_REQUIRED scratch ENVIRONMENT TMPDIR=${HANDSIM_SCRATCH})
 
+# The size rules over every source file (tests/sizes_test.py): files, functions, classes.
+add_test(NAME sizes COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sizes_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(sizes PROPERTIES LABELS unit ${SCRATCH})
+
 # The layer rules over every #include line (tests/layers_test.py).
 add_test(NAME layers COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/layers_test.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(layers PROPERTIES LABELS unit ${SCRATCH})
