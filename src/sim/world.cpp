@@ -282,12 +282,13 @@ StepStatus World::step() {
       s.normal_W = r.normal_W;
     } else {
       ++sensors_.link_contacts;  // a finger's link, or the palm
-      if (r.finger >= 0)
+      if (r.finger >= 0) {
         fs[r.finger].links_on_object |= 1u << r.link;
-      else
+        // A link pushing the object is still that finger's force on it.
+        w.finger_sum[r.finger] += on_object;
+      } else {
         sensors_.palm_on_object = true;
-      // A link pushing the object is still that finger's force on it.
-      if (r.finger >= 0) w.finger_sum[r.finger] += on_object;
+      }
     }
   }
   w.remember_contacts();
