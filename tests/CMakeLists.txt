@@ -103,7 +103,8 @@ target_compile_definitions(sim_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE
 gtest_discover_tests(sim_test PROPERTIES LABELS unit ${SCRATCH})
 
 add_executable(scenario_run_test scenario/scene_file_test.cpp scenario/scene_file_hand_test.cpp
-  scenario/scene_file_gait_test.cpp scenario/paper_hand_test.cpp
+  scenario/scene_file_gait_test.cpp scenario/scene_file_contacts_test.cpp
+  scenario/paper_hand_test.cpp
   scenario/runner_test.cpp
   scenario/scene_view_test.cpp scenario/report_test.cpp scenario/replay_test.cpp)
 target_link_libraries(scenario_run_test PRIVATE handsim_scenario GTest::gtest_main

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -83,10 +84,10 @@ class GraspController final : public Controller {
   void command_finger(int f, double t, const model::Sensors& s, const Matrix3d& R,
                       const ContactSet& set, bool solved, FingerCommand& cmd);
 
-  // Where finger f grasps the object (model::ObjectGeometry::grasp_point(), for the
-  // direction from the object to the finger's first joint), with the object in
-  // orientation R. After a regrasp: regrasp_contact() (a box turned under the hand is
-  // met off its faces' centres).
+  // Where finger f grasps the object, with the object in orientation R: its chosen
+  // contact (GraspConfig::contacts), else model::ObjectGeometry::grasp_point() for the
+  // direction from the object to the finger's first joint. After a regrasp:
+  // regrasp_contact() (a box turned under the hand is met off its faces' centres).
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const;
   // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const;
@@ -137,8 +138,10 @@ class GraspController final : public Controller {
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<Vector3d> root_W_;      // per finger: its first joint's anchor, world
   std::vector<FingerState> fingers_;  // one per finger
-  double approach_t0_ = -1;           // s: the first period's time
-  std::vector<Occupant> occupants_;   // start_move()'s, reserved: no allocation
+  // per finger: its chosen first contact (GraspConfig::contacts), object frame
+  std::vector<std::optional<model::SurfacePoint>> chosen_;
+  double approach_t0_ = -1;          // s: the first period's time
+  std::vector<Occupant> occupants_;  // start_move()'s, reserved: no allocation
   GraspMonitor monitor_;
   ObjectMotion motion_;
   ForceDistribution forces_;  // over fingers_ and monitor_
@@ -176,6 +179,7 @@ GraspController::GraspController(const ControlConfig& config, const model::World
     fi.method_prev_W = none;
     fi.method_now_W = none;
     root_W_.push_back(finger_root_W(world.fingers[f], kinematics_[f]));
+    chosen_.push_back(chosen_contact(grasp_, geometry_, f));
   }
   const ObjectBelief model = belief_of(config, world);
   mass_ = model.mass;
@@ -396,6 +400,7 @@ void GraspController::command_finger(int f, double t, const model::Sensors& s, c
 
 model::SurfacePoint GraspController::grasp_point_of(int f, const Matrix3d& R) const {
   if (fingers_[f].has_regrasped) return fingers_[f].regrasp_O;
+  if (chosen_[f]) return *chosen_[f];
   return geometry_.grasp_point(R.transpose() * (root_W_[f] - motion_.p_start()));
 }
 

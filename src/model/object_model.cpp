@@ -269,4 +269,91 @@ SurfacePoint ObjectGeometry::surface_along(const Vector3d& direction_O) const {
   return {Vector3d::Zero(), d};
 }
 
+namespace {
+// The point of triangle abc nearest p: by the region of the triangle's plane p projects
+// into (a vertex's, an edge's or the face's), from the barycentric coordinates.
+Vector3d nearest_on_triangle(const Vector3d& p, const Vector3d& a, const Vector3d& b,
+                             const Vector3d& c) {
+  const Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
+  const Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0)
+    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
+  const double sum = va + vb + vc;
+  return a + ab * (vb / sum) + ac * (vc / sum);
+}
+
+// p/|p|, or x where p is (nearly) the origin.
+Vector3d unit_or_x(const Vector3d& p) {
+  return p.norm() > kLengthRounding ? Vector3d(p.normalized()) : Vector3d(Vector3d::UnitX());
+}
+}  // namespace
+
+SurfacePoint ObjectGeometry::nearest_surface(const Vector3d& p_O) const {
+  const double r = object_.radius, half_length = 0.5 * object_.length;
+  switch (object_.shape) {
+    case ShapeKind::kBox: {
+      const Vector3d h = 0.5 * object_.size;
+      // The face p is farthest outside of, or, inside, nearest to: the largest excess.
+      int axis = 0;
+      for (int k = 1; k < 3; ++k)
+        if (std::abs(p_O(k)) - h(k) > std::abs(p_O(axis)) - h(axis)) axis = k;
+      Vector3d n = Vector3d::Zero();
+      n(axis) = p_O(axis) >= 0 ? 1 : -1;
+      Vector3d q = p_O.cwiseMax(-h).cwiseMin(h);
+      q(axis) = n(axis) * h(axis);
+      return {q, n};
+    }
+    case ShapeKind::kSphere: {
+      const Vector3d d = unit_or_x(p_O);
+      return {r * d, d};
+    }
+    case ShapeKind::kCylinder: {
+      const Vector3d radial = unit_or_x(Vector3d(p_O.x(), p_O.y(), 0));
+      const double rho = p_O.head<2>().norm(), z = p_O.z();
+      // As a box's: the side or the cap p is farther outside of (nearer inside).
+      if (std::abs(z) - half_length > rho - r)
+        return {Vector3d(rho > r ? r * radial.x() : p_O.x(), rho > r ? r * radial.y() : p_O.y(),
+                         z >= 0 ? half_length : -half_length),
+                Vector3d(0, 0, z >= 0 ? 1 : -1)};
+      return {Vector3d(r * radial.x(), r * radial.y(), std::clamp(z, -half_length, half_length)),
+              radial};
+    }
+    case ShapeKind::kCapsule: {
+      const Vector3d c(0, 0, std::clamp(p_O.z(), -half_length, half_length));
+      const Vector3d d = unit_or_x(p_O - c);
+      return {c + r * d, d};
+    }
+    case ShapeKind::kMesh:
+      break;
+  }
+  SurfacePoint best{Vector3d::Zero(), Vector3d::UnitX()};
+  double best_distance = HUGE_VAL;
+  for (std::size_t i = 0; i < object_.mesh.triangles.size(); ++i) {
+    const auto& [a, b, c] = object_.mesh.triangles[i];
+    const Vector3d q = nearest_on_triangle(p_O, vertices_O_[a], vertices_O_[b], vertices_O_[c]);
+    // A point on an edge is nearest to both its triangles: the one whose plane p is
+    // farthest outside of (nearest inside) holds it, as a box's face does.
+    const double distance = (q - p_O).norm();
+    if (distance < best_distance - kLengthRounding ||
+        (distance <= best_distance + kLengthRounding &&
+         planes_O_[i].n.dot(p_O) - planes_O_[i].offset > best.normal_O.dot(p_O - best.point_O))) {
+      best_distance = std::min(best_distance, distance);
+      best = {q, planes_O_[i].n};
+    }
+  }
+  return best;
+}
+
 }  // namespace handsim::model

@@ -11,6 +11,7 @@
 
 #include "fields.h"
 #include "handsim/control/gait_planner.h"
+#include "handsim/control/grasp_model.h"
 #include "handsim/model/finger_kinematics.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
@@ -24,8 +25,41 @@
 namespace handsim::scenario {
 namespace {
 
+// control.grasp.contacts: each item a finger and a point of the object's surface that
+// the finger reaches (control::contact_reach_problem()), the error at the item's key.
 template <typename A>
-void fields(A& a, control::GraspConfig& g) {
+void contact_fields(A& a, control::ContactChoice& c,
+                    const std::vector<control::ContactChoice>& before,
+                    const control::GraspConfig& g, const model::WorldModel& w) {
+  const int fingers = static_cast<int>(w.fingers.size());
+  a.field("finger", c.finger, FingerNumber{fingers}, Presence::kRequired);
+  a.check("finger", [&]() -> std::string {
+    for (const control::ContactChoice& other : before)
+      if (other.finger == c.finger)
+        return "two contacts for finger " + std::to_string(c.finger + 1);
+    return "";
+  });
+  a.field("point", c.point_O, Vector3{.bound = kMaxLength, .unit = "m"}, Presence::kRequired);
+  a.check("point", [&]() -> std::string {
+    const model::ObjectGeometry geometry(w.object);
+    const model::SurfacePoint sp = geometry.nearest_surface(c.point_O);
+    const double off = (sp.point_O - c.point_O).norm();
+    if (off > control::kOnSurface) {
+      char why[200];
+      std::snprintf(why, sizeof why,
+                    "%.1f mm off the object's surface (at most %g mm; the nearest surface point "
+                    "is [%.4g, %.4g, %.4g] m, object frame)",
+                    off * 1e3, control::kOnSurface * 1e3, sp.point_O.x(), sp.point_O.y(),
+                    sp.point_O.z());
+      return why;
+    }
+    return control::contact_reach_problem(g, w, model::FingerKinematics(w.fingers[c.finger]),
+                                          c.finger, sp);
+  });
+}
+
+template <typename A>
+void fields(A& a, control::GraspConfig& g, const model::WorldModel& w) {
   a.field("clearance", g.clearance, Positive{"m"});
   a.field("approach_duration", g.approach_duration,
           Number{.lo = 0, .hi = kMaxRampTime, .unit = "s"});
@@ -52,6 +86,8 @@ void fields(A& a, control::GraspConfig& g) {
   a.field("min_normal_force", g.min_normal_force, Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
   a.field("sigma_min_normal_force", g.sigma_min_normal_force,
           Number{.lo = 0, .hi = kMaxForce, .unit = "N"});
+  a.list("contacts", g.contacts, Count{0, 8, "contacts", "one per finger"},
+         [&](auto& item, control::ContactChoice& c) { contact_fields(item, c, g.contacts, g, w); });
   a.section("gait", [&](auto& t) {
     control::GaitConfig& gait = g.gait;
     t.field("plan", gait.plan, Boolean{});
@@ -72,14 +108,14 @@ void fields(A& a, control::ObjectBelief& m) {
 }
 
 template <typename A>
-void fields(A& a, control::ControlConfig& c) {
+void fields(A& a, control::ControlConfig& c, const model::WorldModel& w) {
   a.field("period", c.period, kSeconds);
   a.field("controller", c.controller, choice<control::ControllerKind>(control::kControllerNames));
   a.field("joint_kp", c.joint_kp, Positive{"N m/rad"});
   a.field("joint_kd", c.joint_kd, Number{.lo = 0, .hi = 1e6, .unit = "N m s/rad"});
   a.field("press_force", c.press_force_W, Vector3{.unit = "N"});
   a.field("force_ramp", c.force_ramp, kSeconds);
-  a.section("grasp", [&](auto& g) { fields(g, c.grasp); });
+  a.section("grasp", [&](auto& g) { fields(g, c.grasp, w); });
   a.section("model", [&](auto& m) { fields(m, c.model); });
 }
 
@@ -192,6 +228,13 @@ void render_fields(A& a, RenderConfig& r, double duration) {
 void add_gait_events(const YamlNode& root, Scenario& s) {
   control::GraspConfig& g = s.control.grasp;
   if (g.gait.plan) {
+    if (!g.contacts.empty())
+      root.find("control")
+          ->find("grasp")
+          ->find("contacts")
+          ->error(
+              "the gait planner chooses every contact itself: contacts by hand need gait.plan: "
+              "false");
     control::GaitPlan plan;
     const std::string why = control::plan_gait(s.control, s.world, s.timeline, s.duration, plan);
     if (!why.empty()) {

@@ -94,7 +94,7 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
   });
   // The controller's object model is the truth unless the file says otherwise.
   if constexpr (A::kReading) s.control.model = control::true_object_model(w.object);
-  a.section("control", [&](auto& c) { fields(c, s.control); });
+  a.section("control", [&](auto& c) { fields(c, s.control, w); });
   if constexpr (A::kReading) {
     const YamlNode& root = a.node();
     const auto physics = root.find("physics");

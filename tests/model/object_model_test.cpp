@@ -4,6 +4,9 @@
 #include "handsim/model/object_model.h"
 
 #include <cmath>
+#include <random>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -211,6 +214,78 @@ TEST(ObjectModel, GraspPoints) {
   EXPECT_NEAR(b.horizontal_reach(), 0.025, 1e-15);
   EXPECT_NEAR(ObjectGeometry(cylinder).horizontal_reach(), 0.02, 1e-15);
   EXPECT_NEAR(g.horizontal_reach(), circum, 1e-12);
+}
+
+// The nearest surface point, two ways: the shapes' own formulas against the triangles of
+// a mesh of the same solid (exact for a box, within the tessellation's sag for the round
+// shapes), for points inside, outside and on the surface.
+TEST(ObjectModel, NearestSurfaceAgreesWithTheSameSolidAsAMesh) {
+  ObjectModel box = shaped(ShapeKind::kBox, 0.1);
+  box.size = Vector3d(0.03, 0.04, 0.06);
+  ObjectModel cylinder = shaped(ShapeKind::kCylinder, 0.1);
+  cylinder.radius = 0.02;
+  cylinder.length = 0.05;
+  ObjectModel sphere = shaped(ShapeKind::kSphere, 0.1);
+  sphere.radius = 0.025;
+  ObjectModel capsule = shaped(ShapeKind::kCapsule, 0.1);
+  capsule.radius = 0.015;
+  capsule.length = 0.04;
+  const double r = cylinder.radius, h = cylinder.length / 2;
+  const int slices = 128;
+  struct Case {
+    ObjectModel shape;
+    ConvexMesh mesh;
+    double sag;  // m: how far the mesh's faces lie inside the round surface at most
+  };
+  const std::vector<Case> cases = {
+      {box, box_mesh(box.size, Vector3d::Zero()), 0},
+      {cylinder, revolve({{0, -h}, {r, -h}, {r, h}, {0, h}}, slices),
+       r * (1 - std::cos(M_PI / slices))},
+      {sphere, revolve(capsule_rings(sphere.radius, 0, 32), slices), sphere.radius * 2e-3},
+      {capsule, revolve(capsule_rings(capsule.radius, capsule.length, 32), slices),
+       capsule.radius * 2e-3},
+  };
+  std::mt19937 random(7);
+  std::uniform_real_distribution<double> coordinate(-0.06, 0.06);
+  for (const Case& c : cases) {
+    ObjectModel as_mesh = shaped(ShapeKind::kMesh, 0.1);
+    as_mesh.mesh = c.mesh;
+    ASSERT_EQ(mesh_problem(as_mesh.mesh), "");
+    const ObjectGeometry exact(c.shape), tessellated(as_mesh);
+    const Vector3d centroid = mesh_properties(c.mesh).centroid;
+    ASSERT_LT(centroid.norm(), 1e-9);  // the same frame
+    int compared = 0;
+    for (int i = 0; i < 300; ++i) {
+      const Vector3d p(coordinate(random), coordinate(random), coordinate(random));
+      const SurfacePoint a = exact.nearest_surface(p), b = tessellated.nearest_surface(p);
+      SCOPED_TRACE(kShapeNames[static_cast<int>(c.shape.shape)] + std::string(" at ") +
+                   std::to_string(p.x()) + " " + std::to_string(p.y()) + " " +
+                   std::to_string(p.z()));
+      EXPECT_NEAR(a.normal_O.norm(), 1, 1e-12);
+      // On the surface, nearest: as near as the mesh's point, to within the sag.
+      EXPECT_LE((a.point_O - p).norm(), (b.point_O - p).norm() + c.sag + 1e-12);
+      EXPECT_LT((a.point_O - b.point_O).norm(), 2 * c.sag + 1e-9 + 0.02 * (a.point_O - p).norm());
+      // The surface point maps to itself.
+      EXPECT_LT((exact.nearest_surface(a.point_O).point_O - a.point_O).norm(), 1e-12);
+      // The same face, where the point is not near an edge (there either face is right).
+      const bool near_edge =
+          (exact.nearest_surface(p + 1e-3 * a.normal_O).normal_O - a.normal_O).norm() > 1e-9 ||
+          (a.point_O - p).norm() < 1e-3;
+      if (near_edge) continue;
+      ++compared;
+      EXPECT_GT(a.normal_O.dot(b.normal_O), std::cos(2 * M_PI / slices * 2))
+          << a.normal_O.transpose() << " / " << b.normal_O.transpose();
+    }
+    EXPECT_GT(compared, 100);
+  }
+  // On a box edge the face it is farthest outside of holds it.
+  const SurfacePoint e = ObjectGeometry(box).nearest_surface(Vector3d(0.03, 0.021, 0.01));
+  EXPECT_EQ(e.normal_O, Vector3d(1, 0, 0));
+  EXPECT_LT((e.point_O - Vector3d(0.015, 0.02, 0.01)).norm(), 1e-15);
+  // Inside, the nearest face: 1 mm under the cylinder's top, 15 mm in from its side.
+  const SurfacePoint top = ObjectGeometry(cylinder).nearest_surface(Vector3d(0.005, 0, h - 0.001));
+  EXPECT_EQ(top.normal_O, Vector3d(0, 0, 1));
+  EXPECT_LT((top.point_O - Vector3d(0.005, 0, h)).norm(), 1e-15);
 }
 
 }  // namespace

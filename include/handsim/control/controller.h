@@ -130,6 +130,14 @@ inline const char* to_string(LossReason r) { return kLossReasonTexts[static_cast
 //            out of contact a joint PD (joint_kp, joint_kd) to inverse-kinematics targets,
 //            along a minimum-jerk straight line from the start to the pre-grasp point;
 //            closing in, the joint rates of close_speed along the face's inward normal.
+// A contact chosen in the scene (GraspConfig::contacts).
+struct ContactChoice {
+  int finger = -1;  // 0-based
+  // m, object frame: a point of the surface (the loader allows kOnSurface off it; the
+  // controller grasps at the surface point nearest it).
+  Eigen::Vector3d point_O = Eigen::Vector3d::Zero();
+};
+
 struct GraspConfig {
   double clearance = 0.01;  // m: fingertip surface off its face before the grasp
   // s: each fingertip moves from where it starts to its pre-grasp point along a straight
@@ -167,6 +175,10 @@ struct GraspConfig {
   // A contact a grasp leaves lightly loaded (one whose opposite finger is regrasping)
   // otherwise tracks its force as a large fraction of itself and slides.
   double sigma_min_normal_force = 0;
+  // The first grasp's contacts chosen by hand, at most one per finger. A finger without
+  // one grasps where grasp_point() says (auto); a regrasp chooses its own
+  // (regrasp_contact()).
+  std::vector<ContactChoice> contacts;
   GaitConfig gait;
   // rad: the sum of the timeline's turn events (the loader's): the lift turns the object
   // by the rest of target_yaw.

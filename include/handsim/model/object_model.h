@@ -100,6 +100,13 @@ class ObjectGeometry {
   // Where the ray from the centre along `direction_O` (its vertical part ignored) leaves
   // the surface, for every shape (a box's too: anywhere on a side face).
   SurfacePoint surface_along(const Eigen::Vector3d& direction_O) const;
+  // The point of the surface nearest `p_O` (object frame, inside or outside), and the
+  // outward normal of the face it lies on: a box's or a mesh's face normal even at an
+  // edge (the face the point is farthest outside of, or nearest inside), a cylinder's side
+  // or cap, a round surface's own normal (x where p_O is on the centre or the axis).
+  // Looks at every triangle of a mesh: for the loader and a controller's set-up, not for
+  // each step.
+  SurfacePoint nearest_surface(const Eigen::Vector3d& p_O) const;
   // The largest distance of a point of the surface from the vertical line through the
   // centre (m): a fingertip farther than this plus its radius clears the object.
   double horizontal_reach() const;

@@ -1,0 +1,42 @@
+#include "handsim/control/grasp_model.h"
+
+#include <cstdio>
+
+#include <Eigen/Geometry>
+
+namespace handsim::control {
+
+std::optional<model::SurfacePoint> chosen_contact(const GraspConfig& g,
+                                                  const model::ObjectGeometry& geometry, int f) {
+  for (const ContactChoice& c : g.contacts)
+    if (c.finger == f) return geometry.nearest_surface(c.point_O);
+  return std::nullopt;
+}
+
+std::string contact_reach_problem(const GraspConfig& g, const model::WorldModel& world,
+                                  const model::FingerKinematics& kin, int f,
+                                  const model::SurfacePoint& c) {
+  const model::ObjectModel& o = world.object;
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double r = world.fingers[f].tip_radius;
+  const Eigen::Vector3d on_W = o.position_W + R * (c.point_O + c.normal_O * r);
+  const double support_top = world.support.position_W.z() + 0.5 * world.support.size.z();
+  if (on_W.z() - r < support_top) {
+    char why[120];
+    std::snprintf(why, sizeof why,
+                  "the fingertip on this point would be inside the support (its top at z = %g m)",
+                  support_top);
+    return why;
+  }
+  model::JointVector q;
+  if (!kin.inverse(on_W + R * c.normal_O * g.clearance, world.fingers[f].initial_joints, q,
+                   kIkTolerance))
+    return "finger " + world.fingers[f].name +
+           " cannot reach this contact's pre-grasp point (clearance off the surface) within its "
+           "joint limits";
+  if (model::JointVector at; !kin.inverse(on_W, q, at, kIkTolerance))
+    return "finger " + world.fingers[f].name + " cannot reach this contact within its joint limits";
+  return "";
+}
+
+}  // namespace handsim::control

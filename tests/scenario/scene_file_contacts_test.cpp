@@ -1,0 +1,129 @@
+// control.grasp.contacts: contacts chosen by hand. The loader checks each (on the surface,
+// one per finger, within reach) and reports a mistake at its key with its place in the
+// file; the controller grasps at the chosen points and, for the fingers without one,
+// where it would have without any.
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <Eigen/Geometry>
+
+#include "handsim/scenario/load_error.h"
+#include "handsim/scenario/scene_file.h"
+#include "handsim/sim/world.h"
+#include "scene_fixture.h"
+#include "scene_text.h"
+
+namespace handsim::scenario {
+namespace {
+
+using Eigen::Vector3d;
+using namespace testing_scenes;
+
+// The screwing scene with `contacts` (YAML lines at the grasp block's indent) in its
+// control.grasp block, as a file.
+std::string with_contacts(const std::string& contacts) {
+  std::string s = testing::scene_with_hand_inlined("screwing.yaml");
+  const std::string grasp = "  grasp:\n";
+  const auto at = s.find(grasp);
+  EXPECT_NE(at, std::string::npos);
+  s.insert(at + grasp.size(), "    contacts:\n" + contacts);
+  return write_scene(s);
+}
+
+// The LoadError's message of loading `path`, or "".
+std::string error_message(const std::string& path, const std::vector<std::string>& overrides) {
+  try {
+    load_scenario(path, overrides);
+  } catch (const LoadError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// "path:line:" of the first line of file `path` that holds `text`.
+std::string place_of(const std::string& path, const std::string& text) {
+  const std::string s = slurp(path);
+  const auto at = s.find(text);
+  EXPECT_NE(at, std::string::npos) << text;
+  return path + ":" + std::to_string(1 + std::count(s.begin(), s.begin() + at, '\n')) + ":";
+}
+
+// Fingers 2 and 4 1 cm above the centres of their faces and 5 mm to one side.
+const std::string kRaised =
+    "      - {finger: 2, point: [0.005, 0.015, 0.01]}\n"
+    "      - {finger: 4, point: [0.005, -0.015, 0.01]}\n";
+
+TEST(SceneFileContacts, ReadBackAsGiven) {
+  const Scenario s = load_scenario(with_contacts(kRaised));
+  ASSERT_EQ(s.control.grasp.contacts.size(), 2u);
+  EXPECT_EQ(s.control.grasp.contacts[1].finger, 3);
+  EXPECT_EQ(s.control.grasp.contacts[1].point_O, Vector3d(0.005, -0.015, 0.01));
+  EXPECT_EQ(resolved_yaml(parse_scenario(resolved_yaml(s), "resolved.yaml")), resolved_yaml(s));
+  EXPECT_TRUE(testing::load_scene("screwing.yaml").control.grasp.contacts.empty());
+}
+
+TEST(SceneFileContacts, MistakesAreReportedAtTheirKeyAndPlace) {
+  const auto bad = [](const std::string& item, const std::string& why) {
+    const std::string path = with_contacts("      - " + item + "\n");
+    const std::string message = error_message(path, {});
+    EXPECT_NE(message.find(place_of(path, item)), std::string::npos) << message;
+    EXPECT_NE(message.find("control.grasp.contacts[1]"), std::string::npos) << message;
+    EXPECT_NE(message.find(why), std::string::npos) << message;
+  };
+  bad("{finger: 1, point: [0.02, 0, 0]}",
+      "5.0 mm off the object's surface (at most 1 mm; the nearest surface point is [0.015, 0, 0]");
+  bad("{finger: 5, point: [0.015, 0, 0]}", "no finger 5 (the hand has 4)");
+  bad("{point: [0.015, 0, 0]}", "missing required key 'finger'");
+  bad("{finger: 1}", "missing required key 'point'");
+  // The box's far side from finger 1, and its bottom, inside the support.
+  bad("{finger: 1, point: [-0.015, 0, 0]}",
+      "finger f1 cannot reach this contact's pre-grasp point (clearance off the surface) within "
+      "its joint limits");
+  bad("{finger: 1, point: [0, 0, -0.03]}",
+      "the fingertip on this point would be inside the support");
+  const std::string twice = with_contacts(
+      "      - {finger: 1, point: [0.015, 0, 0]}\n      - {finger: 1, point: [0.015, 0, 0.01]}\n");
+  EXPECT_NE(error_message(twice, {}).find("key 'control.grasp.contacts[2].finger': two contacts "
+                                          "for finger 1"),
+            std::string::npos)
+      << error_message(twice, {});
+  const std::string gait = error_message(with_contacts(kRaised), {"control.grasp.gait.plan=true"});
+  EXPECT_NE(
+      gait.find("key 'control.grasp.contacts': the gait planner chooses every contact itself"),
+      std::string::npos)
+      << gait;
+}
+
+// Each finger's contact point, object frame, where the hand holds the box before the lift.
+std::vector<Vector3d> contacts_at_lift(const Scenario& sc) {
+  sim::World world(sc.world);
+  control::ControlOutput out;
+  testing::step_scene_to(sc, world, out, 0.79);
+  const model::Sensors& s = world.sensors();
+  std::vector<Vector3d> points;
+  for (const model::FingerSensors& fs : s.fingers) {
+    EXPECT_TRUE(fs.in_contact);
+    points.push_back(s.q_WO.conjugate() * (fs.contact_point_W - s.p_WO));
+  }
+  return points;
+}
+
+TEST(SceneFileContacts, TheHandGraspsWhereTheyAreChosen) {
+  const std::vector<Vector3d> chosen = contacts_at_lift(load_scenario(with_contacts(kRaised)));
+  const std::vector<Vector3d> auto_ = contacts_at_lift(testing::load_scene("screwing.yaml"));
+  ASSERT_EQ(chosen.size(), 4u);
+  ASSERT_EQ(auto_.size(), 4u);
+  // Within 0.2 mm of the chosen points: the tip sinks and rolls a little under its force.
+  EXPECT_LT((chosen[1] - Vector3d(0.005, 0.015, 0.01)).norm(), 2e-4) << chosen[1].transpose();
+  EXPECT_LT((chosen[3] - Vector3d(0.005, -0.015, 0.01)).norm(), 2e-4) << chosen[3].transpose();
+  // The others at their faces' centres, as without any choice.
+  for (int f : {0, 2}) {
+    EXPECT_LT((chosen[f] - auto_[f]).norm(), 2e-4) << f;
+    EXPECT_LT((auto_[f] - Vector3d(f == 0 ? 0.015 : -0.015, 0, 0)).norm(), 2e-4) << f;
+  }
+}
+
+}  // namespace
+}  // namespace handsim::scenario
