@@ -115,7 +115,7 @@ find_package(Threads REQUIRED)
 # model: what describes the hand, the object and the world, finger kinematics, and what a
 # controller senses. Eigen only: shared by the simulator and the controllers.
 handsim_layer(model
-  SOURCES src/model/finger_kinematics.cpp src/model/hand_model.cpp
+  SOURCES src/model/finger_kinematics.cpp src/model/hand_model.cpp src/model/link_clearance.cpp
     src/model/object_model.cpp
   PUBLIC Eigen3::Eigen)
 

@@ -92,7 +92,8 @@ target_include_directories(control_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/supp
 target_link_libraries(control_test PRIVATE handsim_control GTest::gtest_main)
 gtest_discover_tests(control_test PROPERTIES LABELS unit ${SCRATCH})
 
-add_executable(model_test model/object_model_test.cpp model/hand_model_test.cpp)
+add_executable(model_test model/object_model_test.cpp model/hand_model_test.cpp
+  model/link_clearance_test.cpp)
 target_link_libraries(model_test PRIVATE handsim_model GTest::gtest_main)
 gtest_discover_tests(model_test PROPERTIES LABELS unit ${SCRATCH})
 

@@ -53,6 +53,10 @@ PointJacobian FingerKinematics::jacobian_at(const JointVector& q, const Vector3&
   return point_jacobian(*this, q, dof() - 1, p_W);
 }
 
+PointJacobian FingerKinematics::jacobian_at(const JointVector& q, const Vector3& p_W, int k) const {
+  return point_jacobian(*this, q, k, p_W);
+}
+
 JointVector FingerKinematics::gravity_torques(const JointVector& q, double g) const {
   JointVector tau = JointVector::Zero(dof());
   for (int k = 0; k < dof(); ++k) {

@@ -30,6 +30,8 @@ class FingerKinematics {
   // there needs joint torques J^T F (the tip centre's Jacobian would miss the moment of F
   // about the centre, radius x F).
   PointJacobian jacobian_at(const JointVector& q, const Vector3& p_W) const;
+  // The same for the point of link k (0-based) at p_W: its columns after k are zero.
+  PointJacobian jacobian_at(const JointVector& q, const Vector3& p_W, int k) const;
   // Torques that balance gravity on the finger's own links (gravity g along -z).
   JointVector gravity_torques(const JointVector& q, double g) const;
   // Joint angles that put the tip centre at `target_W`, by damped least squares from
