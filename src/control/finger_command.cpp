@@ -1,5 +1,7 @@
 #include "handsim/control/finger_command.h"
 
+#include <algorithm>
+
 #include <Eigen/LU>
 
 #include "handsim/model/tolerances.h"
@@ -9,10 +11,48 @@ namespace handsim::control {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
+namespace {
+// The last link's joint anchor and the tip's centre: both points of the last link.
+Vector3d last_anchor(const model::FingerKinematics& kin, const model::JointVector& q) {
+  const int last = kin.dof() - 1;
+  return kin.link_pose(q, last) * kin.model().joints[static_cast<std::size_t>(last)].anchor;
+}
+}  // namespace
+
+double lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
+                const Vector3d& inward_W) {
+  const Vector3d d = kin.tip_W(q) - last_anchor(kin, q);
+  return d.norm() > model::kLengthTolerance ? d.normalized().dot(inward_W) : 1.0;
+}
+
+model::JointVector lean_rates(const model::FingerKinematics& kin, const model::JointVector& q,
+                              const Vector3d& inward_W, double scale) {
+  // grad c = (d tip / dq - d anchor / dq)^T n / |d|: the anchor and the tip are both
+  // points of the last link, and |d| does not change as it turns.
+  const Vector3d anchor = last_anchor(kin, q);
+  const double length = (kin.tip_W(q) - anchor).norm();
+  model::JointVector grad = model::JointVector::Zero(kin.dof());
+  if (length <= model::kLengthTolerance) return grad;
+  const model::PointJacobian dd = kin.tip_jacobian(q) - kin.jacobian_at(q, anchor);
+  grad += scale * (dd.transpose() * inward_W) / length;
+  return grad;
+}
+
+model::JointVector gap_rates(const model::FingerKinematics& kin, const model::JointVector& q,
+                             const model::LinkClearance& gap) {
+  model::JointVector rates = model::JointVector::Zero(kin.dof());
+  if (!(gap.gap < kLinkMargin) || gap.link < 0) return rates;
+  rates += kin.jacobian_at(q, gap.point_W, gap.link).transpose() * gap.away_W;  // m/rad
+  const double g2 = rates.squaredNorm();  // the gap's gradient, squared
+  if (g2 <= model::kLengthRounding) return model::JointVector::Zero(kin.dof());
+  rates *= kClearanceRate * (kLinkMargin - gap.gap) / g2;
+  return rates;
+}
+
 void force_command(const model::FingerKinematics& kin, const model::FingerSensors& fs,
                    const model::Sensors& s, const Vector3d& F_d,
                    const model::JointVector& gravity_q, const model::JointVector& posture_q,
-                   double force_gain, FingerCommand& cmd) {
+                   const model::LinkClearance& gap, double force_gain, FingerCommand& cmd) {
   const int n = kin.dof();
   const Vector3d F_cmd = F_d + force_gain * (F_d - (fs.in_contact ? fs.force_W : F_d));
   const model::PointJacobian J =
@@ -35,20 +75,15 @@ void force_command(const model::FingerKinematics& kin, const model::FingerSensor
     // The rates toward the posture, projected onto those that do not move the contact
     // point (N = I - J^T (J J^T)^-1 J), join the rates that follow it: they push nothing
     // at the contact, and the damping the servo solves stably carries them.
-    model::JointVector toward = kPostureRate * (posture_q - fs.q);
+    // Clearance first: the posture's pull fades out below the margin (kPostureFade).
+    const double pull = std::clamp((gap.gap - kLinkMargin + kPostureFade) / kPostureFade, 0.0, 1.0);
+    model::JointVector toward = kPostureRate * pull * (posture_q - fs.q);
     if (fs.in_contact) {
-      // grad c = (d tip / dq - d anchor / dq)^T n / |d|: the anchor and the tip are both
-      // points of the last link, and |d| does not change as it turns.
-      const int last = n - 1;
-      const Vector3d anchor =
-          kin.link_pose(fs.q, last) * kin.model().joints[static_cast<std::size_t>(last)].anchor;
-      const Vector3d d = kin.tip_W(fs.q) - anchor;
-      const double c = d.normalized().dot(fs.normal_W);
-      if (d.norm() > model::kLengthTolerance && c < kLeanCos) {
-        const model::PointJacobian dd = kin.tip_jacobian(fs.q) - kin.jacobian_at(fs.q, anchor);
-        toward += kClearanceRate * (kLeanCos - c) * (dd.transpose() * fs.normal_W) / d.norm();
-      }
+      const double c = lean_cos(kin, fs.q, fs.normal_W);
+      if (c < kLeanCos)
+        toward += lean_rates(kin, fs.q, fs.normal_W, kClearanceRate * (kLeanCos - c));
     }
+    toward += gap_rates(kin, fs.q, gap);
     cmd.qd_ref =
         J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
   } else {  // fewer than three joints, or a redundant finger at a singular pose

@@ -23,6 +23,7 @@
 #include "handsim/control/grasp_model.h"
 #include "handsim/control/grasp_monitor.h"
 #include "handsim/control/object_motion.h"
+#include "handsim/model/link_clearance.h"
 #include "handsim/model/tolerances.h"
 
 namespace handsim::control {
@@ -395,7 +396,11 @@ void GraspController::command_finger(int f, double t, const model::Sensors& s, c
                      config_.joint_kp, cmd);
     return;
   }
-  force_command(kinematics_[f], fs, s, F_d, gq, fingers_[f].goal_q, grasp_.force_gain, cmd);
+  const model::LinkClearance gap = kinematics_[f].dof() > 3
+                                       ? model::link_clearance(kinematics_[f], fs.q, geometry_,
+                                                               s.p_WO, s.q_WO.toRotationMatrix())
+                                       : model::LinkClearance{};
+  force_command(kinematics_[f], fs, s, F_d, gq, fingers_[f].goal_q, gap, grasp_.force_gain, cmd);
 }
 
 model::SurfacePoint GraspController::grasp_point_of(int f, const Matrix3d& R) const {
@@ -468,7 +473,9 @@ int GraspController::approach_targets() {
                             R * sp.normal_O * (world_.fingers[f].tip_radius + grasp_.clearance);
     model::JointVector q;
     if (kinematics_[f].inverse(target, fingers_[f].goal_q, q, kIkTolerance)) {
-      fingers_[f].goal_q = q;
+      fingers_[f].goal_q =
+          clear_of_object(kinematics_[f], geometry_, target - R * sp.normal_O * grasp_.clearance,
+                          target, q, p_start, R);
       fingers_[f].approach_to_W = target;
     } else if (unreachable < 0) {
       unreachable = static_cast<int>(f);

@@ -3,6 +3,11 @@
 #include <cstdio>
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include "handsim/control/finger_command.h"
+#include "handsim/model/link_clearance.h"
+#include "handsim/model/tolerances.h"
 
 namespace handsim::control {
 
@@ -37,6 +42,33 @@ std::string contact_reach_problem(const GraspConfig& g, const model::WorldModel&
   if (model::JointVector at; !kin.inverse(on_W, q, at, kIkTolerance))
     return "finger " + world.fingers[f].name + " cannot reach this contact within its joint limits";
   return "";
+}
+
+model::JointVector clear_of_object(const model::FingerKinematics& kin,
+                                   const model::ObjectGeometry& geometry,
+                                   const Eigen::Vector3d& on_W, const Eigen::Vector3d& pre_W,
+                                   const model::JointVector& q_pre, const Eigen::Vector3d& p_W,
+                                   const Eigen::Matrix3d& R) {
+  model::JointVector q;
+  if (kin.dof() <= 3 || !kin.inverse(on_W, q_pre, q, kIkTolerance)) return q_pre;
+  const Eigen::Vector3d inward = (on_W - pre_W).normalized();
+  bool moved = false;
+  for (int i = 0; i < kClearSteps; ++i) {
+    if (!(model::link_clearance(kin, q, geometry, p_W, R).gap < kLinkMargin)) break;
+    const model::JointVector lean = lean_rates(kin, q, inward, 1);
+    const model::PointJacobian J = kin.tip_jacobian(q);
+    const Eigen::FullPivLU<Eigen::Matrix3d> jjt(J * J.transpose());
+    if (!jjt.isInvertible()) break;
+    const model::JointVector null_lean = lean - J.transpose() * jjt.solve(J * lean);
+    if (null_lean.norm() <= model::kAngleRounding) break;
+    model::JointVector next;
+    if (!kin.inverse(on_W, q + kClearStep / null_lean.norm() * null_lean, next, kIkTolerance))
+      break;
+    q = next;
+    moved = true;
+  }
+  model::JointVector pre;
+  return moved && kin.inverse(pre_W, q, pre, kIkTolerance) ? pre : q_pre;
 }
 
 }  // namespace handsim::control

@@ -36,7 +36,7 @@ TEST(FingerCommand, ForceControlIsJacobianTransposeOfTheForceWithFeedback) {
   const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
   for (double gain : {0.0, 0.3}) {
     FingerCommand cmd;
-    force_command(t.kin, t.fs, t.s, F_d, g, t.fs.q, gain, cmd);
+    force_command(t.kin, t.fs, t.s, F_d, g, t.fs.q, {}, gain, cmd);
     const Vector3d F_cmd = F_d + gain * (F_d - t.fs.force_W);
     const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
     EXPECT_LT((cmd.tau_ff - (J.transpose() * F_cmd + g)).norm(), 1e-15) << gain;
@@ -58,8 +58,8 @@ TEST(FingerCommand, ARedundantFingersPostureRatesLeaveTheContactPointStill) {
   posture(2) -= 0.1;
   FingerCommand still, moving;
   const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
-  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, still);
-  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, posture, 0, moving);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, {}, 0, still);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, posture, {}, 0, moving);
   const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
   EXPECT_LT((J * still.qd_ref - t.point_velocity()).norm(), 1e-12);
   EXPECT_LT((J * moving.qd_ref - t.point_velocity()).norm(), 1e-12);
@@ -70,9 +70,10 @@ TEST(FingerCommand, ARedundantFingersPostureRatesLeaveTheContactPointStill) {
   EXPECT_GT(null_rates.dot(posture - t.fs.q), 0);
 }
 
-// c = u . n, u from the last joint's anchor to the tip's centre (finger_command.h).
-double lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
-                const Vector3d& n) {
+// c = u . n, u from the last joint's anchor to the tip's centre (finger_command.h),
+// computed here on its own.
+double expected_lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
+                         const Vector3d& n) {
   const int last = kin.dof() - 1;
   const Vector3d anchor = kin.link_pose(q, last) * kin.model().joints[last].anchor;
   return (kin.tip_W(q) - anchor).normalized().dot(n);
@@ -94,19 +95,20 @@ TEST(FingerCommand, ARedundantFingersLastLinkTurnsIntoTheContactWhereItLeans) {
   t.s.w_WO.setZero();
   FingerCommand standing, leaning;
   t.fs.normal_W = u;  // c = 1
-  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, standing);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, {}, 0, standing);
   EXPECT_LT(standing.qd_ref.norm(), 1e-12) << "at its posture, behind its tip: no motion";
   t.fs.normal_W = (across - 0.2 * u).normalized();  // c = -0.196
-  const double c = lean_cos(t.kin, t.fs.q, t.fs.normal_W);
+  const double c = expected_lean_cos(t.kin, t.fs.q, t.fs.normal_W);
+  EXPECT_NEAR(lean_cos(t.kin, t.fs.q, t.fs.normal_W), c, 1e-15);
   ASSERT_LT(c, 0);
-  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, 0, leaning);
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, {}, 0, leaning);
   EXPECT_LT((J * leaning.qd_ref).norm(), 1e-12) << "the contact point stays";
   model::JointVector grad(t.kin.dof());
   for (int j = 0; j < t.kin.dof(); ++j) {
     model::JointVector dq = model::JointVector::Zero(t.kin.dof());
     dq(j) = 1e-6;
-    grad(j) = (lean_cos(t.kin, t.fs.q + dq, t.fs.normal_W) -
-               lean_cos(t.kin, t.fs.q - dq, t.fs.normal_W)) /
+    grad(j) = (expected_lean_cos(t.kin, t.fs.q + dq, t.fs.normal_W) -
+               expected_lean_cos(t.kin, t.fs.q - dq, t.fs.normal_W)) /
               2e-6;
   }
   EXPECT_GT(grad.dot(leaning.qd_ref), 0) << "c rises";
@@ -115,6 +117,74 @@ TEST(FingerCommand, ARedundantFingersLastLinkTurnsIntoTheContactWhereItLeans) {
   const model::JointVector pull = kClearanceRate * (kLeanCos - c) * grad;
   const model::JointVector expected = pull - J.transpose() * jjt.ldlt().solve(J * pull);
   EXPECT_LT((leaning.qd_ref - expected).norm(), 1e-6 * expected.norm());
+}
+
+// A ball `gap` off the middle of the redundant finger's third link (radius 6 mm), on the
+// outside of the finger's curl, away from its other links.
+struct NearBall {
+  model::ObjectModel ball;
+  NearBall(const Touch& t, double gap) {
+    ball.shape = model::ShapeKind::kSphere;
+    ball.radius = 0.01;
+    const Eigen::Isometry3d X = t.kin.link_pose(t.fs.q, 2);
+    const Vector3d middle = X * Vector3d(0.06, 0, 0);
+    const Vector3d u = (X * Vector3d(0.07, 0, 0) - X * Vector3d(0.05, 0, 0)).normalized();
+    const Vector3d to_tip = t.kin.tip_W(t.fs.q) - middle;
+    const Vector3d outward = -(to_tip - to_tip.dot(u) * u).normalized();
+    ball.position_W = middle + outward * (0.006 + gap + ball.radius);
+  }
+  model::LinkClearance at(const Touch& t, const model::JointVector& q) const {
+    return model::link_clearance(t.kin, q, model::ObjectGeometry(ball), ball.position_W,
+                                 Eigen::Matrix3d::Identity());
+  }
+};
+
+// Below the margin the gap opens at kClearanceRate x (kLinkMargin - gap): a step of
+// h x gap_rates() widens it by h times that, to first order.
+TEST(FingerCommand, GapRatesOpenTheGapAtTheStatedRate) {
+  Touch t(true);
+  const NearBall near(t, 0.001);
+  const model::LinkClearance gap = near.at(t, t.fs.q);
+  ASSERT_NEAR(gap.gap, 0.001, 1e-12);
+  ASSERT_EQ(gap.link, 2);
+  const model::JointVector rates = gap_rates(t.kin, t.fs.q, gap);
+  const double h = 1e-6;
+  const double opened = (near.at(t, t.fs.q + h * rates).gap - gap.gap) / h;
+  EXPECT_NEAR(opened, kClearanceRate * (kLinkMargin - gap.gap), 1e-6);
+  // None at or beyond the margin.
+  EXPECT_EQ(gap_rates(t.kin, t.fs.q, NearBall(t, kLinkMargin).at(t, t.fs.q)).norm(), 0);
+}
+
+// Clearance first: the posture's pull is whole at the margin, gone kPostureFade below
+// it; the gap's rates join the null space, the contact point still.
+TEST(FingerCommand, ALinkNearTheObjectTakesTheNullSpaceFromThePosture) {
+  Touch t(true);
+  t.s.v_WO.setZero();
+  t.s.w_WO.setZero();
+  t.fs.normal_W = (t.kin.tip_W(t.fs.q) - t.kin.link_pose(t.fs.q, 3) * t.fm.joints[3].anchor)
+                      .normalized();  // standing behind its tip: no lean
+  model::JointVector posture = t.fs.q;
+  posture(3) += 0.2;
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
+  const auto rates = [&](const model::LinkClearance& gap, const model::JointVector& to) {
+    FingerCommand cmd;
+    force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, to, gap, 0, cmd);
+    EXPECT_LT((J * cmd.qd_ref).norm(), 1e-12) << "the contact point stays";
+    return model::JointVector(cmd.qd_ref);
+  };
+  const model::LinkClearance clear = NearBall(t, kLinkMargin).at(t, t.fs.q);
+  const model::LinkClearance close = NearBall(t, kLinkMargin - kPostureFade).at(t, t.fs.q);
+  const model::LinkClearance half = NearBall(t, kLinkMargin - 0.5 * kPostureFade).at(t, t.fs.q);
+  // At the margin: the posture's pull, no gap rates.
+  EXPECT_LT((rates(clear, posture) - rates({}, posture)).norm(), 1e-12);
+  // kPostureFade below: the posture changes nothing.
+  EXPECT_LT((rates(close, posture) - rates(close, t.fs.q)).norm(), 1e-12);
+  EXPECT_GT(rates(close, t.fs.q).norm(), 0) << "the gap's own rates";
+  // Half way: half the pull.
+  const model::JointVector whole = rates({}, posture), none = rates({}, t.fs.q);
+  const model::JointVector halfway = rates(half, posture) - rates(half, t.fs.q);
+  EXPECT_LT((halfway - 0.5 * (whole - none)).norm(), 1e-9 * whole.norm());
 }
 
 TEST(FingerCommand, PositionAndClosingCommandsCompensateGravity) {

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include "handsim/control/finger_command.h"
+#include "handsim/model/link_clearance.h"
+
 #include "paper_hand.h"
 
 namespace handsim::control {
@@ -41,6 +44,55 @@ TEST(GraspModel, ARegraspTakesItsRampsMoveClosingAndSettling) {
   EXPECT_NEAR(regrasp_duration(g), 0.05 + 0.45 + 0.15 + 0.1 + 0.15, 1e-15);
   g.close_speed = 0.05;  // half the speed: the closing takes twice as long
   EXPECT_NEAR(regrasp_duration(g), 0.05 + 0.45 + 0.3 + 0.1 + 0.15, 1e-15);
+}
+
+// A block whose face the redundant finger's tip touches with its last link lying along
+// it (the contact's inward normal across the link): with a 7 mm tip on 6 mm links, 1 mm
+// of gap, under the margin. clear_of_object() turns the link into the contact until
+// every link clears the block by kLinkMargin, the tip still on its points.
+TEST(GraspModel, ClearOfObjectTurnsARedundantFingersLinksOffTheObject) {
+  model::FingerModel fm = testing::paper_finger(0, true);
+  fm.tip_radius = 0.007;
+  const model::FingerKinematics kin(fm);
+  const model::JointVector q0 = fm.initial_joints;
+  const Eigen::Vector3d on_W = kin.tip_W(q0);
+  const Eigen::Vector3d anchor = kin.link_pose(q0, 3) * fm.joints[3].anchor;
+  const Eigen::Vector3d u = (on_W - anchor).normalized();
+  const Eigen::Vector3d plane = kin.link_pose(q0, 3).linear() * fm.joints[3].axis;
+  const Eigen::Vector3d inward = u.cross(plane).normalized();
+  model::ObjectModel block;
+  block.shape = model::ShapeKind::kBox;
+  block.size = Eigen::Vector3d(0.04, 0.3, 0.3);
+  block.position_W = on_W + inward * (fm.tip_radius + 0.02);
+  // The block's x axis along the inward normal: its -x face is the contact's.
+  Eigen::Matrix3d R;
+  R.col(0) = inward;
+  R.col(1) = plane.normalized();
+  R.col(2) = inward.cross(R.col(1));
+  const model::ObjectGeometry geometry(block);
+  const auto gap = [&](const model::JointVector& q) {
+    return model::link_clearance(kin, q, geometry, block.position_W, R).gap;
+  };
+  ASSERT_LT(gap(q0), kLinkMargin);
+  const Eigen::Vector3d pre_W = on_W - inward * 0.01;
+  model::JointVector q_pre;
+  ASSERT_TRUE(kin.inverse(pre_W, q0, q_pre, kIkTolerance));
+  const model::JointVector q =
+      clear_of_object(kin, geometry, on_W, pre_W, q_pre, block.position_W, R);
+  EXPECT_LT((kin.tip_W(q) - pre_W).norm(), kIkTolerance);
+  model::JointVector on;
+  ASSERT_TRUE(kin.inverse(on_W, q, on, kIkTolerance));
+  EXPECT_GE(gap(on), kLinkMargin);
+  EXPECT_GT(lean_cos(kin, on, inward), lean_cos(kin, q0, inward) + 0.1) << "it leans in";
+  EXPECT_NEAR(gap(q0), 0.001, 1e-12);
+  // Nothing to do: far from the block, or no spare joint.
+  const Eigen::Vector3d away = block.position_W + inward * 0.01;
+  EXPECT_EQ(clear_of_object(kin, geometry, on_W, pre_W, q_pre, away, R), q_pre);
+  const model::FingerModel three = testing::paper_finger(0);
+  const model::FingerKinematics kin3(three);
+  const model::JointVector q3 = three.initial_joints;
+  EXPECT_EQ(
+      clear_of_object(kin3, geometry, kin3.tip_W(q3), kin3.tip_W(q3), q3, block.position_W, R), q3);
 }
 
 }  // namespace

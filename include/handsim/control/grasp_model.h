@@ -49,4 +49,21 @@ std::string contact_reach_problem(const GraspConfig& g, const model::WorldModel&
                                   const model::FingerKinematics& kin, int f,
                                   const model::SurfacePoint& c);
 
+// The steps (rad, at most how many) by which clear_of_object() turns a last link into the
+// contact: up to 1.2 rad.
+inline constexpr double kClearStep = 0.02;
+inline constexpr int kClearSteps = 60;
+
+// A redundant finger's pre-grasp joints q_pre (its tip at pre_W), its last link turned
+// toward the contact's inward normal (lean_rates(), finger_command.h) in the null space
+// of its tip, kClearStep at a time, until, with the tip on the contact (on_W), every link
+// clears the object (at p_W, R) by kLinkMargin (model::link_clearance()), or for
+// kClearSteps; q_pre itself where no link comes that close, the finger is not redundant,
+// or a step leaves the tip's reach. No allocation.
+model::JointVector clear_of_object(const model::FingerKinematics& kin,
+                                   const model::ObjectGeometry& geometry,
+                                   const Eigen::Vector3d& on_W, const Eigen::Vector3d& pre_W,
+                                   const model::JointVector& q_pre, const Eigen::Vector3d& p_W,
+                                   const Eigen::Matrix3d& R);
+
 }  // namespace handsim::control
