@@ -2,6 +2,7 @@
 within its joint limits and reach), its draws stay in their ranges, the same seed writes
 the same files, and it never replaces a file."""
 
+import json
 import re
 import subprocess
 import sys
@@ -69,3 +70,32 @@ def test_the_scenes_are_the_task_with_the_hand_on_each_object(source, tmp_path):
     for name in ("cylinder", "cylinder4", "sphere5", "box", "capsule"):
         sc = handsim.load_scenario(str(tmp_path / f"held_out_{name}.yaml"))
         assert sc.name == f"held_out_{name}" and sc.fingers == 3 and sc.duration == 3.0
+
+
+def run_headless(handsim_exe, scene, out):
+    """The run's summary.json, after `handsim run SCENE --no-render --no-replay`."""
+    p = subprocess.run([handsim_exe, "run", str(scene), "--no-render", "--no-replay", "--quiet",
+                        "--out", str(out)], capture_output=True, text=True)
+    assert (out / "summary.json").exists(), p.stderr
+    return json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def held_out(source, tmp_path_factory):
+    out = tmp_path_factory.mktemp("held_out")
+    p = make(source, out, "--held-out", "--scenes")
+    assert p.returncode == 0, p.stderr
+    return out
+
+
+# The issue's hand, never tuned, on every object: only its fingertips touch (no link, palm,
+# support or other finger in any period) and every criterion of the task is met.
+@pytest.mark.parametrize("name", ["cylinder", "cylinder4", "sphere5", "box", "capsule"])
+def test_the_held_out_hand_grasps_lifts_and_turns_with_its_fingertips_alone(
+        handsim_exe, held_out, tmp_path, name):
+    summary = run_headless(handsim_exe, held_out / f"held_out_{name}.yaml", tmp_path / "run")
+    unplanned = summary["unplanned_contact_periods"]
+    assert unplanned["by_place"] == {}, unplanned
+    failed = {group: result for group, result in summary["criteria"].items()
+              if isinstance(result, dict) and result.get("ok") is False}
+    assert summary["status"] == "completed" and not failed, (summary["message"], failed)
