@@ -5,7 +5,8 @@
   tools/make_hand.py --held-out --out DIR        the fixed hand of docs/simulated-hand.md
   tools/make_hand.py --seed 7 --out DIR --scenes  and the task's scene for each object
 
-A hand is a palm (a thin disc above the fingers) and 3-5 fingers evenly spaced on a ring,
+A hand is a palm (a thin disc above the fingers, out of their first links' reach) and 3-5
+fingers evenly spaced on a ring,
 each an abduction joint about the palm's normal, then 1-4 flexion joints, then a fixed
 tip link. Every link has collision geometry: a cylinder along each flexing link, a
 sphere at the knuckle and on the tip link. Drawn from the seed: the number of fingers and
@@ -104,10 +105,18 @@ def joint(name, parent, child, xyz, rpy, axis, lower, upper):
             'velocity="8"/></joint>\n')
 
 
+def palm_offset(h):
+    """m: the palm disc's centre above the knuckles. The first flexion may turn its link
+    straight up (its limit is -90 degrees), so the disc sits above that link's reach,
+    its own half thickness, the link's radius and 5 mm to spare: no finger's first link
+    can meet it."""
+    return h["lengths"][0] + 0.003 + h["radius"] + 0.005
+
+
 def urdf(h):
     out = [f'<?xml version="1.0"?>\n<!-- Written by tools/make_hand.py ({h["name"]}). '
            'Metres, kilograms, radians. -->\n<robot name="' + h["name"] + '">\n',
-           '  <link name="palm"><collision><origin xyz="0 0 0.03"/><geometry>'
+           f'  <link name="palm"><collision><origin xyz="0 0 {number(palm_offset(h))}"/><geometry>'
            f'<cylinder radius="{number(h["ring"] - 0.01)}" length="0.006"/></geometry>'
            '</collision></link>\n']
     for i in range(h["fingers"]):

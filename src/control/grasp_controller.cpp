@@ -504,6 +504,13 @@ void GraspController::follow_approach_path(double t) {
       continue;
     }
     aim_along(f, fingers_[f].approach_from_W, fingers_[f].approach_to_W, b);
+    // On its way past the object, a redundant finger's links clear it.
+    fingers_[f].q_ref =
+        clear_along(kinematics_[f], geometry_,
+                    fingers_[f].approach_from_W +
+                        b.s * (fingers_[f].approach_to_W - fingers_[f].approach_from_W),
+                    fingers_[f].q_ref, motion_.p_start(),
+                    Eigen::AngleAxisd(motion_.yaw_start(), Vector3d::UnitZ()).toRotationMatrix());
   }
 }
 

@@ -71,4 +71,30 @@ model::JointVector clear_of_object(const model::FingerKinematics& kin,
   return moved && kin.inverse(pre_W, q, pre, kIkTolerance) ? pre : q_pre;
 }
 
+model::JointVector clear_along(const model::FingerKinematics& kin,
+                               const model::ObjectGeometry& geometry, const Eigen::Vector3d& tip_W,
+                               const model::JointVector& q, const Eigen::Vector3d& p_W,
+                               const Eigen::Matrix3d& R) {
+  model::JointVector out = q;
+  if (kin.dof() <= 3) return out;
+  for (int i = 0; i < kPathSteps; ++i) {
+    const model::LinkClearance gap = model::link_clearance(kin, out, geometry, p_W, R);
+    if (!(gap.gap < kLinkMargin)) break;
+    // The gap's gradient in the tip's null space, and the step along it that would open
+    // the gap to the margin were it linear.
+    const model::PointJacobian J = kin.tip_jacobian(out);
+    const Eigen::FullPivLU<Eigen::Matrix3d> jjt(J * J.transpose());
+    if (!jjt.isInvertible()) break;
+    model::JointVector grad = model::JointVector::Zero(kin.dof());
+    grad += kin.jacobian_at(out, gap.point_W, gap.link).transpose() * gap.away_W;
+    grad -= J.transpose() * jjt.solve(J * grad);
+    const double g2 = grad.squaredNorm();
+    if (g2 <= model::kLengthRounding) break;
+    model::JointVector next;
+    if (!kin.inverse(tip_W, out + (kLinkMargin - gap.gap) / g2 * grad, next, kIkTolerance)) break;
+    out = next;
+  }
+  return out;
+}
+
 }  // namespace handsim::control

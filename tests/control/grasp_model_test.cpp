@@ -95,5 +95,40 @@ TEST(GraspModel, ClearOfObjectTurnsARedundantFingersLinksOffTheObject) {
       clear_of_object(kin3, geometry, kin3.tip_W(q3), kin3.tip_W(q3), q3, block.position_W, R), q3);
 }
 
+// On the approach: a ball 1 mm off the middle of the redundant finger's third link, on
+// the outside of its curl. clear_along() moves the finger in its tip's null space until
+// the gap is the margin, the tip where it was.
+TEST(GraspModel, ClearAlongOpensALinksGapInTheTipsNullSpace) {
+  const model::FingerModel fm = testing::paper_finger(0, true);
+  const model::FingerKinematics kin(fm);
+  const model::JointVector q0 = fm.initial_joints;
+  const Eigen::Isometry3d X = kin.link_pose(q0, 2);
+  const Eigen::Vector3d middle = X * Eigen::Vector3d(0.06, 0, 0);
+  const Eigen::Vector3d u = X.linear() * Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d to_tip = kin.tip_W(q0) - middle;
+  const Eigen::Vector3d outward = -(to_tip - to_tip.dot(u) * u).normalized();
+  model::ObjectModel ball;
+  ball.shape = model::ShapeKind::kSphere;
+  ball.radius = 0.01;
+  ball.position_W = middle + outward * (0.006 + 0.001 + ball.radius);
+  const model::ObjectGeometry geometry(ball);
+  const Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  const auto gap = [&](const model::JointVector& q) {
+    return model::link_clearance(kin, q, geometry, ball.position_W, R).gap;
+  };
+  ASSERT_NEAR(gap(q0), 0.001, 1e-9);
+  const model::JointVector q = clear_along(kin, geometry, kin.tip_W(q0), q0, ball.position_W, R);
+  EXPECT_LT((kin.tip_W(q) - kin.tip_W(q0)).norm(), kIkTolerance);
+  EXPECT_GT(gap(q), kLinkMargin - 1e-5);
+  // Clear already, or not redundant: unchanged.
+  const Eigen::Vector3d far = ball.position_W + outward * 0.01;
+  EXPECT_EQ(clear_along(kin, geometry, kin.tip_W(q0), q0, far, R), q0);
+  const model::FingerModel three = testing::paper_finger(0);
+  const model::FingerKinematics kin3(three);
+  EXPECT_EQ(clear_along(kin3, geometry, kin3.tip_W(three.initial_joints), three.initial_joints,
+                        ball.position_W, R),
+            three.initial_joints);
+}
+
 }  // namespace
 }  // namespace handsim::control

@@ -37,6 +37,12 @@ def test_every_drawn_hand_loads(source, tmp_path, seed):
     links = re.findall(r'<link name="([^"]+)">(.*?)</link>', urdf)
     assert all("<collision>" in body for name, body in links), [n for n, b in links]
     assert sum(name.endswith("_tip") for name, body in links) == fingers
+    # The palm disc's underside is above the first link's reach straight up (and its
+    # radius): the first flexion may turn the link vertical.
+    palm_z = float(re.search(r'<link name="palm"><collision><origin xyz="0 0 ([0-9.]+)"', urdf)[1])
+    first = re.search(r'<link name="f1_link1">.*?<cylinder radius="([0-9.]+)" length="([0-9.]+)"',
+                      urdf)
+    assert palm_z - 0.003 > float(first[2]) + float(first[1])
     scene = tmp_path / "scene.yaml"
     scene.write_text(scene_with(source, hand_yaml))
     assert handsim.load_scenario(str(scene)).fingers == fingers

@@ -66,4 +66,17 @@ model::JointVector clear_of_object(const model::FingerKinematics& kin,
                                    const model::JointVector& q_pre, const Eigen::Vector3d& p_W,
                                    const Eigen::Matrix3d& R);
 
+// Gauss-Newton steps of the links' gap that clear_along() takes at most.
+inline constexpr int kPathSteps = 5;
+
+// A redundant finger's joints q (its tip at tip_W) moved in the null space of its tip
+// until every link clears the object (at p_W, R) by kLinkMargin, or for kPathSteps steps
+// along the gap's gradient in that null space, each one that would open the gap to the
+// margin were it linear: the approach's way past the object. q itself where no link comes that
+// close, the finger is not redundant, or a step leaves the tip's reach. No allocation.
+model::JointVector clear_along(const model::FingerKinematics& kin,
+                               const model::ObjectGeometry& geometry, const Eigen::Vector3d& tip_W,
+                               const model::JointVector& q, const Eigen::Vector3d& p_W,
+                               const Eigen::Matrix3d& R);
+
 }  // namespace handsim::control
