@@ -105,3 +105,26 @@ def test_the_held_out_hand_grasps_lifts_and_turns_with_its_fingertips_alone(
     failed = {group: result for group, result in summary["criteria"].items()
               if isinstance(result, dict) and result.get("ok") is False}
     assert summary["status"] == "completed" and not failed, (summary["message"], failed)
+
+
+def test_the_family_table_has_a_row_per_pair_and_a_cause_per_failure(source, handsim_exe,
+                                                                      tmp_path):
+    """tools/hand_family.py on two seeds: seed 1 is a two-joint hand the controller refuses,
+    seed 4 a redundant one that passes."""
+    tool = str(source / "tools" / "hand_family.py")
+    args = [sys.executable, tool, "--handsim", handsim_exe, "--out", str(tmp_path)]
+    p = subprocess.run(args + ["--seeds", "5"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    table = (tmp_path / "family.md").read_text()
+    assert table == p.stdout
+    rows = [line.split(" | ") for line in table.splitlines() if re.match(r"\| \d", line)]
+    assert len(rows) == 15
+    for seed, hand, name, result, why in rows:
+        assert result == "pass" or why.strip(" |"), (seed, name, result)
+    assert [r[3] for r in rows if r[0] == "| 1"] == ["refused"] * 3
+    assert "cannot reach its pre-grasp point" in rows[3][4]
+    assert [r[3] for r in rows if r[0] == "| 4"] == ["pass"] * 3
+    assert table.startswith(f"{sum(r[3] == 'pass' for r in rows)} of 15 ")
+    again = subprocess.run(args + ["--seeds", "1"], capture_output=True, text=True)
+    assert again.returncode == 1 and "exists: not replaced" in again.stderr
+    assert (tmp_path / "family.md").read_text() == table
