@@ -147,7 +147,7 @@ handsim_layer(control
   SOURCES src/control/hold_press.cpp src/control/grasp_controller.cpp src/control/gait_planner.cpp
           src/control/grasp_monitor.cpp src/control/object_motion.cpp
           src/control/force_distribution.cpp src/control/finger_command.cpp
-          src/control/finger_state.cpp src/control/grasp_model.cpp
+          src/control/finger_state.cpp src/control/grasp_model.cpp src/control/contact_placement.cpp
   PUBLIC handsim_model handsim_gfo)
 
 # The 3D replay of report.html: src/scenario/replay/viewer.js and three.js, bundled by

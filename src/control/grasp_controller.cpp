@@ -15,6 +15,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "handsim/control/contact_placement.h"
 #include "handsim/control/controller.h"
 #include "handsim/control/finger_command.h"
 #include "handsim/control/finger_state.h"
@@ -182,6 +183,11 @@ GraspController::GraspController(const ControlConfig& config, const model::World
     root_W_.push_back(finger_root_W(world.fingers[f], kinematics_[f]));
     chosen_.push_back(chosen_contact(grasp_, geometry_, f));
   }
+  // The fingers without a chosen contact: placed where they reach and clear the object.
+  const PlacedContacts placed = place_contacts(config_, world_, geometry_);
+  if (!placed.refusal.empty()) throw std::invalid_argument("grasp: " + placed.refusal);
+  for (int f = 0; f < n; ++f)
+    if (placed.points[f]) chosen_[f] = placed.points[f];
   const ObjectBelief model = belief_of(config, world);
   mass_ = model.mass;
   friction_ = model.friction;

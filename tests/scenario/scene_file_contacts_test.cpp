@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
+#include "handsim/control/contact_placement.h"
+#include "handsim/control/finger_command.h"
 #include "handsim/scenario/load_error.h"
 #include "handsim/scenario/scene_file.h"
 #include "handsim/sim/world.h"
@@ -123,6 +125,51 @@ TEST(SceneFileContacts, TheHandGraspsWhereTheyAreChosen) {
     EXPECT_LT((chosen[f] - auto_[f]).norm(), 2e-4) << f;
     EXPECT_LT((auto_[f] - Vector3d(f == 0 ? 0.015 : -0.015, 0, 0)).norm(), 2e-4) << f;
   }
+}
+
+// Automatic placement (contact_placement.h): where the default points serve, nothing
+// moves; the allegro cup's fingers, whose links come within the margin of the cup at the
+// centre's height, go 5 mm lower, where every link clears it; an object out of reach at
+// every level is refused, naming the finger.
+TEST(ContactPlacement, TheDefaultPointsStayWhereTheyServe) {
+  const Scenario screwing = testing::load_scene("screwing.yaml");
+  const control::PlacedContacts same = control::place_contacts(
+      screwing.control, screwing.world, model::ObjectGeometry(screwing.world.object));
+  EXPECT_EQ(same.refusal, "");
+  EXPECT_EQ(same.level, 0);
+  EXPECT_GE(same.gap, control::kLinkMargin);
+  for (const auto& p : same.points) EXPECT_FALSE(p);
+}
+
+TEST(ContactPlacement, ALevelWhereTheLinksClearIsChosen) {
+  const Scenario cup = testing::load_scene("allegro_cup.yaml");
+  const control::PlacedContacts moved =
+      control::place_contacts(cup.control, cup.world, model::ObjectGeometry(cup.world.object));
+  EXPECT_EQ(moved.refusal, "");
+  EXPECT_DOUBLE_EQ(moved.level, -control::kLevelStep);
+  EXPECT_GE(moved.gap, control::kLinkMargin);
+  for (const auto& p : moved.points) {
+    ASSERT_TRUE(p);
+    // The cup's sides slope: the surface point nearest 5 mm below lies a little off it.
+    EXPECT_NEAR(p->point_O.z(), -control::kLevelStep, 1e-4);
+  }
+  // A contact the scene chose stays the scene's.
+  Scenario chosen = cup;
+  chosen.control.grasp.contacts = {{0, moved.points[0]->point_O}};
+  const control::PlacedContacts rest = control::place_contacts(
+      chosen.control, chosen.world, model::ObjectGeometry(chosen.world.object));
+  EXPECT_FALSE(rest.points[0]);
+}
+
+TEST(ContactPlacement, AnObjectOutOfReachAtEveryLevelIsRefused) {
+  const Scenario far = testing::load_scene("screwing.yaml", {"object.position=[0.3, 0, 0.047]"});
+  const control::PlacedContacts none =
+      control::place_contacts(far.control, far.world, model::ObjectGeometry(far.world.object));
+  EXPECT_NE(none.refusal.find("finger f"), std::string::npos) << none.refusal;
+  EXPECT_NE(none.refusal.find("cannot reach its pre-grasp point within its joint limits at any "
+                              "height of the object"),
+            std::string::npos)
+      << none.refusal;
 }
 
 }  // namespace
