@@ -53,7 +53,7 @@ ObjectBelief belief_of(const ControlConfig& config, const model::WorldModel& wor
 class GraspController final : public Controller {
  public:
   // Throws std::invalid_argument where a finger cannot reach its pre-grasp point for the
-  // object where the scene puts it.
+  // object where the scene puts it, at every level place_contacts() tries.
   GraspController(const ControlConfig& config, const model::WorldModel& world, ForceMethod* method);
 
   // grasp, lift, break, regrasp and turn: each finger's mode (next_mode()) and the
@@ -87,9 +87,10 @@ class GraspController final : public Controller {
                       const ContactSet& set, bool solved, FingerCommand& cmd);
 
   // Where finger f grasps the object, with the object in orientation R: its chosen
-  // contact (GraspConfig::contacts), else model::ObjectGeometry::grasp_point() for the
-  // direction from the object to the finger's first joint. After a regrasp:
-  // regrasp_contact() (a box turned under the hand is met off its faces' centres).
+  // contact (GraspConfig::contacts) or the one place_contacts() placed off the centre's
+  // height, else model::ObjectGeometry::grasp_point() for the direction from the object
+  // to the finger's first joint. After a regrasp: regrasp_contact() (a box turned under
+  // the hand is met off its faces' centres).
   model::SurfacePoint grasp_point_of(int f, const Matrix3d& R) const;
   // The inward normal at finger f's grasp point: the direction it closes in along.
   Vector3d face_normal_in(int f, const Matrix3d& R) const;
@@ -140,7 +141,8 @@ class GraspController final : public Controller {
   std::vector<model::FingerKinematics> kinematics_;
   std::vector<Vector3d> root_W_;      // per finger: its first joint's anchor, world
   std::vector<FingerState> fingers_;  // one per finger
-  // per finger: its chosen first contact (GraspConfig::contacts), object frame
+  // per finger: its first contact, chosen (GraspConfig::contacts) or placed
+  // (place_contacts()), object frame; none: grasp_point()'s
   std::vector<std::optional<model::SurfacePoint>> chosen_;
   double approach_t0_ = -1;          // s: the first period's time
   std::vector<Occupant> occupants_;  // start_move()'s, reserved: no allocation
