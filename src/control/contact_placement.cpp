@@ -17,10 +17,6 @@ namespace {
 using Eigen::Matrix3d;
 using Eigen::Vector3d;
 
-Matrix3d yaw_rotation(double yaw) {
-  return Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-}
-
 // The object's half height: how far its surface reaches above its centre.
 double half_height(const model::ObjectModel& o) {
   switch (o.shape) {
@@ -51,16 +47,15 @@ Trial try_contact(const GraspConfig& g, const model::FingerModel& fm,
                   const model::FingerKinematics& kin, const model::ObjectGeometry& geometry,
                   const model::SurfacePoint& c, const Vector3d& p0, const Matrix3d& R0,
                   const Vector3d& p1, const Matrix3d& R1) {
-  const double r = fm.tip_radius;
-  const Vector3d on = p0 + R0 * (c.point_O + c.normal_O * r);
-  const Vector3d pre = on + R0 * c.normal_O * g.clearance;
+  const Vector3d on = tip_centre_W(c, fm.tip_radius, 0, p0, R0);
+  const Vector3d pre = tip_centre_W(c, fm.tip_radius, g.clearance, p0, R0);
   model::JointVector q_pre, q_on, q_target;
   if (!kin.inverse(pre, fm.initial_joints, q_pre, kIkTolerance))
     return {"finger " + fm.name + " cannot reach its pre-grasp point within its joint limits"};
   q_pre = clear_of_object(kin, geometry, on, pre, q_pre, p0, R0);
   if (!kin.inverse(on, q_pre, q_on, kIkTolerance))
     return {"finger " + fm.name + " cannot reach its contact within its joint limits"};
-  const Vector3d on_target = p1 + R1 * (c.point_O + c.normal_O * r);
+  const Vector3d on_target = tip_centre_W(c, fm.tip_radius, 0, p1, R1);
   if (!kin.inverse(on_target, q_on, q_target, kIkTolerance))
     return {"finger " + fm.name + " cannot hold its contact at the lift's target"};
   return {"", std::min(model::link_clearance(kin, q_on, geometry, p0, R0).gap,

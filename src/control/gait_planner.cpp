@@ -41,10 +41,6 @@ double on_grid(double t, double period) {
   return std::ceil(t / period - model::kCountTolerance) * period;
 }
 
-Matrix3d yaw_rotation(double yaw) {
-  return Eigen::AngleAxisd(yaw, Vector3d::UnitZ()).toRotationMatrix();
-}
-
 // What the planner works on: the scene, the step, and where each finger touches.
 struct Gait {
   const ControlConfig& config;
@@ -267,7 +263,7 @@ struct Walk {
   }
   // The tip's centre touching contact c, `off` beyond it, with the object at R.
   Vector3d tip(const model::SurfacePoint& c, int f, const Matrix3d& R, double off) const {
-    return gait.center + R * (c.point_O + c.normal_O * (gait.radius(f) + off));
+    return tip_centre_W(c, gait.radius(f), off, gait.center, R);
   }
 
   // Step k: the turn, every finger holding; the order of its regrasps (`order`); each

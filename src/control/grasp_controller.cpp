@@ -404,10 +404,10 @@ void GraspController::command_finger(int f, double t, const model::Sensors& s, c
                      config_.joint_kp, cmd);
     return;
   }
-  const model::LinkClearance gap = kinematics_[f].dof() > 3
-                                       ? model::link_clearance(kinematics_[f], fs.q, geometry_,
-                                                               s.p_WO, s.q_WO.toRotationMatrix())
-                                       : model::LinkClearance{};
+  // R is the sensed orientation (ObjectTarget::R).
+  const model::LinkClearance gap =
+      kinematics_[f].dof() > 3 ? model::link_clearance(kinematics_[f], fs.q, geometry_, s.p_WO, R)
+                               : model::LinkClearance{};
   force_command(kinematics_[f], fs, s, F_d, gq, fingers_[f].goal_q, gap, grasp_.force_gain, cmd);
 }
 
@@ -474,7 +474,7 @@ bool GraspController::follow_move(int f, double t) {
 int GraspController::approach_targets() {
   int unreachable = -1;
   const Vector3d& p_start = motion_.p_start();
-  const Matrix3d R = Eigen::AngleAxisd(motion_.yaw_start(), Vector3d::UnitZ()).toRotationMatrix();
+  const Matrix3d R = yaw_rotation(motion_.yaw_start());
   for (std::size_t f = 0; f < kinematics_.size(); ++f) {
     const model::SurfacePoint sp = grasp_point_of(static_cast<int>(f), R);
     const Vector3d target = p_start + R * sp.point_O +
@@ -504,6 +504,7 @@ void GraspController::follow_sensed_pose(const model::Sensors& s) {
 void GraspController::follow_approach_path(double t) {
   if (approach_t0_ < 0) approach_t0_ = t;
   const Blend b = min_jerk(t - approach_t0_, grasp_.approach_duration);
+  const Matrix3d R = yaw_rotation(motion_.yaw_start());  // the object the path is planned for
   for (std::size_t f = 0; f < kinematics_.size(); ++f) {
     if (fingers_[f].mode != FingerMode::kApproach) continue;
     fingers_[f].qd_ref.setZero(kinematics_[f].dof());
@@ -517,8 +518,7 @@ void GraspController::follow_approach_path(double t) {
         clear_along(kinematics_[f], geometry_,
                     fingers_[f].approach_from_W +
                         b.s * (fingers_[f].approach_to_W - fingers_[f].approach_from_W),
-                    fingers_[f].q_ref, motion_.p_start(),
-                    Eigen::AngleAxisd(motion_.yaw_start(), Vector3d::UnitZ()).toRotationMatrix());
+                    fingers_[f].q_ref, motion_.p_start(), R);
   }
 }
 

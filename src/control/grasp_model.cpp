@@ -11,6 +11,19 @@
 
 namespace handsim::control {
 
+namespace {
+// The part of joint rates (or steps) v that leaves finger kin's tip still at q:
+// v - J^T (J J^T)^-1 J v. False where J J^T is singular (a stretched finger).
+bool tip_null_part(const model::FingerKinematics& kin, const model::JointVector& q,
+                   const model::JointVector& v, model::JointVector& out) {
+  const model::PointJacobian J = kin.tip_jacobian(q);
+  const Eigen::FullPivLU<Eigen::Matrix3d> jjt(J * J.transpose());
+  if (!jjt.isInvertible()) return false;
+  out = v - J.transpose() * jjt.solve(J * v);
+  return true;
+}
+}  // namespace
+
 std::optional<model::SurfacePoint> chosen_contact(const GraspConfig& g,
                                                   const model::ObjectGeometry& geometry, int f) {
   for (const ContactChoice& c : g.contacts)
@@ -22,9 +35,9 @@ std::string contact_reach_problem(const GraspConfig& g, const model::WorldModel&
                                   const model::FingerKinematics& kin, int f,
                                   const model::SurfacePoint& c) {
   const model::ObjectModel& o = world.object;
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(o.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R = yaw_rotation(o.yaw);
   const double r = world.fingers[f].tip_radius;
-  const Eigen::Vector3d on_W = o.position_W + R * (c.point_O + c.normal_O * r);
+  const Eigen::Vector3d on_W = tip_centre_W(c, r, 0, o.position_W, R);
   const double support_top = world.support.position_W.z() + 0.5 * world.support.size.z();
   if (on_W.z() - r < support_top) {
     char why[120];
@@ -34,8 +47,8 @@ std::string contact_reach_problem(const GraspConfig& g, const model::WorldModel&
     return why;
   }
   model::JointVector q;
-  if (!kin.inverse(on_W + R * c.normal_O * g.clearance, world.fingers[f].initial_joints, q,
-                   kIkTolerance))
+  if (!kin.inverse(tip_centre_W(c, r, g.clearance, o.position_W, R),
+                   world.fingers[f].initial_joints, q, kIkTolerance))
     return "finger " + world.fingers[f].name +
            " cannot reach this contact's pre-grasp point (clearance off the surface) within its "
            "joint limits";
@@ -55,12 +68,10 @@ model::JointVector clear_of_object(const model::FingerKinematics& kin,
   bool moved = false;
   for (int i = 0; i < kClearSteps; ++i) {
     if (!(model::link_clearance(kin, q, geometry, p_W, R).gap < kLinkMargin)) break;
-    const model::JointVector lean = lean_rates(kin, q, inward, 1);
-    const model::PointJacobian J = kin.tip_jacobian(q);
-    const Eigen::FullPivLU<Eigen::Matrix3d> jjt(J * J.transpose());
-    if (!jjt.isInvertible()) break;
-    const model::JointVector null_lean = lean - J.transpose() * jjt.solve(J * lean);
-    if (null_lean.norm() <= model::kAngleRounding) break;
+    model::JointVector null_lean;
+    if (!tip_null_part(kin, q, lean_rates(kin, q, inward, 1), null_lean) ||
+        null_lean.norm() <= model::kAngleRounding)
+      break;
     model::JointVector next;
     if (!kin.inverse(on_W, q + kClearStep / null_lean.norm() * null_lean, next, kIkTolerance))
       break;
@@ -82,12 +93,9 @@ model::JointVector clear_along(const model::FingerKinematics& kin,
     if (!(gap.gap < kLinkMargin)) break;
     // The gap's gradient in the tip's null space, and the step along it that would open
     // the gap to the margin were it linear.
-    const model::PointJacobian J = kin.tip_jacobian(out);
-    const Eigen::FullPivLU<Eigen::Matrix3d> jjt(J * J.transpose());
-    if (!jjt.isInvertible()) break;
-    model::JointVector grad = model::JointVector::Zero(kin.dof());
-    grad += kin.jacobian_at(out, gap.point_W, gap.link).transpose() * gap.away_W;
-    grad -= J.transpose() * jjt.solve(J * grad);
+    model::JointVector full = model::JointVector::Zero(kin.dof()), grad;
+    full += kin.jacobian_at(out, gap.point_W, gap.link).transpose() * gap.away_W;
+    if (!tip_null_part(kin, out, full, grad)) break;
     const double g2 = grad.squaredNorm();
     if (g2 <= model::kLengthRounding) break;
     model::JointVector next;

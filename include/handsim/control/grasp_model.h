@@ -6,6 +6,7 @@
 #include <string>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "handsim/control/controller.h"
 #include "handsim/model/finger_kinematics.h"
@@ -18,6 +19,18 @@ namespace handsim::control {
 // approach, a regrasp's move, the withdrawal), at each point the planner checks, and at a
 // scene's initial_tip. A micrometre, far below the contact clearance.
 inline constexpr double kIkTolerance = 1e-6;
+
+// The rotation by `yaw` (rad) about the vertical: the object's orientation at a yaw.
+inline Eigen::Matrix3d yaw_rotation(double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+}
+
+// Where a fingertip of `radius` has its centre when it touches contact c (object frame)
+// and stands `off` beyond it along the normal, the object at p_W, R.
+inline Eigen::Vector3d tip_centre_W(const model::SurfacePoint& c, double radius, double off,
+                                    const Eigen::Vector3d& p_W, const Eigen::Matrix3d& R) {
+  return p_W + R * (c.point_O + c.normal_O * (radius + off));
+}
 
 // Where finger f's first joint is, world: the anchor it turns about, fixed to the palm.
 inline Eigen::Vector3d finger_root_W(const model::FingerModel& fm,
