@@ -24,8 +24,11 @@ if(HANDSIM_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 if(HANDSIM_SANITIZE OR HANDSIM_FUZZ)
+  # Line tables are what a sanitizer's report needs (function, file and line of each
+  # frame, inlined ones too); full debug information costs the build a fifth more.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-                      -fno-omit-frame-pointer -g)
+                      -fno-omit-frame-pointer
+                      $<IF:$<CXX_COMPILER_ID:Clang>,-gline-tables-only,-g1>)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -45,6 +48,17 @@ endif()
 # a compiler newer than the one CI uses).
 option(HANDSIM_WERROR "Treat the project's warnings as errors" ON)
 set(HANDSIM_WARNINGS -Wall -Wextra -Wpedantic $<$<BOOL:${HANDSIM_WERROR}>:-Werror>)
+
+# Eigen's headers take most of a source's compile time before its own code does; each
+# target parses them once (and GoogleTest's, tests/CMakeLists.txt), not once per source.
+# Clang only: GCC 12 loses the system-header status of what a precompiled header holds and
+# warns inside the standard library (-Warray-bounds in std::string's operator+).
+option(HANDSIM_PCH "Precompile Eigen's (and the tests' GoogleTest) headers per target (clang)" ON)
+function(handsim_precompile target)
+  if(HANDSIM_PCH AND CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_precompile_headers(${target} PRIVATE <Eigen/Dense> <Eigen/Geometry> ${ARGN})
+  endif()
+endfunction()
 
 # One version number: this project() call. The CLI and the package config read it.
 configure_file(tools/cmake/version.h.in ${PROJECT_BINARY_DIR}/generated/handsim/version.h @ONLY)
@@ -66,6 +80,7 @@ function(handsim_layer name)
                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(handsim_${name} PRIVATE ${HANDSIM_WARNINGS})
   target_link_libraries(handsim_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  handsim_precompile(handsim_${name})
 endfunction()
 include(GNUInstallDirs)
 
@@ -133,6 +148,7 @@ set_target_properties(handsim_render_gl PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PR
 target_include_directories(handsim_render_gl PRIVATE ${PROJECT_BINARY_DIR}/layers/render)
 target_compile_options(handsim_render_gl PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim_render_gl PRIVATE Eigen3::Eigen PkgConfig::OSMESA)
+handsim_precompile(handsim_render_gl)
 file(RELATIVE_PATH HANDSIM_RENDER_MODULE_RELATIVE ${CMAKE_INSTALL_FULL_BINDIR}
      ${CMAKE_INSTALL_FULL_LIBDIR}/handsim)
 target_compile_definitions(handsim_render PRIVATE
@@ -201,6 +217,7 @@ add_library(handsim_cli STATIC
   src/cli/args.cpp)
 target_compile_options(handsim_cli PRIVATE ${HANDSIM_WARNINGS})
 target_link_libraries(handsim_cli PUBLIC handsim_scenario PRIVATE nlohmann_json::nlohmann_json)
+handsim_precompile(handsim_cli)
 
 add_executable(handsim src/cli/main.cpp)
 target_compile_options(handsim PRIVATE ${HANDSIM_WARNINGS})

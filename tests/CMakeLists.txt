@@ -209,3 +209,12 @@ target_include_directories(step_alloc_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/s
                            ${PROJECT_SOURCE_DIR}/src/scenario)
 target_compile_definitions(step_alloc_test PRIVATE HANDSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(step_alloc_test PROPERTIES LABELS unit ${SCRATCH})
+
+# Every test program here parses GoogleTest and Eigen once (handsim_precompile()).
+get_property(handsim_test_targets DIRECTORY PROPERTY BUILDSYSTEM_TARGETS)
+foreach(target ${handsim_test_targets})
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    handsim_precompile(${target} <gtest/gtest.h>)
+  endif()
+endforeach()
