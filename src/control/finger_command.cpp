@@ -17,6 +17,42 @@ Vector3d last_anchor(const model::FingerKinematics& kin, const model::JointVecto
   const int last = kin.dof() - 1;
   return kin.link_pose(q, last) * kin.model().joints[static_cast<std::size_t>(last)].anchor;
 }
+// Joint rates in priority order: the contact point's velocity v_point (J qd = v_point);
+// then each joint within kLimitMargin of a limit at its rate from limit_rates() (`limits`,
+// non-zero for those), a task of its own so that nothing below pushes it on into the
+// limit (a joint held at its limit takes part of the torque meant for the contact); then
+// `toward`, projected onto the rates that leave both still. Without the limits' rows
+// where they and J are not independent.
+model::JointVector limited_rates(const model::PointJacobian& J, const Vector3d& v_point,
+                                 const model::JointVector& limits,
+                                 const model::JointVector& toward) {
+  constexpr int kMax = model::kMaxJointsPerFinger;
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMax, kMax>;
+  using Goal = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMax, 1>;
+  const int n = static_cast<int>(J.cols());
+  int m = 3;
+  for (int k = 0; k < n; ++k) m += limits(k) != 0 && m < n;
+  Rows A = Rows::Zero(m, n);
+  Goal b(m);
+  A.topRows<3>() = J;
+  b.head<3>() = v_point;
+  for (int k = 0, row = 3; k < n && row < m; ++k)
+    if (limits(k) != 0) {
+      A(row, k) = 1;
+      b(row++) = limits(k);
+    }
+  Eigen::FullPivLU<Rows> aat(Rows(A * A.transpose()));
+  if (!aat.isInvertible()) {  // J alone: force_command() has checked it
+    A = J;
+    b = v_point;
+    aat.compute(Rows(A * A.transpose()));
+  }
+  const Goal w = aat.solve(Goal(b - A * toward));
+  model::JointVector qd = toward;
+  qd += A.transpose() * w;
+  return qd;
+}
+
 }  // namespace
 
 double lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
@@ -46,6 +82,17 @@ model::JointVector gap_rates(const model::FingerKinematics& kin, const model::Jo
   const double g2 = rates.squaredNorm();  // the gap's gradient, squared
   if (g2 <= model::kLengthRounding) return model::JointVector::Zero(kin.dof());
   rates *= kClearanceRate * (kLinkMargin - gap.gap) / g2;
+  return rates;
+}
+
+model::JointVector limit_rates(const model::FingerKinematics& kin, const model::JointVector& q) {
+  model::JointVector rates = model::JointVector::Zero(kin.dof());
+  for (int k = 0; k < kin.dof(); ++k) {
+    const model::JointModel& j = kin.model().joints[static_cast<std::size_t>(k)];
+    const double margin = std::min(kLimitMargin, 0.5 * (j.upper - j.lower));
+    if (q(k) - j.lower < margin) rates(k) += kClearanceRate * (margin - (q(k) - j.lower));
+    if (j.upper - q(k) < margin) rates(k) -= kClearanceRate * (margin - (j.upper - q(k)));
+  }
   return rates;
 }
 
@@ -84,8 +131,12 @@ void force_command(const model::FingerKinematics& kin, const model::FingerSensor
         toward += lean_rates(kin, fs.q, fs.normal_W, kClearanceRate * (kLeanCos - c));
     }
     toward += gap_rates(kin, fs.q, gap);
-    cmd.qd_ref =
-        J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
+    const model::JointVector limits = limit_rates(kin, fs.q);
+    if ((limits.array() == 0).all())
+      cmd.qd_ref =
+          J.transpose() * jjt.solve(v_point) + (toward - J.transpose() * jjt.solve(J * toward));
+    else
+      cmd.qd_ref = limited_rates(J, v_point, limits, toward);
   } else {  // fewer than three joints, or a redundant finger at a singular pose
     const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, model::kMaxJointsPerFinger,
                         model::kMaxJointsPerFinger>

@@ -187,6 +187,63 @@ TEST(FingerCommand, ALinkNearTheObjectTakesTheNullSpaceFromThePosture) {
   EXPECT_LT((halfway - 0.5 * (whole - none)).norm(), 1e-9 * whole.norm());
 }
 
+// A joint nearer a limit than kLimitMargin is moved back at kClearanceRate x the
+// shortfall (limit_rates()), and in the force law that rate is a task below the contact
+// point's and above the posture's: a posture that pulls the joint on toward its limit
+// moves the other joints, not it.
+TEST(FingerCommand, AJointNearItsLimitIsMovedBackBeforeThePostureIsServed) {
+  Touch t(true);
+  t.s.v_WO.setZero();
+  t.s.w_WO.setZero();
+  const int n = t.kin.dof();
+  const model::JointModel& j = t.fm.joints[3];
+  ASSERT_EQ(limit_rates(t.kin, t.fs.q).norm(), 0) << "the fixture's joints are clear";
+  model::JointVector q = t.fs.q;
+  q(3) = j.lower + 0.04;
+  model::JointVector expected = model::JointVector::Zero(n);
+  expected(3) = kClearanceRate * (kLimitMargin - 0.04);
+  EXPECT_LT((limit_rates(t.kin, q) - expected).norm(), 1e-12);
+  q(3) = j.upper - 0.03;
+  expected(3) = -kClearanceRate * (kLimitMargin - 0.03);
+  EXPECT_LT((limit_rates(t.kin, q) - expected).norm(), 1e-12);
+  q(3) = j.upper - kLimitMargin;
+  EXPECT_EQ(limit_rates(t.kin, q).norm(), 0);
+  // A range narrower than two margins: toward its middle from either side.
+  model::FingerModel narrow = t.fm;
+  narrow.joints[3].lower = q(3) - 0.02;
+  narrow.joints[3].upper = q(3) + 0.06;
+  const model::FingerKinematics nk(narrow);
+  EXPECT_NEAR(limit_rates(nk, q)(3), kClearanceRate * (0.04 - 0.02), 1e-12);  // margin 0.04
+  q(3) = narrow.joints[3].upper - 0.01;
+  EXPECT_NEAR(limit_rates(nk, q)(3), -kClearanceRate * (0.04 - 0.01), 1e-12);
+
+  // In the force law: joint 4 near its lower limit, its posture beyond the limit.
+  t.fs.q(3) = j.lower + 0.04;
+  t.fs.contact_point_W = t.kin.tip_W(t.fs.q) + Vector3d(-t.fm.tip_radius, 0, 0);
+  t.fs.normal_W = (t.kin.tip_W(t.fs.q) - t.kin.link_pose(t.fs.q, 3) * t.fm.joints[3].anchor)
+                      .normalized();  // standing behind its tip: no lean
+  const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);
+  const model::PointJacobian J = t.kin.jacobian_at(t.fs.q, t.fs.contact_point_W);
+  const double rate = kClearanceRate * (kLimitMargin - 0.04);
+  model::JointVector posture = t.fs.q;
+  posture(3) -= 0.3;
+  posture(1) += 0.1;
+  for (const model::JointVector& to : {model::JointVector(t.fs.q), posture}) {
+    FingerCommand cmd;
+    force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, to, {}, 0, cmd);
+    EXPECT_LT((J * cmd.qd_ref).norm(), 1e-12) << "the contact point stays";
+    EXPECT_NEAR(cmd.qd_ref(3), rate, 1e-12) << "away from the limit, at its rate";
+  }
+  // Without the posture's pull the rates are the least that do both.
+  FingerCommand still;
+  force_command(t.kin, t.fs, t.s, Vector3d(0.3, 0, 0.2), g, t.fs.q, {}, 0, still);
+  Eigen::Matrix<double, 4, 4> A = Eigen::Matrix<double, 4, 4>::Zero();
+  A.topRows<3>() = J;
+  A(3, 3) = 1;
+  const Eigen::Vector4d least = A.fullPivLu().solve(Eigen::Vector4d(0, 0, 0, rate));
+  EXPECT_LT((still.qd_ref - least).norm(), 1e-12);
+}
+
 TEST(FingerCommand, PositionAndClosingCommandsCompensateGravity) {
   Touch t(false);
   const model::JointVector g = t.kin.gravity_torques(t.fs.q, 9.81);

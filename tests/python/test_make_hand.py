@@ -2,6 +2,7 @@
 within its joint limits and reach), its draws stay in their ranges, the same seed writes
 the same files, and it never replaces a file."""
 
+import csv
 import json
 import re
 import subprocess
@@ -128,3 +129,31 @@ def test_the_family_table_has_a_row_per_pair_and_a_cause_per_failure(source, han
     again = subprocess.run(args + ["--seeds", "1"], capture_output=True, text=True)
     assert again.returncode == 1 and "exists: not replaced" in again.stderr
     assert (tmp_path / "family.md").read_text() == table
+
+
+def test_a_redundant_finger_keeps_its_joints_off_their_limits(source, handsim_exe, tmp_path):
+    """Seed 0 (four fingers of five joints) on the cylinder: its last flexion was held at
+    its limit through the lift and the hold, and the limit's torque took the yaw correction
+    the fingers were to push (end orientation error 0.014 rad). Kept off the limits, every
+    criterion is met."""
+    p = make(source, tmp_path, "--seed", "0", "--scenes")
+    assert p.returncode == 0, p.stderr
+    summary = run_headless(handsim_exe, tmp_path / "seed0_cylinder.yaml", tmp_path / "run")
+    failed = {group: result for group, result in summary["criteria"].items()
+              if isinstance(result, dict) and result.get("ok") is False}
+    assert summary["status"] == "completed" and not failed, (summary["message"], failed)
+    urdf = (tmp_path / "hand_seed0.urdf").read_text()
+    with open(tmp_path / "run" / "log.csv") as f:
+        rows = list(csv.DictReader(f))
+    for finger in range(1, 5):
+        limits = re.findall(rf'<joint name="f{finger}_(?:abduct|flex\d)".*?lower="([^"]+)" '
+                            r'upper="([^"]+)"', urdf)
+        assert len(limits) == 5
+        for row in rows:
+            # From the lift on: it touches with the joint at its limit (the approach and
+            # the closing do not look at the limits) and moves it off within 0.2 s.
+            if row["phase"] not in ("lift", "hold"):
+                continue
+            for j, (lower, upper) in enumerate(limits, start=1):
+                q = float(row[f"f{finger}_q{j}"])
+                assert float(lower) + 0.05 < q < float(upper) - 0.05, (row["t"], finger, j, q)

@@ -6,8 +6,9 @@
 //             redundant finger, the rates back to its posture and, where its last link
 //             leans toward the object, the rates that turn it into the contact, and,
 //             where a link comes within kLinkMargin of the object, the rates that widen
-//             its gap (below), projected onto those that leave the contact point still
-//             (J N = 0);
+//             its gap, and where a joint comes within kLimitMargin of a limit, the rates
+//             that take it back (below), projected onto those that leave the contact
+//             point still (J N = 0);
 //   position: a joint PD to q_ref (with qd_ref along a path), gravity compensated;
 //   closing:  the joint rates of a fingertip velocity through the joints' damping, no
 //             spring, gravity compensated.
@@ -45,6 +46,12 @@ inline constexpr double kLinkMargin = 0.002;
 // a gap near the margin does not switch the pull on and off).
 inline constexpr double kPostureFade = 0.001;
 
+// rad: the distance a redundant finger keeps its joints from their limits. Nearer, the
+// null-space rates also move the joint back at kClearanceRate x (kLimitMargin - distance)
+// (limit_rates()): a joint held at its limit takes part of the torque that was to push
+// at the contact, and the contact's force is then not the one planned.
+inline constexpr double kLimitMargin = 0.1;
+
 // c at joints q for the inward normal n = inward_W (1 where the last link has no length).
 double lean_cos(const model::FingerKinematics& kin, const model::JointVector& q,
                 const Eigen::Vector3d& inward_W);
@@ -57,6 +64,11 @@ model::JointVector lean_rates(const model::FingerKinematics& kin, const model::J
 // margin or no joint moves the link's point.
 model::JointVector gap_rates(const model::FingerKinematics& kin, const model::JointVector& q,
                              const model::LinkClearance& gap);
+
+// The joint rates that take each joint of q back to kLimitMargin from its limits, at
+// kClearanceRate x the shortfall (rad/s); zero for a joint farther from both (or whose
+// range is narrower than two margins: then toward its middle).
+model::JointVector limit_rates(const model::FingerKinematics& kin, const model::JointVector& q);
 
 // Force control of F_d (on the object, N). `gravity_q`: g(q); `posture_q`: where a
 // redundant finger's extra joints return; `gap`: its links' clearance of the object at
