@@ -124,6 +124,7 @@ def test_the_family_table_has_a_row_per_pair_and_a_cause_per_failure(source, han
         assert result == "pass" or why.strip(" |"), (seed, name, result)
     assert [r[3] for r in rows if r[0] == "| 1"] == ["refused"] * 3
     assert "cannot reach its pre-grasp point" in rows[3][4]
+    assert "its 2 joints move its fingertip over a surface" in rows[3][4]
     assert [r[3] for r in rows if r[0] == "| 4"] == ["pass"] * 3
     assert table.startswith(f"{sum(r[3] == 'pass' for r in rows)} of 15 ")
     again = subprocess.run(args + ["--seeds", "1"], capture_output=True, text=True)

@@ -172,5 +172,49 @@ TEST(ContactPlacement, AnObjectOutOfReachAtEveryLevelIsRefused) {
       << none.refusal;
 }
 
+// Fingers 2 and 3 of the screwing hand moved round to face the box's -x side together (at
+// 150 and 210 degrees): their default points, both the side's centre, are spread along it
+// in the order of their roots, fingertips kTipSpacing apart; on a box too narrow for both
+// the run is refused, naming them.
+constexpr const char* kTwoOnOneSide[] = {"hand.fingers[2].base=[-0.077942, 0.045, 0.1]",
+                                         "hand.fingers[2].yaw_deg=-30",
+                                         "hand.fingers[2].initial_tip=[-0.043301, 0.025, 0.06]",
+                                         "hand.fingers[3].base=[-0.077942, -0.045, 0.1]",
+                                         "hand.fingers[3].yaw_deg=30",
+                                         "hand.fingers[3].initial_tip=[-0.043301, -0.025, 0.06]"};
+
+TEST(ContactPlacement, FingersFacingOneSideOfABoxAreSpreadAlongIt) {
+  const std::vector<std::string> moved(std::begin(kTwoOnOneSide), std::end(kTwoOnOneSide));
+  const Scenario s = testing::load_scene("screwing.yaml", moved);
+  const model::ObjectGeometry geometry(s.world.object);
+  const control::PlacedContacts placed = control::place_contacts(s.control, s.world, geometry);
+  ASSERT_EQ(placed.refusal, "");
+  ASSERT_TRUE(placed.points[1] && placed.points[2]);
+  const model::SurfacePoint& f2 = *placed.points[1];
+  const model::SurfacePoint& f3 = *placed.points[2];
+  for (const model::SurfacePoint* c : {&f2, &f3}) {
+    EXPECT_NEAR(c->normal_O.x(), -1, 1e-12);
+    EXPECT_NEAR(c->point_O.x(), -0.5 * s.world.object.size.x(), 1e-12);
+  }
+  const double apart =
+      s.world.fingers[1].tip_radius + s.world.fingers[2].tip_radius + control::kTipSpacing;
+  EXPECT_NEAR(f2.point_O.y() - f3.point_O.y(), apart, 1e-12);  // f2's root is at +y
+  EXPECT_NEAR(f2.point_O.y() + f3.point_O.y(), 0, 1e-12);
+  EXPECT_NEAR(f2.point_O.z(), placed.level, 1e-12);
+  // Fingers 1 and 4 face sides of their own.
+  for (int f : {0, 3})
+    if (placed.points[f])
+      EXPECT_NEAR(placed.points[f]->point_O.head<2>().norm(), 0.5 * s.world.object.size.x(), 1e-12);
+
+  std::vector<std::string> narrow = moved;
+  narrow.push_back("object.size=[0.02, 0.02, 0.06]");
+  const Scenario n = testing::load_scene("screwing.yaml", narrow);
+  const control::PlacedContacts none =
+      control::place_contacts(n.control, n.world, model::ObjectGeometry(n.world.object));
+  EXPECT_EQ(none.refusal,
+            "fingers f2 and f3 face one side of the box, too narrow for their fingertips side "
+            "by side");
+}
+
 }  // namespace
 }  // namespace handsim::scenario

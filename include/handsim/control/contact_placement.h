@@ -1,10 +1,10 @@
 // Automatic contact placement: where the fingers without a chosen contact
 // (GraspConfig::contacts) grasp first. Candidates are the default grasp points
-// (model::ObjectGeometry::grasp_point(), at the centre's height) raised or lowered
-// together, level by level; a level serves where every finger reaches its contact and
-// pre-grasp point within its joint limits, at the scene's pose and at the lift's target,
-// with every link clearing the object by kLinkMargin at both (a redundant finger's
-// pre-grasp posture cleared first, clear_of_object()). The level nearest the centre that
+// (model::ObjectGeometry::grasp_point(), at the centre's height; fingers that face one
+// side of a box spread along it) raised or lowered together, level by level; a level serves where
+// every finger reaches its contact and pre-grasp point within its joint limits, at the scene's pose
+// and at the lift's target, with every link clearing the object by kLinkMargin at both (a redundant
+// finger's pre-grasp posture cleared first, clear_of_object()). The level nearest the centre that
 // serves is chosen; where none clears, the reachable one whose links come closest to
 // clearing; where no level is reachable, a refusal that names the finger and why.
 #pragma once
@@ -23,6 +23,8 @@ namespace handsim::control {
 // half height (its vertical extent from the centre).
 inline constexpr double kLevelStep = 0.005;
 inline constexpr double kLevelReach = 0.6;
+// m: between the fingertips of fingers that face one side of a box, spread along it.
+inline constexpr double kTipSpacing = 0.004;
 
 struct PlacedContacts {
   // Per finger, object frame: its placed contact, or none where it grasps at the default
