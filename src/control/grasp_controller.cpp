@@ -512,6 +512,13 @@ void GraspController::follow_approach_path(double t) {
       fingers_[f].q_ref = fingers_[f].goal_q;
       continue;
     }
+    // A redundant finger's posture moves with the path, from its initial joints to its
+    // pre-grasp posture (its inverse kinematics starts from the blend), rather than
+    // arriving in another one and jumping at the end.
+    if (kinematics_[f].dof() > 3) {
+      const model::JointVector& q0 = world_.fingers[f].initial_joints;
+      fingers_[f].q_ref = q0 + b.s * (fingers_[f].goal_q - q0);
+    }
     aim_along(f, fingers_[f].approach_from_W, fingers_[f].approach_to_W, b);
     // On its way past the object, a redundant finger's links clear it.
     fingers_[f].q_ref =

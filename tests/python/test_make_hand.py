@@ -158,3 +158,18 @@ def test_a_redundant_finger_keeps_its_joints_off_their_limits(source, handsim_ex
             for j, (lower, upper) in enumerate(limits, start=1):
                 q = float(row[f"f{finger}_q{j}"])
                 assert float(lower) + 0.05 < q < float(upper) - 0.05, (row["t"], finger, j, q)
+
+
+def test_five_fingers_on_a_box_keep_apart(source, handsim_exe, tmp_path):
+    """Seed 5 (five fingers of four joints) on the box: two fingers face one side. Spread
+    along it (contact_placement.cpp), and with their postures carried along the approach
+    rather than arriving elsewhere, they never touch each other (before both: 35 periods
+    of f3 on f4, at the tips; with the spread alone 6, their middle links in the
+    approach), and every criterion is met."""
+    p = make(source, tmp_path, "--seed", "5", "--scenes")
+    assert p.returncode == 0, p.stderr
+    summary = run_headless(handsim_exe, tmp_path / "seed5_box.yaml", tmp_path / "run")
+    assert summary["unplanned_contact_periods"]["by_place"] == {}, summary["unplanned_contact_periods"]
+    failed = {group: result for group, result in summary["criteria"].items()
+              if isinstance(result, dict) and result.get("ok") is False}
+    assert summary["status"] == "completed" and not failed, (summary["message"], failed)
