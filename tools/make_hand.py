@@ -31,8 +31,11 @@ PALM_HEIGHT = 0.1
 # m: the task's object (the paper's box, the cylinder): its half width and its middle.
 OBJECT_RADIUS, OBJECT_MIDDLE = 0.015, 0.047
 # Fingertips of three joints or more start this far out from the hand's axis and this
-# high, solved by inverse kinematics; a finger of two starts pointing up and in.
-START_OUT, START_HEIGHT = 0.05, 0.06
+# high, solved by inverse kinematics; a finger of two starts pointing up and in. The height
+# is above every object of OBJECTS (their tops at 7.7 cm, a tip's radius at most 1 cm
+# below its centre), so that no link starts inside one (the loader refuses a scene whose
+# hand does).
+START_OUT, START_HEIGHT = 0.05, 0.085
 DENSITY = 1000.0  # kg/m^3: a link's mass from its cylinder
 EFFORT = 0.6  # N m, every joint
 TIP_MASS = 0.005  # kg
@@ -142,6 +145,18 @@ def urdf(h):
     return "".join(out)
 
 
+def start_out(h):
+    """m: the start's distance from the hand's axis. Two flexing links fold no nearer their
+    knuckle than the difference of their lengths: where START_OUT is nearer than that (and
+    a twentieth), the start moves in toward the axis until it is not."""
+    drop = PALM_HEIGHT - START_HEIGHT
+    if len(h["lengths"]) == 2:
+        least = 1.05 * abs(h["lengths"][0] - h["lengths"][1])
+        if math.hypot(h["ring"] - START_OUT, drop) < least:
+            return h["ring"] - math.sqrt(least ** 2 - drop ** 2)
+    return START_OUT
+
+
 def hand_block(h, urdf_name):
     """The scene's hand block: YAML text."""
     flexing = len(h["lengths"])
@@ -157,7 +172,8 @@ def hand_block(h, urdf_name):
     for i in range(h["fingers"]):
         a = 2 * math.pi * i / h["fingers"]
         f = f"f{i + 1}"
-        tip0 = [START_OUT * math.cos(a), START_OUT * math.sin(a), START_HEIGHT]
+        out = start_out(h)
+        tip0 = [out * math.cos(a), out * math.sin(a), START_HEIGHT]
         where = (f"initial_joints_deg: [{posture}]" if flexing == 1 else
                  f"initial_tip: [{', '.join(number(round(v, 6)) for v in tip0)}]")
         lines.append(
