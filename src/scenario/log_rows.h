@@ -228,7 +228,7 @@ constexpr FingerColumn kFingerColumns[] = {
     {"p_z", [](Cells& r, const Finger& f) { contact_point(r, f, 2); }},
     // How far the fingertip slid over the object this period, m (rolling excluded).
     {"slip", [](Cells& r, const Finger& f) { r.number(f.sensors.slip); }},
-    // What it touches that no controller plans, at the period's last step: its links on
+    // What it touches that no controller plans, at any step of the period: its links on
     // the object and the fingers on it, as digits (23: links, or fingers, 2 and 3; 0:
     // none); the palm; the support.
     {"links", [](Cells& r, const Finger& f) { r.number(digits(f.sensors.links_on_object)); }},

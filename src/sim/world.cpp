@@ -234,28 +234,21 @@ StepStatus World::step() {
   ++steps_;
   ++period_steps_;
 
-  // Feedback is valid now, until the contact group is emptied.
-  sensors_.link_contacts = 0;
-  sensors_.palm_on_object = false;
-  sensors_.finger_support_contacts = 0;
-  sensors_.finger_finger_contacts = 0;
+  // Feedback is valid now, until the contact group is emptied. The fingertip's contact
+  // is this step's; what no controller plans is gathered over the period's steps
+  // (begin_period() clears it), so that a touch shorter than a period is not missed.
+  int link_contacts = 0, finger_support_contacts = 0, finger_finger_contacts = 0;
   std::vector<FingerSensors>& fs = sensors_.fingers;
-  for (auto& f : fs) {
-    f.in_contact = false;
-    f.links_on_object = 0;
-    f.fingers_touching = 0;
-    f.touches_palm = false;
-    f.on_support = false;
-  }
+  for (auto& f : fs) f.in_contact = false;
   for (int i = 0; i < w.num_contacts; ++i) {
     const ContactRecord& r = w.records[i];
     if (r.pair == ContactPair::kFingerSupport) {
-      ++sensors_.finger_support_contacts;
+      ++finger_support_contacts;
       if (r.finger >= 0) fs[r.finger].on_support = true;
       continue;
     }
     if (r.pair == ContactPair::kFingerFinger) {
-      ++sensors_.finger_finger_contacts;
+      ++finger_finger_contacts;
       if (r.other_finger < 0) {
         fs[r.finger].touches_palm = true;
       } else {
@@ -281,7 +274,7 @@ StepStatus World::step() {
       s.contact_point_W = r.point_W;
       s.normal_W = r.normal_W;
     } else {
-      ++sensors_.link_contacts;  // a finger's link, or the palm
+      ++link_contacts;  // a finger's link, or the palm
       if (r.finger >= 0) {
         fs[r.finger].links_on_object |= 1u << r.link;
         // A link pushing the object is still that finger's force on it.
@@ -291,6 +284,11 @@ StepStatus World::step() {
       }
     }
   }
+  sensors_.link_contacts = std::max(sensors_.link_contacts, link_contacts);
+  sensors_.finger_support_contacts =
+      std::max(sensors_.finger_support_contacts, finger_support_contacts);
+  sensors_.finger_finger_contacts =
+      std::max(sensors_.finger_finger_contacts, finger_finger_contacts);
   w.remember_contacts();
   dJointGroupEmpty(w.contacts);
 
@@ -326,9 +324,17 @@ void World::begin_period() {
   period_steps_ = 0;
   impl_->support_sum.setZero();
   for (auto& f : impl_->finger_sum) f.setZero();
+  sensors_.link_contacts = 0;
+  sensors_.palm_on_object = false;
+  sensors_.finger_support_contacts = 0;
+  sensors_.finger_finger_contacts = 0;
   for (auto& f : sensors_.fingers) {
     f.contact_steps = 0;
     f.slip = 0;
+    f.links_on_object = 0;
+    f.fingers_touching = 0;
+    f.touches_palm = false;
+    f.on_support = false;
   }
 }
 

@@ -168,6 +168,40 @@ TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
   EXPECT_GT(w.sensors().link_contacts, 0);
 }
 
+// What no controller plans is gathered over a period's steps, not read at its last one: a
+// box dropped beside finger 1's second link grazes it in its first step and falls clear;
+// read step by step the touch is gone long before a period of the same steps ends, read
+// over the period it is still there.
+TEST(World, ATouchShorterThanAPeriodIsCounted) {
+  WorldModel m = hand();
+  const FingerKinematics kin(m.fingers[0]);
+  const JointVector& q0 = m.fingers[0].initial_joints;
+  const LinkModel& second = m.fingers[0].links[1];
+  m.support.position_W.z() -= 0.5;  // out of the way
+  m.object.size = Eigen::Vector3d(0.01, 0.01, 0.01);
+  const Eigen::Isometry3d X = kin.link_pose(q0, 1);
+  const Eigen::Vector3d side = X.linear() * Eigen::Vector3d::UnitY();  // across the link
+  m.object.position_W = X * (0.5 * (second.from + second.to)) +
+                        side * (second.radius + 0.5 * m.object.size.y() - 0.0005);
+  World by_step(m);
+  int steps = 0;
+  for (bool touching = true; touching && steps < 500; ++steps) {
+    by_step.begin_period();
+    ASSERT_EQ(by_step.step(), StepStatus::kOk);
+    touching = by_step.sensors().fingers[0].links_on_object != 0;
+    if (steps == 0) ASSERT_TRUE(touching) << "the box starts on the link";
+  }
+  ASSERT_LT(steps, 500) << "the box falls clear";
+  World by_period(m);
+  by_period.begin_period();
+  for (int i = 0; i < steps; ++i) ASSERT_EQ(by_period.step(), StepStatus::kOk);
+  EXPECT_EQ(by_period.sensors().fingers[0].links_on_object, 1u << 1);
+  EXPECT_GT(by_period.sensors().link_contacts, 0);
+  by_period.begin_period();
+  ASSERT_EQ(by_period.step(), StepStatus::kOk);
+  EXPECT_EQ(by_period.sensors().fingers[0].links_on_object, 0u) << "a new period starts clear";
+}
+
 // A shape of the last link inside the fingertip's sphere (a URDF tip link's own collision
 // sphere) is the fingertip's: a box under the tip touches the tip alone. One a little
 // larger than the tip is a link's, and touches as link 3.

@@ -26,7 +26,7 @@ struct FingerSensors {
   // tangential relative speed of the two surfaces there, summed over the contact steps).
   // Rolling does not count.
   double slip = 0;
-  // What the finger touches that no controller plans, at the period's last step, as bit
+  // What the finger touches that no controller plans, at any step of the period, as bit
   // sets: bit k of links_on_object, its link k + 1 (the one joint k + 1 moves; the
   // fingertip's sphere is not a link) on the object; bit j of fingers_touching, finger
   // j + 1 touching it (its own bit: two of its own links meeting).
@@ -45,10 +45,11 @@ struct Sensors {
   Eigen::Vector3d w_WO = Eigen::Vector3d::Zero();             // rad/s, world axes
   std::vector<FingerSensors> fingers;                         // sized once
   Eigen::Vector3d support_force_W = Eigen::Vector3d::Zero();  // support on object, average, N
-  int link_contacts = 0;        // contacts of finger links (not tips) with the object, last step
-  bool palm_on_object = false;  // the palm touches the object, last step
-  // Contacts no controller plans, last step: a finger on the support, fingers on each
-  // other (or a finger's links on each other).
+  // Contacts no controller plans, at any step of the period (the most at one step): of
+  // finger links (not tips) with the object, the palm on the object, a finger on the
+  // support, fingers on each other (or a finger's links on each other).
+  int link_contacts = 0;
+  bool palm_on_object = false;
   int finger_support_contacts = 0;
   int finger_finger_contacts = 0;
 };

@@ -72,8 +72,8 @@ class TimeLimitExceeded : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Control periods that ended with a contact no controller plans, by where it was (the
-// period's last step: model::FingerSensors).
+// Control periods with a contact no controller plans at any of their physics steps, by
+// where it was (model::FingerSensors).
 class UnplannedPlaces {
  public:
   explicit UnplannedPlaces(const std::vector<model::FingerModel>& fingers = {});
