@@ -8,7 +8,9 @@
 
 #include "fields.h"
 #include "handsim/control/gait_planner.h"
+#include "handsim/control/grasp_model.h"
 #include "handsim/model/finger_kinematics.h"
+#include "handsim/model/link_clearance.h"
 #include "handsim/render/renderer.h"
 #include "handsim/scenario/grasp_file.h"
 #include "mesh_file.h"
@@ -22,8 +24,37 @@
 namespace handsim::scenario {
 namespace {
 
+// m: a link less than this inside the object at the start is taken as touching it.
+constexpr double kStartOverlap = 1e-4;
+
 bool whole(double x) {
   return std::abs(x - std::round(x)) <= model::kCountTolerance * std::max(1.0, std::abs(x));
+}
+
+// A finger whose links start inside the object: the first physics steps would throw the
+// two apart, and the run would start with contacts no controller planned. The error is at
+// the finger's start (initial_tip or initial_joints_deg), else at its item.
+void check_start_clear(const model::WorldModel& w, const YamlNode& hand) {
+  const std::optional<YamlNode> fingers = hand.find("fingers");
+  if (!fingers) return;
+  const std::vector<YamlNode> items = fingers->as_list();
+  const model::ObjectGeometry geometry(w.object);
+  const Eigen::Matrix3d R = control::yaw_rotation(w.object.yaw);
+  for (std::size_t k = 0; k < w.fingers.size() && k < items.size(); ++k) {
+    const model::FingerKinematics kin(w.fingers[k]);
+    const model::LinkClearance gap =
+        model::link_clearance(kin, w.fingers[k].initial_joints, geometry, w.object.position_W, R);
+    if (!(gap.gap < -kStartOverlap)) continue;
+    const std::optional<YamlNode> start = items[k].find("initial_tip")
+                                              ? items[k].find("initial_tip")
+                                              : items[k].find("initial_joints_deg");
+    char what[160];
+    std::snprintf(what, sizeof what,
+                  "finger %s starts with its link %d %.1f mm inside the object: start it "
+                  "clear of the object",
+                  w.fingers[k].name.c_str(), gap.link + 1, -1000 * gap.gap);
+    (start ? *start : items[k]).error(what);
+  }
 }
 
 // After defaults: the period is a whole number of physics steps, the duration a whole
@@ -102,6 +133,7 @@ void scenario_fields(A& a, Scenario& s, const std::vector<std::string>& override
     check_timing(s, root.at("duration"), physics ? physics->find("time_step") : std::nullopt,
                  control ? control->find("period") : std::nullopt,
                  physics ? physics->find("quickstep_iterations") : std::nullopt);
+    check_start_clear(w, root.at("hand"));
     // Defaults that depend on the values read so far.
     for (double f : {0.1, 0.4, 0.7, 0.97}) s.render.snapshots.push_back(f * s.duration);
     // Each set of overrides has its own default directory, so variants never share one.

@@ -172,9 +172,9 @@ TEST(SceneFile, UrdfHands) {
   };
   const std::string tip = "tip: {position: [0.01, 0, 0], radius: 0.008, mass: 0.005}";
   const std::string good = urdf("good.urdf", joint2 + link2);
-  const Scenario s =
-      testing::load_scene("box_on_table.yaml",
-                          {hand(good, "tip_link: tip, " + tip + ", initial_joints_deg: [10, 20]")});
+  const Scenario s = testing::load_scene(
+      "box_on_table.yaml",
+      {hand(good, "tip_link: tip, " + tip + ", initial_joints_deg: [-40, 20]")});
   ASSERT_EQ(s.world.fingers.size(), 1u);
   const model::FingerModel& f = s.world.fingers[0];
   ASSERT_EQ(f.dof(), 2);
@@ -191,7 +191,7 @@ TEST(SceneFile, UrdfHands) {
   EXPECT_EQ(resolved_yaml(s).find("urdf"), std::string::npos);
 
   const std::string path = testing::scene_path("box_on_table.yaml");
-  const std::string finger = "tip_link: tip, " + tip + ", initial_joints_deg: [10, 20]";
+  const std::string finger = "tip_link: tip, " + tip + ", initial_joints_deg: [-40, 20]";
   std::ofstream(dir + "broken.urdf") << "<robot name='r'><link name='palm'>";
   expect_error(path, {hand(dir + "broken.urdf", finger)},
                dir + "broken.urdf: not a URDF that parses");
@@ -439,6 +439,17 @@ TEST(SceneFile, HandFilesAreIncludedRelativeToTheirScene) {
 }
 
 // collisions.exclude names pairs of bodies that exist; the pairs survive the resolved file.
+
+// A finger whose links start inside the object is an error at its start: the paper's box
+// grown to 10 cm across has finger 1's third link 7.5 mm inside it; at 5 cm every link is
+// clear.
+TEST(SceneFile, AFingerStartingInsideTheObjectIsAnError) {
+  const std::string path = testing::scene_path("screwing.yaml");
+  expect_error(path, {"object.size=[0.1, 0.1, 0.06]"},
+               "paper_hand.yaml:18:65: key 'hand.fingers[1].initial_tip': finger f1 starts "
+               "with its link 3 7.5 mm inside the object: start it clear of the object");
+  EXPECT_NO_THROW(load_scenario(path, {"object.size=[0.05, 0.05, 0.06]"}));
+}
 
 }  // namespace
 }  // namespace handsim::scenario
