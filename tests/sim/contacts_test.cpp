@@ -149,18 +149,25 @@ TEST(World, FingersMeetThePalmExceptWhereTheyHangFromIt) {
   }
 }
 
-// A link on the object is named by its finger and its number: the box put across finger
-// 1's second link (the one joint 2 moves) is on bit 1 of that finger's links_on_object,
-// and on no other finger's; the fingertip is not a link.
-TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
+// The hand with a 1 cm box at the middle of finger 1's second link (the one joint 2
+// moves), moved `across` it along the link's y axis, and the support out of the way.
+WorldModel box_at_second_link(double across) {
   WorldModel m = hand();
   const FingerKinematics kin(m.fingers[0]);
-  const JointVector& q0 = m.fingers[0].initial_joints;
+  const Eigen::Isometry3d X = kin.link_pose(m.fingers[0].initial_joints, 1);
   const LinkModel& second = m.fingers[0].links[1];
-  m.support.position_W.z() -= 0.5;  // out of the way
-  m.object.position_W = kin.link_pose(q0, 1) * (0.5 * (second.from + second.to));
+  m.support.position_W.z() -= 0.5;
   m.object.size = Eigen::Vector3d(0.01, 0.01, 0.01);
-  World w(m);
+  m.object.position_W =
+      X * (0.5 * (second.from + second.to)) + X.linear() * Eigen::Vector3d::UnitY() * across;
+  return m;
+}
+
+// A link on the object is named by its finger and its number: the box put across finger
+// 1's second link is on bit 1 of that finger's links_on_object, and on no other finger's;
+// the fingertip is not a link.
+TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
+  World w(box_at_second_link(0));
   ASSERT_EQ(w.step(), StepStatus::kOk);
   EXPECT_EQ(w.sensors().fingers[0].links_on_object, 1u << 1);
   EXPECT_FALSE(w.sensors().fingers[0].in_contact) << "the tip is elsewhere";
@@ -173,16 +180,8 @@ TEST(World, ALinkOnTheObjectIsNamedByFingerAndLink) {
 // read step by step the touch is gone long before a period of the same steps ends, read
 // over the period it is still there.
 TEST(World, ATouchShorterThanAPeriodIsCounted) {
-  WorldModel m = hand();
-  const FingerKinematics kin(m.fingers[0]);
-  const JointVector& q0 = m.fingers[0].initial_joints;
-  const LinkModel& second = m.fingers[0].links[1];
-  m.support.position_W.z() -= 0.5;  // out of the way
-  m.object.size = Eigen::Vector3d(0.01, 0.01, 0.01);
-  const Eigen::Isometry3d X = kin.link_pose(q0, 1);
-  const Eigen::Vector3d side = X.linear() * Eigen::Vector3d::UnitY();  // across the link
-  m.object.position_W = X * (0.5 * (second.from + second.to)) +
-                        side * (second.radius + 0.5 * m.object.size.y() - 0.0005);
+  // Beside the link, 0.5 mm into it.
+  const WorldModel m = box_at_second_link(hand().fingers[0].links[1].radius + 0.005 - 0.0005);
   World by_step(m);
   int steps = 0;
   for (bool touching = true; touching && steps < 500; ++steps) {
