@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <Eigen/Geometry>
 
@@ -41,6 +42,7 @@ double half_height(const model::ObjectModel& o) {
 struct Trial {
   std::string why;
   double gap = HUGE_VAL;
+  int link = -1;  // the link with that gap
 };
 
 Trial try_contact(const GraspConfig& g, const model::FingerModel& fm,
@@ -58,8 +60,10 @@ Trial try_contact(const GraspConfig& g, const model::FingerModel& fm,
     return {"finger " + fm.name + " cannot reach its contact within its joint limits"};
   if (!kin.inverse(on_target, q_on, q_target, kIkTolerance))
     return {"finger " + fm.name + " cannot hold its contact at the lift's target"};
-  return {"", std::min(model::link_clearance(kin, q_on, geometry, p0, R0).gap,
-                       model::link_clearance(kin, q_target, geometry, p1, R1).gap)};
+  const model::LinkClearance at_grasp = model::link_clearance(kin, q_on, geometry, p0, R0);
+  const model::LinkClearance at_target = model::link_clearance(kin, q_target, geometry, p1, R1);
+  const model::LinkClearance& least = at_grasp.gap <= at_target.gap ? at_grasp : at_target;
+  return {"", least.gap, least.link};
 }
 
 // Why a finger of fewer than three joints is refused: "" for one of three or more.
@@ -149,10 +153,16 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
   int first_finger = -1;
   bool found = false;
   double best_gap = -HUGE_VAL, best_level = 0;
+  // At the best level: the least gap of the fingers without a null space, which cannot
+  // move their links off the object once the tip is placed, its finger and link.
+  Trial best_rigid;
+  int best_rigid_finger = -1;
   for (int i = 0; i <= 2 * levels; ++i) {
     const double level = kLevelStep * ((i + 1) / 2) * (i % 2 == 1 ? 1 : -1);
     std::string why;
     double gap = HUGE_VAL;
+    Trial rigid;
+    int rigid_finger = -1;
     for (int f = 0; f < n && why.empty(); ++f) {
       if (!automatic[f]) continue;
       const model::SurfacePoint c =
@@ -160,6 +170,10 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
       const Trial t = try_contact(g, world.fingers[f], kin[f], geometry, c, p0, R0, p1, R1);
       why = t.why;
       gap = std::min(gap, t.gap);
+      if (kin[f].dof() <= 3 && t.gap < rigid.gap) {
+        rigid = t;
+        rigid_finger = f;
+      }
       if (i == 0 && !why.empty()) first_finger = f;
     }
     if (i == 0) first_why = why;
@@ -168,6 +182,8 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
       found = true;
       best_gap = gap;
       best_level = level;
+      best_rigid = rigid;
+      best_rigid_finger = rigid_finger;
     }
     if (gap >= kLinkMargin) break;  // the nearest level that clears
   }
@@ -180,6 +196,18 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
   }
   if (!crowded.empty()) {
     out.refusal = crowded;
+    return out;
+  }
+  if (best_rigid_finger >= 0 && best_rigid.gap < -kInsideTolerance) {
+    char why[320];
+    std::snprintf(why, sizeof why,
+                  "the fingers without a joint to spare cannot keep their links off the "
+                  "object: at every height of it tried (its centre's, and %d levels of %d mm "
+                  "above and below) a link lies at least %.1f mm inside it at its contact or "
+                  "at the lift's target (at the best height, finger %s's link %d)",
+                  levels, static_cast<int>(kLevelStep * 1000), -1000 * best_rigid.gap,
+                  world.fingers[best_rigid_finger].name.c_str(), best_rigid.link + 1);
+    out.refusal = why;
     return out;
   }
   out.level = best_level;

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "fields.h"
+#include "handsim/control/contact_placement.h"
 #include "handsim/control/gait_planner.h"
 #include "handsim/control/grasp_model.h"
 #include "handsim/model/finger_kinematics.h"
@@ -23,9 +24,6 @@
 
 namespace handsim::scenario {
 namespace {
-
-// m: a link less than this inside the object at the start is taken as touching it.
-constexpr double kStartOverlap = 1e-4;
 
 bool whole(double x) {
   return std::abs(x - std::round(x)) <= model::kCountTolerance * std::max(1.0, std::abs(x));
@@ -44,7 +42,7 @@ void check_start_clear(const model::WorldModel& w, const YamlNode& hand) {
     const model::FingerKinematics kin(w.fingers[k]);
     const model::LinkClearance gap =
         model::link_clearance(kin, w.fingers[k].initial_joints, geometry, w.object.position_W, R);
-    if (!(gap.gap < -kStartOverlap)) continue;
+    if (!(gap.gap < -control::kInsideTolerance)) continue;
     const std::optional<YamlNode> start = items[k].find("initial_tip")
                                               ? items[k].find("initial_tip")
                                               : items[k].find("initial_joints_deg");

@@ -486,11 +486,13 @@ TEST(BadInput, PhysicalExtremesEndInAStatusNeverAnAbort) {
     // 3: a 1000 kg box sinks into the support out of the fingers' reach, a lost grasp.
     EXPECT_TRUE(r.exit_code == 0 || r.exit_code == 2 || r.exit_code == 3 || r.exit_code == 4)
         << r.exit_code << ": " << r.err;
-    // 2: a finger that cannot reach the box, or one that starts inside it (a 10 m box, a
-    // 10 m link).
+    // 2: a finger that cannot reach the box, one that starts inside it (a 10 m box, a
+    // 10 m link), or links that would lie inside it at the grasp (a fingertip shrunk
+    // inside its link).
     if (r.exit_code == 2)
       EXPECT_TRUE(r.err.find("cannot reach") != std::string::npos ||
-                  r.err.find("inside the object") != std::string::npos)
+                  r.err.find("inside the object") != std::string::npos ||
+                  r.err.find("cannot keep their links off the object") != std::string::npos)
           << r.err;
     if (r.exit_code == 3) EXPECT_NE(r.err.find("grasp lost at t ="), std::string::npos) << r.err;
   }

@@ -126,6 +126,13 @@ def test_the_family_table_has_a_row_per_pair_and_a_cause_per_failure(source, han
     assert "cannot reach its pre-grasp point" in rows[3][4]
     assert "its 2 joints move its fingertip over a surface" in rows[3][4]
     assert [r[3] for r in rows if r[0] == "| 4"] == ["pass"] * 3
+    # Seed 3's three-joint fingers lie on the cylinder and the box at every height tried:
+    # refused, saying so, rather than run.
+    seed3 = {r[2]: r for r in rows if r[0] == "| 3"}
+    for name in ("cylinder", "box"):
+        assert seed3[name][3] == "refused", seed3[name]
+        assert "without a joint to spare cannot keep their links off" in seed3[name][4]
+    assert seed3["sphere5"][3] == "pass"
     assert table.startswith(f"{sum(r[3] == 'pass' for r in rows)} of 15 ")
     again = subprocess.run(args + ["--seeds", "1"], capture_output=True, text=True)
     assert again.returncode == 1 and "exists: not replaced" in again.stderr

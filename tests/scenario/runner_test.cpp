@@ -375,12 +375,16 @@ TEST(Runner, AFingertipInsideItsConeDoesNotSlideWithConsistentFrictionBounds) {
 // Contacts no controller plans are named by where they are: a fingertip sunk inside its
 // last link's capsule (5 mm against the link's 6 mm, at the capsule's end) touches the
 // box with that link, link 3 of each finger, never with the tip; the log, the summary and
-// the criteria say so. Finger 1 breaks at 1.5 s, so it touches for fewer periods.
+// the criteria say so. Finger 1 breaks at 1.5 s, so it touches for fewer periods. (Placed
+// automatically, such a grasp is refused: the contacts are the default ones chosen by
+// hand.)
 TEST(Runner, AContactNoControllerPlansIsNamedByFingerAndLink) {
   const fs::path dir = fresh_dir("unplanned");
   const RunSummary s =
       run("screwing.yaml", dir,
-          {"hand.finger.tip.radius=0.005", "hand.finger.tip.position=[0.092, 0, 0]"});
+          {"hand.finger.tip.radius=0.005", "hand.finger.tip.position=[0.092, 0, 0]",
+           "control.grasp.contacts=[{finger: 1, point: [0.015, 0, 0]}, {finger: 2, point: [0, "
+           "0.015, 0]}, {finger: 3, point: [-0.015, 0, 0]}, {finger: 4, point: [0, -0.015, 0]}]"});
   const auto places = s.unplanned_places.named();
   ASSERT_EQ(places.size(), 4u);
   for (int f = 0; f < 4; ++f) {

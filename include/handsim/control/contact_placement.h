@@ -6,7 +6,8 @@
 // and at the lift's target, with every link clearing the object by kLinkMargin at both (a redundant
 // finger's pre-grasp posture cleared first, clear_of_object()). The level nearest the centre that
 // serves is chosen; where none clears, the reachable one whose links come closest to
-// clearing; where no level is reachable, a refusal that names the finger and why.
+// clearing, unless a finger without a spare joint then has a link inside the object;
+// where no level is reachable, or that, a refusal that names the finger and why.
 #pragma once
 
 #include <optional>
@@ -25,6 +26,9 @@ inline constexpr double kLevelStep = 0.005;
 inline constexpr double kLevelReach = 0.6;
 // m: between the fingertips of fingers that face one side of a box, spread along it.
 inline constexpr double kTipSpacing = 0.004;
+// m: a link less than this inside the object is taken as touching it (at the placed
+// contact, and at the scene's start: the loader's check).
+inline constexpr double kInsideTolerance = 1e-4;
 
 struct PlacedContacts {
   // Per finger, object frame: its placed contact, or none where it grasps at the default
