@@ -66,6 +66,13 @@ Trial try_contact(const GraspConfig& g, const model::FingerModel& fm,
   return {"", least.gap, least.link};
 }
 
+// The heights a refusal says were tried: "(its centre's, and 3 levels of 5 mm above and
+// below)".
+std::string levels_tried(int levels) {
+  return "(its centre's, and " + std::to_string(levels) + " levels of " +
+         std::to_string(static_cast<int>(kLevelStep * 1000)) + " mm above and below)";
+}
+
 // Why a finger of fewer than three joints is refused: "" for one of three or more.
 std::string surface_only(const model::FingerKinematics& kin) {
   if (kin.dof() >= 3) return "";
@@ -188,9 +195,7 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
     if (gap >= kLinkMargin) break;  // the nearest level that clears
   }
   if (!found) {
-    out.refusal = first_why + " at any height of the object (its centre's, and " +
-                  std::to_string(levels) + " levels of " +
-                  std::to_string(static_cast<int>(kLevelStep * 1000)) + " mm above and below)" +
+    out.refusal = first_why + " at any height of the object " + levels_tried(levels) +
                   surface_only(kin[first_finger]);
     return out;
   }
@@ -202,10 +207,10 @@ PlacedContacts place_contacts(const ControlConfig& config, const model::WorldMod
     char why[320];
     std::snprintf(why, sizeof why,
                   "the fingers without a joint to spare cannot keep their links off the "
-                  "object: at every height of it tried (its centre's, and %d levels of %d mm "
-                  "above and below) a link lies at least %.1f mm inside it at its contact or "
-                  "at the lift's target (at the best height, finger %s's link %d)",
-                  levels, static_cast<int>(kLevelStep * 1000), -1000 * best_rigid.gap,
+                  "object: at every height of it tried %s a link lies at least %.1f mm inside "
+                  "it at its contact or at the lift's target (at the best height, finger %s's "
+                  "link %d)",
+                  levels_tried(levels).c_str(), -1000 * best_rigid.gap,
                   world.fingers[best_rigid_finger].name.c_str(), best_rigid.link + 1);
     out.refusal = why;
     return out;

@@ -131,6 +131,8 @@ void force_command(const model::FingerKinematics& kin, const model::FingerSensor
         toward += lean_rates(kin, fs.q, fs.normal_W, kClearanceRate * (kLeanCos - c));
     }
     toward += gap_rates(kin, fs.q, gap);
+    // With no joint near a limit, limited_rates() would give the same rates, rounded
+    // another way: this is the form the behaviour lock holds.
     const model::JointVector limits = limit_rates(kin, fs.q);
     if ((limits.array() == 0).all())
       cmd.qd_ref =

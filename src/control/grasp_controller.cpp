@@ -52,8 +52,10 @@ ObjectBelief belief_of(const ControlConfig& config, const model::WorldModel& wor
 
 class GraspController final : public Controller {
  public:
-  // Throws std::invalid_argument where a finger cannot reach its pre-grasp point for the
-  // object where the scene puts it, at every level place_contacts() tries.
+  // Throws std::invalid_argument with place_contacts()'s refusal (a finger that cannot
+  // reach at any level, fingers crowding one side of a box, a finger without a spare joint
+  // whose link would lie inside the object), or where a finger cannot reach its pre-grasp
+  // point for the object where the scene puts it.
   GraspController(const ControlConfig& config, const model::WorldModel& world, ForceMethod* method);
 
   // grasp, lift, break, regrasp and turn: each finger's mode (next_mode()) and the
